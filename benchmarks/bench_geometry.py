@@ -25,7 +25,7 @@ from scipy import ndimage as ndi
 from texsketch import samples
 from texsketch.bench import scaled_sample
 from texsketch.geometry import describe, inner_boundary, jump_flood
-from texsketch.segment import segment
+from texsketch.segmentation import segment
 
 BEST = {}  # (sample, what) -> fastest CPU seconds, a second estimate robust to load spikes
 

@@ -23,13 +23,13 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from texsketch.segment._sam import (  # noqa: E402
+from texsketch.segmentation._sam import (  # noqa: E402
     SamConfig,
     generate_masks,
     load_sam_models,
     resolve_overlaps,
 )
-from texsketch.segment._sam_testing import make_decoder, make_encoder, scene  # noqa: E402
+from texsketch.segmentation._sam_testing import make_decoder, make_encoder, scene  # noqa: E402
 
 
 def square_scene():

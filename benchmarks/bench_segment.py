@@ -9,7 +9,7 @@ import time
 
 from texsketch import samples
 from texsketch.bench import scaled_sample
-from texsketch.segment import segment
+from texsketch.segmentation import segment
 
 
 def main():

@@ -8,7 +8,7 @@ from PIL import Image
 
 import texsketch
 from texsketch import samples
-from texsketch.composite import composite, screen
+from texsketch.compositing import composite, screen
 from texsketch.errors import InputError
 
 

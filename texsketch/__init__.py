@@ -3,11 +3,11 @@
 The pipeline (Algorithm 1 of the paper), one public function per stage::
 
     sketch  = load_sketch("cat.png")                 # §3   texsketch.io
-    regions = segment(sketch)                        # §3.1 texsketch.segment
+    regions = segment(sketch)                        # §3.1 texsketch.segmentation
     plan    = plan_colors(sketch, regions)           # §3.2 texsketch.color
     fields  = describe(regions, seed=0)              # §3.3 texsketch.geometry
-    layers  = stylize(regions, plan, fields, style)  # §3.4 texsketch.stylize
-    image   = composite(sketch, regions, layers)     # §3.5 texsketch.composite
+    layers  = stylize(regions, plan, fields, style)  # §3.4 texsketch.stylization
+    image   = composite(sketch, regions, layers)     # §3.5 texsketch.compositing
 
 or all at once: ``colorize(sketch, style="base", seed=0)``.
 """
@@ -23,9 +23,9 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "load_sketch": "io",
     "save_image": "io",
-    "preprocess": "segment",
-    "segment": "segment",
-    "Regions": "segment",
+    "preprocess": "segmentation",
+    "segment": "segmentation",
+    "Regions": "segmentation",
     "plan_colors": "color",
     "ColorPlan": "color",
     "RegionColor": "color",
@@ -33,8 +33,8 @@ _EXPORTS = {
     "Fields": "geometry",
     "Style": "styles",
     "load_style": "styles",
-    "stylize": "stylize",
-    "composite": "composite",
+    "stylize": "stylization",
+    "composite": "compositing",
     "colorize": "pipeline",
     "Result": "pipeline",
     "InputError": "errors",

@@ -12,7 +12,7 @@ from .errors import InputError
 
 __all__ = ["colorize", "Result", "RENDERERS"]
 
-#: Stylization back ends. ``numpy`` is the mirror in ``texsketch.stylize``; the
+#: Stylization back ends. ``numpy`` is the mirror in ``texsketch.stylization``; the
 #: canonical OSL shader rendered by Blender is a separate back end.
 RENDERERS = ("numpy",)
 
@@ -74,10 +74,10 @@ def _split_overrides(overrides: dict):
     """Route ``colorize(**overrides)`` to the stage whose function takes each name."""
     from .color import METHOD_OPTIONS
     from .geometry import describe
-    from .segment import segment
-    from .segment._lineart import candidate_labels as lineart_options
-    from .segment._sam import candidate_labels as sam_options
-    from .segment._sam_amg import SamConfig
+    from .segmentation import segment
+    from .segmentation._lineart import candidate_labels as lineart_options
+    from .segmentation._sam import candidate_labels as sam_options
+    from .segmentation._sam_amg import SamConfig
     from .styles import Style
 
     seg_keys = (_keywords(segment, lineart_options, sam_options)
@@ -144,12 +144,12 @@ def colorize(
     """
     from . import __version__
     from .color import parse_colors_option, plan_colors
-    from .composite import composite
+    from .compositing import composite
     from .geometry import describe
     from .io import load_sketch
-    from .segment import segment
+    from .segmentation import segment
     from .styles import load_style
-    from .stylize import stylize
+    from .stylization import stylize
 
     if renderer not in RENDERERS:
         raise InputError(f"renderer: unknown {renderer!r}; valid: {', '.join(RENDERERS)}")

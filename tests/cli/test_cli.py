@@ -44,7 +44,7 @@ def test_bad_input_exit_2_no_traceback(tmp_path):
 
 
 def test_only_user_options_are_passed(monkeypatch, tmp_path):
-    import texsketch.segment as seg
+    import texsketch.segmentation as seg
 
     seen = {}
 
@@ -93,7 +93,7 @@ def test_segment_with_sam_back_end(tmp_path):
     """--segmenter sam end to end through onnxruntime, on the tiny SAM-shaped test models."""
     import onnx
 
-    from texsketch.segment import _sam_testing as tiny
+    from texsketch.segmentation import _sam_testing as tiny
 
     sc = tiny.scene()
     onnx.save(tiny.make_encoder(), tmp_path / "enc.onnx")

@@ -7,7 +7,7 @@ import colorsys
 import numpy as np
 from skimage.color import deltaE_ciede2000, rgb2lab
 
-from texsketch.segment import Regions
+from texsketch.segmentation import Regions
 
 
 def voronoi(n, size=160, seed=0, line=2):

@@ -34,7 +34,7 @@ def test_table_from_label_file(drawn, capsys):
 
 def test_json_output_matches_library(drawn, capsys, tmp_path):
     from texsketch.color import ColorPlan, plan_colors
-    from texsketch.segment import Regions
+    from texsketch.segmentation import Regions
 
     sk, lb = drawn
     assert main(["colors", str(sk), "--labels", str(lb), "--seed", "4", "--json", "-"]) == 0

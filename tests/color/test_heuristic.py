@@ -18,7 +18,7 @@ from texsketch.color._heuristic import (
     shape_iou,
 )
 from texsketch.errors import InputError
-from texsketch.segment import Regions
+from texsketch.segmentation import Regions
 
 
 def test_delta_e_matches_sharma_table():

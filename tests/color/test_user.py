@@ -9,7 +9,7 @@ from texsketch.color import ColorPlan, parse_colors_option, plan_colors
 from texsketch.color._heuristic import DELTA_E_MIN
 from texsketch.color._user import parse_color, read_palette, reference_palette
 from texsketch.errors import InputError
-from texsketch.segment import Regions
+from texsketch.segmentation import Regions
 
 
 def stripes(widths, height=10, line=1):

@@ -13,7 +13,7 @@ from texsketch.color import plan_colors
 from texsketch.color._heuristic import processing_order
 from texsketch.color._vlm import EMPTY_HISTORY, parse_answer, region_image, user_prompt
 from texsketch.errors import InputError
-from texsketch.segment import Regions
+from texsketch.segmentation import Regions
 
 # The appendix of the paper, copied by hand (independent of the package data file).
 SYSTEM = """You are an expert anime, illustration, and abstract art colorist. You are handed a sketch where ONE specific region is highlighted in a vibrant bright red overlay with a dark red border.

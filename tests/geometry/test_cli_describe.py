@@ -9,7 +9,7 @@ from texsketch import samples
 from texsketch.cli import main
 from texsketch.geometry import describe
 from texsketch.io import load_sketch, save_image
-from texsketch.segment import segment
+from texsketch.segmentation import segment
 
 PNGS = ("dist", "dist_global", "dist_interior", "curv", "shadow", "dir")
 

@@ -15,7 +15,7 @@ from texsketch.geometry import (
     inner_boundary,
     light_angle_from_seed,
 )
-from texsketch.segment import Regions
+from texsketch.segmentation import Regions
 
 FIELDS01 = ("dist", "dist_global", "dist_interior", "curv", "shadow")
 

@@ -6,7 +6,7 @@ from scipy import ndimage as ndi
 
 from texsketch.errors import InputError
 from texsketch.geometry import inner_boundary, jump_flood, nearest_boundary
-from texsketch.segment import Regions
+from texsketch.segmentation import Regions
 
 
 def exact_sq(seeds):

@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
     from ..color._table import format_plan
     from ..errors import InputError
     from ..io import load_sketch
-    from ..segment import Regions, segment
+    from ..segmentation import Regions, segment
     from . import user_options
     from ._segment import SEGMENT_OPTIONS
 

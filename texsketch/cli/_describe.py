@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..geometry import describe
     from ..io import load_sketch
-    from ..segment import segment
+    from ..segmentation import segment
     from . import user_options
     from ._common import for_each_input
 

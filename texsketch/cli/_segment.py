@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from ..io import load_sketch, save_image
-    from ..segment import segment
+    from ..segmentation import segment
     from . import user_options
     from ._common import for_each_input
 

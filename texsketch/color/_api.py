@@ -54,7 +54,7 @@ def plan_colors(
         The sketch in [0, 1], 1 = paper white (a path is loaded as a sketch). Only the
         ``"vlm"`` planner looks at it; the others accept None.
     regions : Regions
-        The partition from :func:`texsketch.segment.segment`.
+        The partition from :func:`texsketch.segmentation.segment`.
     method : {"heuristic", "vlm", "palette", "user"}
         ``"heuristic"`` (default, offline): harmonious palette per seed, adjacent regions
         contrasting (CIEDE2000), similar regions sharing, optional ``category`` hint.
@@ -82,7 +82,7 @@ def plan_colors(
         One :class:`RegionColor` per region, in processing order (largest first).
 
     >>> import numpy as np
-    >>> from texsketch.segment import Regions
+    >>> from texsketch.segmentation import Regions
     >>> lab = np.zeros((8, 8), np.int32); lab[:, :4] = 1; lab[:, 4:] = 2
     >>> plan = plan_colors(None, Regions.from_labels(lab), seed=1)
     >>> [c.region_id for c in plan], plan[1].source

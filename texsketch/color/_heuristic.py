@@ -63,7 +63,7 @@ def processing_order(regions) -> list[int]:
     """Region ids largest first; ties broken by the smaller id.
 
     >>> import numpy as np
-    >>> from texsketch.segment import Regions
+    >>> from texsketch.segmentation import Regions
     >>> lab = np.array([[1, 2, 2], [3, 3, 3]], np.int32)
     >>> processing_order(Regions.from_labels(lab))
     [3, 2, 1]
@@ -201,7 +201,7 @@ def shape_iou(regions, a: int, b: int) -> float:
     left–right (a pair of eyes is a mirror pair); the larger of the two IoUs.
 
     >>> import numpy as np
-    >>> from texsketch.segment import Regions
+    >>> from texsketch.segmentation import Regions
     >>> lab = np.zeros((6, 12), np.int32); lab[1:4, 1:3] = 1; lab[1:4, 7:9] = 2
     >>> shape_iou(Regions.from_labels(lab), 1, 2)
     1.0

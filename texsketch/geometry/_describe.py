@@ -81,7 +81,7 @@ def _pool_along_boundary(values, coords, shape, radius: float):
 
 
 def _to_regions(regions):
-    from ..segment._regions import Regions
+    from ..segmentation._regions import Regions
 
     if isinstance(regions, Regions):
         return regions

@@ -69,8 +69,8 @@ def segment(
     preprocess_options : dict, optional
         Keyword arguments for :func:`preprocess`.
     **options
-        Back-end options (see ``texsketch.segment._lineart.candidate_labels`` and
-        ``texsketch.segment._sam.candidate_labels``).
+        Back-end options (see ``texsketch.segmentation._lineart.candidate_labels`` and
+        ``texsketch.segmentation._sam.candidate_labels``).
 
     Returns
     -------

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from texsketch.stylize import (
+from texsketch.stylization import (
     direction_vectors,
     dot_layer,
     gabor_kernel,

@@ -7,8 +7,8 @@ import pytest
 from scipy import ndimage as ndi
 
 from texsketch.errors import InputError
-from texsketch.segment._sam import resolve_overlaps
-from texsketch.segment._sam_amg import (
+from texsketch.segmentation._sam import resolve_overlaps
+from texsketch.segmentation._sam_amg import (
     SamMask,
     _near_crop_edge,
     _stability,
@@ -183,7 +183,7 @@ def test_resolve_overlaps_order_and_ties():
 
 
 def test_close_and_open_of_a_record():
-    from texsketch.segment._sam_amg import _morph
+    from texsketch.segmentation._sam_amg import _morph
 
     m = np.zeros((30, 40), bool)
     m[0:20, 0:16] = True  # touches the top and left image border
@@ -216,7 +216,7 @@ def test_close_and_open_of_a_record():
 def test_window_loses_nothing(size):
     # stability and the mask are computed inside a window around the low-res cells above the
     # lowest cutoff; outside it no upscaled logit may exceed that cutoff
-    from texsketch.segment._sam_amg import _upscale_logits, _window
+    from texsketch.segmentation._sam_amg import _upscale_logits, _window
 
     rng = np.random.default_rng(sum(size))
     low = np.full((256, 256), -1.5, np.float32)  # just below the cutoff: blends reach over

@@ -14,8 +14,8 @@ import numpy as np
 
 from ..color import hsl_to_rgb
 from ..errors import InputError
-from ..segment._postprocess import smooth_labels
-from ..segment._regions import label_edges
+from ..segmentation._postprocess import smooth_labels
+from ..segmentation._regions import label_edges
 from ._hash import hash2, to_unit
 from ._noise import fbm, multi_gabor, simplex2
 from ._primitives import (

@@ -5,7 +5,7 @@ import pytest
 from scipy import ndimage as ndi
 
 from texsketch.errors import InputError
-from texsketch.segment import Regions, finalize_labels, smooth_labels
+from texsketch.segmentation import Regions, finalize_labels, smooth_labels
 
 
 def lab3():

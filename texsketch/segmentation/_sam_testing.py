@@ -3,7 +3,7 @@
 Not part of the public API. Needs the ``onnx`` package (the ``sam`` extra), imported only when
 a model is built. Usable by any test that needs a working ``--segmenter sam`` without weights::
 
-    from texsketch.segment._sam_testing import make_decoder, make_encoder, scene
+    from texsketch.segmentation._sam_testing import make_decoder, make_encoder, scene
     sc = scene()
     enc, dec = make_encoder(), make_decoder(sc.shades)   # onnx.ModelProto; .SerializeToString()
 

@@ -1,6 +1,6 @@
 """The SAM back end, run end to end through onnxruntime on tiny stand-in models.
 
-The models (``texsketch/segment/_sam_testing.py``) have the real export's names and shapes;
+The models (``texsketch/segmentation/_sam_testing.py``) have the real export's names and shapes;
 the decoder's masks, IoUs and logit amplitudes are functions of the gray level under the
 prompt that the tests control, so each of SAM's filters is shown to keep or drop what it should.
 """
@@ -17,8 +17,8 @@ pytest.importorskip("onnxruntime")
 pytest.importorskip("onnx")
 
 from texsketch.errors import InputError  # noqa: E402
-from texsketch.segment import finalize_labels  # noqa: E402
-from texsketch.segment._sam import (  # noqa: E402
+from texsketch.segmentation import finalize_labels  # noqa: E402
+from texsketch.segmentation._sam import (  # noqa: E402
     PRESETS,
     SamConfig,
     candidate_labels,
@@ -27,7 +27,7 @@ from texsketch.segment._sam import (  # noqa: E402
     load_sam_models,
     resolve_overlaps,
 )
-from texsketch.segment._sam_testing import (  # noqa: E402
+from texsketch.segmentation._sam_testing import (  # noqa: E402
     make_decoder,
     make_encoder,
     reference_mask,
@@ -519,7 +519,7 @@ def test_presets_documented():
 
 def test_segment_method_sam(sc, model_files, monkeypatch):
     pytest.importorskip("texsketch.io")
-    import texsketch.segment as seg
+    import texsketch.segmentation as seg
 
     # the tiny decoder keys on exact gray levels, so bypass the bilateral filter
     monkeypatch.setattr(seg, "preprocess", lambda img, **kw: np.asarray(img, np.float32))

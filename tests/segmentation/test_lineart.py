@@ -8,8 +8,8 @@ import pytest
 
 from texsketch import samples
 from texsketch.errors import InputError
-from texsketch.segment import METHODS, preprocess, segment
-from texsketch.segment._lineart import trapped_ball_fill
+from texsketch.segmentation import METHODS, preprocess, segment
+from texsketch.segmentation._lineart import trapped_ball_fill
 
 
 def canvas(n=256):
@@ -152,7 +152,7 @@ def test_every_sample_has_regions(name):
 
 
 def test_fragment_chains_merge_downhill_into_the_large_region():
-    from texsketch.segment._lineart import _merge_fragments
+    from texsketch.segmentation._lineart import _merge_fragments
 
     labels = np.zeros((10, 30), np.int32)
     labels[:, :20] = 1  # large
@@ -165,7 +165,7 @@ def test_fragment_chains_merge_downhill_into_the_large_region():
 
 
 def test_isolated_small_pieces_merge_into_each_other_not_in_circles():
-    from texsketch.segment._lineart import _merge_fragments
+    from texsketch.segmentation._lineart import _merge_fragments
 
     labels = np.zeros((6, 6), np.int32)
     labels[:3, :3], labels[:3, 3:], labels[3:, :3], labels[3:, 3:] = 1, 2, 3, 4

@@ -617,7 +617,7 @@ def generate_masks(image: np.ndarray, models: SamModels, config: SamConfig | Non
     image : (H, W) or (H, W, 3) ndarray
         Float in [0, 1] (a grayscale sketch is replicated to RGB) or uint8 RGB.
     models : SamModels
-        From :func:`~texsketch.segment._sam_models.load_sam_models`.
+        From :func:`~texsketch.segmentation._sam_models.load_sam_models`.
     config : SamConfig, optional
         Default: SAM's settings.
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError
-from .segment._postprocess import soft_masks
+from .segmentation._postprocess import soft_masks
 
 __all__ = ["composite", "soft_masks", "screen"]
 
