@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError
+from .memory import check_memory
 from .segmentation._postprocess import soft_masks
 
 __all__ = ["composite", "soft_masks", "screen"]
@@ -69,6 +70,7 @@ def composite(
             f"composite: shapes differ (sketch {sketch.shape}, labels {labels.shape}, "
             f"rgb {rgb.shape})"
         )
+    check_memory("composite", labels.shape)
     h, w = labels.shape
     canvas = np.zeros((h, w, 3), np.float32)
     cover = np.zeros((h, w), np.float32)

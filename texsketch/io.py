@@ -6,6 +6,7 @@ A sketch is a ``(H, W) float32`` array in [0, 1] with 1 = paper white and 0 = in
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import os
 import tempfile
 import warnings
@@ -14,13 +15,20 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .memory import check_memory
 
-__all__ = ["load_sketch", "save_image", "atomic_path", "write_text", "MAX_PIXELS"]
+__all__ = ["load_sketch", "save_image", "save_labels", "atomic_path", "output_set",
+           "protect", "prepare_folder", "write_text", "MAX_PIXELS", "MAX_DECODE_BYTES"]
 
 #: Largest image (in pixels) :func:`load_sketch` decodes without ``max_side``:
 #: 64 megapixels (8192 × 8192). Larger files are refused as possible decompression
 #: bombs unless the caller asks for a downsampled load with ``max_side``.
 MAX_PIXELS = 8192 * 8192
+#: Hard ceiling on the memory of a file's decoded pixels, with or without ``max_side``:
+#: width × height × bytes per pixel as Pillow stores the file's mode (1 for 1-bit, gray
+#: and palette, 2 for 16-bit, 4 otherwise): 1 GiB = 32768² gray or 16384² RGB.
+MAX_DECODE_BYTES = 1 << 30
+_STRIP_BYTES = 32 << 20
 
 _FORMATS = ("PNG", "JPEG", "TIFF", "BMP", "WEBP", "MPO")
 
@@ -92,8 +100,29 @@ def _resize_area(gray: np.ndarray, max_side: int) -> np.ndarray:
     return cv2.resize(gray, size, interpolation=cv2.INTER_AREA)
 
 
+def _pil_bytes_per_pixel(mode: str) -> int:
+    """Bytes per pixel of Pillow's in-memory storage of ``mode``."""
+    if mode in ("1", "L", "P"):
+        return 1
+    if mode.startswith("I;16"):
+        return 2
+    return 4
+
+
+#: EXIF orientation → the transpose that undoes it (as ``ImageOps.exif_transpose``).
+_ORIENT = {2: "FLIP_LEFT_RIGHT", 3: "ROTATE_180", 4: "FLIP_TOP_BOTTOM", 5: "TRANSPOSE",
+           6: "ROTATE_270", 7: "TRANSVERSE", 8: "ROTATE_90"}
+
+
 def _read_file(path: Path, max_side: int | None) -> np.ndarray:
-    from PIL import Image, ImageOps, UnidentifiedImageError
+    """Decode a file to a gray float32 (H, W), downsampled while it is decoded.
+
+    Pillow keeps the decoded image in its own mode (1 byte per pixel for 1-bit, gray
+    and palette files); it is turned into float gray in row strips that are
+    block-averaged at once, so no full-size float array exists when ``max_side``
+    shrinks the image.
+    """
+    from PIL import Image, UnidentifiedImageError
 
     name = str(path)
     if not path.exists():
@@ -106,7 +135,7 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
         with warnings.catch_warnings():
             warnings.simplefilter("error", Image.DecompressionBombWarning)
             saved = Image.MAX_IMAGE_PIXELS
-            Image.MAX_IMAGE_PIXELS = None  # we apply our own, documented limit below
+            Image.MAX_IMAGE_PIXELS = None  # we apply our own, documented limits below
             try:
                 im = Image.open(path)
             finally:
@@ -127,9 +156,22 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
                     )
                 if max_side is not None and im.format == "JPEG":
                     im.draft("L", (max_side, max_side))  # decode big JPEGs at reduced size
+                dw, dh = im.size
+                need = dw * dh * _pil_bytes_per_pixel(im.mode)
+                if need > MAX_DECODE_BYTES:
+                    raise InputError(
+                        f"{name}: {w}x{h} {im.mode} pixels take {need / 2**30:.1f} GiB to "
+                        f"decode, above the ceiling of {MAX_DECODE_BYTES / 2**30:.1f} GiB "
+                        "that holds even with max_side (possible decompression bomb)"
+                    )
+                orientation = im.getexif().get(0x0112, 1)
+                size = None
+                if max_side is not None and max(dw, dh) > max_side:
+                    scale = max_side / max(dw, dh)
+                    size = (max(1, round(dh * scale)), max(1, round(dw * scale)))
+                check_memory("load", size or (dh, dw), name=name, extra_bytes=need)
                 im.load()
-                im = ImageOps.exif_transpose(im)
-                arr = _pil_to_unit(im)
+                gray = _decoded_to_gray(im, size)
     except InputError:
         raise
     except UnidentifiedImageError:
@@ -137,11 +179,66 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
     except (OSError, SyntaxError, ValueError) as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise InputError(f"{name}: cannot decode the image (truncated or corrupt: {msg})") from None
-    return arr
+    if orientation in _ORIENT:
+        gray = np.array(Image.fromarray(gray, "F").transpose(
+            getattr(Image.Transpose, _ORIENT[orientation])), np.float32)
+    return gray
 
 
-def _pil_to_unit(im) -> np.ndarray:
-    """A PIL image of any mode → float32 (H, W) or (H, W, C) in [0, 1]."""
+def _decoded_to_gray(im, size: tuple[int, int] | None) -> np.ndarray:
+    """A loaded PIL image → float32 gray in [0, 1], area-resampled to ``size`` (H, W).
+
+    Works in row strips of at most about :data:`_STRIP_BYTES` of float data: each
+    strip is resampled along x and added into the output rows it overlaps, with the
+    exact area weights of ``cv2.INTER_AREA`` (:func:`_area_weights`), so the result
+    is the area-downsampled image without a full-size float copy.
+    """
+    w, h = im.size
+    top = None
+    if im.mode in ("I", "F"):
+        hi = float(im.getextrema()[1])
+        top = (65535.0 if hi > 255 else 255.0) if im.mode == "I" else max(hi, 1.0)
+    rows = max(1, _STRIP_BYTES // max(1, w * 48))
+    if size is None or size == (h, w):
+        out = np.empty((h, w), np.float32)
+        for y0 in range(0, h, rows):
+            strip = im.crop((0, y0, w, min(h, y0 + rows)))
+            out[y0: y0 + strip.size[1]] = _flatten_channels(_pil_to_unit(strip, top))
+        return out
+    wy, wx = _area_weights(h, size[0]).tocsc(), _area_weights(w, size[1])
+    acc = np.zeros(size, np.float64)
+    for y0 in range(0, h, rows):
+        y1 = min(h, y0 + rows)
+        g = _flatten_channels(_pil_to_unit(im.crop((0, y0, w, y1)), top))
+        acc += wy[:, y0:y1] @ (wx @ g.T.astype(np.float64)).T  # (H', r) @ (r, W')
+    return acc.astype(np.float32)
+
+
+def _area_weights(n_in: int, n_out: int):
+    """(n_out, n_in) sparse matrix of area-resampling weights (rows sum to 1).
+
+    Output pixel i covers source [i·s, (i+1)·s), s = n_in / n_out; its weight on
+    source pixel j is the overlap of [j, j + 1) with that span, divided by s.
+    """
+    from scipy import sparse
+
+    s = n_in / n_out
+    lo = np.arange(n_out) * s
+    hi = lo + s
+    m = int(np.ceil(s)) + 1
+    j = np.floor(lo).astype(np.int64)[:, None] + np.arange(m)
+    overlap = np.minimum(j + 1, hi[:, None]) - np.maximum(j, lo[:, None])
+    keep = (overlap > 1e-12) & (j < n_in)
+    i = np.broadcast_to(np.arange(n_out)[:, None], j.shape)
+    return sparse.csr_matrix((overlap[keep] / s, (i[keep], j[keep])), shape=(n_out, n_in))
+
+
+def _pil_to_unit(im, top: float | None = None) -> np.ndarray:
+    """A PIL image of any mode → float32 (H, W) or (H, W, C) in [0, 1].
+
+    ``top`` is the value that maps to 1 for the ``I`` and ``F`` modes (default: from
+    this image's own maximum).
+    """
     mode = im.mode
     if mode == "P" or mode == "PA":
         im = im.convert("RGBA")
@@ -153,12 +250,14 @@ def _pil_to_unit(im) -> np.ndarray:
         return np.asarray(im, dtype=np.uint16).astype(np.float32) / 65535.0
     if mode == "I":
         arr = np.asarray(im).astype(np.float64)
-        top = 65535.0 if arr.max() > 255 else 255.0
+        if top is None:
+            top = 65535.0 if arr.max() > 255 else 255.0
         return np.clip(arr / top, 0, 1).astype(np.float32)
     if mode == "F":
         arr = np.asarray(im, np.float32)
-        top = float(arr.max())
-        return np.clip(arr / (top if top > 1.0 else 1.0), 0, 1)
+        if top is None:
+            top = max(float(arr.max()), 1.0)
+        return np.clip(arr / top, 0, 1)
     if mode in ("CMYK", "YCbCr", "LAB", "HSV", "RGBX", "RGBa", "La"):
         return np.asarray(im.convert("RGBA" if "a" in mode else "RGB"), np.float32) / 255.0
     return np.asarray(im.convert("RGBA"), np.float32) / 255.0
@@ -177,7 +276,13 @@ def load_sketch(source, *, max_side: int | None = None) -> np.ndarray:
         a transparent background.
     max_side : int, optional
         Downsample (area interpolation) so that the longer side is at most this.
-        Without it, files larger than :data:`MAX_PIXELS` are refused.
+        Without it, files larger than :data:`MAX_PIXELS` are refused. Files are
+        downsampled while they are decoded (JPEG at a reduced DCT scale; the others
+        stay in Pillow's 8-bit storage and are area-resampled in row strips), so no
+        full-size float copy exists;
+        files whose decoded pixels would exceed :data:`MAX_DECODE_BYTES` are refused
+        even with ``max_side``, and the load is checked against the memory budget
+        (:mod:`texsketch.memory`).
 
     Returns
     -------
@@ -198,7 +303,7 @@ def load_sketch(source, *, max_side: int | None = None) -> np.ndarray:
     if max_side is not None and (not isinstance(max_side, (int, np.integer)) or max_side < 1):
         raise InputError(f"max_side: expected a positive integer, got {max_side!r}")
     if isinstance(source, (str, os.PathLike)):
-        img = _read_file(Path(source), max_side)
+        gray = _read_file(Path(source), max_side)
         name = str(source)
     else:
         name = "sketch array"
@@ -209,11 +314,11 @@ def load_sketch(source, *, max_side: int | None = None) -> np.ndarray:
         if arr.dtype == object:
             raise InputError(f"{name}: cannot convert {type(source).__name__} to an image array")
         arr = _check_array(arr, name)
-        img = _to_unit_float(arr, name)
-    gray = _flatten_channels(img)
-    if max_side is not None:
-        gray = _resize_area(gray, int(max_side))
-    out = np.clip(gray, 0.0, 1.0).astype(np.float32, copy=True)
+        gray = _flatten_channels(_to_unit_float(arr, name))
+        if max_side is not None:
+            gray = _resize_area(gray, int(max_side))
+    # gray is always a new float32 array here (never the caller's), so clip in place
+    out = np.clip(gray, 0.0, 1.0, out=gray)
     if out.shape[0] == 0 or out.shape[1] == 0:
         raise InputError(f"{name}: the image has zero size {out.shape}")
     return out
@@ -264,6 +369,85 @@ def _read_umask() -> int:
 _UMASK = _read_umask()
 
 
+#: Output groups of :func:`output_set` (temporary → final paths awaiting their rename)
+#: and the paths no write may replace (:func:`protect`), per thread / task.
+_PENDING: contextvars.ContextVar = contextvars.ContextVar("texsketch_pending", default=None)
+_PROTECTED: contextvars.ContextVar = contextvars.ContextVar("texsketch_protected",
+                                                            default=frozenset())
+
+
+def _resolved(path) -> Path:
+    try:
+        return Path(path).resolve()
+    except (OSError, RuntimeError):
+        return Path(os.path.abspath(path))
+
+
+def _output_error(path: Path, e: OSError) -> InputError:
+    """An OSError while writing ``path`` → one line naming the path (or the folder)."""
+    why = e.strerror or type(e).__name__
+    if isinstance(e, FileExistsError | NotADirectoryError) and e.filename:
+        return InputError(f"{e.filename}: cannot create the folder, a file is in the way")
+    where = e.filename if e.filename and Path(e.filename).name != "" else path
+    if isinstance(e, PermissionError):
+        return InputError(f"{where}: cannot write here ({why})")
+    return InputError(f"{path}: cannot write the output ({why})")
+
+
+def prepare_folder(folder) -> Path:
+    """Create an output folder (and parents) or raise one line naming the obstacle."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"{folder}: exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise _output_error(folder, e) from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(f"{folder}: the folder is not writable")
+    return folder
+
+
+@contextlib.contextmanager
+def protect(paths):
+    """No :func:`atomic_path` write in the block may replace any of ``paths`` (inputs)."""
+    token = _PROTECTED.set(_PROTECTED.get() | {_resolved(p) for p in paths})
+    try:
+        yield
+    finally:
+        _PROTECTED.reset(token)
+
+
+@contextlib.contextmanager
+def output_set():
+    """Write a set of outputs all or nothing.
+
+    Every :func:`atomic_path` (so every :func:`save_image` / :func:`write_text`) inside
+    the block writes its temporary file as usual, but the renames onto the final names
+    wait until the block ends without an error; a failure anywhere (a full disk, a bad
+    array, an interrupt) removes all of them, so a reader never finds half a set.
+    """
+    pending: list[tuple[Path, Path]] = []
+    token = _PENDING.set(pending)
+    try:
+        yield
+    except BaseException:
+        for tmp, _ in pending:
+            tmp.unlink(missing_ok=True)
+        raise
+    finally:
+        _PENDING.reset(token)
+    done = 0
+    try:
+        for tmp, final in pending:
+            os.replace(tmp, final)
+            done += 1
+    except OSError as e:
+        for tmp, _ in pending[done:]:
+            tmp.unlink(missing_ok=True)
+        raise _output_error(pending[done][1], e) from None
+
+
 @contextlib.contextmanager
 def atomic_path(path):
     """A temporary path beside ``path`` that replaces it only if the block succeeds.
@@ -272,17 +456,40 @@ def atomic_path(path):
 
         with atomic_path("out/table.csv") as tmp:
             frame.to_csv(tmp)
+
+    OS errors (a read-only folder, a file where a folder should be, a full disk)
+    become one :class:`InputError` naming the path; an existing folder at ``path``
+    and a path protected by :func:`protect` (an input) are refused before anything
+    is written.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
+    if path.is_dir():
+        raise InputError(f"{path}: is a folder; expected a file name")
+    if _resolved(path) in _PROTECTED.get():
+        raise InputError(f"{path}: refusing to overwrite an input")
     try:
-        yield Path(tmp)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                                   suffix=path.suffix)
+    except OSError as e:
+        if path.parent.exists() and not path.parent.is_dir():
+            raise InputError(f"{path.parent}: exists and is not a folder") from None
+        raise _output_error(path, e) from None
+    os.close(fd)
+    tmp = Path(tmp)
+    pending = _PENDING.get()
+    try:
+        yield tmp
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; files get the usual mode
-        os.replace(tmp, path)
+        if pending is not None:
+            pending.append((tmp, path))
+        else:
+            os.replace(tmp, path)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise _output_error(path, e) from None
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 
@@ -322,4 +529,30 @@ def save_image(path, array, **save_options) -> Path:
     im = Image.fromarray(arr)
     with atomic_path(path) as tmp:
         im.save(tmp, format=Image.registered_extensions()[ext], **save_options)
+    return path
+
+
+def save_labels(path, labels) -> Path:
+    """Write a label map losslessly; returns the path written.
+
+    Up to 65535 regions: a 16-bit grayscale PNG at ``path``. More regions do not fit
+    16 bits, so the map is written as a 32-bit integer TIFF beside it instead
+    (``path`` with the suffix ``.tif``), never wrapped around.
+    """
+    from PIL import Image
+
+    path = Path(path)
+    lab = np.asarray(labels)
+    if lab.ndim != 2 or not np.issubdtype(lab.dtype, np.integer):
+        raise InputError(f"{path}: expected a 2-D integer label map, got {lab.dtype} {lab.shape}")
+    if lab.size and lab.min() < 0:
+        raise InputError(f"{path}: negative labels cannot be saved")
+    if not lab.size or lab.max() <= 65535:
+        return save_image(path, lab.astype(np.uint16))
+    if lab.max() > np.iinfo(np.int32).max:
+        raise InputError(f"{path}: labels above 2^31 - 1 cannot be saved")
+    path = path.with_suffix(".tif")
+    im = Image.fromarray(lab.astype(np.int32), "I")
+    with atomic_path(path) as tmp:
+        im.save(tmp, format="TIFF", compression="tiff_adobe_deflate")
     return path

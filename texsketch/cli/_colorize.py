@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ._colors import add_color_options, plan_kwargs
+from ._describe import FIELD_PNGS
 from ._segment import SEGMENT_OPTIONS, add_segment_options
 
 S = argparse.SUPPRESS
@@ -33,14 +34,12 @@ def save_result(result, out, name: str, *, intermediates: bool) -> None:
     """Write a Result's image (and optionally its intermediates) under ``out/name``."""
     import json
 
-    import numpy as np
-
-    from ..io import save_image, write_text
+    from ..io import save_image, save_labels, write_text
 
     save_image(out / f"{name}.png", result.image)
     if not intermediates:
         return
-    save_image(out / f"{name}_labels.png", result.regions.labels.astype(np.uint16))
+    save_labels(out / f"{name}_labels.png", result.regions.labels)
     save_image(out / f"{name}_flat.png", result.flat)
     for key, arr in result.fields.to_uint8().items():
         save_image(out / f"{name}_field_{key}.png", arr)
@@ -67,6 +66,10 @@ def run(args: argparse.Namespace) -> int:
     opts.update(seg)
     load = user_options(args, ("max_side",))
     out = Path(args.out)
+    if "style" in opts:  # a bad style file is one error for the run, naming the file
+        from ..styles import load_style
+
+        opts["style"] = load_style(opts["style"])
 
     def work(path, name):
         sketch = load_sketch(path, **load) if load else path
@@ -75,4 +78,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path} -> {out / name}.png ({len(result.regions)} regions, "
               f"{result.timings['total']:.2f} s)")
 
-    return for_each_input(args.inputs, "colorize", work)
+    def outputs(name):
+        files = [out / f"{name}.png"]
+        if args.save_intermediates:
+            files += [out / f"{name}_{k}" for k in ("labels.png", "labels.tif", "flat.png")]
+            files += [out / f"{name}_field_{k}.png" for k in FIELD_PNGS] + [out / f"{name}.json"]
+        return files
+
+    return for_each_input(args.inputs, "colorize", work, out=out, outputs=outputs)

@@ -129,6 +129,7 @@ def _use_swatch(mode: str, stream) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
+    import os
     import shutil
     import sys
     from pathlib import Path
@@ -142,6 +143,9 @@ def run(args: argparse.Namespace) -> int:
     from ._segment import SEGMENT_OPTIONS
 
     kw = plan_kwargs(args)
+    for flag, target in (("--json", args.json_out), ("--flat", args.flat)):
+        if target and target != "-" and (target.endswith(("/", os.sep)) or Path(target).is_dir()):
+            raise InputError(f"{flag} {target}: is a folder; expected a file name")
     sketch = load_sketch(args.input, **user_options(args, ("max_side",)))
     if args.labels:
         labels = _load_labels(args.labels)
@@ -159,17 +163,16 @@ def run(args: argparse.Namespace) -> int:
     if args.json_out == "-":
         print(plan.to_json())
         return 0
-    if args.json_out:
-        out = Path(args.json_out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(plan.to_json() + "\n", encoding="utf-8")
-    if args.flat:
-        import numpy as np
+    from ..io import output_set, protect, save_image, write_text
 
-        from ..io import save_image
+    with protect([args.input] + ([args.labels] if args.labels else [])), output_set():
+        if args.json_out:
+            write_text(args.json_out, plan.to_json() + "\n")
+        if args.flat:
+            import numpy as np
 
-        flat = plan.flat_image(regions.labels) * sketch[..., None]
-        save_image(args.flat, np.clip(np.rint(flat * 255), 0, 255).astype(np.uint8))
+            flat = plan.flat_image(regions.labels) * sketch[..., None]
+            save_image(args.flat, np.clip(np.rint(flat * 255), 0, 255).astype(np.uint8))
     tty = sys.stdout.isatty()
     width = shutil.get_terminal_size().columns if tty else None
     print(format_plan(plan, swatch=_use_swatch(args.swatch, sys.stdout), width=width))

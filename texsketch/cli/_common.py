@@ -7,33 +7,59 @@ from pathlib import Path
 
 from ..errors import InputError
 
-__all__ = ["iter_inputs", "progress", "stem"]
+__all__ = ["iter_inputs", "progress", "stem", "for_each_input", "dispatch", "IMAGE_EXTS"]
 
 
-def iter_inputs(paths) -> list[Path]:
-    """Expand the INPUT arguments: files as given, folders to their image files."""
-    exts = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
+IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
+
+
+def iter_inputs(paths, problems: list | None = None) -> list[Path]:
+    """Expand the INPUT arguments: files as given, folders to their image files.
+
+    A folder without image files is reported in ``problems`` (one line each) and
+    skipped, so the other inputs are still processed; without ``problems`` it raises.
+    """
     out: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            found = sorted(q for q in p.iterdir() if q.suffix.lower() in exts)
+            found = sorted(q for q in p.iterdir()
+                           if q.suffix.lower() in IMAGE_EXTS and q.is_file())
             if not found:
-                raise InputError(f"{p}: the folder holds no image files")
+                msg = f"{p}: the folder holds no image files"
+                if problems is None:
+                    raise InputError(msg)
+                problems.append(msg)
             out.extend(found)
         else:
             out.append(p)
     return out
 
 
-def stem(path: Path, taken: set) -> str:
-    """A unique output name for an input path."""
+def stem(path: Path, taken: set, outputs=None) -> str:
+    """A unique output name for an input path.
+
+    ``outputs(name)`` lists the files the name would produce; a name is taken when any
+    of them is in ``taken`` (which holds the inputs and the earlier outputs, resolved).
+    """
     name = path.stem or "sketch"
     base, k = name, 1
-    while name in taken:
+    while True:
+        files = {name} if outputs is None else {_resolve(p) for p in outputs(name)}
+        if not files & taken:
+            break
         k += 1
         name = f"{base}_{k}"
-    taken.add(name)
+    taken |= files
+    if outputs is None:
+        taken.add(name)
     return name
+
+
+def _resolve(p) -> Path:
+    try:
+        return Path(p).resolve()
+    except (OSError, RuntimeError):
+        return Path(p).absolute()
 
 
 def progress(items, *, label: str = "", stream=None, total: int | None = None):
@@ -58,35 +84,60 @@ def progress(items, *, label: str = "", stream=None, total: int | None = None):
         stream.flush()
 
 
-def for_each_input(inputs, command: str, work) -> int:
+def for_each_input(inputs, command: str, work, *, out=None, outputs=None) -> int:
     """Run ``work(path, name)`` for every INPUT; a bad input is reported and skipped.
 
-    ``name`` is a unique output stem per input. User errors (:class:`InputError`) of
-    one input do not stop the others; the return value is the exit code: 2 if any
-    input failed, else 0.
+    ``name`` is a unique output stem per input: with ``outputs(name)`` (the files a
+    name produces) no output of one input lands on another input or on another
+    input's output. ``out`` (the output folder) is created first, so an unusable
+    folder is one error for the whole run. Each input's outputs are written all or
+    nothing (:func:`texsketch.io.output_set`) and never over an input
+    (:func:`texsketch.io.protect`). User errors (:class:`InputError`) of one input do
+    not stop the others; the return value is the exit code: 2 if any input failed,
+    else 0.
     """
-    inputs = iter_inputs(inputs)
-    failed, taken = 0, set()
-    for path in progress(inputs, label=command):
-        name = stem(path, taken)
-        try:
-            work(path, name)
-        except InputError as e:
-            print(f"texsketch {command}: skipped: {e}", file=sys.stderr)
-            failed += 1
+    from ..io import output_set, prepare_folder, protect
+
+    if out is not None:
+        prepare_folder(out)
+    problems: list[str] = []
+    inputs = iter_inputs(inputs, problems)
+    for msg in problems:
+        print(f"texsketch {command}: skipped: {msg}", file=sys.stderr)
+    failed, taken = len(problems), {_resolve(p) for p in inputs}
+    with protect(inputs):
+        for path in progress(inputs, label=command):
+            name = stem(path, taken, outputs)
+            try:
+                with output_set():
+                    work(path, name)
+            except InputError as e:
+                msg = str(e) if str(path) in str(e) else f"{path}: {e}"
+                print(f"texsketch {command}: skipped: {msg}", file=sys.stderr)
+                failed += 1
     if failed:
-        print(f"texsketch {command}: {failed} of {len(inputs)} input(s) failed", file=sys.stderr)
+        total = len(inputs) + len(problems)
+        print(f"texsketch {command}: {failed} of {total} input(s) failed", file=sys.stderr)
     return 2 if failed else 0
 
 
 def dispatch(parser, argv, prog: str) -> int:
     """Parse ``argv`` and run the chosen command; user errors → one line, exit code 2."""
+    import warnings
+
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        # the message only: a user needs no Python source path and line number
+        print(f"{prog} {args.command}: warning: {message}", file=file or sys.stderr)
+
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = show
+            return int(args.func(args) or 0)
     except InputError as e:
         print(f"{prog} {args.command}: error: {e}", file=sys.stderr)
         return 2

@@ -89,7 +89,6 @@ def run(args: argparse.Namespace) -> int:
     if hasattr(args, "describe_method"):
         desc_opts["method"] = args.describe_method
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
 
     def work(path, name):
         regions = segment(load_sketch(path, **load_opts), **seg_opts)
@@ -98,4 +97,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path}: {len(regions)} regions, light α = {fields.light_angle:.3f} rad -> "
               f"{out / name}_{{{','.join(FIELD_PNGS)}}}.png, {name}_fields.npz")
 
-    return for_each_input(args.inputs, "describe", work)
+    def outputs(name):
+        return [out / f"{name}_{k}.png" for k in FIELD_PNGS] + [out / f"{name}_fields.npz"]
+
+    return for_each_input(args.inputs, "describe", work, out=out, outputs=outputs)

@@ -38,7 +38,8 @@ def register(sub) -> None:
         "segment",
         help="segment sketches into regions (16-bit label PNG + overlay PNG)",
         description="Segment sketches into closed regions (§3.1). Writes NAME_labels.png "
-        "(16-bit label map, 0 = no region) and NAME_overlay.png for each input.",
+        "(16-bit label map, 0 = no region; NAME_labels.tif, 32-bit, when there are more "
+        "than 65535 regions) and NAME_overlay.png for each input.",
     )
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="sketch files or folders")
     p.add_argument("-o", "--out", required=True, help="output folder")
@@ -49,7 +50,7 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from ..io import load_sketch, save_image
+    from ..io import load_sketch, save_image, save_labels
     from ..segmentation import segment
     from . import user_options
     from ._common import for_each_input
@@ -61,8 +62,12 @@ def run(args: argparse.Namespace) -> int:
     def work(path, name):
         sketch = load_sketch(path, **load_opts)
         regions = segment(sketch, **opts)
-        save_image(out / f"{name}_labels.png", regions.labels.astype("uint16"))
+        labels = save_labels(out / f"{name}_labels.png", regions.labels)
         save_image(out / f"{name}_overlay.png", regions.overlay(sketch))
-        print(f"{path}: {len(regions)} regions -> {out / name}_{{labels,overlay}}.png")
+        print(f"{path}: {len(regions)} regions -> {labels}, {out / name}_overlay.png")
 
-    return for_each_input(args.inputs, "segment", work)
+    def outputs(name):
+        return [out / f"{name}_labels.png", out / f"{name}_labels.tif",
+                out / f"{name}_overlay.png"]
+
+    return for_each_input(args.inputs, "segment", work, out=out, outputs=outputs)

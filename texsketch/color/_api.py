@@ -109,6 +109,9 @@ def plan_colors(
     if seed < 0:
         raise InputError(f"seed: must be >= 0, got {seed}")
     img = _check_inputs(sketch, regions, need_sketch=(method == "vlm"))
+    from ..memory import check_memory
+
+    check_memory("plan_colors", regions.shape)
     if method == "heuristic":
         from ._heuristic import plan_heuristic
 

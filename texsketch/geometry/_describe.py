@@ -17,6 +17,7 @@ from ..constants import (
     SPAN_RADIUS,
 )
 from ..errors import InputError
+from ..memory import check_memory
 from ._boundary import _boundary_features, _check_feature_params, _is_real
 from ._fields import Fields
 from ._nearest import JFA_PASSES, METHODS, _nearest_planes, inner_boundary
@@ -197,6 +198,7 @@ def describe(
     True
     """
     regions = _to_regions(regions)
+    check_memory("describe", regions.shape)
     if method not in METHODS:
         raise InputError(f"method: expected 'edt' or 'jfa', got {method!r}")
     if passes not in JFA_PASSES:

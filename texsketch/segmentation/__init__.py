@@ -13,6 +13,7 @@ import warnings
 import numpy as np
 
 from ..errors import InputError
+from ..memory import check_memory
 from ._postprocess import finalize_labels, smooth_labels
 from ._preprocess import preprocess
 from ._regions import Region, Regions
@@ -82,6 +83,7 @@ def segment(
     if method not in METHODS:
         raise InputError(f"method: unknown segmenter {method!r}; valid: {', '.join(METHODS)}")
     img = load_sketch(sketch)
+    check_memory("segment", (img.shape[0] + 2 * max(margin, 0), img.shape[1] + 2 * max(margin, 0)))
     if margin < 0:
         raise InputError(f"margin: must be ≥ 0, got {margin}")
     pre = preprocess(img, **(preprocess_options or {}))

@@ -222,39 +222,72 @@ def load_style(style="base", **overrides) -> Style:
     return _load(style, overrides, depth=0)
 
 
-def _load(style, overrides, depth) -> Style:
+def _read_style_file(path: Path) -> str:
+    if not path.is_file():
+        raise InputError(f"{path}: no such style file")
+    try:
+        raw = path.read_bytes()
+    except OSError as e:
+        raise InputError(f"{path}: cannot read the style file ({e.strerror})") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError(f"{path}: not UTF-8 text (byte {e.start}); TOML files are UTF-8") from None
+
+
+def _load(style, overrides, depth, folder: Path | None = None) -> Style:
+    """``folder``: where a relative ``extends`` path of the including file is resolved."""
     if depth > 8:
         raise InputError("style: 'extends' chain is too deep (a cycle?)")
     if isinstance(style, Style):
         return style.replace(**overrides) if overrides else style
+    here = None
     if isinstance(style, dict):
         data, origin = dict(style), "style"
-    else:
+    elif isinstance(style, str | Path) or hasattr(style, "__fspath__"):
         text_path = Path(style)
+        if folder is not None and not text_path.is_absolute():
+            text_path = folder / text_path
         if isinstance(style, str) and style in preset_names():
             origin = f"preset {style!r}"
             text = resources.files(__name__).joinpath(f"{style}.toml").read_text("utf-8")
         elif text_path.suffix == ".toml" or text_path.exists():
-            if not text_path.is_file():
-                raise InputError(f"{text_path}: no such style file")
             origin = str(text_path)
-            text = text_path.read_text("utf-8")
+            text = _read_style_file(text_path)
+            here = text_path.parent
         else:
             raise InputError(
                 f"style {style!r}: unknown; presets: {', '.join(preset_names())} "
                 "(or give a .toml file)"
             )
         data = _read_toml(text, origin)
+    else:
+        raise InputError(
+            f"style: expected a preset name, a .toml path, a Style or a dict, got {style!r}"
+        )
     data = _flatten(data)
     parent = data.pop("extends", None)
-    base = _load(parent, {}, depth + 1) if parent else Style()
+    if parent is not None and not (isinstance(parent, str) and parent):
+        raise InputError(
+            f"{origin}: 'extends' must be a preset name or a .toml path, got {parent!r}"
+        )
+    try:
+        base = _load(parent, {}, depth + 1, here) if parent else Style()
+    except InputError as e:
+        msg = str(e)
+        raise InputError(msg if msg.startswith(origin) else f"{origin}: {msg}") from None
     fields = {f.name for f in dataclasses.fields(Style)}
     for k in data:
         if k not in fields:
             raise InputError(f"{origin}: unknown style parameter {k!r}")
     if "name" not in data and not isinstance(style, Style | dict):
         data["name"] = Path(str(style)).stem
-    return base.replace(**(data | overrides))
+    try:
+        return base.replace(**(data | overrides))
+    except InputError as e:
+        if origin == "style" or str(e).startswith(origin):
+            raise
+        raise InputError(f"{origin}: {e}") from None
 
 
 def list_styles() -> list[tuple[str, str]]:

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..color import hsl_to_rgb
 from ..errors import InputError
+from ..memory import check_memory
 from ..segmentation._postprocess import smooth_labels
 from ..segmentation._regions import label_edges
 from ._hash import hash2, to_unit
@@ -162,6 +163,7 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
 
     st = load_style(style)
     labels = np.asarray(regions.labels)
+    check_memory("stylize", labels.shape)
     if fields.shape != labels.shape:
         raise InputError(f"fields: shape {fields.shape} does not match regions {labels.shape}")
     h, w = labels.shape
