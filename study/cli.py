@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 
 __all__ = ["main", "build_parser"]
@@ -43,8 +44,10 @@ def build_parser(prog="study") -> argparse.ArgumentParser:
     d.add_argument("--method", action="append", type=_method, required=True, metavar="NAME=DIR",
                    help="a method's output directory (repeat; report order)")
     d.add_argument("--sketches", required=True, metavar="DIR", help="input sketches")
-    d.add_argument("--samples", type=int, default=15, help="sketches to use (15)")
-    d.add_argument("--participants", type=int, default=40, help="participant slots (40)")
+    d.add_argument("--samples", type=int, default=STUDY_SAMPLES,
+                   help=f"sketches to use ({STUDY_SAMPLES})")
+    d.add_argument("--participants", type=int, default=STUDY_PARTICIPANTS,
+                   help=f"participant slots ({STUDY_PARTICIPANTS})")
     d.add_argument("--seed", type=int, default=0, help="random seed (0)")
     d.add_argument("--attention-checks", type=int, default=2, help="instructed-response items (2)")
     d.add_argument("--title", default="Rating colored sketches", help="form title")
@@ -82,8 +85,8 @@ def build_parser(prog="study") -> argparse.ArgumentParser:
     m = sub.add_parser("simulate", help="a synthetic study (marked simulated)")
     m.add_argument("--like-paper", action="store_true", required=True,
                    help="expected means = the paper's Table 1 (the only model so far)")
-    m.add_argument("--participants", type=int, default=40)
-    m.add_argument("--samples", type=int, default=15)
+    m.add_argument("--participants", type=int, default=STUDY_PARTICIPANTS)
+    m.add_argument("--samples", type=int, default=STUDY_SAMPLES)
     m.add_argument("--inattentive", type=int, default=0,
                    help="extra random raters who fail the attention checks (0)")
     m.add_argument("--seed", type=int, default=0)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 from texsketch.io import write_text
 
@@ -143,8 +144,8 @@ def design_study(
     *,
     sketches,
     out_dir,
-    samples=15,
-    participants=40,
+    samples=STUDY_SAMPLES,
+    participants=STUDY_PARTICIPANTS,
     seed=0,
     attention_checks=2,
     title="Rating colored sketches",

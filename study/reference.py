@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 
+from texsketch.constants import STUDY_SCALE
+
 __all__ = [
     "CRITERIA",
     "Criterion",
@@ -83,7 +85,7 @@ CRITERIA = (
 
 #: The rating scale and the paper's anchor words (§4).
 SCALE = (1, 5)
-SCALE_LABELS = {1: "poor", 2: "fair", 3: "average", 4: "good", 5: "excellent"}
+SCALE_LABELS = STUDY_SCALE
 #: The methods in the order of Table 1's rows.
 PAPER_METHODS = ("ColorizeDiffusionXL", "SketchDeco", "Ours")
 

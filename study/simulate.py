@@ -23,6 +23,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 
 from .reference import criterion_keys, load_reference
@@ -69,7 +70,7 @@ def rating_sd(mu, sd):
     return np.sqrt(np.maximum((p * k**2).sum(-1) - m**2, 0.0))
 
 
-def like_paper_parameters(*, participants=40, samples=15):
+def like_paper_parameters(*, participants=STUDY_PARTICIPANTS, samples=STUDY_SAMPLES):
     """Latent ``mu`` and ``sd`` per method and criterion matching the paper (Table 1).
 
     Returns
@@ -112,7 +113,8 @@ def _like_paper(participants, samples):
     return out
 
 
-def simulate_study(*, participants=40, samples=15, seed=0, shares=SHARES, inattentive=0):
+def simulate_study(*, participants=STUDY_PARTICIPANTS, samples=STUDY_SAMPLES, seed=0,
+                   shares=SHARES, inattentive=0):
     """A synthetic study shaped like the paper's (3 methods x 5 criteria, 1-5 ratings).
 
     Parameters
@@ -233,7 +235,8 @@ def simulate_cells(n_studies, *, participants, samples, mu, sd_participant, sd_s
     return y, truth
 
 
-def coverage(n_studies=500, *, participants=40, samples=15, mu=3.4, sd_participant=0.6,
+def coverage(n_studies=500, *, participants=STUDY_PARTICIPANTS, samples=STUDY_SAMPLES, mu=3.4,
+             sd_participant=0.6,
              sd_sample=0.0, sd_noise=1.0, fixed_samples=False, level=0.95, n_boot=1000,
              seed=0):
     """Coverage of the naive, clustered-bootstrap and mixed intervals over simulated studies.

@@ -13,6 +13,7 @@ import numpy as np
 
 from .errors import InputError
 from .segmentation._postprocess import soft_masks
+from .styles import Style
 
 __all__ = ["composite", "soft_masks", "screen"]
 
@@ -31,9 +32,9 @@ def composite(
     labels,
     rgb,
     *,
-    mask_sigma: float = 0.7,
-    boundary_strength: float = 0.25,
-    line_blend: float = 1.0,
+    mask_sigma: float = Style.mask_sigma,
+    boundary_strength: float = Style.boundary_strength,
+    line_blend: float = Style.line_blend,
     paper=(1.0, 1.0, 1.0),
 ) -> np.ndarray:
     """Composite the stylized colour into the final image (§3.5).

@@ -24,19 +24,12 @@ TAU_P = 0.8
 #: Offset of the direction-field sample position p' = p - ½·u(p) (§3.4.1).
 DIR_SAMPLE_OFFSET = 0.5
 
-# §3.2 Semantic color assignment ---------------------------------------------------
-#: Hue range in degrees and saturation/lightness range of the HSL color space (§3.2).
-HUE_RANGE = (0.0, 360.0)
-SL_RANGE = (0.0, 1.0)
-
 # §4 User study ----------------------------------------------------------------------
+#: Participants C and sketches per participant of the paper's study (§4).
 STUDY_PARTICIPANTS = 40
 STUDY_SAMPLES = 15
+#: The five-point rating scale of §4.
 STUDY_SCALE = {1: "poor", 2: "fair", 3: "average", 4: "good", 5: "excellent"}
-
-# Conventions -------------------------------------------------------------------------
-#: Paper white in a sketch: 1.0 = white, 0.0 = ink.
-PAPER_WHITE = 1.0
 
 # §3.3 choices where the paper gives no value (documented in docs/geometry.md) -------
 #: Ring radius R of the ring-intersection curvature (§3.3.2), in pixels.

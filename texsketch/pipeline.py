@@ -8,7 +8,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import __version__
+from ._checks import check_choice, check_seed, keyword_names
+from .color import METHOD_OPTIONS, parse_colors_option, plan_colors
+from .compositing import composite
 from .errors import InputError
+from .geometry import describe
+from .io import load_sketch
+from .segmentation import segment
+from .segmentation._lineart import candidate_labels as lineart_options
+from .segmentation._sam import candidate_labels as sam_options
+from .segmentation._sam_amg import SamConfig
+from .styles import Style, load_style
+from .stylization import stylize
 
 __all__ = ["colorize", "Result", "RENDERERS"]
 
@@ -58,31 +70,11 @@ class Result:
         return np.clip(np.rint(rgb * 255), 0, 255).astype(np.uint8)
 
 
-def _keywords(*functions) -> set[str]:
-    """Keyword parameters of stage functions (their signatures are the one source)."""
-    import inspect
-
-    names = set()
-    for f in functions:
-        for p in inspect.signature(f).parameters.values():
-            if p.kind is p.KEYWORD_ONLY:
-                names.add(p.name)
-    return names
-
-
 def _split_overrides(overrides: dict):
     """Route ``colorize(**overrides)`` to the stage whose function takes each name."""
-    from .color import METHOD_OPTIONS
-    from .geometry import describe
-    from .segmentation import segment
-    from .segmentation._lineart import candidate_labels as lineart_options
-    from .segmentation._sam import candidate_labels as sam_options
-    from .segmentation._sam_amg import SamConfig
-    from .styles import Style
-
-    seg_keys = (_keywords(segment, lineart_options, sam_options)
+    seg_keys = (set(keyword_names(segment, lineart_options, sam_options))
                 | set(SamConfig.__dataclass_fields__)) - {"method"}
-    desc_keys = _keywords(describe) - {"seed", "method"}
+    desc_keys = set(keyword_names(describe)) - {"seed", "method"}
     style_keys = set(Style.__dataclass_fields__)
     color_keys = set().union(*METHOD_OPTIONS.values())
     seg, desc, sty, col = {}, {}, {}, {}
@@ -142,19 +134,8 @@ def colorize(
     -------
     Result
     """
-    from . import __version__
-    from .color import parse_colors_option, plan_colors
-    from .compositing import composite
-    from .geometry import describe
-    from .io import load_sketch
-    from .segmentation import segment
-    from .styles import load_style
-    from .stylization import stylize
-
-    if renderer not in RENDERERS:
-        raise InputError(f"renderer: unknown {renderer!r}; valid: {', '.join(RENDERERS)}")
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise InputError(f"seed: expected a non-negative integer, got {seed!r}")
+    check_choice(renderer, "renderer", RENDERERS)
+    seed = check_seed(seed)
     seg_kw, desc_kw, sty_kw, col_kw = _split_overrides(overrides)
     st = load_style(style, **sty_kw)
     img = load_sketch(sketch)

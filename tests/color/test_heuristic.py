@@ -222,8 +222,11 @@ def test_empty_partition_gives_empty_plan():
     [
         ({"method": "crayon"}, r"method: unknown color planner 'crayon'; valid: heuristic, vlm"),
         ({"palete": ["#fff"]}, r"palete: not an option of the 'heuristic' planner"),
-        ({"seed": -1}, r"seed: must be >= 0"),
-        ({"seed": "x"}, r"seed: expected an integer"),
+        ({"seed": -1}, r"seed: expected a non-negative integer, got -1"),
+        ({"seed": "x"}, r"seed: expected a non-negative integer, got 'x'"),
+        ({"seed": 3.7}, r"seed: expected a non-negative integer, got 3.7"),
+        ({"seed": True}, r"seed: expected a non-negative integer, got True"),
+        ({"seed": "3"}, r"seed: expected a non-negative integer, got '3'"),
         ({"scheme": "rainbow"}, r"scheme: unknown harmony 'rainbow'"),
         ({"scheme": "curated:mauve"}, r"scheme: unknown curated palette 'curated:mauve'"),
         ({"lightness": (0.9, 0.2)}, r"lightness: expected 0.0 <= min <= max <= 1.0"),

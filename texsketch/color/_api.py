@@ -2,26 +2,34 @@
 
 from __future__ import annotations
 
+from .._checks import check_choice, check_options, check_seed, keyword_names
 from ..errors import InputError
+from ._heuristic import plan_heuristic
+from ._image import as_sketch
 from ._plan import ColorPlan
+from ._user import plan_palette, plan_user
+from ._vlm import plan_vlm
 
 __all__ = ["plan_colors", "parse_colors_option", "METHODS", "METHOD_OPTIONS"]
 
-#: Planner back ends.
-METHODS = ("heuristic", "vlm", "palette", "user")
+#: Planner back ends: name -> function.
+_PLANNERS = {
+    "heuristic": plan_heuristic,
+    "vlm": plan_vlm,
+    "palette": plan_palette,
+    "user": plan_user,
+}
+METHODS = tuple(_PLANNERS)
 
-_HEURISTIC_OPTIONS = (
-    "category", "scheme", "contrast", "saturation", "lightness", "tones", "share_similar", "gap",
-)
-#: Keyword options each back end accepts (besides ``seed``).
+#: Arguments ``plan_colors`` passes itself (not user options).
+_INTERNAL = ("seed", "exclude")
+_HEURISTIC_OPTIONS = tuple(n for n in keyword_names(plan_heuristic) if n not in _INTERNAL)
+#: Keyword options each back end accepts (besides ``seed``), read from the back ends'
+#: signatures; those taking ``**heuristic_options`` also take the heuristic's.
 METHOD_OPTIONS = {
-    "heuristic": _HEURISTIC_OPTIONS,
-    "vlm": _HEURISTIC_OPTIONS + (
-        "base_url", "model", "api_key", "timeout", "cache_dir", "max_side", "max_retries",
-        "max_tokens", "temperature", "response_format", "backoff", "client",
-    ),
-    "palette": ("palette", "reference", "k", "order", "contrast", "gap"),
-    "user": _HEURISTIC_OPTIONS + ("colors", "scribble"),
+    name: tuple(n for n in keyword_names(fn) if n not in _INTERNAL)
+    + (_HEURISTIC_OPTIONS if name in ("vlm", "user") else ())
+    for name, fn in _PLANNERS.items()
 }
 
 
@@ -32,8 +40,6 @@ def _check_inputs(sketch, regions, *, need_sketch: bool):
         if need_sketch:
             raise InputError("sketch: the 'vlm' planner needs the sketch image, got None")
         return None
-    from ._image import as_sketch
-
     img = as_sketch(sketch)
     if img.shape != tuple(regions.labels.shape):
         raise InputError(
@@ -88,42 +94,19 @@ def plan_colors(
     >>> [c.region_id for c in plan], plan[1].source
     ([1, 2], 'heuristic')
     """
-    if method not in METHODS:
-        raise InputError(f"method: unknown color planner {method!r}; valid: {', '.join(METHODS)}")
+    check_choice(method, "method", METHODS, "color planner")
     # None means "not given": pipelines can pass e.g. category=None to every planner
     known = {n for names in METHOD_OPTIONS.values() for n in names}
     options = {
         k: v for k, v in options.items()
         if not (v is None and k in known and k not in METHOD_OPTIONS[method])
     }
-    unknown = sorted(set(options) - set(METHOD_OPTIONS[method]))
-    if unknown:
-        raise InputError(
-            f"{unknown[0]}: not an option of the {method!r} planner; valid: "
-            f"{', '.join(METHOD_OPTIONS[method])}"
-        )
-    try:
-        seed = int(seed)
-    except (TypeError, ValueError):
-        raise InputError(f"seed: expected an integer, got {seed!r}") from None
-    if seed < 0:
-        raise InputError(f"seed: must be >= 0, got {seed}")
+    check_options(options, METHOD_OPTIONS[method], where=f"the {method!r} planner")
+    seed = check_seed(seed)
     img = _check_inputs(sketch, regions, need_sketch=(method == "vlm"))
-    if method == "heuristic":
-        from ._heuristic import plan_heuristic
-
-        return plan_heuristic(regions, seed=seed, **options)
     if method == "vlm":
-        from ._vlm import plan_vlm
-
         return plan_vlm(img, regions, seed=seed, **options)
-    if method == "palette":
-        from ._user import plan_palette
-
-        return plan_palette(regions, seed=seed, **options)
-    from ._user import plan_user
-
-    return plan_user(regions, seed=seed, **options)
+    return _PLANNERS[method](regions, seed=seed, **options)
 
 
 #: ``--colors`` spec prefix → (method, keyword of the argument).

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from .._checks import check_seed
 from ..constants import (
     ALPHA_RANGE,
     BOX_BLUR,
@@ -48,10 +49,8 @@ def light_angle_from_seed(seed=0) -> float:
     """
     if isinstance(seed, np.random.SeedSequence):
         ss = seed
-    elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
-        ss = np.random.SeedSequence(int(seed))
     else:
-        raise InputError(f"seed: expected a non-negative integer, got {seed!r}")
+        ss = np.random.SeedSequence(check_seed(seed))
     lo, hi = ALPHA_RANGE
     return float(np.random.default_rng(ss).uniform(lo, hi))
 

@@ -12,10 +12,15 @@ import warnings
 
 import numpy as np
 
-from ..errors import InputError
+from .._checks import check_choice, check_options, keyword_names
+from ..io import load_sketch
+from ._lineart import candidate_labels as _lineart_candidates
 from ._postprocess import finalize_labels, smooth_labels
 from ._preprocess import preprocess
 from ._regions import Region, Regions
+from ._settings import LineartSettings, PreprocessSettings, SegmentSettings
+
+_D = SegmentSettings
 
 __all__ = [
     "segment",
@@ -25,6 +30,9 @@ __all__ = [
     "METHODS",
     "finalize_labels",
     "smooth_labels",
+    "SegmentSettings",
+    "LineartSettings",
+    "PreprocessSettings",
 ]
 
 #: Back ends: name -> (module, function returning a candidate label map).
@@ -38,10 +46,10 @@ def segment(
     sketch,
     *,
     method: str = "lineart",
-    min_area: int = 64,
-    drop_border: bool = True,
-    smooth_sigma: float = 1.0,
-    margin: int = 8,
+    min_area: int = _D.min_area,
+    drop_border: bool = _D.drop_border,
+    smooth_sigma: float = _D.smooth_sigma,
+    margin: int = _D.margin,
     preprocess_options: dict | None = None,
     **options,
 ) -> Regions:
@@ -77,21 +85,28 @@ def segment(
     Regions
         Possibly empty (with a :class:`UserWarning`) when the sketch has no closed region.
     """
-    from ..io import load_sketch
+    check_choice(method, "method", METHODS, "segmenter")
+    cfg = SegmentSettings(min_area=min_area, drop_border=drop_border,
+                          smooth_sigma=smooth_sigma, margin=margin)
+    margin = cfg.margin
+    pre_options = dict(preprocess_options or {})
+    check_options(pre_options, PreprocessSettings.names(), where="preprocess")
+    if method == "lineart":
+        LineartSettings.from_options(**options)  # checked before the work starts
+        backend = _lineart_candidates
+    else:  # the SAM back end imports onnxruntime: only when asked for
+        modname, fname = METHODS[method]
+        backend = getattr(importlib.import_module(modname, __name__), fname)
+        from ._sam_amg import SamConfig
 
-    if method not in METHODS:
-        raise InputError(f"method: unknown segmenter {method!r}; valid: {', '.join(METHODS)}")
+        check_options(options, keyword_names(backend) + tuple(SamConfig.__dataclass_fields__),
+                      where=f"the {method!r} segmenter")
     img = load_sketch(sketch)
-    if margin < 0:
-        raise InputError(f"margin: must be ≥ 0, got {margin}")
-    pre = preprocess(img, **(preprocess_options or {}))
+    pre = preprocess(img, **pre_options)
     pre = np.pad(pre, margin, mode="constant", constant_values=1.0)
-    modname, fname = METHODS[method]
-    backend = getattr(importlib.import_module(modname, __name__), fname)
     candidates = backend(pre, **options)
-    labels = finalize_labels(
-        candidates, min_area=min_area, drop_border=drop_border, smooth_sigma=smooth_sigma
-    )
+    labels = finalize_labels(candidates, min_area=cfg.min_area, drop_border=cfg.drop_border,
+                             smooth_sigma=cfg.smooth_sigma)
     if margin:  # the margin is paper, so cropping it never removes a region
         labels = np.ascontiguousarray(labels[margin:-margin, margin:-margin])
     params = {

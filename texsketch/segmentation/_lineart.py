@@ -15,11 +15,14 @@ import numpy as np
 from scipy import ndimage as ndi
 
 from ..errors import InputError
+from ._settings import LineartSettings
+
+_D = LineartSettings
 
 __all__ = ["candidate_labels", "ink_mask", "trapped_ball_fill"]
 
 
-def ink_mask(sketch, *, ink_threshold: float = 0.6) -> np.ndarray:
+def ink_mask(sketch, *, ink_threshold: float = _D.ink_threshold) -> np.ndarray:
     """Pixels darker than ``ink_threshold`` (sketch in [0, 1], 1 = white) are ink."""
     if not 0.0 < ink_threshold < 1.0:
         raise InputError(f"ink_threshold: must lie in (0, 1), got {ink_threshold}")
@@ -39,7 +42,7 @@ def _disk(r: int) -> np.ndarray:
     return (x * x + y * y <= r * r).astype(np.uint8)
 
 
-def trapped_ball_fill(free: np.ndarray, radii=(6, 4, 3, 2)) -> np.ndarray:
+def trapped_ball_fill(free: np.ndarray, radii=_D.radii) -> np.ndarray:
     """Label the free (non-ink) space with trapped balls of decreasing radius.
 
     Parameters
@@ -239,12 +242,12 @@ def _assign_lines(labels: np.ndarray, ink: np.ndarray) -> np.ndarray:
 def candidate_labels(
     sketch,
     *,
-    ink_threshold: float = 0.6,
-    radii=(6, 4, 3, 2),
-    merge_area: int = 24,
-    contact_ratio: float = 0.6,
-    open_width: float = 7.0,
-    assign_lines: bool = True,
+    ink_threshold: float = _D.ink_threshold,
+    radii=_D.radii,
+    merge_area: int = _D.merge_area,
+    contact_ratio: float = _D.contact_ratio,
+    open_width: float = _D.open_width,
+    assign_lines: bool = _D.assign_lines,
 ) -> np.ndarray:
     """Candidate regions of a (preprocessed) line drawing, background included.
 
@@ -277,13 +280,14 @@ def candidate_labels(
     (H, W) ndarray of int32
         0 = unassigned ink (only when ``assign_lines`` is False).
     """
-    if merge_area < 0:
-        raise InputError(f"merge_area: must be ≥ 0, got {merge_area}")
-    ink = ink_mask(sketch, ink_threshold=ink_threshold)
+    cfg = LineartSettings(ink_threshold=ink_threshold, radii=radii, merge_area=merge_area,
+                          contact_ratio=contact_ratio, open_width=open_width,
+                          assign_lines=assign_lines)
+    ink = ink_mask(sketch, ink_threshold=cfg.ink_threshold)
     free = ~ink
-    labels = trapped_ball_fill(free, radii)
-    labels = _merge_fragments(labels, free, merge_area)
-    labels = _merge_constrictions(labels, free, contact_ratio, open_width)
-    if assign_lines:
+    labels = trapped_ball_fill(free, cfg.radii)
+    labels = _merge_fragments(labels, free, cfg.merge_area)
+    labels = _merge_constrictions(labels, free, cfg.contact_ratio, cfg.open_width)
+    if cfg.assign_lines:
         labels = _assign_lines(labels, ink)
     return labels

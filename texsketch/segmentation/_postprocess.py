@@ -6,10 +6,14 @@ adjacency, and are subsequently smoothed to remove aliasing artifacts."
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 from scipy import ndimage as ndi
 
-from ..errors import InputError
+from .._checks import check_number
+from ._settings import MAX_SMOOTH_SIGMA, SegmentSettings
+
+_D = SegmentSettings
 
 __all__ = ["finalize_labels", "smooth_labels", "soft_masks"]
 
@@ -17,8 +21,7 @@ __all__ = ["finalize_labels", "smooth_labels", "soft_masks"]
 def soft_masks(labels, *, sigma: float = 0.7):
     """Yield ``(region_id, (ys, xs), mask)``: each region's anti-aliased mask in its
     bounding box (padded by 3σ), a Gaussian-blurred indicator in [0, 1]."""
-    import cv2
-
+    sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
     labels = np.asarray(labels)
     h, w = labels.shape
     pad = int(np.ceil(3 * sigma)) + 1
@@ -33,7 +36,7 @@ def soft_masks(labels, *, sigma: float = 0.7):
         yield i, (ys, xs), m
 
 
-def smooth_labels(labels: np.ndarray, *, sigma: float = 1.0) -> np.ndarray:
+def smooth_labels(labels: np.ndarray, *, sigma: float = _D.smooth_sigma) -> np.ndarray:
     """Soft-majority smoothing of a label map.
 
     Every label (background 0 included) is blurred as an indicator image with a
@@ -46,12 +49,9 @@ def smooth_labels(labels: np.ndarray, *, sigma: float = 1.0) -> np.ndarray:
     (0, 1)
     """
     labels = np.asarray(labels)
-    if sigma < 0:
-        raise InputError(f"sigma: must be ≥ 0, got {sigma}")
+    sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
     if sigma == 0:
         return labels.copy()
-    import cv2
-
     best = cv2.GaussianBlur((labels == 0).astype(np.float32), (0, 0), sigma,
                             borderType=cv2.BORDER_REPLICATE)
     out = np.zeros_like(labels)
@@ -65,9 +65,9 @@ def smooth_labels(labels: np.ndarray, *, sigma: float = 1.0) -> np.ndarray:
 def finalize_labels(
     labels: np.ndarray,
     *,
-    min_area: int = 64,
-    drop_border: bool = True,
-    smooth_sigma: float = 1.0,
+    min_area: int = _D.min_area,
+    drop_border: bool = _D.drop_border,
+    smooth_sigma: float = _D.smooth_sigma,
 ) -> np.ndarray:
     """Area filter, border-adjacency filter and smoothing (§3.1), then relabel 1..N.
 
@@ -88,13 +88,13 @@ def finalize_labels(
     (H, W) ndarray of int32
         Consecutive labels 1..N in order of first appearance in raster order.
     """
-    if min_area < 0:
-        raise InputError(f"min_area: must be ≥ 0, got {min_area}")
+    cfg = SegmentSettings(min_area=min_area, drop_border=drop_border, smooth_sigma=smooth_sigma)
+    min_area = cfg.min_area
     lab = np.asarray(labels).astype(np.int32, copy=True)
-    if drop_border and lab.size:
+    if cfg.drop_border and lab.size:
         border = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
         lab[np.isin(lab, border[border > 0])] = 0
-    lab = smooth_labels(lab, sigma=smooth_sigma)
+    lab = smooth_labels(lab, sigma=cfg.smooth_sigma)
     if min_area > 0 and lab.max() > 0:
         areas = np.bincount(lab.ravel())
         lab[areas[lab] < min_area] = 0

@@ -7,14 +7,22 @@ artifacts without degrading anti-aliased contours."
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
-from ..errors import InputError
+from ._settings import PreprocessSettings
+
+_D = PreprocessSettings
 
 __all__ = ["preprocess", "normalize_contrast"]
 
 
-def normalize_contrast(sketch, *, low_percentile: float = 0.5, high_percentile: float = 99.5):
+def normalize_contrast(
+    sketch,
+    *,
+    low_percentile: float = _D.low_percentile,
+    high_percentile: float = _D.high_percentile,
+):
     """Linear contrast stretch: the ``low_percentile`` gray maps to 0, ``high_percentile`` to 1.
 
     A sketch whose percentiles coincide (a blank page) is returned unchanged.
@@ -24,11 +32,7 @@ def normalize_contrast(sketch, *, low_percentile: float = 0.5, high_percentile: 
     [[0.0, 0.0, 1.0, 1.0]]
     """
     img = np.asarray(sketch, np.float32)
-    if not 0.0 <= low_percentile < high_percentile <= 100.0:
-        raise InputError(
-            f"low_percentile, high_percentile: need 0 ≤ low < high ≤ 100, "
-            f"got {low_percentile}, {high_percentile}"
-        )
+    PreprocessSettings(low_percentile=low_percentile, high_percentile=high_percentile)
     # percentiles of every other pixel in each direction: the same to within a gray
     # level on any real sketch, 4× less to sort
     sample = img[::2, ::2] if img.size >= 4096 else img
@@ -41,11 +45,11 @@ def normalize_contrast(sketch, *, low_percentile: float = 0.5, high_percentile: 
 def preprocess(
     sketch,
     *,
-    low_percentile: float = 0.5,
-    high_percentile: float = 99.5,
-    bilateral_diameter: int = 5,
-    sigma_color: float = 0.15,
-    sigma_space: float = 2.0,
+    low_percentile: float = _D.low_percentile,
+    high_percentile: float = _D.high_percentile,
+    bilateral_diameter: int = _D.bilateral_diameter,
+    sigma_color: float = _D.sigma_color,
+    sigma_space: float = _D.sigma_space,
 ) -> np.ndarray:
     """Contrast normalisation followed by an edge-preserving bilateral filter (§3.1).
 
@@ -69,14 +73,12 @@ def preprocess(
     (H, W) ndarray of float32
         In [0, 1]; a new array.
     """
-    import cv2
-
-    img = normalize_contrast(sketch, low_percentile=low_percentile, high_percentile=high_percentile)
-    if bilateral_diameter < 0 or sigma_color <= 0 or sigma_space <= 0:
-        raise InputError(
-            "bilateral_diameter, sigma_color, sigma_space: need diameter ≥ 0 and positive sigmas"
-        )
-    if bilateral_diameter == 0:
+    cfg = PreprocessSettings(low_percentile=low_percentile, high_percentile=high_percentile,
+                             bilateral_diameter=bilateral_diameter, sigma_color=sigma_color,
+                             sigma_space=sigma_space)
+    img = normalize_contrast(sketch, low_percentile=cfg.low_percentile,
+                             high_percentile=cfg.high_percentile)
+    if cfg.bilateral_diameter == 0:
         return img
-    out = cv2.bilateralFilter(img, int(bilateral_diameter), float(sigma_color), float(sigma_space))
+    out = cv2.bilateralFilter(img, cfg.bilateral_diameter, cfg.sigma_color, cfg.sigma_space)
     return np.clip(out, 0.0, 1.0).astype(np.float32)

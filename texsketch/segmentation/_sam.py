@@ -3,8 +3,9 @@
 "The preprocessed grayscale sketch is subsequently converted into a three-channel RGB image and
 passed to the Segment Anything Model (SAM) operating in automatic mask generation mode."
 
-:func:`candidate_labels` is the ``"sam"`` back end of :func:`texsketch.segmentation.segment`: it runs
-SAM's automatic mask generator (:mod:`._sam_amg`) through onnxruntime (:mod:`._sam_models`)
+:func:`candidate_labels` is the ``"sam"`` back end of
+:func:`texsketch.segmentation.segment`: it runs SAM's automatic mask generator
+(:mod:`._sam_amg`) through onnxruntime (:mod:`._sam_models`)
 and resolves the overlapping masks into one label map — larger masks first, smaller ones on
 top — so the shared area/border filters and smoothing (``finalize_labels``) and every later
 stage see a partition. Masks of the page around the drawing are kept here; they touch the image

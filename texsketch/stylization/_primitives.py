@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from ..constants import DIR_SAMPLE_OFFSET, TAU_P
+from ..constants import DIR_SAMPLE_OFFSET
+from ..styles import Style
 from ._hash import hash2, to_unit
 from ._noise import simplex2
 
@@ -144,11 +145,11 @@ def _splat_max(out, labels, owner, cx, cy, radius: int, coverage):
 def dot_layer(
     labels,
     *,
-    spacing: float = 9.0,
-    tau_p: float = TAU_P,
-    eta: float = 3.0,
-    r0: float = 1.4,
-    noise_scale: float = 40.0,
+    spacing: float = Style.dot_spacing,
+    tau_p: float = Style.dot_tau,
+    eta: float = Style.dot_eta,
+    r0: float = Style.dot_r0,
+    noise_scale: float = Style.dot_noise_scale,
     r_min: float = 0.35,
     seed: int = 0,
 ):
@@ -191,13 +192,13 @@ def stroke_layer(
     labels,
     dir_unit,
     *,
-    spacing=(12.0, 12.0),
-    tau_p: float = TAU_P,
-    length: float = 16.0,
-    width: float = 1.5,
-    eta: float = 4.0,
-    min_length: float = 0.45,
-    taper: float = 0.6,
+    spacing=Style.stroke_spacing,
+    tau_p: float = Style.stroke_tau,
+    length: float = Style.stroke_length,
+    width: float = Style.stroke_width,
+    eta: float = Style.stroke_eta,
+    min_length: float = Style.stroke_min_length,
+    taper: float = Style.stroke_taper,
     seed: int = 0,
 ):
     """Contour-aligned strokes (§3.4.3).

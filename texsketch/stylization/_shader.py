@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._checks import check_seed
 from ..color import hsl_to_rgb
 from ..errors import InputError
 from ..segmentation._postprocess import smooth_labels
@@ -160,6 +161,7 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
     """
     from ..styles import load_style
 
+    seed = check_seed(seed)
     st = load_style(style)
     labels = np.asarray(regions.labels)
     if fields.shape != labels.shape:

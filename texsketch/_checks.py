@@ -1,0 +1,269 @@
+"""One set of input checks for every public entry point.
+
+Each check returns the value normalised (a Python ``int``/``float``/``str``) or raises
+:class:`~texsketch.errors.InputError` with one line that starts with the parameter's
+name. NaN and ±inf are refused by name wherever a number is expected.
+
+Stages with many settings declare them once in a frozen :class:`Settings` dataclass whose
+fields carry their valid range in the metadata (:func:`setting`, as :class:`Style` does);
+:meth:`Settings.__post_init__` checks every field in one place.
+
+>>> check_seed(3)
+3
+>>> check_seed(3.7)
+Traceback (most recent call last):
+...
+texsketch.errors.InputError: seed: expected a non-negative integer, got 3.7
+>>> check_number(float("nan"), "smooth_sigma", lo=0, hi=32)
+Traceback (most recent call last):
+...
+texsketch.errors.InputError: smooth_sigma: expected a finite number, got nan
+>>> check_options({"bogus": 1}, ["min_area", "margin"], where="segment")
+Traceback (most recent call last):
+...
+texsketch.errors.InputError: bogus: not an option of segment; valid: margin, min_area
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+import numbers
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, ClassVar
+
+from .errors import InputError
+
+__all__ = [
+    "check_seed",
+    "check_number",
+    "check_bool",
+    "check_choice",
+    "check_options",
+    "keyword_names",
+    "setting",
+    "Settings",
+    "MAX_SEED",
+]
+
+#: Seeds are non-negative integers below 2**63 (what every ``SeedSequence`` consumer and
+#: the 64-bit seed derivation in :mod:`texsketch.seeds` accept).
+MAX_SEED = 2**63 - 1
+
+
+def _bound(x: float) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def check_seed(seed: Any, name: str = "seed") -> int:
+    """A seed: an integer in [0, 2**63) (``bool``, floats and strings refused).
+
+    >>> check_seed(-1)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: seed: expected a non-negative integer, got -1
+    """
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not (
+        0 <= seed <= MAX_SEED
+    ):
+        raise InputError(f"{name}: expected a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+def check_bool(value: Any, name: str) -> bool:
+    """``True`` or ``False`` (also NumPy's ``bool_``); 0/1 and strings are refused.
+
+    >>> check_bool("yes", "drop_border")
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: drop_border: expected True or False, got 'yes'
+    """
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        return bool(value)
+    raise InputError(f"{name}: expected True or False, got {value!r}")
+
+
+def check_number(
+    value: Any,
+    name: str,
+    *,
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    integer: bool = False,
+    odd: bool = False,
+) -> int | float:
+    """A finite real number in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``).
+
+    ``integer`` requires an integral value (``5`` or ``5.0``) and returns an ``int``;
+    otherwise a ``float`` is returned. ``bool`` is never a number here.
+
+    >>> check_number(2, "blur", lo=1, hi=255, integer=True, odd=True)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: blur: must be odd, got 2
+    >>> check_number(10000, "ring_radius", lo=0, hi=256, lo_open=True)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: ring_radius: must be in (0, 256], got 10000
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        kind = "an integer" if integer else "a number"
+        raise InputError(f"{name}: expected {kind}, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise InputError(f"{name}: expected a finite number, got {x!r}")
+    if integer:
+        if x != math.floor(x):
+            raise InputError(f"{name}: expected an integer, got {value!r}")
+        x = int(value)
+    below = lo is not None and (x <= lo if lo_open else x < lo)
+    above = hi is not None and x > hi
+    if below or above:
+        left = "(" if lo_open else "["
+        a = "-inf" if lo is None else _bound(lo)
+        b = "inf" if hi is None else _bound(hi)
+        shown = value if isinstance(value, numbers.Integral) else x
+        raise InputError(f"{name}: must be in {left}{a}, {b}], got {shown!r}")
+    if odd and int(x) % 2 == 0:
+        raise InputError(f"{name}: must be odd, got {x}")
+    return x
+
+
+def check_choice(value: Any, name: str, choices: Iterable[str], what: str = "") -> str:
+    """One of the documented string modes (an unknown mode raises, never falls back).
+
+    >>> check_choice("jfa", "method", ("edt", "jfa"))
+    'jfa'
+    >>> check_choice("crayon", "method", ("heuristic", "vlm"), "color planner")
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: method: unknown color planner 'crayon'; valid: heuristic, vlm
+    """
+    choices = tuple(choices)
+    if not isinstance(value, str) or value not in choices:
+        what = f"{what} " if what else ""
+        raise InputError(f"{name}: unknown {what}{value!r}; valid: {', '.join(choices)}")
+    return value
+
+
+def keyword_names(*functions: Callable) -> tuple[str, ...]:
+    """Keyword-only parameter names of ``functions``, in order (their signatures are the one
+    source of the options they take).
+
+    >>> def f(a, *, b=1, c=2): ...
+    >>> keyword_names(f)
+    ('b', 'c')
+    """
+    names: dict[str, None] = {}
+    for f in functions:
+        for p in inspect.signature(f).parameters.values():
+            if p.kind is p.KEYWORD_ONLY:
+                names[p.name] = None
+    return tuple(names)
+
+
+def check_options(options: Mapping[str, Any], valid: Iterable[str], *, where: str) -> None:
+    """Refuse option names that ``where`` does not take, naming the first one."""
+    valid = tuple(valid)
+    unknown = sorted(set(options) - set(valid))
+    if unknown:
+        raise InputError(
+            f"{unknown[0]}: not an option of {where}; valid: {', '.join(sorted(valid))}"
+        )
+
+
+def setting(
+    default: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    doc: str = "",
+    *,
+    lo_open: bool = False,
+    integer: bool = False,
+    odd: bool = False,
+    choices: tuple[str, ...] | None = None,
+    optional: bool = False,
+) -> Any:
+    """A :class:`Settings` field with its valid range in the metadata.
+
+    ``lo``/``hi`` bound numbers (``lo_open`` makes the lower bound exclusive), ``choices``
+    lists the valid strings, ``optional`` admits ``None`` (meaning "derived", documented
+    per field). A ``bool`` default makes a boolean field.
+    """
+    meta = {"min": lo, "max": hi, "doc": doc, "lo_open": lo_open, "integer": integer,
+            "odd": odd, "choices": choices, "optional": optional}
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> Any:
+    """Check one value against a :func:`setting` field's metadata; returns it normalised."""
+    name = name or f.name
+    meta = f.metadata
+    if value is None and meta.get("optional"):
+        return None
+    if meta.get("choices") is not None:
+        return check_choice(value, name, meta["choices"])
+    if isinstance(f.default, bool):
+        return check_bool(value, name)
+    if isinstance(f.default, tuple):  # sequences are checked by the subclass
+        return value
+    if meta.get("min") is None and meta.get("max") is None and not isinstance(
+        f.default, numbers.Real
+    ) and not meta.get("integer"):
+        return value
+    return check_number(value, name, lo=meta.get("min"), hi=meta.get("max"),
+                        lo_open=meta.get("lo_open", False),
+                        integer=meta.get("integer", False) or isinstance(f.default, int),
+                        odd=meta.get("odd", False))
+
+
+@dataclasses.dataclass(frozen=True)
+class Settings:
+    """Base of the frozen, validated settings of a stage.
+
+    Subclasses are frozen dataclasses whose fields are declared with :func:`setting`;
+    every value is checked (and normalised to ``int``/``float``) on construction, so an
+    instance is always valid. :meth:`from_options` builds one from keyword options and
+    refuses unknown names.
+    """
+
+    #: Name used in error messages for unknown options (e.g. ``"describe"``).
+    where: ClassVar[str] = "settings"
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            object.__setattr__(self, f.name, check_field(f, getattr(self, f.name)))
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """Field names, in declaration order."""
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_options(cls, settings: Settings | None = None, **options: Any) -> Settings:
+        """``settings`` (or the defaults) with ``options`` changed; unknown names raise."""
+        check_options(options, cls.names(), where=cls.where)
+        if settings is None:
+            return cls(**options)
+        if not isinstance(settings, cls):
+            raise InputError(
+                f"settings: expected a {cls.__name__}, got {type(settings).__name__}"
+            )
+        return dataclasses.replace(settings, **options) if options else settings
+
+    def replace(self, **changes: Any) -> Settings:
+        """A validated copy with some settings changed."""
+        return type(self).from_options(self, **changes)
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """All settings as a plain dict (for provenance)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def ranges(cls) -> dict[str, tuple[Any, Any, str]]:
+        """``name -> (min, max, doc)`` of every field, for documentation tables."""
+        return {f.name: (f.metadata.get("min"), f.metadata.get("max"), f.metadata.get("doc", ""))
+                for f in dataclasses.fields(cls)}
