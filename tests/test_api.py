@@ -180,3 +180,86 @@ def test_stage_settings_defaults_are_the_functions_defaults():
             for name, default in _defaults(f).items():
                 if name in fields:
                     assert default == fields[name], (f.__name__, name)
+
+
+# --- every numeric setting has a finite range, NaN/inf refused by name (#12 item 2) -------
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"ring_radius": 10000}, r"^ring_radius: must be in \[1, 32\], got 10000"),
+        ({"pca_radius": 3000}, r"^pca_radius: must be in \[1, 32\], got 3000"),
+        ({"span_radius": 10000}, r"^span_radius: must be in \[0, 64\], got 10000"),
+        ({"blur": 1000000001}, r"^blur: must be in \[1, 255\], got 1000000001"),
+        ({"blur": 4}, r"^blur: must be odd, got 4"),
+        ({"sigma": math.nan}, r"^sigma: expected a finite number, got nan"),
+        ({"sigma": 0}, r"^sigma: must be in \(0, 100000\], got 0"),
+        ({"gamma": math.inf}, r"^gamma: expected a finite number, got inf"),
+        ({"light_angle": math.inf}, r"^light_angle: expected a finite number, got inf"),
+        ({"d_max": -1.0}, r"^d_max: must be in \(0, 1e\+06\], got -1.0"),
+        ({"curv_smooth": math.nan}, r"^curv_smooth: expected a finite number, got nan"),
+        ({"method": "fast"}, r"^method: unknown 'fast'; valid: edt, jfa"),
+        ({"kmeans": "sklearn"}, r"^kmeans: unknown 'sklearn'; valid: batched, opencv"),
+    ],
+)
+def test_describe_refuses_out_of_range_settings_by_name(kwargs, match):
+    regions = segment(SQUARE)
+    with pytest.raises(InputError, match=match):
+        texsketch.describe(regions, **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"timeout": math.inf}, r"^timeout: expected a finite number, got inf"),
+        ({"timeout": 0}, r"^timeout: must be in \(0, 3600\], got 0"),
+        ({"max_side": 10**9}, r"^max_side: must be in \[32, 4096\]"),
+        ({"max_retries": -1}, r"^max_retries: must be in \[0, 20\], got -1"),
+        ({"temperature": math.nan}, r"^temperature: expected a finite number, got nan"),
+        ({"backoff": math.inf}, r"^backoff: expected a finite number, got inf"),
+        ({"response_format": "xml"}, r"^response_format: unknown 'xml'; valid: auto, "),
+    ],
+)
+def test_vlm_refuses_out_of_range_settings_before_any_request(kwargs, match):
+    regions = segment(SQUARE)
+
+    class NoClient:  # any request would fail the test
+        def __getattr__(self, name):
+            raise AssertionError("the client was used")
+
+    with pytest.raises(InputError, match=match):
+        plan_colors(SQUARE, regions, method="vlm", model="m", client=NoClient(), **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"mask_sigma": math.inf}, r"^mask_sigma: expected a finite number, got inf"),
+        ({"mask_sigma": 100.0}, r"^mask_sigma: must be in \[0, 8\], got 100.0"),
+        ({"boundary_strength": math.nan}, r"^boundary_strength: expected a finite number"),
+        ({"line_blend": 2}, r"^line_blend: must be in \[0, 1\], got 2"),
+    ],
+)
+def test_composite_refuses_settings_outside_the_style_ranges(kwargs, match):
+    lab = np.zeros(SQUARE.shape, np.int32)
+    with pytest.raises(InputError, match=match):
+        composite(SQUARE, lab, np.zeros((*SQUARE.shape, 3), np.float32), **kwargs)
+
+
+def test_every_settings_field_has_a_finite_range_or_is_not_numeric():
+    """The one place ranges live: every numeric settings field declares both bounds."""
+    from texsketch.color._settings import HeuristicSettings, VlmSettings
+    from texsketch.geometry._settings import DescribeSettings
+    from texsketch.segmentation import LineartSettings, PreprocessSettings, SegmentSettings
+
+    for cls in (SegmentSettings, LineartSettings, PreprocessSettings, DescribeSettings,
+                HeuristicSettings, VlmSettings):
+        for f in dataclasses.fields(cls):
+            numeric = isinstance(f.default, int | float) and not isinstance(f.default, bool)
+            if numeric or f.metadata.get("min") is not None:
+                lo, hi = f.metadata["min"], f.metadata["max"]
+                assert lo is not None and hi is not None, (cls.__name__, f.name)
+                assert math.isfinite(lo) and math.isfinite(hi) and lo <= hi
+                if f.default is not None and numeric:
+                    assert lo <= f.default <= hi, (cls.__name__, f.name)
+            assert f.metadata.get("doc"), (cls.__name__, f.name)
+        cls()  # the defaults are valid

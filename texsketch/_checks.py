@@ -41,6 +41,7 @@ __all__ = [
     "check_bool",
     "check_choice",
     "check_options",
+    "check_field",
     "keyword_names",
     "setting",
     "Settings",
@@ -261,6 +262,21 @@ class Settings:
     def params(self) -> dict[str, Any]:
         """All settings as a plain dict (for provenance)."""
         return dataclasses.asdict(self)
+
+    @classmethod
+    def help(cls, name: str, text: str) -> str:
+        """``text`` with the field's default and valid range, for CLI ``--help``.
+
+        Percent signs are doubled for argparse.
+        """
+        f = cls.__dataclass_fields__[name]
+        meta, d = f.metadata, f.default
+        parts = [f"default: {d:g}" if isinstance(d, float) else f"default: {d}"]
+        if meta.get("min") is not None or meta.get("max") is not None:
+            lo = "-inf" if meta.get("min") is None else _bound(meta["min"])
+            hi = "inf" if meta.get("max") is None else _bound(meta["max"])
+            parts.append(f"valid {'(' if meta.get('lo_open') else '['}{lo}, {hi}]")
+        return f"{text} ({'; '.join(parts)})".replace("%", "%%")
 
     @classmethod
     def ranges(cls) -> dict[str, tuple[Any, Any, str]]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import check_field
 from .errors import InputError
 from .segmentation._postprocess import soft_masks
 from .styles import Style
@@ -62,6 +63,10 @@ def composite(
     -------
     (H, W, 3) ndarray of uint8
     """
+    ranges = Style.__dataclass_fields__  # the same valid ranges as the style's
+    mask_sigma = check_field(ranges["mask_sigma"], mask_sigma)
+    boundary_strength = check_field(ranges["boundary_strength"], boundary_strength)
+    line_blend = check_field(ranges["line_blend"], line_blend)
     sketch = np.asarray(sketch, np.float32)
     labels = np.asarray(labels)
     rgb = np.asarray(rgb, np.float32)

@@ -230,7 +230,11 @@ def test_empty_partition_gives_empty_plan():
         ({"scheme": "rainbow"}, r"scheme: unknown harmony 'rainbow'"),
         ({"scheme": "curated:mauve"}, r"scheme: unknown curated palette 'curated:mauve'"),
         ({"lightness": (0.9, 0.2)}, r"lightness: expected 0.0 <= min <= max <= 1.0"),
-        ({"contrast": -3}, r"contrast: must be >= 0"),
+        ({"contrast": -3}, r"contrast: must be in \[0, 100\], got -3"),
+        ({"contrast": float("nan")}, r"contrast: expected a finite number, got nan"),
+        ({"tones": 0}, r"tones: must be in \[1, 16\], got 0"),
+        ({"gap": 2.5}, r"gap: expected an integer, got 2.5"),
+        ({"saturation": (0.2, float("inf"))}, r"saturation: expected a finite number, got inf"),
     ],
 )
 def test_bad_input(kwargs, match):

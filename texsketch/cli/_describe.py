@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import argparse
 
+from ..geometry._nearest import JFA_PASSES, METHODS
+from ..geometry._settings import KMEANS, DescribeSettings
 from ._segment import SEGMENT_OPTIONS, add_segment_options
 
 S = argparse.SUPPRESS
+_D = DescribeSettings
 
 #: describe() keyword arguments the command passes on when the user sets them.
 DESCRIBE_OPTIONS = ("seed", "light_angle", "sigma", "gamma", "ring_radius", "pca_radius",
@@ -30,28 +33,28 @@ def register(sub) -> None:
     g = p.add_argument_group("descriptor fields (§3.3)")
     g.add_argument("--seed", type=int, default=S, help="seed of the light angle (default: 0)")
     g.add_argument("--light-angle", dest="light_angle", type=float, default=S,
-                   help="light angle α in radians (default: drawn from the seed)")
-    g.add_argument("--sigma", type=float, default=S, help="falloff σ (default: 60)")
-    g.add_argument("--gamma", type=float, default=S, help="distance contrast γ (default: 0.5)")
+                   help=_D.help("light_angle", "light angle α, radians; None = from the seed"))
+    g.add_argument("--sigma", type=float, default=S, help=_D.help("sigma", "falloff σ, px"))
+    g.add_argument("--gamma", type=float, default=S, help=_D.help("gamma", "distance contrast γ"))
     g.add_argument("--ring-radius", dest="ring_radius", type=float, default=S,
-                   help="ring radius R of the curvature, px (default: 6)")
+                   help=_D.help("ring_radius", "ring radius R of the curvature, px"))
     g.add_argument("--pca-radius", dest="pca_radius", type=float, default=S,
-                   help="PCA neighbourhood radius, px (default: the ring radius)")
-    g.add_argument("--nearest", dest="describe_method", default=S, choices=("edt", "jfa"),
+                   help=_D.help("pca_radius", "PCA radius, px; None = the ring radius"))
+    g.add_argument("--nearest", dest="describe_method", default=S, choices=METHODS,
                    help="nearest-boundary back end (default: edt, exact)")
-    g.add_argument("--passes", default=S, choices=("jfa", "1+jfa", "jfa+1", "jfa+2", "1+jfa+2"),
-                   help="JFA pass schedule (default: jfa+2)")
-    g.add_argument("--blur", type=int, default=S, help="box blur side, odd px (default: 5)")
+    g.add_argument("--passes", default=S, choices=tuple(JFA_PASSES),
+                   help=_D.help("passes", "JFA pass schedule"))
+    g.add_argument("--blur", type=int, default=S, help=_D.help("blur", "box blur side, odd px"))
     g.add_argument("--span-radius", dest="span_radius", type=float, default=S,
-                   help="pooling radius of L_e along the boundary, px (default: 3; 0 = off)")
+                   help=_D.help("span_radius", "pooling radius of L_e, px; 0 = off"))
     g.add_argument("--d-max", dest="d_max", type=float, default=S,
-                   help="normaliser of M_global (default: the canvas diagonal)")
+                   help=_D.help("d_max", "normaliser of M_global, px; None = the canvas diagonal"))
     g.add_argument("--curv-fallback", dest="curv_fallback", type=float, default=S,
-                   help="curvature where the ring meets fewer than two branches (default: 1)")
+                   help=_D.help("curv_fallback", "curvature where the ring meets < 2 branches"))
     g.add_argument("--curv-smooth", dest="curv_smooth", type=float, default=S,
-                   help="radius of the curvature mean along the contour, px (default: 2)")
-    g.add_argument("--kmeans", default=S, choices=("batched", "opencv"),
-                   help="k-means back end of the ring intersection (default: batched)")
+                   help=_D.help("curv_smooth", "curvature mean radius along the contour, px"))
+    g.add_argument("--kmeans", default=S, choices=KMEANS,
+                   help=_D.help("kmeans", "k-means back end of the ring intersection"))
     add_segment_options(p)
     p.set_defaults(func=run)
 

@@ -4,20 +4,23 @@ from __future__ import annotations
 
 import argparse
 
+from ..segmentation import METHODS, SegmentSettings
+
 S = argparse.SUPPRESS
+_S = SegmentSettings
 
 
 def add_segment_options(p: argparse.ArgumentParser) -> None:
     """Segmentation options shared by every command that segments."""
     g = p.add_argument_group("segmentation (§3.1)")
-    g.add_argument("--segmenter", dest="method", default=S, choices=("lineart", "sam"),
+    g.add_argument("--segmenter", dest="method", default=S, choices=tuple(METHODS),
                    help="back end (default: lineart)")
     g.add_argument("--min-area", dest="min_area", type=int, default=S,
-                   help="drop regions smaller than this many pixels")
+                   help=_S.help("min_area", "drop regions smaller than this many pixels"))
     g.add_argument("--keep-border", dest="drop_border", action="store_false", default=S,
                    help="keep regions touching the image border")
     g.add_argument("--smooth-sigma", dest="smooth_sigma", type=float, default=S,
-                   help="sigma of the label smoothing (0 = off)")
+                   help=_S.help("smooth_sigma", "σ of the label smoothing, px; 0 = off"))
     g.add_argument("--max-side", dest="max_side", type=int, default=S,
                    help="downsample inputs so the longer side is at most this")
     g.add_argument("--sam-encoder", dest="encoder", default=S, help="SAM encoder .onnx")

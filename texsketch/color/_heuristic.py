@@ -26,10 +26,14 @@ from importlib import resources
 
 import numpy as np
 
+from .._checks import check_seed
 from ..errors import InputError
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._plan import ColorPlan, RegionColor
+from ._settings import DELTA_E_MIN, LIGHTNESS_RANGE, SATURATION_RANGE, HeuristicSettings
+
+_D = HeuristicSettings
 
 __all__ = [
     "SCHEMES",
@@ -52,11 +56,6 @@ SCHEMES = {
     "triadic": (0.0, 120.0, 240.0),
     "tetradic": (0.0, 90.0, 180.0, 270.0),
 }
-#: Default minimum CIEDE2000 difference between the colors of adjacent regions.
-DELTA_E_MIN = 20.0
-#: HSL saturation and lightness ranges typical of flat illustration colors.
-SATURATION_RANGE = (0.30, 0.68)
-LIGHTNESS_RANGE = (0.40, 0.80)
 
 
 def processing_order(regions) -> list[int]:
@@ -69,16 +68,6 @@ def processing_order(regions) -> list[int]:
     [3, 2, 1]
     """
     return [r.id for r in sorted(regions, key=lambda r: (-r.area, r.id))]
-
-
-def _check_range(name, rng, lo=0.0, hi=1.0):
-    try:
-        a, b = (float(v) for v in rng)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: expected a (min, max) pair, got {rng!r}") from None
-    if not (lo <= a <= b <= hi):
-        raise InputError(f"{name}: expected {lo} <= min <= max <= {hi}, got {rng!r}")
-    return a, b
 
 
 @lru_cache(maxsize=1)
@@ -298,14 +287,14 @@ def plan_heuristic(
     regions,
     *,
     seed=0,
-    scheme=None,
-    category=None,
-    contrast=DELTA_E_MIN,
-    saturation=SATURATION_RANGE,
-    lightness=LIGHTNESS_RANGE,
-    tones=4,
-    share_similar=True,
-    gap=3,
+    scheme=_D.scheme,
+    category=_D.category,
+    contrast=_D.contrast,
+    saturation=_D.saturation,
+    lightness=_D.lightness,
+    tones=_D.tones,
+    share_similar=_D.share_similar,
+    gap=_D.gap,
     exclude=None,
 ) -> ColorPlan:
     """Plan colors offline; see the module docstring for the algorithm.
@@ -334,15 +323,13 @@ def plan_heuristic(
         ``{region_id: RegionColor}`` already fixed (they are kept, and constrain their
         neighbours); used by the other back ends to fill in the rest.
     """
-    saturation = _check_range("saturation", saturation)
-    lightness = _check_range("lightness", lightness)
-    try:
-        contrast = float(contrast)
-    except (TypeError, ValueError):
-        raise InputError(f"contrast: expected a number, got {contrast!r}") from None
-    if not contrast >= 0:
-        raise InputError(f"contrast: must be >= 0, got {contrast}")
-    ss = np.random.SeedSequence(int(seed))
+    cfg = HeuristicSettings(scheme=scheme, category=category, contrast=contrast,
+                            saturation=saturation, lightness=lightness, tones=tones,
+                            share_similar=share_similar, gap=gap)
+    scheme, category, contrast, tones, share_similar, gap = (
+        cfg.scheme, cfg.category, cfg.contrast, cfg.tones, cfg.share_similar, cfg.gap)
+    saturation, lightness = cfg.saturation, cfg.lightness
+    ss = np.random.SeedSequence(check_seed(seed))
     pal_rng, cat_rng = (np.random.default_rng(s) for s in ss.spawn(2))
 
     cat = None

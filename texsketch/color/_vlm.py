@@ -46,6 +46,9 @@ import numpy as np
 
 from ..errors import InputError
 from ._plan import ColorPlan, RegionColor
+from ._settings import RESPONSE_FORMATS, VlmSettings
+
+_D = VlmSettings
 
 __all__ = [
     "plan_vlm",
@@ -82,7 +85,7 @@ RESPONSE_SCHEMA = {
     "required": ["identified_object", "palette_concept", "H", "S", "L", "rationale"],
     "additionalProperties": False,
 }
-_FORMATS = ("json_schema", "json_object", "none")
+_FORMATS = RESPONSE_FORMATS
 #: Words in a 5xx error message that mean the server choked on ``response_format``
 #: (some llama.cpp builds answer an unsupported schema with HTTP 500).
 _FORMAT_WORDS = re.compile(r"response_format|json_schema|json schema|grammar", re.I)
@@ -501,14 +504,14 @@ def plan_vlm(
     base_url=None,
     model=None,
     api_key=None,
-    timeout=60.0,
+    timeout=_D.timeout,
     cache_dir=None,
-    max_side=768,
-    max_retries=3,
-    max_tokens=512,
-    temperature=None,
-    response_format="auto",
-    backoff=1.0,
+    max_side=_D.max_side,
+    max_retries=_D.max_retries,
+    max_tokens=_D.max_tokens,
+    temperature=_D.temperature,
+    response_format=_D.response_format,
+    backoff=_D.backoff,
     client=None,
     **heuristic_options,
 ) -> ColorPlan:
@@ -554,22 +557,11 @@ def plan_vlm(
     """
     from ._heuristic import processing_order
 
-    if response_format not in ("auto",) + _FORMATS:
-        raise InputError(
-            f"response_format: expected auto, {', '.join(_FORMATS)}; got {response_format!r}"
-        )
-    try:
-        max_side = int(max_side)
-        max_retries = int(max_retries)
-        timeout = float(timeout)
-    except (TypeError, ValueError):
-        raise InputError("max_side, max_retries, timeout: expected numbers") from None
-    if max_side < 32:
-        raise InputError(f"max_side: must be >= 32, got {max_side}")
-    if max_retries < 0:
-        raise InputError(f"max_retries: must be >= 0, got {max_retries}")
-    if not timeout > 0:
-        raise InputError(f"timeout: must be > 0, got {timeout}")
+    cfg = VlmSettings(timeout=timeout, max_side=max_side, max_retries=max_retries,
+                      max_tokens=max_tokens, temperature=temperature,
+                      response_format=response_format, backoff=backoff)
+    timeout, max_side, max_retries = cfg.timeout, cfg.max_side, cfg.max_retries
+    max_tokens, temperature, backoff = cfg.max_tokens, cfg.temperature, cfg.backoff
     openai = _openai()
     own_client = client is None
     if own_client:

@@ -10,8 +10,8 @@ from functools import lru_cache
 import numpy as np
 
 from ..constants import CURV_FALLBACK, CURV_SMOOTH, KMEANS_K, RING_RADIUS
-from ..errors import InputError
 from ._nearest import _as_bool_image, _zero_pad, inner_boundary
+from ._settings import KMEANS, DescribeSettings
 
 __all__ = ["BoundaryFeatures", "boundary_features", "curvature_from_angle", "KMEANS"]
 
@@ -20,8 +20,6 @@ __all__ = ["BoundaryFeatures", "boundary_features", "curvature_from_angle", "KME
 #: steps (at ½ the band pinches to zero width between diagonal neighbours).
 HIT_LEVEL = 0.25
 
-#: k-means back ends for the ring-intersection branches.
-KMEANS = ("batched", "opencv")
 
 
 @dataclass(frozen=True)
@@ -308,16 +306,8 @@ def _is_real(x) -> bool:
 
 
 def _check_feature_params(ring_radius, pca_radius, curv_fallback, kmeans, curv_smooth=0.0):
-    if not (_is_real(ring_radius) and ring_radius >= 1):
-        raise InputError(f"ring_radius: must be a number ≥ 1, got {ring_radius!r}")
-    if pca_radius is not None and not (_is_real(pca_radius) and pca_radius >= 1):
-        raise InputError(f"pca_radius: must be a number ≥ 1, got {pca_radius!r}")
-    if not (_is_real(curv_fallback) and 0.0 <= curv_fallback <= 1.0):
-        raise InputError(f"curv_fallback: must be in [0, 1], got {curv_fallback!r}")
-    if kmeans not in KMEANS:
-        raise InputError(f"kmeans: expected 'batched' or 'opencv', got {kmeans!r}")
-    if not (_is_real(curv_smooth) and 0.0 <= curv_smooth <= 32.0):
-        raise InputError(f"curv_smooth: must be a number in [0, 32], got {curv_smooth!r}")
+    DescribeSettings(ring_radius=ring_radius, pca_radius=pca_radius,
+                     curv_fallback=curv_fallback, kmeans=kmeans, curv_smooth=curv_smooth)
 
 
 def _boundary_features(

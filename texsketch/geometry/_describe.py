@@ -7,20 +7,14 @@ import math
 import numpy as np
 
 from .._checks import check_seed
-from ..constants import (
-    ALPHA_RANGE,
-    BOX_BLUR,
-    CURV_FALLBACK,
-    CURV_SMOOTH,
-    GAMMA,
-    RING_RADIUS,
-    SIGMA,
-    SPAN_RADIUS,
-)
+from ..constants import ALPHA_RANGE, SIGMA
 from ..errors import InputError
-from ._boundary import _boundary_features, _check_feature_params, _is_real
+from ._boundary import _boundary_features, _is_real
 from ._fields import Fields
-from ._nearest import JFA_PASSES, METHODS, _nearest_planes, inner_boundary
+from ._nearest import _nearest_planes, inner_boundary
+from ._settings import DescribeSettings
+
+_D = DescribeSettings
 
 __all__ = ["describe", "falloff", "light_angle_from_seed"]
 
@@ -95,19 +89,19 @@ def describe(
     regions,
     *,
     seed=0,
-    light_angle: float | None = None,
-    sigma: float = SIGMA,
-    gamma: float = GAMMA,
-    ring_radius: float = RING_RADIUS,
-    pca_radius: float | None = None,
-    method: str = "edt",
-    passes: str = "jfa+2",
-    blur: int = BOX_BLUR,
-    span_radius: float = SPAN_RADIUS,
-    d_max: float | None = None,
-    curv_fallback: float = CURV_FALLBACK,
-    curv_smooth: float = CURV_SMOOTH,
-    kmeans: str = "batched",
+    light_angle: float | None = _D.light_angle,
+    sigma: float = _D.sigma,
+    gamma: float = _D.gamma,
+    ring_radius: float = _D.ring_radius,
+    pca_radius: float | None = _D.pca_radius,
+    method: str = _D.method,
+    passes: str = _D.passes,
+    blur: int = _D.blur,
+    span_radius: float = _D.span_radius,
+    d_max: float | None = _D.d_max,
+    curv_fallback: float = _D.curv_fallback,
+    curv_smooth: float = _D.curv_smooth,
+    kmeans: str = _D.kmeans,
 ) -> Fields:
     """Geometric descriptor fields of every region (§3.3), computed per region independently.
 
@@ -196,28 +190,19 @@ def describe(
     True
     """
     regions = _to_regions(regions)
-    if method not in METHODS:
-        raise InputError(f"method: expected 'edt' or 'jfa', got {method!r}")
-    if passes not in JFA_PASSES:
-        raise InputError(f"passes: expected one of {', '.join(JFA_PASSES)}, got {passes!r}")
-    if not (_is_real(sigma) and sigma > 0):
-        raise InputError(f"sigma: must be a positive number, got {sigma!r}")
-    if not (_is_real(gamma) and gamma > 0):
-        raise InputError(f"gamma: must be a positive number, got {gamma!r}")
-    if not (isinstance(blur, (int, np.integer)) and not isinstance(blur, bool) and blur >= 1):
-        raise InputError(f"blur: must be a positive integer, got {blur!r}")
-    if blur % 2 == 0:
-        raise InputError(f"blur: must be odd so the box is centred, got {blur}")
-    if not (_is_real(span_radius) and span_radius >= 0):
-        raise InputError(f"span_radius: must be a number ≥ 0, got {span_radius!r}")
-    _check_feature_params(ring_radius, pca_radius, curv_fallback, kmeans, curv_smooth)
-    pca_radius = ring_radius if pca_radius is None else pca_radius
-    if light_angle is None:
-        alpha = light_angle_from_seed(seed)
-    elif _is_real(light_angle):
-        alpha = float(light_angle)
-    else:
-        raise InputError(f"light_angle: must be a finite number (radians), got {light_angle!r}")
+    cfg = DescribeSettings(
+        light_angle=light_angle, sigma=sigma, gamma=gamma, ring_radius=ring_radius,
+        pca_radius=pca_radius, method=method, passes=passes, blur=blur,
+        span_radius=span_radius, d_max=d_max, curv_fallback=curv_fallback,
+        curv_smooth=curv_smooth, kmeans=kmeans,
+    )
+    if not isinstance(seed, np.random.SeedSequence):
+        seed = check_seed(seed)
+    sigma, gamma, ring_radius, blur, span_radius = (
+        cfg.sigma, cfg.gamma, cfg.ring_radius, cfg.blur, cfg.span_radius)
+    curv_fallback, curv_smooth, d_max = cfg.curv_fallback, cfg.curv_smooth, cfg.d_max
+    pca_radius = ring_radius if cfg.pca_radius is None else cfg.pca_radius
+    alpha = light_angle_from_seed(seed) if cfg.light_angle is None else cfg.light_angle
 
     labels = regions.labels
     h, w = labels.shape
@@ -225,8 +210,6 @@ def describe(
         raise InputError(f"regions: JFA supports images up to 8192 px a side, got {(h, w)}")
     if d_max is None:
         d_max = max(1.0, math.hypot(h - 1, w - 1))
-    elif not (_is_real(d_max) and d_max > 0):
-        raise InputError(f"d_max: must be a positive number, got {d_max!r}")
     lx, ly = math.cos(alpha), math.sin(alpha)
 
     dist_global = np.zeros((h, w), np.float32)

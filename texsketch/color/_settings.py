@@ -1,0 +1,76 @@
+"""Frozen, validated settings of the §3.2 planners (offline heuristic and VLM client).
+
+Each numeric field carries a finite valid range in its metadata, checked in one place
+(:class:`texsketch._checks.Settings`); NaN and ±inf are refused by name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .._checks import Settings, check_number, setting
+from ..errors import InputError
+
+__all__ = ["HeuristicSettings", "VlmSettings", "DELTA_E_MIN", "SATURATION_RANGE",
+           "LIGHTNESS_RANGE", "RESPONSE_FORMATS"]
+
+#: Default minimum CIEDE2000 difference between the colors of adjacent regions.
+DELTA_E_MIN = 20.0
+#: HSL saturation and lightness ranges typical of flat illustration colors.
+SATURATION_RANGE = (0.30, 0.68)
+LIGHTNESS_RANGE = (0.40, 0.80)
+#: Structured-output modes of the VLM request, tried in this order by ``"auto"``.
+RESPONSE_FORMATS = ("json_schema", "json_object", "none")
+
+
+def _pair(name: str, rng, lo: float = 0.0, hi: float = 1.0) -> tuple[float, float]:
+    if isinstance(rng, str) or not hasattr(rng, "__len__") or len(rng) != 2:
+        raise InputError(f"{name}: expected a (min, max) pair, got {rng!r}")
+    a, b = (check_number(v, name, lo=lo, hi=hi) for v in rng)
+    if not a <= b:
+        raise InputError(f"{name}: expected {lo} <= min <= max <= {hi}, got {rng!r}")
+    return a, b
+
+
+@dataclass(frozen=True)
+class HeuristicSettings(Settings):
+    """Settings of the offline planner (``texsketch.color._heuristic.plan_heuristic``)."""
+
+    where = "the 'heuristic' planner"
+
+    scheme: str | None = setting(None, doc="harmony scheme, 'curated' or 'curated:NAME'",
+                                 optional=True)
+    category: str | None = setting(None, doc="class name hint (lexicon)", optional=True)
+    contrast: float = setting(DELTA_E_MIN, 0.0, 100.0,
+                              "minimum CIEDE2000 between adjacent regions")
+    saturation: tuple = setting(SATURATION_RANGE, 0.0, 1.0, "allowed HSL saturation range")
+    lightness: tuple = setting(LIGHTNESS_RANGE, 0.0, 1.0, "allowed HSL lightness range")
+    tones: int = setting(4, 1, 16, "variants per anchor hue")
+    share_similar: bool = setting(True, doc="similar non-adjacent regions share a color")
+    gap: int = setting(3, 1, 64, "adjacency gap of Regions.adjacency, px")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "saturation", _pair("saturation", self.saturation))
+        object.__setattr__(self, "lightness", _pair("lightness", self.lightness))
+        for name in ("scheme", "category"):
+            v = getattr(self, name)
+            if v is not None and not isinstance(v, str):
+                raise InputError(f"{name}: expected a string, got {v!r}")
+
+
+@dataclass(frozen=True)
+class VlmSettings(Settings):
+    """Numeric and mode settings of the VLM client (``texsketch.color._vlm.plan_vlm``)."""
+
+    where = "the 'vlm' planner"
+
+    timeout: float = setting(60.0, 0.0, 3600.0, "seconds per request", lo_open=True)
+    max_side: int = setting(768, 32, 4096, "longer side of the picture sent, px")
+    max_retries: int = setting(3, 0, 20, "retries per region")
+    max_tokens: int = setting(512, 1, 65536, "completion token limit")
+    temperature: float | None = setting(None, 0.0, 2.0, "sampling temperature; None = "
+                                        "the server's default", optional=True)
+    response_format: str = setting("auto", choices=("auto", *RESPONSE_FORMATS),
+                                   doc="structured-output mode")
+    backoff: float = setting(1.0, 0.0, 600.0, "seconds before the first retry")

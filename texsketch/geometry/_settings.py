@@ -1,0 +1,64 @@
+"""Frozen, validated settings of §3.3 :func:`~texsketch.geometry.describe`.
+
+Each field carries its finite valid range in the metadata (checked in one place,
+:class:`texsketch._checks.Settings`; NaN and ±inf are refused by name). Radii are in
+pixels; their upper bounds keep the per-boundary-pixel neighbourhoods small (the PCA
+disk has π·r² samples per boundary pixel), far above what any region needs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .._checks import Settings, setting
+from ..constants import (
+    BOX_BLUR,
+    CURV_FALLBACK,
+    CURV_SMOOTH,
+    GAMMA,
+    RING_RADIUS,
+    SIGMA,
+    SPAN_RADIUS,
+)
+from ._nearest import JFA_PASSES, METHODS
+
+__all__ = ["DescribeSettings", "MAX_RADIUS", "KMEANS"]
+
+#: k-means back ends for the ring-intersection branches.
+KMEANS = ("batched", "opencv")
+
+#: Largest ring and PCA radius (px): the ring has ⌈4πR⌉ and the PCA disk about π·r²
+#: samples per boundary pixel (the PCA radius defaults to the ring radius).
+MAX_RADIUS = 32.0
+
+
+@dataclass(frozen=True)
+class DescribeSettings(Settings):
+    """Every setting of :func:`~texsketch.geometry.describe` (§3.3) with its valid range."""
+
+    where = "describe"
+
+    light_angle: float | None = setting(
+        None, -4 * math.pi, 4 * math.pi, "α in radians; None = drawn from the seed",
+        optional=True)
+    sigma: float = setting(SIGMA, 0.0, 1e5, "σ of w(d) = exp(−d/σ), px (Eq. 1)", lo_open=True)
+    gamma: float = setting(GAMMA, 0.0, 16.0, "γ of M_global and M_interior (Eq. 3–4)",
+                           lo_open=True)
+    ring_radius: float = setting(RING_RADIUS, 1.0, MAX_RADIUS,
+                                 "R of the ring intersection, px (§3.3.2)")
+    pca_radius: float | None = setting(None, 1.0, MAX_RADIUS,
+                                       "local PCA radius, px; None = ring_radius",
+                                       optional=True)
+    method: str = setting("edt", choices=METHODS, doc="nearest-boundary back end")
+    passes: str = setting("jfa+2", choices=tuple(JFA_PASSES), doc="JFA pass schedule")
+    blur: int = setting(BOX_BLUR, 1, 255, "side of the box blur, px (odd; 1 = off)",
+                        integer=True, odd=True)
+    span_radius: float = setting(SPAN_RADIUS, 0.0, 64.0, "pooling radius of L_e, px")
+    d_max: float | None = setting(None, 0.0, 1e6, "normaliser of M_global, px; None = "
+                                  "the canvas diagonal", lo_open=True, optional=True)
+    curv_fallback: float = setting(CURV_FALLBACK, 0.0, 1.0,
+                                   "curvature where the ring meets < 2 branches")
+    curv_smooth: float = setting(CURV_SMOOTH, 0.0, 32.0,
+                                 "radius of the curvature mean along the contour, px")
+    kmeans: str = setting("batched", choices=KMEANS, doc="k-means back end")
