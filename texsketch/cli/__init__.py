@@ -23,6 +23,7 @@ COMMANDS = (
     "describe",
     "colorize",
     "styles",
+    "evaluate",
     "bench",
     "study",
 )
@@ -33,6 +34,7 @@ EPILOG = """examples:
   texsketch segment sketches/*.png -o out/seg
   texsketch colorize sketches/house.png -o out/color --style cel --seed 3
   texsketch styles
+  texsketch evaluate sketches/ out/demo -o out/eval
   texsketch bench
 """
 

@@ -1,0 +1,108 @@
+"""texsketch.figures / ablation / widgets / viz: the notebook side of the library."""
+
+import numpy as np
+import pytest
+
+from texsketch import InputError, ablation, figures, samples, viz, widgets
+from texsketch.io import save_image
+
+
+def test_make_figures_subset_with_captions(tmp_path):
+    done = figures.make_figures(tmp_path, only=["fig_pipeline.png", "tab_comparison.tex"])
+    assert set(done) == {"fig_pipeline.png", "fig_mean_rating_bars.pdf", "tab_comparison.tex"}
+    for name in done:
+        assert (tmp_path / name).stat().st_size > 0
+        caption = (tmp_path / name).with_suffix(".txt").read_text()
+        assert "made from:" in caption
+    assert "seed: 0" in (tmp_path / "fig_pipeline.txt").read_text()
+    tex = (tmp_path / "tab_comparison.tex").read_text()
+    assert tex.startswith("% SIMULATED") and "ColorizeDiffusionXL" in tex
+    assert "SIMULATED" in (tmp_path / "fig_mean_rating_bars.txt").read_text()
+    assert (tmp_path / "fig_mean_rating_bars.pdf").read_bytes()[:4] == b"%PDF"
+    with pytest.raises(InputError, match="unknown figure"):
+        figures.make_figures(tmp_path, only=["fig_nope.png"])
+
+
+def test_comparison_reads_other_methods_folders(tmp_path):
+    sk = {"house": samples.load("house")}
+    deco = tmp_path / "deco"
+    save_image(deco / "house.png", np.zeros((256, 256, 3), np.uint8))  # another size
+    titles, rows, note = figures.comparison_rows(sk, others={"SketchDeco": deco})
+    assert titles == ["input", "SketchDeco", "ours"]
+    assert rows[0][1].shape == (512, 512, 3) and rows[0][1].max() == 0
+    assert "SketchDeco" in note
+    titles, rows, note = figures.comparison_rows(sk)
+    assert titles[1].startswith("flat fill") and "stand in" in note
+    with pytest.raises(InputError, match="no output for 'house'"):
+        figures.comparison_rows(sk, others={"X": tmp_path})
+
+
+def test_style_variants_hold_segmentation_and_colors_fixed():
+    res = figures.style_variants(samples.load("fish"), styles=("base", "cel"))
+    assert res["cel"].regions is res["base"].regions and res["cel"].plan is res["base"].plan
+    assert not np.array_equal(res["cel"].image, res["base"].image)
+
+
+def test_ablations_remove_one_component_each():
+    variants = {k: ablation.ABLATIONS[k] for k in ("full", "no strokes", "JFA (not EDT)")}
+    rows = ablation.run_ablations(samples.load("fish"), variants=variants)
+    by = {r["name"]: r for r in rows}
+    assert by["full"]["result"].layers.components["strokes"].max() > 0
+    assert by["no strokes"]["result"].layers.components["strokes"].max() == 0
+    assert by["no strokes"]["result"].regions is by["full"]["result"].regions
+    assert by["JFA (not EDT)"]["result"].fields.params["method"] == "jfa"
+    table = ablation.ablation_table(rows)
+    assert [t["variant"] for t in table] == list(variants)
+    assert all(0 <= t["coverage"] <= 1 for t in table)
+    with pytest.raises(InputError, match="unknown stage"):
+        ablation.run_ablations(samples.load("fish"), variants={"x": ("nope", {})},
+                               metrics=False)
+
+
+def test_widgets_static_fallback_and_live(tmp_path, capsys, monkeypatch):
+    calls = []
+
+    def render(*, a, b):
+        calls.append((a, b))
+        return np.full((8, 8), a / 10)
+
+    groups = {"g": [widgets.Param("a", 0, 10, 1, 3), widgets.Param("b", 0, 1, 0.1, 0.5)]}
+    monkeypatch.setenv("TEXSKETCH_WIDGETS", "static")
+    assert not widgets.frontend()
+    st = widgets.interactive(render, groups, title="t")
+    assert st["widget"] is None and calls == [(3, 0.5)]
+    assert "static rendering" in capsys.readouterr().out
+    live = widgets.interactive(render, groups, live=True)
+    live["sliders"]["a"].value = 7
+    assert calls[-1] == (7, 0.5) and live["values"]["a"] == 7
+    assert float(live["image"][0, 0]) == pytest.approx(0.7)
+    ex = widgets.style_explorer(samples.load("fish"), preview=256, live=True,
+                                toml_path=tmp_path / "mine.toml")
+    before = ex["image"].copy()
+    assert before.min() < 100  # a coloured preview, not blank paper
+    ex["sliders"]["stroke_length"].value = 40
+    assert not np.array_equal(before, ex["image"])
+    from texsketch import load_style
+
+    assert load_style(ex["save"]()).stroke_length == 40
+    with pytest.raises(InputError, match="repeat"):
+        widgets.interactive(render, {"x": groups["g"], "y": groups["g"][:1]}, live=False)
+
+
+def test_viz_panels_and_images():
+    import texsketch
+
+    res = texsketch.colorize(samples.load("fish"), style="base")
+    panels = viz.pipeline_panels(res)
+    names = [n for n, _ in panels]
+    assert names[0] == "input sketch" and names[-1] == "§3.5 composite"
+    assert any("M_shadow" in n for n in names) and any("strokes" in n for n in names)
+    grid = viz.panel_grid(panels, ncol=5, tile=64)
+    assert grid.dtype == np.uint8 and grid.shape[1] == 5 * 70 + 6
+    assert viz.png_bytes(grid)[:8] == b"\x89PNG\r\n\x1a\n"
+    sw = viz.swatches(res.plan)
+    assert sw.shape[0] >= len(res.plan) * 44
+    rec = viz.plan_records(res.plan)
+    assert {r["region"] for r in rec} == {c.region_id for c in res.plan}
+    img = viz.field_image(np.array([[0.0, 1.0]]), mask=np.array([[True, False]]))
+    assert img[0, 1].tolist() == [255, 255, 255] and img[0, 0].tolist() != [255, 255, 255]

@@ -1,0 +1,217 @@
+"""texsketch.metrics on constructed images whose answers are known by construction."""
+
+import math
+
+import numpy as np
+import pytest
+
+from texsketch import InputError, metrics
+
+RED, BLUE, GREEN = (255, 0, 0), (0, 0, 255), (0, 255, 0)
+WHITE, BLACK = (255, 255, 255), (0, 0, 0)
+
+
+def fill(shape, color):
+    return np.broadcast_to(np.array(color, np.uint8), (*shape, 3)).copy()
+
+
+def two_regions(h=64, w=64, split=32):
+    lab = np.ones((h, w), np.int32)
+    lab[:, split:] = 2
+    img = fill((h, w), RED)
+    img[:, split:] = BLUE
+    return lab, img
+
+
+def grating(h, w, period, amp, *, vertical=True, phase=0.0):
+    x = np.arange(w if vertical else h, dtype=np.float64)
+    v = 0.5 + amp * np.sin(2 * np.pi * x / period + phase)
+    g = np.broadcast_to(v[None, :] if vertical else v[:, None], (h, w))
+    return np.repeat(g[..., None], 3, axis=2)
+
+
+# sketch fidelity -----------------------------------------------------------------------
+def test_ink_kept_counts_dark_ink_pixels():
+    sk = np.ones((20, 20))
+    sk[5, :] = 0.0
+    sk[:, 5] = 0.2
+    out = fill((20, 20), WHITE)
+    assert metrics.ink_kept(sk, out) == 0.0
+    assert metrics.ink_kept(sk, np.repeat(sk[..., None], 3, 2)) == 1.0
+    out[5, :] = 0  # the row survives, the column (19 px besides the crossing) does not
+    assert metrics.ink_kept(sk, out) == pytest.approx(20 / 39)
+    assert math.isnan(metrics.ink_kept(np.ones((4, 4)), fill((4, 4), WHITE)))
+
+
+def lines_sketch(shift=0):
+    sk = np.ones((96, 96))
+    for c in (20, 50, 75):
+        sk[10:86, c + shift : c + shift + 3] = 0.0
+    sk[40:43, 10:86] = 0.0
+    return sk
+
+
+def as_rgb(sk):
+    return np.repeat((sk * 255).astype(np.uint8)[..., None], 3, axis=2)
+
+
+def test_edge_f_measure_identical_shifted_and_blank():
+    sk = lines_sketch()
+    same = metrics.edge_f_measure(sk, as_rgb(sk))
+    assert same == {"f": 1.0, "precision": 1.0, "recall": 1.0}
+    near = metrics.edge_f_measure(sk, as_rgb(lines_sketch(shift=1)), tolerance=2)
+    assert near["f"] > 0.97
+    far = metrics.edge_f_measure(sk, as_rgb(lines_sketch(shift=8)), tolerance=2)
+    assert far["recall"] < 0.5 and far["f"] < 0.5
+    blank = metrics.edge_f_measure(sk, fill(sk.shape, WHITE))
+    assert blank["recall"] == 0.0 and blank["f"] == 0.0 and blank["precision"] == 1.0
+    # texture the input does not have costs precision, not recall
+    rng = np.random.default_rng(0)
+    noisy = np.clip(as_rgb(sk) * 1.0 - rng.integers(0, 120, sk.shape)[..., None], 0, 255)
+    e = metrics.edge_f_measure(sk, noisy.astype(np.uint8))
+    assert e["recall"] > 0.9 and e["precision"] < 0.8
+    with pytest.raises(InputError, match="tolerance"):
+        metrics.edge_f_measure(sk, as_rgb(sk), tolerance=float("nan"))
+
+
+# bleeding and artifacts ----------------------------------------------------------------
+def test_bleeding_is_the_bled_share_of_the_boundary_band():
+    sk = np.ones((64, 64))
+    lab, img = two_regions()
+    assert metrics.bleeding(sk, img, lab) == 0.0
+    img[:, 32:36] = RED  # red bleeds 4 columns into the blue region
+    # the band is every column within 6 px of the edge pixels (columns 31 and 32): 25..38
+    assert metrics.bleeding(sk, img, lab, reach=6) == pytest.approx(4 / 14)
+    # and onto the paper: a region on white paper whose red runs 3 px outside
+    lab2 = np.zeros((64, 64), np.int32)
+    lab2[16:48, 16:48] = 1
+    img2 = fill((64, 64), WHITE)
+    img2[13:51, 13:51] = RED
+    from scipy.ndimage import distance_transform_edt
+    from skimage.segmentation import find_boundaries
+
+    band = distance_transform_edt(~find_boundaries(lab2, mode="thick")) <= 6
+    assert metrics.bleeding(sk, img2, lab2, reach=6) == pytest.approx((38**2 - 32**2) / band.sum())
+
+
+def test_bleeding_ignores_texture_within_tolerance():
+    sk = np.ones((64, 64))
+    lab, img = two_regions()
+    rng = np.random.default_rng(1)
+    noisy = np.clip(img.astype(int) + rng.integers(-6, 7, img.shape), 0, 255).astype(np.uint8)
+    assert metrics.bleeding(sk, noisy, lab) == 0.0
+
+
+def test_white_holes_counts_large_white_components_only():
+    sk = np.ones((64, 64))
+    lab = np.ones((64, 64), np.int32)
+    img = fill((64, 64), RED)
+    img[10:20, 10:20] = WHITE  # a 100 px hole
+    img[40:42, 40:42] = WHITE  # a 4 px speck: grain, not a hole
+    assert metrics.white_holes(sk, img, lab) == pytest.approx(100 / 4096)
+    assert metrics.white_holes(sk, fill((64, 64), RED), lab) == 0.0
+
+
+def test_coverage_is_the_colored_share_of_region_area():
+    sk = np.ones((40, 40))
+    lab = np.zeros((40, 40), np.int32)
+    lab[:, :20] = 1
+    lab[:, 20:] = 2
+    img = fill((40, 40), WHITE)
+    img[:, :20] = GREEN
+    assert metrics.coverage(sk, img, lab) == pytest.approx(0.5)
+    img[:, 20:30] = BLUE
+    assert metrics.coverage(sk, img, lab) == pytest.approx(0.75)
+    # ink pixels (and the 1 px around them) do not count either way: columns 0..28 remain
+    sk[:, 30:] = 0.0
+    assert metrics.coverage(sk, img, lab) == 1.0
+
+
+# colour ------------------------------------------------------------------------------------
+def test_colorfulness_known_values():
+    assert metrics.colorfulness(fill((8, 8), (90, 90, 90))) == 0.0
+    # flat red: μ_rg = 255, μ_yb = 127.5 → 0.3·√(255² + 127.5²)
+    assert metrics.colorfulness(fill((8, 8), RED)) == pytest.approx(0.3 * math.hypot(255, 127.5))
+    # red/green checkerboard: σ_rg = 255, μ_rg = 0, yb = 127.5 everywhere
+    img = fill((8, 8), RED)
+    img[(np.add.outer(np.arange(8), np.arange(8)) % 2) == 1] = GREEN
+    assert metrics.colorfulness(img) == pytest.approx(255 + 0.3 * 127.5)
+
+
+def test_adjacent_contrast_black_white_is_100():
+    sk = np.ones((32, 64))
+    lab = np.ones((32, 64), np.int32)
+    lab[:, 32:] = 2
+    img = fill((32, 64), WHITE)
+    img[:, 32:] = BLACK
+    assert metrics.adjacent_contrast(sk, img, lab) == pytest.approx(100.0, abs=0.01)
+    same = fill((32, 64), RED)
+    assert metrics.adjacent_contrast(sk, same, lab) == pytest.approx(0.0, abs=1e-6)
+    assert math.isnan(metrics.adjacent_contrast(sk, same, np.ones((32, 64), np.int32)))
+
+
+# texture -------------------------------------------------------------------------------------
+def test_texture_energy_scale_selective_and_linear_in_amplitude():
+    sk = np.ones((96, 96))
+    lab = np.ones((96, 96), np.int32)
+    flat = metrics.texture_energy(sk, fill((96, 96), (128, 128, 128)), lab)
+    assert flat["grain"] < 1e-12 and flat["stroke"] < 1e-12
+    fine = metrics.texture_energy(sk, grating(96, 96, 4, 0.1), lab)
+    coarse = metrics.texture_energy(sk, grating(96, 96, 24, 0.1), lab)
+    assert fine["grain"] > 3 * fine["stroke"]
+    assert coarse["stroke"] > 3 * coarse["grain"]
+    double = metrics.texture_energy(sk, grating(96, 96, 4, 0.2), lab)
+    assert double["grain"] == pytest.approx(2 * fine["grain"], rel=1e-5)
+    # a step between two flat regions is not texture
+    lab2, img2 = two_regions(96, 96, 48)
+    step = metrics.texture_energy(sk, img2, lab2)
+    assert step["grain"] < 1e-6 and step["stroke"] < 1e-6
+
+
+def test_gram_distance_and_style_diversity():
+    a = grating(64, 64, 8, 0.2)
+    a_phase = grating(64, 64, 8, 0.2, phase=1.3)
+    b = grating(64, 64, 8, 0.2, vertical=False)
+    flat = np.full((64, 64, 3), 0.5)
+    ga, gp, gb = (metrics.texture_statistics(x) for x in (a, a_phase, b))
+    assert metrics.gram_distance(ga, ga) == 0.0
+    assert metrics.gram_distance(ga, gp) < 0.05  # same texture, other phase
+    assert metrics.gram_distance(ga, gb) > 0.5  # other orientation
+    assert metrics.gram_distance(ga, metrics.texture_statistics(flat)) == pytest.approx(1.0)
+    assert metrics.style_diversity([a, a]) == 0.0
+    assert metrics.style_diversity({"x": a, "y": b, "z": flat}) > 0.5
+    with pytest.raises(InputError, match="at least 2"):
+        metrics.style_diversity([a])
+
+
+# many images ---------------------------------------------------------------------------------
+def test_summarize_means_and_intervals():
+    rows = [{"method": "m", "style": "s", "coverage": v} for v in (0.5, 0.7, 0.9, 1.1)]
+    rows += [{"method": "n", "style": "s", "coverage": 0.3}]
+    out = metrics.summarize(rows, by=("method",), metrics=["coverage"], n_boot=500)
+    m = next(r for r in out if r["method"] == "m")
+    assert m["n"] == 4 and m["mean"] == pytest.approx(0.8)
+    assert 0.5 <= m["lo"] < 0.8 < m["hi"] <= 1.1
+    n = next(r for r in out if r["method"] == "n")
+    assert n["mean"] == 0.3 and math.isnan(n["lo"])
+
+
+def test_evaluate_on_a_colorized_sample_and_a_blank_output():
+    import texsketch
+    from texsketch import samples
+
+    sk = samples.load("house")
+    res = texsketch.colorize(sk, style="cel", seed=1)
+    good = metrics.evaluate(sk, res.image, res.regions)
+    assert set(good) == set(metrics.METRICS)
+    assert good["ink_kept"] > 0.97 and good["coverage"] > 0.95 and good["holes"] < 0.01
+    assert good["edge_recall"] > 0.9 and good["contrast"] > 5
+    blank = metrics.evaluate(sk, np.full((*sk.shape, 3), 255, np.uint8), res.regions)
+    assert blank["coverage"] == 0.0 and blank["ink_kept"] == 0.0
+    assert blank["colorfulness"] == 0.0 and blank["edge_recall"] == 0.0
+    # another method's output at another size is resized to the sketch first
+    big = np.repeat(np.repeat(res.image, 2, axis=0), 2, axis=1)
+    again = metrics.evaluate(sk, big, res.regions)
+    assert again["coverage"] == pytest.approx(good["coverage"], abs=0.01)
+    with pytest.raises(InputError, match="image"):
+        metrics.evaluate(sk, np.zeros((4, 4, 2)), res.regions)

@@ -1,0 +1,166 @@
+"""``texsketch evaluate``: automatic metrics of colorized outputs (any method's)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._segment import SEGMENT_OPTIONS, add_segment_options
+
+S = argparse.SUPPRESS
+
+LAYOUT = """layout: INPUTS is a folder of sketches (or sketch files). Each OUTPUTS folder is one
+method; an output is paired with the input of the same file stem (house.png -> house.png,
+any image format). Sub-folders of an OUTPUTS folder are that method's styles, e.g. the demo's
+out/demo/{base,cel,watercolor}/; images directly in it are the style "-". Files without a
+matching input are ignored. An output of another size is resized to the input's.
+
+writes (under -o): per_image.csv (one row per method x style x image with every metric),
+summary.csv (per method x style x metric: n, mean and a 95% bootstrap CI over images), and
+diversity.csv (style diversity per method x image when a method has >= 2 styles).
+
+examples:
+  texsketch demo -o out/demo
+  texsketch samples -o sketches/
+  texsketch evaluate sketches/ out/demo -o out/eval
+  texsketch evaluate sketches/ out/sketchdeco out/cdxl out/demo \\
+      --method SketchDeco --method ColorizeDiffusionXL --method Ours -o out/eval
+"""
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "evaluate",
+        help="automatic metrics (fidelity, bleeding, holes, colourfulness, contrast, texture)",
+        description="Measure colorized outputs against their input sketches with the "
+        "automatic proxies of the user study's criteria (texsketch.metrics): ink kept, edge "
+        "F-measure, bleeding, white holes, coverage, colourfulness (Hasler-Süsstrunk M3), "
+        "adjacent-region CIEDE2000 contrast, texture energy and style diversity. Regions are "
+        "those of the input sketch, so any method's outputs can be measured.",
+        epilog=LAYOUT,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("inputs", metavar="INPUTS", help="folder of input sketches (or one sketch)")
+    p.add_argument("outputs", nargs="+", metavar="OUTPUTS", help="one folder per method")
+    p.add_argument("--method", dest="methods", action="append", default=None, metavar="NAME",
+                   help="name of each OUTPUTS folder, in order (default: the folder's name)")
+    p.add_argument("-o", "--out", required=True, help="folder for the CSV files")
+    p.add_argument("--tolerance", type=float, default=S,
+                   help="edge-matching distance of the edge F-measure, px (default: 2)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default: 0)")
+    add_segment_options(p)
+    p.set_defaults(func=run)
+
+
+IMAGE_EXTS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp")
+
+
+def output_sets(folder, method: str) -> dict:
+    """``{(method, style): {stem: path}}`` of one method's OUTPUTS folder (see LAYOUT)."""
+    from pathlib import Path
+
+    from ..errors import InputError
+
+    root = Path(folder)
+    if not root.is_dir():
+        raise InputError(f"{root}: not a folder (OUTPUTS are folders of images, one per method)")
+
+    def images(d):
+        return {q.stem: q for q in sorted(d.iterdir())
+                if q.is_file() and q.suffix.lower() in IMAGE_EXTS}
+
+    sets = {}
+    top = images(root)
+    if top:
+        sets[(method, "-")] = top
+    for d in sorted(q for q in root.iterdir() if q.is_dir()):
+        found = images(d)
+        if found:
+            sets[(method, d.name)] = found
+    if not sets:
+        raise InputError(f"{root}: holds no images (nor sub-folders of images)")
+    return sets
+
+
+def write_csv(path, rows, columns) -> None:
+    import csv
+    import io
+
+    from ..io import write_text
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(columns), extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    write_text(path, buf.getvalue())
+
+
+def run(args: argparse.Namespace) -> int:
+    import sys
+    from pathlib import Path
+
+    from .. import metrics
+    from ..errors import InputError
+    from ..io import load_sketch
+    from ..metrics import load_output
+    from ..segmentation import segment
+    from . import user_options
+    from ._common import for_each_input
+
+    names = args.methods or [Path(o).name for o in args.outputs]
+    if len(names) != len(args.outputs):
+        raise InputError(f"--method: {len(names)} name(s) for {len(args.outputs)} OUTPUTS "
+                         "folder(s); give one --method per folder, in order")
+    if len(set(names)) != len(names):
+        raise InputError(f"--method: names must differ, got {', '.join(names)}")
+    sets = {}
+    for folder, name in zip(args.outputs, names, strict=True):
+        sets.update(output_sets(folder, name))
+    seg_opts = user_options(args, SEGMENT_OPTIONS)
+    eval_opts = user_options(args, ("tolerance",))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows, diversity, missing = [], [], {k: 0 for k in sets}
+
+    def work(path, name):
+        stem = Path(path).stem
+        mine = {k: v[stem] for k, v in sets.items() if stem in v}
+        for k in sets:
+            missing[k] += k not in mine
+        if not mine:
+            return
+        sketch = load_sketch(path)
+        regions = segment(sketch, **seg_opts)
+        per_method = {}
+        for (method, style), p in mine.items():
+            img = load_output(p, shape=sketch.shape)
+            m = metrics.evaluate(sketch, img, regions, **eval_opts)
+            rows.append({"method": method, "style": style, "image": stem, **m})
+            per_method.setdefault(method, {})[style] = img
+        for method, imgs in per_method.items():
+            if len(imgs) >= 2:
+                d = metrics.style_diversity(imgs, sketch=sketch, regions=regions)
+                diversity.append({"method": method, "image": stem, "styles": len(imgs),
+                                  "style_diversity": d})
+        print(f"{path}: {len(regions)} regions, {len(mine)} output(s) measured")
+
+    code = for_each_input([args.inputs], "evaluate", work)
+    for (method, style), n in missing.items():
+        if n:
+            print(f"texsketch evaluate: {method}/{style}: no output for {n} input(s)",
+                  file=sys.stderr)
+    if not rows:
+        raise InputError("no output matched an input by file stem (see texsketch evaluate -h)")
+    write_csv(out / "per_image.csv", rows, ["method", "style", "image", *metrics.METRICS])
+    summary = metrics.summarize(rows, by=("method", "style"), seed=args.seed)
+    if diversity:
+        summary += [{**r, "style": "*"} for r in metrics.summarize(
+            diversity, by=("method",), metrics=["style_diversity"], seed=args.seed)]
+        write_csv(out / "diversity.csv", diversity,
+                  ["method", "image", "styles", "style_diversity"])
+    write_csv(out / "summary.csv", summary,
+              ["method", "style", "metric", "n", "mean", "lo", "hi"])
+    print(metrics.summary_table(summary))
+    print(f"-> {out / 'per_image.csv'}, {out / 'summary.csv'}"
+          + (f", {out / 'diversity.csv'}" if diversity else ""))
+    return code
