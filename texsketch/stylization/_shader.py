@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._checks import check_seed
 from ..color import hsl_to_rgb
 from ..errors import InputError
 from ..memory import check_memory
@@ -161,6 +162,7 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
     """
     from ..styles import load_style
 
+    seed = check_seed(seed)
     st = load_style(style)
     labels = np.asarray(regions.labels)
     check_memory("stylize", labels.shape)
