@@ -432,6 +432,6 @@ def test_unreachable_server_falls_back_without_retrying_every_region(tmp_path, m
                        model="m", api_key="k", cache_dir=False, max_retries=2, timeout=5)
     assert [c.source for c in plan] == ["fallback"] * len(regions)
     assert "after 3 attempt(s)" in plan.colors[0].error  # the first region tried in full
-    assert all("server unreachable" in c.error and "not retried" in c.error
+    assert all("server unusable" in c.error and "not retried" in c.error
                for c in plan.colors[1:])
     assert len(sleeps) == 2  # backoff only while trying the first region

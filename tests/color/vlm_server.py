@@ -3,7 +3,10 @@
 ``ChatServer(reply)`` listens on an ephemeral port; every POST to
 ``/v1/chat/completions`` is recorded (decoded JSON body) and answered by
 ``reply(body, n)`` (``n`` = 0-based request index), which returns one of
-``("content", text)``, ``("status", code, message)`` or ``("stall", seconds, text)``.
+``("content", text)``, ``("status", code, message)``, ``("stall", seconds, text)``,
+``("raw", code, headers, body_bytes)`` (any reply, byte for byte) or
+``("drip", seconds, body_bytes)`` (a 200 whose body arrives one byte every ``seconds``)
+or ``("chunked", n_bytes)`` (a 200 JSON body of ``n_bytes`` in 64 KB chunks, no length).
 """
 
 from __future__ import annotations
@@ -42,12 +45,57 @@ class ChatServer:
                 action = server.reply(body, n)
                 if action[0] == "status":
                     return self._send(action[1], {"error": {"message": action[2]}})
+                if action[0] == "raw":
+                    return self._raw(action[1], action[2], action[3])
+                if action[0] == "drip":
+                    return self._drip(action[1], action[2])
+                if action[0] == "chunked":
+                    return self._chunked(action[1])
                 if action[0] == "stall":
                     time.sleep(action[1])
                     text = action[2]
                 else:
                     text = action[1]
                 return self._send(200, completion(text, body.get("model", "m")))
+
+            def _raw(self, code, headers, data):
+                try:
+                    self.send_response(code)
+                    for k, v in headers.items():
+                        self.send_header(k, v)
+                    if "Content-Length" not in headers:
+                        self.send_header("Content-Length", str(len(data)))
+                    self.end_headers()
+                    self.wfile.write(data)
+                except (BrokenPipeError, ConnectionResetError):
+                    pass
+
+            def _chunked(self, n_bytes):
+                try:
+                    self.send_response(200)
+                    self.send_header("Content-Type", "application/json")
+                    self.send_header("Transfer-Encoding", "chunked")
+                    self.end_headers()
+                    piece = b" " * 65536
+                    for _ in range(n_bytes // len(piece)):
+                        self.wfile.write(b"%x\r\n%s\r\n" % (len(piece), piece))
+                    self.wfile.write(b"0\r\n\r\n")
+                    self.wfile.flush()
+                except (BrokenPipeError, ConnectionResetError):
+                    pass
+
+            def _drip(self, seconds, data):
+                try:
+                    self.send_response(200)
+                    self.send_header("Content-Type", "application/json")
+                    self.send_header("Content-Length", str(len(data)))
+                    self.end_headers()
+                    for i in range(len(data)):
+                        self.wfile.write(data[i:i + 1])
+                        self.wfile.flush()
+                        time.sleep(seconds)
+                except (BrokenPipeError, ConnectionResetError):
+                    pass
 
             def _send(self, code, obj):
                 data = json.dumps(obj).encode()

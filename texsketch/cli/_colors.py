@@ -7,7 +7,8 @@ import argparse
 S = argparse.SUPPRESS
 
 #: Heuristic planner options the command exposes (dest names = library keywords).
-PLAN_OPTIONS = ("category", "scheme", "contrast", "base_url", "model", "timeout", "cache_dir")
+PLAN_OPTIONS = ("category", "scheme", "contrast", "base_url", "model", "timeout", "run_timeout",
+                "cache_dir")
 
 
 def add_color_options(p: argparse.ArgumentParser) -> None:
@@ -31,6 +32,9 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
                    help="model name (default $TEXSKETCH_VLM_MODEL)")
     g.add_argument("--vlm-timeout", dest="timeout", type=float, default=S, metavar="SEC",
                    help="seconds per VLM request (default 60)")
+    g.add_argument("--vlm-run-timeout", dest="run_timeout", type=float, default=S,
+                   metavar="SEC", help="seconds for all VLM calls of one sketch; the regions "
+                   "left then take offline colors (default 1800)")
     g.add_argument("--vlm-cache", dest="cache_dir", default=S, metavar="DIR",
                    help="VLM answer cache (default ~/.cache/texsketch/vlm)")
 
@@ -45,6 +49,7 @@ def plan_kwargs(args: argparse.Namespace) -> dict:
     allowed = METHOD_OPTIONS[kw["method"]]
     flags = {"category": "--category", "scheme": "--scheme", "contrast": "--contrast",
              "base_url": "--vlm-url", "model": "--vlm-model", "timeout": "--vlm-timeout",
+             "run_timeout": "--vlm-run-timeout",
              "cache_dir": "--vlm-cache"}
     for name, value in user_options(args, PLAN_OPTIONS).items():
         if name not in allowed:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .._text import printable
 from ..errors import InputError
 
 __all__ = ["iter_inputs", "progress", "stem", "for_each_input", "dispatch", "IMAGE_EXTS"]
@@ -112,7 +113,7 @@ def for_each_input(inputs, command: str, work, *, out=None, outputs=None) -> int
                 with output_set():
                     work(path, name)
             except InputError as e:
-                msg = str(e) if str(path) in str(e) else f"{path}: {e}"
+                msg = printable(str(e) if str(path) in str(e) else f"{path}: {e}")
                 print(f"texsketch {command}: skipped: {msg}", file=sys.stderr)
                 failed += 1
     if failed:
@@ -132,14 +133,14 @@ def dispatch(parser, argv, prog: str) -> int:
 
     def show(message, category, filename, lineno, file=None, line=None):
         # the message only: a user needs no Python source path and line number
-        print(f"{prog} {args.command}: warning: {message}", file=file or sys.stderr)
+        print(f"{prog} {args.command}: warning: {printable(message)}", file=file or sys.stderr)
 
     try:
         with warnings.catch_warnings():
             warnings.showwarning = show
             return int(args.func(args) or 0)
     except InputError as e:
-        print(f"{prog} {args.command}: error: {e}", file=sys.stderr)
+        print(f"{prog} {args.command}: error: {printable(e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

@@ -18,6 +18,8 @@ def run(args) -> int:
     if args.name:
         print(load_style(args.name).to_toml(), end="")
         return 0
+    from .._text import printable
+
     for name, desc in list_styles():
-        print(f"{name:12s} {desc}")
+        print(f"{name:12s} {printable(desc)}")
     return 0

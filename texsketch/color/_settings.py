@@ -74,3 +74,5 @@ class VlmSettings(Settings):
     response_format: str = setting("auto", choices=("auto", *RESPONSE_FORMATS),
                                    doc="structured-output mode")
     backoff: float = setting(1.0, 0.0, 600.0, "seconds before the first retry")
+    run_timeout: float = setting(1800.0, 0.0, 86400.0, "seconds for the model calls of a "
+                                 "whole plan; regions left then fall back", lo_open=True)

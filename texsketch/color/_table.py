@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from .._text import printable
+
 __all__ = ["format_plan"]
 
 
@@ -30,7 +32,7 @@ def format_plan(plan, *, swatch: bool = False, width: int | None = None) -> str:
     head = ["region", "object", "H", "S%", "L%", "hex"]
     rows = []
     for c in plan:
-        obj = c.identified_object or "-"
+        obj = printable(c.identified_object) or "-"  # model or file text: no escapes
         rows.append(
             [str(c.region_id), obj, f"{c.h:.0f}", f"{100 * c.s:.0f}", f"{100 * c.l:.0f}", c.hex]
         )
@@ -40,7 +42,7 @@ def format_plan(plan, *, swatch: bool = False, width: int | None = None) -> str:
         why = c.rationale
         if c.error:
             why = f"{why} [error: {c.error}]" if why else f"[error: {c.error}]"
-        tails.append([c.source, why or "-"])
+        tails.append([printable(c.source), printable(why) if why else "-"])
     cols = len(head)
     widths = [max([len(head[i])] + [len(r[i]) for r in rows]) for i in range(cols)]
     src_w = max([len(tail_head[0])] + [len(t[0]) for t in tails])

@@ -13,19 +13,30 @@ Robustness
     for the rest of the run. Answers are parsed tolerantly (code fences,
     prose around the object) and validated strictly (H in [0, 360], S and L in [0, 100],
     all six keys, text fields strings). An invalid answer is retried with the error
-    stated; timeouts, connection errors, HTTP 408/409/429 and 5xx are retried with
-    exponential backoff; at most ``max_retries`` retries per region. A region that still
-    fails takes the offline planner's color (``source="fallback"``, ``error`` set). When
-    every attempt for a region was refused before any request of the run reached a
-    server (wrong URL, server down), the remaining regions fall back at once rather than
-    each waiting out its retries. A rejected key (401/403) or an unknown model/endpoint
-    (404) stops the run with an :class:`InputError`, since no retry can fix them.
+    stated (quoting at most :data:`MAX_ECHO_CHARS` of it); timeouts, connection errors,
+    malformed bodies (not JSON, nested too deeply), replies above :data:`MAX_REPLY_BYTES`
+    (cut off unread), HTTP 408/409/429 and 5xx are retried with exponential backoff, or
+    after the server's ``Retry-After``; at most ``max_retries`` retries per region. A
+    region that still fails takes the offline planner's color (``source="fallback"``,
+    ``error`` set).
+
+Deadlines
+    ``timeout`` bounds each request as a whole, headers and body, however slowly the
+    server sends them; ``run_timeout`` bounds all the model calls of one plan. When
+    every attempt for a region timed out or was refused (wrong URL, server down or
+    hung), or the run deadline passed, the remaining regions fall back at once rather
+    than each waiting out its retries: a hung server costs ``(max_retries + 1) ×
+    timeout`` once, not per region. A rejected key (401/403) or an unknown
+    model/endpoint (404) stops the run with an :class:`InputError`, since no retry can
+    fix them.
 
 Cache
     Validated answers are stored as JSON files under ``cache_dir`` (default
     ``$TEXSKETCH_CACHE_DIR/vlm`` or ``~/.cache/texsketch/vlm``), keyed by the SHA-256 of
     the image sent, the region mask, the model, both prompts (history included) and the
-    sampling parameters, so a re-run or a resumed dataset job makes no model call.
+    sampling parameters, so a re-run or a resumed dataset job makes no model call. An
+    entry is validated as strictly as a fresh answer when it is read; a bad one is
+    deleted and the model asked again.
 """
 
 from __future__ import annotations
@@ -91,6 +102,12 @@ _FORMATS = RESPONSE_FORMATS
 _FORMAT_WORDS = re.compile(r"response_format|json_schema|json schema|grammar", re.I)
 _TEXT_KEYS = ("identified_object", "palette_concept", "rationale")
 _sleep = time.sleep  # the backoff's clock (replaced in tests)
+#: Replies (HTTP bodies) longer than this are cut off unread: an answer is < 1 KB.
+MAX_REPLY_BYTES = 1 << 20
+#: At most this much of an invalid answer is quoted back to the model in the retry.
+MAX_ECHO_CHARS = 2000
+#: The longest ``Retry-After`` honoured, in seconds (a longer one waits this long).
+MAX_RETRY_AFTER = 120.0
 
 
 @lru_cache(maxsize=2)
@@ -259,7 +276,10 @@ def parse_answer(text) -> dict:
     """
     if not isinstance(text, str) or not text.strip():
         raise ValueError("the answer was empty; reply with the JSON object")
-    obj = _first_object(text)
+    try:
+        obj = _first_object(text)
+    except RecursionError:
+        raise ValueError("the JSON is nested too deeply; reply with the flat object") from None
     if obj is None:
         raise ValueError("no JSON object found in the answer; reply with only the raw JSON")
     low = {str(k).strip().lower(): v for k, v in obj.items()}
@@ -325,12 +345,20 @@ class _Cache:
             self.dir = Path(cache_dir) if cache_dir is not None else _default_cache_dir()
 
     def get(self, key):
+        """A validated cached answer, or None; a bad entry is deleted (and re-asked)."""
         if self.dir is None:
             return None
         p = self.dir / key[:2] / f"{key}.json"
         try:
-            return json.loads(p.read_text("utf-8"))
-        except (OSError, json.JSONDecodeError):
+            raw = p.read_bytes()
+        except OSError:
+            return None
+        try:
+            if len(raw) > MAX_REPLY_BYTES:
+                raise ValueError("too large")
+            return _cached_answer(json.loads(raw.decode("utf-8")))
+        except (ValueError, RecursionError, UnicodeDecodeError):
+            p.unlink(missing_ok=True)
             return None
 
     def put(self, key, value):
@@ -345,6 +373,25 @@ class _Cache:
             os.replace(tmp, d / f"{key}.json")
         except OSError:  # an unwritable cache must not stop the run
             pass
+
+
+def _cached_answer(entry) -> dict:
+    """The answer of a cache entry, checked as strictly as a fresh one (ValueError)."""
+    ans = entry.get("answer") if isinstance(entry, dict) else None
+    if not isinstance(ans, dict):
+        raise ValueError("no answer")
+    out = {}
+    for k in _TEXT_KEYS:
+        if not isinstance(ans.get(k), str):
+            raise ValueError(f"{k} is not a string")
+        out[k] = ans[k]
+    for k, hi in (("h", 360.0), ("s", 1.0), ("l", 1.0)):
+        v = ans.get(k)
+        if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= v <= hi:
+            raise ValueError(f"{k} is out of range")
+        out[k] = float(v)
+    out["h"] %= 360.0
+    return out
 
 
 def _cache_key(png, mask, model, system, user, sampling) -> str:
@@ -375,19 +422,157 @@ def _response_format(kind):
     return None
 
 
-class _Session:
-    """One planning run: the client, the negotiated response format and counters."""
+class _ReplyTooLarge(Exception):
+    """A reply longer than :data:`MAX_REPLY_BYTES` (cut off unread)."""
 
-    def __init__(self, client, model, *, fmt, max_retries, backoff, sampling):
+
+class _Clock:
+    """The deadline of the request in flight (set per request, read by every socket op)."""
+
+    def __init__(self):
+        self.deadline = None
+
+    def left(self):
+        return None if self.deadline is None else self.deadline - time.monotonic()
+
+
+def _bounded_http_client(timeout: float, clock: _Clock):
+    """An ``httpx.Client`` whose requests end by ``clock.deadline`` and read at most
+    :data:`MAX_REPLY_BYTES`.
+
+    httpx's timeouts bound each socket operation, so a server that drips a byte at a
+    time never trips them; here every connect, read and write gets at most the time
+    left until the deadline of the whole request (headers and body alike).
+    """
+    import httpcore
+    import httpx
+
+    class TooLarge(httpx.RemoteProtocolError, _ReplyTooLarge):
+        """A transport error (so openai reports a connection error) caused by the size."""
+
+    def clamp(t):
+        left = clock.left()
+        if left is None:
+            return t
+        if left <= 0:
+            raise httpcore.ReadTimeout("the reply did not complete in time")
+        return left if t is None else min(t, left)
+
+    class Stream(httpcore.NetworkStream):
+        def __init__(self, inner):
+            self.inner = inner
+
+        def read(self, max_bytes, timeout=None):
+            return self.inner.read(max_bytes, clamp(timeout))
+
+        def write(self, buffer, timeout=None):
+            self.inner.write(buffer, clamp(timeout))
+
+        def close(self):
+            self.inner.close()
+
+        def start_tls(self, ssl_context, server_hostname=None, timeout=None):
+            return Stream(self.inner.start_tls(ssl_context, server_hostname, clamp(timeout)))
+
+        def get_extra_info(self, info):
+            return self.inner.get_extra_info(info)
+
+    class Backend(httpcore.NetworkBackend):
+        def __init__(self):
+            self.inner = httpcore.SyncBackend()
+
+        def connect_tcp(self, host, port, timeout=None, local_address=None,
+                        socket_options=None):
+            return Stream(self.inner.connect_tcp(host, port, clamp(timeout), local_address,
+                                                 socket_options))
+
+        def connect_unix_socket(self, path, timeout=None, socket_options=None):
+            return Stream(self.inner.connect_unix_socket(path, clamp(timeout), socket_options))
+
+        def sleep(self, seconds):
+            self.inner.sleep(seconds)
+
+    class Capped(httpx.SyncByteStream):
+        def __init__(self, inner):
+            self.inner = inner
+
+        def __iter__(self):
+            n = 0
+            for chunk in self.inner:
+                n += len(chunk)
+                if n > MAX_REPLY_BYTES:
+                    raise TooLarge(f"reply larger than {MAX_REPLY_BYTES} bytes, cut off")
+                yield chunk
+
+        def close(self):
+            self.inner.close()
+
+    class Transport(httpx.HTTPTransport):
+        def handle_request(self, request):
+            resp = super().handle_request(request)
+            size = resp.headers.get("Content-Length", "")
+            if size.isdigit() and int(size) > MAX_REPLY_BYTES:
+                resp.close()  # the body is never read
+                raise TooLarge(f"reply of {size} bytes is larger than {MAX_REPLY_BYTES}")
+            return httpx.Response(resp.status_code, headers=resp.headers,
+                                  stream=Capped(resp.stream), extensions=resp.extensions)
+
+    transport = Transport()
+    pool = getattr(transport, "_pool", None)
+    if hasattr(pool, "_network_backend"):
+        pool._network_backend = Backend()
+    return httpx.Client(transport=transport, timeout=timeout)
+
+
+def _retry_after(e) -> float | None:
+    """Seconds from a ``Retry-After`` header (delta-seconds or an HTTP date), if any."""
+    resp = getattr(e, "response", None)
+    raw = resp.headers.get("retry-after") if resp is not None else None
+    if not raw:
+        return None
+    raw = raw.strip()
+    try:
+        secs = float(raw)
+    except ValueError:
+        from email.utils import parsedate_to_datetime
+
+        try:
+            when = parsedate_to_datetime(raw)
+        except (TypeError, ValueError, IndexError):
+            return None
+        secs = when.timestamp() - time.time()
+    return max(0.0, secs) if secs == secs else None
+
+
+def _caused_by(e, kind) -> bool:
+    while e is not None:
+        if isinstance(e, kind):
+            return True
+        e = e.__cause__ or e.__context__
+    return False
+
+
+class _Session:
+    """One planning run: the client, the negotiated response format, deadlines, counters."""
+
+    def __init__(self, client, model, *, fmt, max_retries, backoff, sampling, timeout=None,
+                 run_timeout=None, clock=None):
         self.client = client
         self.model = model
         self.formats = list(_FORMATS) if fmt == "auto" else [fmt]
         self.max_retries = max_retries
         self.backoff = backoff
         self.sampling = sampling
+        self.timeout = timeout
+        self.clock = clock or _Clock()
+        self.run_timeout = run_timeout
+        self.run_deadline = None if run_timeout is None else time.monotonic() + run_timeout
         self.requests = 0
         self.reached = False  # has any request reached a server in this run?
         self.openai = _openai()
+
+    def run_left(self) -> float:
+        return float("inf") if self.run_deadline is None else self.run_deadline - time.monotonic()
 
     def _create(self, messages):
         kw = {k: v for k, v in self.sampling.items() if v is not None}
@@ -398,6 +583,8 @@ class _Session:
             else:
                 kw.pop("response_format", None)
             self.requests += 1
+            if self.timeout is not None:  # the whole request, capped by the run's deadline
+                self.clock.deadline = time.monotonic() + min(self.timeout, self.run_left())
             try:
                 return self.client.chat.completions.create(
                     model=self.model, messages=messages, **kw
@@ -409,16 +596,24 @@ class _Session:
                 if rf is None or len(self.formats) == 1 or not rejected:
                     raise
                 self.formats.pop(0)  # the server does not take this response_format
+            finally:
+                self.clock.deadline = None
 
     def ask(self, messages) -> tuple[dict, str, int]:
         """Returns (parsed answer, raw text, attempts); raises _Failed."""
         oa = self.openai
         messages = list(messages)
         error = None
-        refused = 0  # attempts that never reached a server
+        wait = None
+        refused = 0  # attempts that timed out or never reached a server
         for attempt in range(self.max_retries + 1):
+            if self.run_left() <= 0:
+                raise _Failed(f"the run deadline of {self.run_timeout:g} s passed", attempt,
+                              expired=True)
             if attempt and error and error[0] == "transient":
-                _sleep(self.backoff * (2 ** (attempt - 1)))
+                pause = self.backoff * (2 ** (attempt - 1)) if wait is None else wait
+                _sleep(max(0.0, min(pause, MAX_RETRY_AFTER, self.run_left())))
+            wait = None
             try:
                 resp = self._create(messages)
             except (oa.AuthenticationError, oa.PermissionDeniedError) as e:
@@ -429,15 +624,27 @@ class _Session:
                     f"(does base_url end in /v1?) ({_status(e)})"
                 ) from None
             except (oa.APITimeoutError, oa.APIConnectionError) as e:
-                error = ("transient", f"{type(e).__name__}: {e}")
-                refused += not isinstance(e, oa.APITimeoutError)
+                if _caused_by(e, _ReplyTooLarge):
+                    self.reached = True
+                    error = ("transient", f"reply larger than {MAX_REPLY_BYTES} bytes, "
+                             "cut off unread")
+                    continue
+                error = ("transient", f"{type(e).__name__}: {_status(e)}")
+                refused += 1
                 continue
             except oa.APIStatusError as e:
                 self.reached = True
                 if e.status_code in (408, 409, 429) or e.status_code >= 500:
                     error = ("transient", f"HTTP {e.status_code}: {_status(e)}")
+                    after = _retry_after(e)
+                    if after is not None:
+                        wait = max(after, self.backoff * (2 ** attempt))
                     continue
                 raise _Failed(f"HTTP {e.status_code}: {_status(e)}", attempt + 1) from None
+            except (ValueError, RecursionError) as e:  # a body that is not a completion
+                self.reached = True
+                error = ("transient", f"malformed reply ({type(e).__name__}: {_status(e)})")
+                continue
             self.reached = True
             try:
                 text = resp.choices[0].message.content
@@ -446,30 +653,38 @@ class _Session:
             try:
                 return parse_answer(text), text, attempt + 1
             except ValueError as e:
-                error = ("invalid", f"invalid answer: {e}")
+                why = _clip(str(e), 300)
+                error = ("invalid", f"invalid answer: {why}")
                 messages = messages + [
-                    {"role": "assistant", "content": text or ""},
+                    {"role": "assistant", "content": _clip(text or "", MAX_ECHO_CHARS)},
                     {
                         "role": "user",
-                        "content": f"Your answer was invalid: {e}. Return only the raw JSON "
+                        "content": f"Your answer was invalid: {why}. Return only the raw JSON "
                         "object of the output format, with H in 0-360 and S and L in 0-100.",
                     },
                 ]
-        unreachable = refused == self.max_retries + 1 and not self.reached
-        raise _Failed(error[1] if error else "no answer", self.max_retries + 1,
-                      unreachable=unreachable)
+        attempts = self.max_retries + 1
+        raise _Failed(error[1] if error else "no answer", attempts,
+                      unreachable=refused == attempts)
+
+
+def _clip(text: str, n: int) -> str:
+    return text if len(text) <= n else text[: n - 1] + "…"
 
 
 class _Failed(Exception):
-    def __init__(self, message, attempts, *, unreachable=False):
+    def __init__(self, message, attempts, *, unreachable=False, expired=False):
         super().__init__(message)
         self.attempts = attempts
-        self.unreachable = unreachable  # no attempt ever connected to a server
+        self.unreachable = unreachable  # every attempt timed out or was refused
+        self.expired = expired  # the run deadline passed
 
 
 def _status(e) -> str:
+    from .._text import printable
+
     msg = getattr(e, "message", None) or str(e)
-    return " ".join(str(msg).split())[:200]
+    return printable(" ".join(str(msg)[:2000].split())[:200])
 
 
 def _fallback_color(regions, rid, history, seed, heuristic_options, memo):
@@ -512,6 +727,7 @@ def plan_vlm(
     temperature=_D.temperature,
     response_format=_D.response_format,
     backoff=_D.backoff,
+    run_timeout=_D.run_timeout,
     client=None,
     **heuristic_options,
 ) -> ColorPlan:
@@ -532,7 +748,8 @@ def plan_vlm(
     api_key : str, optional
         Default ``$OPENAI_API_KEY``, else ``"EMPTY"`` (local servers ignore it).
     timeout : float
-        Seconds per request.
+        Seconds per request, for the whole reply (a server that drips its reply a byte
+        at a time is cut off at the deadline too), in (0, 3600].
     cache_dir : str, path or False, optional
         Answer cache; default ``$TEXSKETCH_CACHE_DIR/vlm`` or ``~/.cache/texsketch/vlm``;
         False disables it.
@@ -548,7 +765,11 @@ def plan_vlm(
     response_format : {"auto", "json_schema", "json_object", "none"}
         ``"auto"`` tries them in this order and keeps the first the server accepts.
     backoff : float
-        Seconds before the first retry after a transient error; doubles each retry.
+        Seconds before the first retry after a transient error; doubles each retry. A
+        ``Retry-After`` header (HTTP 429/503) is honoured up to :data:`MAX_RETRY_AFTER`.
+    run_timeout : float
+        Seconds for all model calls of the plan (default 1800); when they are used up,
+        the remaining regions take the offline planner's colors at once.
     client : object, optional
         A ready ``openai.OpenAI``-compatible client (``base_url``/``api_key``/``timeout``
         are then ignored).
@@ -559,15 +780,18 @@ def plan_vlm(
 
     cfg = VlmSettings(timeout=timeout, max_side=max_side, max_retries=max_retries,
                       max_tokens=max_tokens, temperature=temperature,
-                      response_format=response_format, backoff=backoff)
+                      response_format=response_format, backoff=backoff,
+                      run_timeout=run_timeout)
     timeout, max_side, max_retries = cfg.timeout, cfg.max_side, cfg.max_retries
     max_tokens, temperature, backoff = cfg.max_tokens, cfg.temperature, cfg.backoff
     openai = _openai()
     own_client = client is None
+    clock = _Clock()
     if own_client:
         base_url, model, api_key = _settings(base_url, model, api_key)
         client = openai.OpenAI(base_url=base_url, api_key=api_key, timeout=timeout,
-                               max_retries=0)
+                               max_retries=0,
+                               http_client=_bounded_http_client(timeout, clock))
     else:
         model = model or os.environ.get("TEXSKETCH_VLM_MODEL")
         if not model:
@@ -575,15 +799,17 @@ def plan_vlm(
         base_url = str(getattr(client, "base_url", base_url))
     sampling = {"max_tokens": int(max_tokens), "temperature": temperature}
     session = _Session(client, model, fmt=response_format, max_retries=max_retries,
-                       backoff=float(backoff), sampling=dict(sampling))
+                       backoff=float(backoff), sampling=dict(sampling),
+                       timeout=timeout if own_client else None,
+                       run_timeout=cfg.run_timeout, clock=clock)
     cache = _Cache(cache_dir)
     system = system_prompt()
     labels = np.asarray(regions.labels)
     history: list[RegionColor] = []
     memo: dict = {}
     stats = {"requests": 0, "cache_hits": 0, "fallbacks": 0, "retries": 0}
-    # once every attempt for a region was refused before any request reached a server,
-    # the rest fall back at once instead of waiting out the retries region by region
+    # once every attempt for a region timed out or was refused, or the run deadline
+    # passed, the rest fall back at once instead of waiting out the retries region by region
     unreachable = None
     try:
         for k, rid in enumerate(processing_order(regions)):
@@ -596,7 +822,7 @@ def plan_vlm(
             hit = cache.get(key)
             if hit is not None:
                 stats["cache_hits"] += 1
-                ans = hit["answer"]
+                ans = hit
             else:
                 messages = [
                     {"role": "system", "content": system},
@@ -610,12 +836,14 @@ def plan_vlm(
                 ]
                 session.sampling = req_sampling
                 try:
-                    if unreachable:  # the server refused every connection so far
+                    if unreachable:  # the server is unusable for this run
                         raise _Failed(f"{unreachable}; not retried", 0)
                     ans, raw, attempts = session.ask(messages)
                 except _Failed as e:
                     if e.unreachable:
-                        unreachable = f"server unreachable at {base_url} ({e})"
+                        unreachable = f"server unusable at {base_url} ({e})"
+                    elif e.expired:
+                        unreachable = str(e)
                     stats["fallbacks"] += 1
                     stats["retries"] += max(e.attempts - 1, 0)
                     c = _fallback_color(regions, rid, history, seed, heuristic_options, memo)

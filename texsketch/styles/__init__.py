@@ -131,7 +131,7 @@ class Style:
         lines = []
         for k, v in self.params.items():
             if isinstance(v, str):
-                lines.append(f'{k} = "{v}"')
+                lines.append(f"{k} = {_toml_string(v)}")
             elif isinstance(v, bool):
                 lines.append(f"{k} = {'true' if v else 'false'}")
             elif isinstance(v, tuple):
@@ -139,6 +139,16 @@ class Style:
             else:
                 lines.append(f"{k} = {v!r}")
         return "\n".join(lines) + "\n"
+
+
+def _toml_string(v: str) -> str:
+    """A TOML basic string: quotes, backslashes and unprintable characters escaped."""
+    def esc(c):
+        if c in '"\\':
+            return "\\" + c
+        return c if c.isprintable() else f"\\u{ord(c):04x}" if ord(c) < 0x10000 \
+            else f"\\U{ord(c):08x}"
+    return '"' + "".join(map(esc, v)) + '"'
 
 
 def _check(f: dataclasses.Field, v) -> None:

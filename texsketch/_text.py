@@ -1,0 +1,24 @@
+"""Text from models and files made safe to print on a terminal."""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["printable"]
+
+# C0 controls but tab, DEL, C1 controls, and the bidirectional overrides and isolates
+# that can reorder what a terminal shows
+_UNSAFE = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+
+
+def printable(text) -> str:
+    r"""``text`` with every control character escaped (``\x1b`` → ``\\x1b``).
+
+    Model answers and file contents may hold escape sequences that recolor, move the
+    cursor or retitle a terminal; escaped, they print as what they are.
+
+    >>> printable("sky\x1b[2J\nblue")
+    'sky\\x1b[2J\\nblue'
+    """
+    return _UNSAFE.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"),
+                       str(text))
