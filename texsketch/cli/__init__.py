@@ -22,6 +22,7 @@ COMMANDS = (
     "colors",
     "describe",
     "colorize",
+    "generate",
     "styles",
     "bench",
     "study",
@@ -32,6 +33,7 @@ EPILOG = """examples:
   texsketch samples -o sketches/
   texsketch segment sketches/*.png -o out/seg
   texsketch colorize sketches/house.png -o out/color --style cel --seed 3
+  texsketch generate sketches/ -o data/pairs --styles base,cel,watercolor --variants 4
   texsketch styles
   texsketch bench
 """

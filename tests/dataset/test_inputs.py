@@ -1,0 +1,133 @@
+"""Input discovery and loaders on small trees in the layouts users have."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from texsketch.dataset import discover, load_input, rasterize_strokes, read_class_map
+from texsketch.errors import InputError
+from texsketch.io import save_image
+
+
+def _png(path, h=40, w=40):
+    img = np.full((h, w), 255, np.uint8)
+    img[5:-5, 5] = 0
+    save_image(path, img)
+    return path
+
+
+def test_tu_berlin_layout_gives_folder_categories(tmp_path):
+    for cat, n in (("airplane", 1), ("airplane", 2), ("alarm clock", 1)):
+        _png(tmp_path / "png" / cat / f"{n}.png")
+    (tmp_path / "png" / "filelist.txt").write_text("ignored\n")
+    found = discover([tmp_path])
+    assert [(i.key, i.category) for i in found] == [
+        ("airplane/1", "airplane"), ("airplane/2", "airplane"), ("alarm clock/1", "alarm clock")]
+    assert found[2].id == "alarm_clock/1"
+    assert discover([tmp_path], layout="tu-berlin") == found
+
+
+def test_imagenet_sketch_layout_maps_wnids(tmp_path):
+    for wnid, stem in (("n01440764", "n01440764_10026"), ("n01443537", "n01443537_2")):
+        _png(tmp_path / "sketch" / wnid / f"{stem}.JPEG")
+    (tmp_path / "LOC_synset_mapping.txt").write_text(
+        "n01440764 tench, Tinca tinca\nn01443537 goldfish, Carassius auratus\n")
+    found = discover([tmp_path], class_map=tmp_path / "LOC_synset_mapping.txt")
+    assert [i.category for i in found] == ["tench", "goldfish"]
+    assert found[0].key == "n01440764/n01440764_10026"
+    assert [i.category for i in discover([tmp_path])] == ["n01440764", "n01443537"]
+
+
+def test_class_map_json_forms(tmp_path):
+    a = tmp_path / "a.json"
+    a.write_text(json.dumps({"n01440764": "tench"}))
+    b = tmp_path / "b.json"
+    b.write_text(json.dumps({"0": ["n01440764", "great_white_shark"]}))
+    assert read_class_map(a) == {"n01440764": "tench"}
+    assert read_class_map(b) == {"n01440764": "great white shark"}
+    bad = tmp_path / "c.json"
+    bad.write_text("[1, 2]")
+    with pytest.raises(InputError, match="c.json"):
+        read_class_map(bad)
+
+
+def test_class_folders_and_duplicate_keys(tmp_path):
+    _png(tmp_path / "cats" / "x" / "1.png")
+    _png(tmp_path / "dogs" / "x" / "1.png")
+    found = discover([tmp_path], layout="class-folders")
+    assert [i.category for i in found] == ["cats", "dogs"]
+    assert len({i.key for i in found}) == 2 and len({i.id for i in found}) == 2
+    # the same file reached twice is one input
+    assert len(discover([tmp_path / "cats", tmp_path / "cats" / "x" / "1.png"])) == 1
+
+
+def test_files_globs_and_list_files(tmp_path):
+    for n in ("a", "b", "c"):
+        _png(tmp_path / "d" / f"{n}.png")
+    (tmp_path / "list.txt").write_text("# two of them\nd/a.png\n\nd/c.png\nd/missing.png\n")
+    assert [i.key for i in discover([tmp_path / "list.txt"])] == ["d/a", "d/c", "d/missing"]
+    assert [i.key for i in discover([str(tmp_path / "d" / "*.png")])] == ["d/a", "d/b", "d/c"]
+    assert [i.category for i in discover([tmp_path / "d"])] == [None] * 3
+    with pytest.raises(InputError, match="no such file"):
+        discover([tmp_path / "nowhere"])
+    with pytest.raises(InputError, match="matches nothing"):
+        discover([str(tmp_path / "*.jpg")])
+
+
+def test_limit_and_shuffle_are_seeded(tmp_path):
+    for n in range(12):
+        _png(tmp_path / f"{n:02d}.png")
+    plain = discover([tmp_path], limit=5)
+    assert [i.key.split("/")[1] for i in plain] == ["00", "01", "02", "03", "04"]
+    a = discover([tmp_path], shuffle=True, seed=1, limit=5)
+    assert a == discover([tmp_path], shuffle=True, seed=1, limit=5)
+    assert a != discover([tmp_path], shuffle=True, seed=2, limit=5) and a != plain
+
+
+def _ndjson(path, records):
+    path.write_text("".join(r if isinstance(r, str) else json.dumps(r) + "\n" for r in records))
+    return path
+
+
+def test_quickdraw_ndjson_lines_become_inputs(tmp_path):
+    rec = {"word": "cat", "key_id": "123", "recognized": True,
+           "drawing": [[[0, 255], [0, 255]], [[0, 255], [255, 0]]]}
+    f = _ndjson(tmp_path / "cat.ndjson", [rec, dict(rec, key_id="124"), "{broken\n"])
+    found = discover([f])
+    assert [(i.key, i.category) for i in found] == [
+        ("cat/123", "cat"), ("cat/124", "cat"), ("cat/line3", None)]
+    img = load_input(found[0], size=64)
+    assert img.shape == (64, 64) and img.dtype == np.float32
+    # an X: both diagonals inked, the middle of the top edge paper
+    assert img[32, 32] < 0.2 and img[8, 8] < 0.3 and img[8, 55] < 0.3
+    assert img[2, 32] == 1.0
+    with pytest.raises(InputError, match=r"cat.ndjson:\d+: not a QuickDraw record"):
+        load_input(found[2])
+    assert discover([tmp_path]) == found  # a folder of .ndjson files
+
+
+def test_rasterized_strokes_are_antialiased_and_scale_with_width():
+    stroke = [[[0, 100], [10, 60]]]  # a sloped line: anti-aliasing gives grey levels
+    thin = rasterize_strokes(stroke, size=64, width=1.0)
+    thick = rasterize_strokes(stroke, size=64, width=4.0)
+    grey = (thin > 0.05) & (thin < 0.95)
+    assert grey.sum() > 20
+    assert (thick < 0.5).sum() > 2.5 * (thin < 0.5).sum()
+    # the raw format's third (time) row is ignored
+    raw = rasterize_strokes([[[0, 100], [10, 60], [0, 5]]], size=64, width=1.0)
+    np.testing.assert_array_equal(raw, thin)
+    with pytest.raises(InputError, match="drawing"):
+        rasterize_strokes([], size=64)
+
+
+def test_size_is_the_long_side(tmp_path):
+    from texsketch.dataset import Input
+
+    big = Input("x/big", str(_png(tmp_path / "big.png", 100, 50)))
+    small = Input("x/small", str(_png(tmp_path / "small.png", 20, 40)))
+    assert load_input(big, size=64).shape == (64, 32)
+    assert load_input(small, size=64).shape == (32, 64)
+    assert load_input(small).shape == (20, 40)

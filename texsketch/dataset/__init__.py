@@ -1,0 +1,35 @@
+"""Paired dataset generation at scale (``texsketch generate``), on Dask.
+
+Every input sketch × style × variant becomes a colored sketch with its flat colours, the
+input's region label map and a manifest row holding every parameter. Each output's
+randomness comes from ``derive_seed(seed, input key, style, variant)``, so the bytes do
+not depend on the worker count or the order work is done; a run killed at any moment
+resumes where it was. See ``docs/generate.md``.
+
+Needs the ``dist`` extra (dask[distributed], dask-jobqueue, pyarrow, webdataset).
+"""
+
+from ._cluster import CLUSTERS, make_cluster, open_client
+from ._generate import FORMATS, Summary, generate
+from ._inputs import LAYOUTS, Input, discover, load_input, rasterize_strokes, read_class_map
+from ._jitter import JITTER, jitter_style, jitter_table
+from ._manifest import TIMING_COLUMNS
+
+__all__ = [
+    "generate",
+    "Summary",
+    "discover",
+    "Input",
+    "load_input",
+    "rasterize_strokes",
+    "read_class_map",
+    "jitter_style",
+    "jitter_table",
+    "JITTER",
+    "make_cluster",
+    "open_client",
+    "LAYOUTS",
+    "FORMATS",
+    "CLUSTERS",
+    "TIMING_COLUMNS",
+]

@@ -1,0 +1,339 @@
+"""``generate()``: inputs × styles × variants → a paired dataset, on Dask."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import InputError
+from ._cluster import open_client
+from ._inputs import Input, discover
+from ._manifest import require, write_table
+from ._task import run_task
+
+__all__ = ["generate", "Summary", "FORMATS", "MANAGED"]
+
+#: Output formats: the file tree (always written: it is the resumable state) and,
+#: with ``webdataset``, tar shards of it as well.
+FORMATS = ("files", "webdataset")
+#: Folders (and top-level files) of a dataset that a run owns.
+MANAGED = ("sketches", "labels", "color", "flat", "fields", "parts", "shards")
+
+
+@dataclass
+class Summary:
+    """What a run did. ``exit_code`` is 2 when every input failed (or any, ``strict``)."""
+
+    total: int
+    done: int
+    skipped: int
+    failed: int
+    outputs: int
+    seconds: float
+    out: Path
+    failures: list = field(default_factory=list)
+    strict: bool = False
+
+    @property
+    def exit_code(self) -> int:
+        if self.failed and (self.strict or self.failed == self.total):
+            return 2
+        return 0
+
+    def line(self) -> str:
+        rate = self.outputs / self.seconds if self.seconds > 0 else 0.0
+        return (f"{self.done} done, {self.skipped} skipped, {self.failed} failed of "
+                f"{self.total} inputs; {self.outputs} outputs in {self.out} "
+                f"({self.seconds:.1f} s, {rate:.2f} outputs/s)")
+
+
+class _Progress:
+    """done/total, rate and ETA on one terminal line (silent when not a terminal)."""
+
+    def __init__(self, total: int, per_input: int, stream=None, enabled=True):
+        self.total, self.per_input = total, per_input
+        self.stream = stream or sys.stderr
+        self.on = enabled and self.stream.isatty()
+        self.n = self.made = 0
+        self.t0 = time.perf_counter()
+
+    def update(self, made: int) -> None:
+        self.n += 1
+        self.made += made
+        if not self.on:
+            return
+        dt = max(time.perf_counter() - self.t0, 1e-9)
+        rate = self.n / dt
+        eta = (self.total - self.n) / rate if rate > 0 else 0.0
+        done = int(30 * self.n / max(self.total, 1))
+        m, s = divmod(int(eta), 60)
+        self.stream.write(f"\rgenerate [{'#' * done}{'.' * (30 - done)}] {self.n}/{self.total} "
+                          f"inputs, {self.made / dt:.2f} outputs/s, ETA {m // 60}:{m % 60:02d}:"
+                          f"{s:02d} ")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.on:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _style_list(styles) -> list[tuple[str, object]]:
+    """(label, Style) per requested style; the label names the output folder and keys seeds."""
+    from ..styles import load_style, preset_names
+
+    if isinstance(styles, str):
+        styles = [s for s in styles.split(",") if s.strip()]
+    out, labels = [], set()
+    for s in styles:
+        s = str(s).strip()
+        label = s if s in preset_names() else Path(s).stem
+        if label in labels:
+            raise InputError(f"styles: {label!r} is given twice")
+        labels.add(label)
+        out.append((label, load_style(s)))
+    if not out:
+        raise InputError("styles: give at least one style")
+    return out
+
+
+def _sweep(out: Path) -> int:
+    """Remove the temporary files of interrupted atomic writes (``.NAME.XXXX.ext``)."""
+    n = 0
+    roots = [out / d for d in MANAGED if (out / d).is_dir()]
+    candidates = [p for p in out.glob(".*") if p.is_file()]
+    for r in roots:
+        candidates += [p for p in r.rglob(".*") if p.is_file()]
+    for p in candidates:
+        p.unlink(missing_ok=True)
+        n += 1
+    return n
+
+
+def _fingerprint(payload: dict) -> str:
+    text = json.dumps(payload, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _check_int(name, v, lo=1):
+    if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+        raise InputError(f"{name}: expected an integer >= {lo}, got {v!r}")
+
+
+def generate(
+    inputs,
+    out,
+    *,
+    styles=("base",),
+    variants: int = 1,
+    seed: int = 0,
+    style_jitter: float = 0.0,
+    size: int | None = None,
+    line_width: float | None = None,
+    layout: str = "auto",
+    class_map=None,
+    limit: int | None = None,
+    shuffle: bool = False,
+    colors="heuristic",
+    segmenter: str = "lineart",
+    save_fields: bool = False,
+    format: str = "files",
+    shard_size: int = 1000,
+    strict: bool = False,
+    client=None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    cluster=None,
+    jobs: int = 1,
+    dashboard: bool = False,
+    vlm_concurrency: int = 1,
+    progress: bool = True,
+    log=None,
+    **overrides,
+) -> Summary:
+    """Generate a paired sketch→color dataset: every input × style × variant.
+
+    Parameters
+    ----------
+    inputs : iterable of str or path, or of Input
+        Files, folders, globs, list files, QuickDraw ``.ndjson`` (see
+        :func:`texsketch.dataset.discover`), or inputs already discovered.
+    out : path
+        The dataset folder. Re-running into it skips finished inputs.
+    styles : str or list
+        Presets or TOML files (``"base,cel,watercolor"``).
+    variants : int
+        Outputs per input and style. Each has its own seed
+        ``derive_seed(seed, input key, style, variant)``: light angle and palette differ.
+    seed : int
+    style_jitter : float
+        0 = the presets as they are; otherwise shader parameters are sampled around
+        each preset per output (amount × the spreads of
+        :data:`texsketch.dataset.JITTER`).
+    size : int, optional
+        Long side of the normalised sketches (down- or upsampled), and the canvas of
+        rasterised QuickDraw drawings (default 256 for those).
+    line_width : float, optional
+        QuickDraw line width, px.
+    layout, class_map, limit, shuffle
+        Input discovery, see :func:`texsketch.dataset.discover`.
+    colors : str or dict
+        As for :func:`texsketch.colorize`; categories from the layout are passed as
+        the ``category`` hint to the planners that take it.
+    segmenter : str
+    save_fields : bool
+        Also write the §3.3 descriptor fields per output (``.npz``).
+    format : {"files", "webdataset"}
+        ``webdataset`` also writes ``shards/shard-NNNNNN.tar`` of ``shard_size``
+        samples each.
+    strict : bool
+        Exit code 2 on any failed input (otherwise only when all failed).
+    client, workers, scheduler, cluster, jobs, dashboard
+        Where to run: an existing ``distributed.Client``; a ``LocalCluster`` with
+        ``workers`` single-threaded processes (default: one per core); a scheduler
+        address; or a dask-jobqueue cluster (:func:`texsketch.dataset.make_cluster`)
+        scaled to ``jobs`` jobs.
+    vlm_concurrency : int
+        With ``colors="vlm"``: VLM plans in flight per worker process.
+    **overrides
+        Any :func:`texsketch.colorize` stage parameter (``min_area=``, ``sigma=``, ...).
+
+    Returns
+    -------
+    Summary
+    """
+    from .. import __version__
+    from ..color import METHOD_OPTIONS, parse_colors_option
+    from ._card import write_card
+    from ._webdataset import write_shards
+
+    require("distributed")
+    require("pyarrow")
+    t_start = time.perf_counter()
+    log = log or (lambda msg: print(msg, file=sys.stderr))
+    _check_int("variants", variants)
+    _check_int("vlm_concurrency", vlm_concurrency)
+    _check_int("shard_size", shard_size)
+    if size is not None:
+        _check_int("size", size, 8)
+    if format not in FORMATS:
+        raise InputError(f"format: unknown {format!r}; valid: {', '.join(FORMATS)}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError(f"seed: expected a non-negative integer, got {seed!r}")
+    style_list = _style_list(styles)
+    from ._jitter import jitter_style
+
+    jitter_style(style_list[0][1], 0, style_jitter)  # validates the amount
+    if isinstance(colors, dict):
+        ckw = dict(colors)
+    elif isinstance(colors, str) and ":" in colors:
+        ckw = parse_colors_option(colors)
+    else:
+        ckw = {"method": colors}
+    method = ckw.get("method", "heuristic")
+    if method not in METHOD_OPTIONS:
+        raise InputError(f"colors: unknown planner {method!r}; valid: {', '.join(METHOD_OPTIONS)}")
+    if method == "vlm" and "cache_dir" not in ckw:  # a resumed run does not pay twice
+        ckw["cache_dir"] = str(Path(out) / "cache" / "vlm")
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: exists and is not a folder")
+    items = list(inputs)
+    if items and all(isinstance(i, Input) for i in items):
+        found = items[:limit] if limit else items
+    else:
+        found = discover(items, layout=layout, class_map=class_map, limit=limit,
+                         shuffle=shuffle, seed=seed)
+    from ..pipeline import _split_overrides
+
+    _split_overrides(overrides)  # unknown parameter names fail here, not in every task
+    out.mkdir(parents=True, exist_ok=True)
+    swept = _sweep(out)
+    if swept:
+        log(f"texsketch generate: removed {swept} temporary file(s) of an interrupted run")
+    config = _fingerprint({
+        "version": __version__, "seed": seed, "variants": variants, "jitter": style_jitter,
+        "size": size, "line_width": line_width, "segmenter": segmenter,
+        "colors": {k: v for k, v in ckw.items() if k != "cache_dir"},  # where, not what
+        "save_fields": save_fields, "overrides": overrides,
+        "styles": [(label, st.params) for label, st in style_list],
+    })
+    base = {
+        "out": str(out), "config": config, "seed": seed, "variants": variants,
+        "jitter": float(style_jitter), "size": size, "line_width": line_width,
+        "colors": ckw, "segmenter": segmenter, "save_fields": save_fields,
+        "styles": style_list, "options": overrides, "vlm": method == "vlm",
+        "vlm_concurrency": vlm_concurrency, "category_hint": "category" in METHOD_OPTIONS[method],
+    }
+    tasks = [dict(base, input=vars(i).copy()) for i in found]
+    per_input = len(style_list) * variants
+    done = skipped = 0
+    rows: list[dict] = []
+    failures: list[dict] = []
+    bar = _Progress(len(tasks), per_input, enabled=progress)
+    threads = vlm_concurrency if method == "vlm" else 1
+    with open_client(client=client, workers=workers, scheduler=scheduler, cluster=cluster,
+                     jobs=jobs, dashboard=dashboard, threads=threads) as c:
+        link = getattr(c, "dashboard_link", None)
+        if link and (client is not None or scheduler or cluster or dashboard):
+            log(f"texsketch generate: Dask dashboard at {link}")
+        for res in _run_all(c, tasks):
+            if res["status"] == "failed":
+                failures.append(res)
+            else:
+                rows.extend(res["rows"])
+                if res["status"] == "done":
+                    done += 1
+                else:
+                    skipped += 1
+            bar.update(0 if res["status"] == "failed" else len(res["rows"]))
+    bar.close()
+    failures.sort(key=lambda f: f["id"])
+    from ..io import write_text
+
+    write_text(out / "failures.jsonl",
+               "".join(json.dumps({k: v for k, v in f.items() if k != "status"},
+                                  sort_keys=True) + "\n" for f in failures))
+    write_table(rows, out / "manifest.parquet")
+    if format == "webdataset":
+        write_shards(out, rows, shard_size)
+    summary = Summary(total=len(tasks), done=done, skipped=skipped, failed=len(failures),
+                      outputs=len(rows), seconds=time.perf_counter() - t_start, out=out,
+                      failures=failures, strict=strict)
+    write_card(out, rows, summary, styles=[label for label, _ in style_list],
+               variants=variants, seed=seed, jitter=style_jitter, fmt=format)
+    return summary
+
+
+def _run_all(client, tasks, window: int = 512):
+    """Results of ``run_task`` over ``tasks`` as they complete, at most ``window`` in flight."""
+    distributed = require("distributed")
+    pending = iter(tasks)
+    ac = distributed.as_completed()
+    meta = {}
+
+    def submit(n):
+        for task in pending:
+            f = client.submit(run_task, task, pure=False)
+            meta[f.key] = task
+            ac.add(f)
+            n -= 1
+            if n <= 0:
+                return
+
+    submit(window)
+    for f in ac:
+        task = meta.pop(f.key)
+        try:
+            res = f.result()
+        except Exception as e:  # noqa: BLE001 - a worker died on this input (e.g. memory)
+            inp = Input(**task["input"])
+            res = {"status": "failed", "id": inp.id, "key": inp.key, "source": inp.display,
+                   "error": f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"}
+        f.release()
+        submit(1)
+        yield res

@@ -1,0 +1,360 @@
+"""Inputs of a dataset run: files, folders, globs, list files and the layouts of the
+sketch collections users have (TU-Berlin, ImageNet-Sketch, QuickDraw, class-per-folder).
+
+Discovery happens in the driver and yields small :class:`Input` records; the workers
+read the pixels themselves from the paths (tasks never carry image arrays).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import glob
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..seeds import derive_seed, input_key
+
+__all__ = ["Input", "LAYOUTS", "IMAGE_EXTS", "discover", "read_class_map", "load_input",
+           "rasterize_strokes"]
+
+#: Image file extensions a folder is searched for (case-insensitive).
+IMAGE_EXTS = frozenset({".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"})
+#: Extensions of list files (one input path per line, ``#`` comments).
+LIST_EXTS = frozenset({".txt", ".lst", ".list"})
+#: Folder layouts :func:`discover` understands.
+LAYOUTS = ("auto", "files", "class-folders", "tu-berlin", "imagenet-sketch", "quickdraw")
+#: Long side of rasterised QuickDraw drawings when ``size`` is not given, px.
+QUICKDRAW_SIZE = 256
+#: QuickDraw line width at :data:`QUICKDRAW_SIZE`, px (scaled with the size).
+QUICKDRAW_WIDTH = 3.0
+_WNID = re.compile(r"^n\d{8}$")
+
+
+@dataclass(frozen=True)
+class Input:
+    """One input sketch.
+
+    Attributes
+    ----------
+    key : str
+        Its identity for seeds (:func:`texsketch.seeds.input_key` of the path, or
+        ``word/key_id`` of a QuickDraw drawing), unique within a run.
+    source : str
+        The file the worker reads (an image, or an ``.ndjson`` file).
+    category : str or None
+        Class name from the layout (folder name, mapped wnid, QuickDraw word): the
+        colour planner's ``category`` hint.
+    offset : int or None
+        Byte offset of the drawing's line in an ``.ndjson`` file (QuickDraw).
+    """
+
+    key: str
+    source: str
+    category: str | None = None
+    offset: int | None = None
+
+    @property
+    def id(self) -> str:
+        """The key as a relative path: ``[A-Za-z0-9_-]`` components joined by ``/``."""
+        parts = [re.sub(r"[^A-Za-z0-9_-]+", "_", p).strip("_") or "_"
+                 for p in self.key.split("/") if p]
+        return "/".join(parts) or "_"
+
+    @property
+    def display(self) -> str:
+        """The source as users name it (``file.ndjson:OFFSET`` for a drawing)."""
+        return self.source if self.offset is None else f"{self.source}:{self.offset}"
+
+
+def read_class_map(path) -> dict[str, str]:
+    """wnid → class name from a mapping file.
+
+    Accepts ``LOC_synset_mapping.txt``-style text (``n01440764 tench, Tinca tinca``: the
+    first comma-separated name is kept), a JSON object ``{"n01440764": "tench"}`` or
+    Keras' ``imagenet_class_index.json`` (``{"0": ["n01440764", "tench"]}``).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"--class-map: no such file {str(p)!r}")
+    text = p.read_text("utf-8", errors="replace")
+    out: dict[str, str] = {}
+    if p.suffix.lower() == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise InputError(f"{p}: invalid JSON ({e.msg}, line {e.lineno})") from None
+        if not isinstance(data, dict):
+            raise InputError(f"{p}: expected a JSON object mapping wnid to name")
+        for k, v in data.items():
+            if isinstance(v, str):
+                out[str(k)] = v
+            elif isinstance(v, list) and len(v) == 2 and all(isinstance(x, str) for x in v):
+                out[v[0]] = v[1]
+            else:
+                raise InputError(f"{p}: entry {k!r} is neither a name nor [wnid, name]")
+    else:
+        for n, line in enumerate(text.splitlines(), 1):
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            wnid, _, names = line.partition(" ")
+            name = names.split(",")[0].strip()
+            if not name:
+                raise InputError(f"{p}:{n}: expected 'WNID name[, name...]', got {line!r}")
+            out[wnid] = name
+    if not out:
+        raise InputError(f"{p}: the class map is empty")
+    return {k: v.replace("_", " ") for k, v in out.items()}
+
+
+def _images(folder: Path) -> list[Path]:
+    return sorted(q for q in folder.rglob("*")
+                  if q.suffix.lower() in IMAGE_EXTS and q.is_file()
+                  and not any(part.startswith(".") for part in q.relative_to(folder).parts))
+
+
+def _file(path: Path, category=None) -> Input:
+    return Input(key=input_key(path), source=str(path), category=category)
+
+
+def _quickdraw(path: Path) -> list[Input]:
+    """One input per drawing line of a QuickDraw ``.ndjson`` file (raw or simplified)."""
+    out = []
+    with open(path, "rb") as f:
+        offset, n = 0, 0
+        for line in f:
+            n += 1
+            start, offset = offset, offset + len(line)
+            if not line.strip():
+                continue
+            try:
+                rec = json.loads(line)
+                word = str(rec["word"])
+                key = f"{word}/{rec.get('key_id', f'{path.stem}-{n}')}"
+            except (ValueError, KeyError, TypeError):  # reported by the worker that reads it
+                word, key = None, f"{path.stem}/line{n}"
+            out.append(Input(key=key, source=str(path), category=word, offset=start))
+    return out
+
+
+def _class_folders(root: Path, class_map) -> list[Input]:
+    out = []
+    for q in _images(root):
+        rel = q.relative_to(root).parts
+        cat = rel[0] if len(rel) > 1 else None
+        out.append(_file(q, class_map.get(cat, cat) if cat else None))
+    return out
+
+
+def _detect(root: Path) -> str:
+    if (root / "png").is_dir() and any(p.is_dir() for p in (root / "png").iterdir()):
+        return "tu-berlin"
+    if (root / "sketch").is_dir() and any(_WNID.match(p.name) for p in (root / "sketch").iterdir()):
+        return "imagenet-sketch"
+    if any(root.rglob("*.ndjson")):
+        return "quickdraw"
+    subdirs = [p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".")]
+    top_images = [p for p in root.iterdir() if p.suffix.lower() in IMAGE_EXTS]
+    return "class-folders" if subdirs and not top_images else "files"
+
+
+def _folder(root: Path, layout: str, class_map) -> list[Input]:
+    if layout == "auto":
+        layout = _detect(root)
+    if layout == "tu-berlin":  # png/<category>/<n>.png
+        base = root / "png" if (root / "png").is_dir() else root
+        return _class_folders(base, class_map)
+    if layout == "imagenet-sketch":  # sketch/<wnid>/*.JPEG
+        base = root / "sketch" if (root / "sketch").is_dir() else root
+        return _class_folders(base, class_map)
+    if layout == "class-folders":
+        return _class_folders(root, class_map)
+    if layout == "quickdraw":
+        return [i for f in sorted(root.rglob("*.ndjson")) for i in _quickdraw(f)]
+    return [_file(q) for q in _images(root)]
+
+
+def _expand(arg: str, layout: str, class_map, *, from_list: bool) -> list[Input]:
+    if glob.has_magic(arg):
+        hits = sorted(glob.glob(arg, recursive=True))
+        if not hits:
+            raise InputError(f"{arg}: the pattern matches nothing")
+        return [i for h in hits for i in _expand(h, layout, class_map, from_list=from_list)]
+    p = Path(arg)
+    if p.is_dir():
+        found = _folder(p, layout, class_map)
+        if not found:
+            raise InputError(f"{p}: the folder holds no sketches (layout {layout})")
+        return found
+    if p.suffix.lower() == ".ndjson" and p.is_file():
+        return _quickdraw(p)
+    if p.suffix.lower() in LIST_EXTS and p.is_file() and not from_list:
+        out = []
+        for line in p.read_text("utf-8", errors="replace").splitlines():
+            line = line.strip()
+            if line and not line.startswith("#"):
+                q = Path(line) if Path(line).is_absolute() else p.parent / line
+                out.extend(_expand(str(q), layout, class_map, from_list=True))
+        return out
+    if not p.exists() and not from_list:
+        raise InputError(f"{p}: no such file or folder")
+    return [_file(p)]  # a missing or unreadable entry of a list file fails in its worker
+
+
+def discover(sources, *, layout: str = "auto", class_map=None, limit: int | None = None,
+             shuffle: bool = False, seed: int = 0) -> list[Input]:
+    """Every input of a run, with unique keys, in a deterministic order.
+
+    Parameters
+    ----------
+    sources : iterable of str or path
+        Image files, folders (searched recursively), glob patterns, QuickDraw
+        ``.ndjson`` files, and list files (``.txt``/``.lst``/``.list``: one path per
+        line, relative to the list file).
+    layout : str
+        How folders are read, one of :data:`LAYOUTS`. ``auto`` recognises TU-Berlin
+        (``png/<category>/``), ImageNet-Sketch (``sketch/<wnid>/``), folders holding
+        ``.ndjson`` files, class-per-folder trees (only sub-folders at the top) and
+        otherwise plain folders of images (no category).
+    class_map : dict or path, optional
+        Folder name (e.g. wnid) → class name, see :func:`read_class_map`.
+    limit : int, optional
+        Keep at most this many inputs (after shuffling).
+    shuffle : bool
+        Shuffle (seeded by ``seed``) before ``limit``: a random subset.
+    seed : int
+        The run's seed.
+
+    Returns
+    -------
+    list of Input
+        Keys that collide (``a/x/1.png`` and ``b/x/1.png`` both give ``x/1``) get a
+        ``_dupN`` suffix in the sorted order, so they stay distinct and stable.
+    """
+    if layout not in LAYOUTS:
+        raise InputError(f"layout: unknown {layout!r}; valid: {', '.join(LAYOUTS)}")
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
+        raise InputError(f"limit: expected a positive integer, got {limit!r}")
+    if class_map is not None and not isinstance(class_map, dict):
+        class_map = read_class_map(class_map)
+    class_map = class_map or {}
+    found: list[Input] = []
+    for s in sources:
+        found.extend(_expand(str(s), layout, class_map, from_list=False))
+    if not found:
+        raise InputError("no inputs given")
+    # unique keys, assigned in a canonical order so they do not depend on argument order
+    found.sort(key=lambda i: (i.key, i.source, -1 if i.offset is None else i.offset))
+    unique: list[Input] = []
+    keys: set[str] = set()
+    ids: set[str] = set()
+    files: set = set()
+    for inp in found:
+        where = (str(Path(inp.source).resolve()), inp.offset)
+        if where in files:  # the same file (or drawing) reached twice
+            continue
+        files.add(where)
+        cand, n = inp, 1
+        while cand.key in keys or cand.id in ids:
+            n += 1
+            cand = dataclasses.replace(inp, key=f"{inp.key}_dup{n}")
+        keys.add(cand.key)
+        ids.add(cand.id)
+        unique.append(cand)
+    if shuffle:
+        rng = np.random.default_rng(derive_seed(seed, "shuffle"))
+        unique = [unique[i] for i in rng.permutation(len(unique))]
+    return unique[:limit] if limit else unique
+
+
+# --- reading one input (in the worker) -------------------------------------------------------
+def rasterize_strokes(strokes, *, size: int = QUICKDRAW_SIZE, width: float | None = None,
+                      margin: float = 0.06) -> np.ndarray:
+    """Draw QuickDraw strokes as an anti-aliased sketch, ``(size, size) float32``.
+
+    Parameters
+    ----------
+    strokes : list of [xs, ys] or [xs, ys, ts]
+        The ``drawing`` of a QuickDraw record (raw or simplified).
+    size : int
+        Side of the square canvas, px; the drawing is scaled to fit inside ``margin``.
+    width : float, optional
+        Line width, px (default :data:`QUICKDRAW_WIDTH` scaled to ``size``).
+
+    >>> img = rasterize_strokes([[[0, 100], [0, 100]]], size=64)
+    >>> img.shape, float(img.min()) < 0.1, float(img[0, -1])
+    ((64, 64), True, 1.0)
+    """
+    import cv2
+
+    if isinstance(size, bool) or not isinstance(size, int | np.integer) or not 8 <= size <= 8192:
+        raise InputError(f"size: expected an integer in [8, 8192], got {size!r}")
+    width = QUICKDRAW_WIDTH * size / QUICKDRAW_SIZE if width is None else float(width)
+    if not np.isfinite(width) or width <= 0:
+        raise InputError(f"line width: expected a positive number, got {width!r}")
+    try:
+        lines = [np.stack([np.asarray(s[0], np.float64), np.asarray(s[1], np.float64)], 1)
+                 for s in strokes]
+    except (TypeError, ValueError, IndexError) as e:
+        raise InputError(f"drawing: expected a list of [xs, ys] strokes ({e})") from None
+    lines = [ln for ln in lines if len(ln)]
+    if not lines or not all(np.isfinite(ln).all() for ln in lines):
+        raise InputError("drawing: no strokes with finite coordinates")
+    pts = np.concatenate(lines)
+    lo, hi = pts.min(0), pts.max(0)
+    ss = 4  # supersampling for anti-aliasing
+    inner = size * (1 - 2 * margin)
+    scale = inner / max(float((hi - lo).max()), 1e-9)
+    offset = (size - (hi - lo) * scale) / 2
+    canvas = np.full((size * ss, size * ss), 255, np.uint8)
+    thick = max(1, round(width * ss))
+    for ln in lines:
+        xy = ((ln - lo) * scale + offset) * ss
+        q = np.rint(xy * 16).astype(np.int32)  # 4 fractional bits
+        if len(q) == 1:
+            cv2.circle(canvas, tuple(int(v) for v in q[0]), thick * 8, 0, -1, cv2.LINE_AA, 4)
+        else:
+            cv2.polylines(canvas, [q.reshape(-1, 1, 2)], False, 0, thick, cv2.LINE_AA, 4)
+    small = cv2.resize(canvas, (size, size), interpolation=cv2.INTER_AREA)
+    return small.astype(np.float32) / 255.0
+
+
+def _read_drawing(inp: Input):
+    with open(inp.source, "rb") as f:
+        f.seek(inp.offset)
+        line = f.readline()
+    try:
+        rec = json.loads(line)
+        return rec["drawing"]
+    except (ValueError, KeyError, TypeError):
+        raise InputError(f"{inp.display}: not a QuickDraw record (expected JSON with a "
+                         "'drawing' list)") from None
+
+
+def load_input(inp: Input, *, size: int | None = None, line_width: float | None = None):
+    """The input's pixels as a sketch; ``size`` is the long side (down- or upsampled)."""
+    from ..io import load_sketch
+
+    if inp.offset is not None:
+        try:
+            return rasterize_strokes(_read_drawing(inp), size=size or QUICKDRAW_SIZE,
+                                     width=line_width)
+        except InputError as e:
+            msg = str(e)
+            raise InputError(msg if msg.startswith(inp.display) else f"{inp.display}: {msg}") \
+                from None
+    img = load_sketch(inp.source, max_side=size)
+    if size and max(img.shape) < size:
+        import cv2
+
+        h, w = img.shape
+        scale = size / max(h, w)
+        img = cv2.resize(img, (max(1, round(w * scale)), max(1, round(h * scale))),
+                         interpolation=cv2.INTER_CUBIC)
+        img = np.clip(img, 0.0, 1.0).astype(np.float32)
+    return img

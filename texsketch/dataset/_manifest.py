@@ -1,0 +1,108 @@
+"""The manifest: one row per colored output, written per task and merged.
+
+Rows are plain dicts (what tasks return); :func:`manifest_schema` fixes their Arrow
+types so parts written by different workers concatenate, whatever their values.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+
+from ..errors import InputError
+
+__all__ = ["manifest_schema", "TIMING_COLUMNS", "FILE_KINDS", "sha256_file", "write_table",
+           "read_part", "require", "STAGES"]
+
+#: Files recorded per output: manifest columns ``<kind>_path`` and ``sha256_<kind>``.
+FILE_KINDS = ("sketch", "labels", "color", "flat", "fields")
+#: Stages timed by :func:`texsketch.colorize` (columns ``time_<stage>``).
+STAGES = ("segment", "colors", "describe", "stylize", "composite", "total")
+#: The only columns that differ between two runs of the same configuration.
+TIMING_COLUMNS = tuple(f"time_{s}" for s in STAGES)
+
+
+def require(module: str):
+    """Import an optional dependency of ``texsketch generate`` or fail with one message."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise InputError(
+            f"texsketch generate needs {module.split('.')[0]}: pip install 'texsketch[dist]' "
+            "(dask[distributed], dask-jobqueue, pyarrow, webdataset)"
+        ) from None
+
+
+def sha256_file(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _param_type(pa, f: dataclasses.Field):
+    d = f.default
+    if isinstance(d, bool):
+        return pa.bool_()
+    if isinstance(d, int):
+        return pa.int64()
+    if isinstance(d, float):
+        return pa.float64()
+    if isinstance(d, tuple):
+        return pa.list_(pa.float64())
+    return pa.string()
+
+
+def manifest_schema():
+    """Arrow schema of the manifest (every style parameter as ``param_<name>``)."""
+    pa = require("pyarrow")
+    from ..styles import Style
+
+    cols = [
+        ("output_id", pa.string()), ("input_id", pa.string()), ("input_key", pa.string()),
+        ("source", pa.string()), ("category", pa.string()), ("style", pa.string()),
+        ("variant", pa.int32()), ("seed", pa.int64()), ("jitter", pa.float64()),
+        ("width", pa.int32()), ("height", pa.int32()), ("n_regions", pa.int32()),
+        ("light_angle", pa.float64()), ("segmenter", pa.string()),
+        ("colors_method", pa.string()), ("plan", pa.string()),
+    ]
+    for k in FILE_KINDS:
+        cols += [(f"{k}_path", pa.string()), (f"sha256_{k}", pa.string())]
+    cols += [(c, pa.float64()) for c in TIMING_COLUMNS]
+    cols += [("texsketch_version", pa.string()), ("config", pa.string())]
+    cols += [(f"param_{f.name}", _param_type(pa, f)) for f in dataclasses.fields(Style)
+             if f.name not in ("name", "description")]
+    return pa.schema(cols)
+
+
+def write_table(rows: list[dict], path) -> Path:
+    """Write rows as Parquet atomically (sorted by ``output_id``)."""
+    pa = require("pyarrow")
+    pq = require("pyarrow.parquet")
+    from ..io import atomic_path
+
+    schema = manifest_schema()
+    rows = sorted(rows, key=lambda r: r["output_id"])
+    table = pa.Table.from_pylist([{k: r.get(k) for k in schema.names} for r in rows],
+                                 schema=schema)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+    return Path(path)
+
+
+def read_part(path) -> list[dict] | None:
+    """Rows of a manifest part, or None when it cannot be read (treated as not done)."""
+    pq = require("pyarrow.parquet")
+    try:
+        return pq.read_table(path).to_pylist()
+    except (OSError, ValueError):
+        return None
+
+
+def plan_json(plan) -> str:
+    return json.dumps(plan.to_dict(), sort_keys=True, default=str)

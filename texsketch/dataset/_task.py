@@ -1,0 +1,207 @@
+"""One task: one input through every style × variant, run in a Dask worker.
+
+A task reads its input from its path, writes every file atomically, then its manifest
+part; it returns small rows (paths, hashes, parameters), never arrays. A task whose
+part is already on disk with the same configuration and whose files still hash to
+what the part says is skipped, so a resumed run redoes only what was lost.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+from pathlib import Path
+
+from ..errors import InputError
+from ..seeds import derive_seed
+from ._inputs import Input, load_input
+from ._jitter import jitter_style
+from ._manifest import FILE_KINDS, STAGES, plan_json, read_part, sha256_file, write_table
+
+__all__ = ["run_task", "output_paths"]
+
+#: Per-process bound on concurrent VLM planning (``--vlm-concurrency``).
+_VLM_GATE: dict[int, threading.BoundedSemaphore] = {}
+_GATE_LOCK = threading.Lock()
+
+
+def _gate(n: int):
+    with _GATE_LOCK:
+        if n not in _VLM_GATE:
+            _VLM_GATE[n] = threading.BoundedSemaphore(n)
+        return _VLM_GATE[n]
+
+
+def _pin_threads() -> None:
+    """One thread per worker: OpenCV's pool off (BLAS is pinned by the environment)."""
+    import cv2
+
+    if cv2.getNumThreads() != 1:
+        cv2.setNumThreads(1)
+
+
+def output_paths(input_id: str, style: str, variant: int) -> dict[str, str]:
+    """Relative paths of one output's files (``fields`` only when saved)."""
+    v = f"{input_id}_v{variant}"
+    return {"sketch": f"sketches/{input_id}.png", "labels": f"labels/{input_id}.png",
+            "color": f"color/{style}/{v}.png", "flat": f"flat/{style}/{v}.png",
+            "fields": f"fields/{style}/{v}.npz"}
+
+
+#: The descriptor arrays an output's ``.npz`` holds (with ``labels`` and ``light_angle``).
+FIELD_ARRAYS = ("dist", "dist_global", "dist_interior", "distance", "curv", "shadow", "dir",
+                "nearest")
+
+
+def save_npz(path, arrays: dict) -> None:
+    """``np.savez_compressed`` with fixed zip timestamps: same arrays, same bytes."""
+    import zipfile
+
+    import numpy as np
+
+    from ..io import atomic_path
+
+    with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+        for name, arr in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            with zf.open(info, "w", force_zip64=True) as f:
+                np.lib.format.write_array(f, np.asanyarray(arr), allow_pickle=False)
+
+
+def part_path(out: Path, input_id: str) -> Path:
+    return out / "parts" / f"{input_id}.parquet"
+
+
+def _finished(out: Path, inp: Input, config: str) -> list[dict] | None:
+    """The part's rows if it matches this configuration and every file is intact."""
+    p = part_path(out, inp.id)
+    if not p.is_file():
+        return None
+    rows = read_part(p)
+    if not rows or any(r["config"] != config or r["input_key"] != inp.key for r in rows):
+        return None
+    checked = {}
+    for r in rows:
+        for k in FILE_KINDS:
+            rel = r.get(f"{k}_path")
+            if rel is None:
+                continue
+            if rel not in checked:
+                f = out / rel
+                checked[rel] = f.is_file() and sha256_file(f) == r[f"sha256_{k}"]
+            if not checked[rel]:
+                return None
+    return rows
+
+
+def run_task(task: dict) -> dict:
+    """Process one input; returns ``{"status": "done"|"skipped"|"failed", ...}``."""
+    inp = Input(**task["input"])
+    out = Path(task["out"])
+    try:
+        _pin_threads()
+        rows = _finished(out, inp, task["config"])
+        if rows is not None:
+            return {"status": "skipped", "id": inp.id, "rows": rows}
+        t0 = time.perf_counter()
+        rows = _generate(inp, out, task)
+        return {"status": "done", "id": inp.id, "rows": rows,
+                "seconds": time.perf_counter() - t0}
+    except Exception as e:  # noqa: BLE001 - a bad input is recorded, never fatal to the run
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        if not isinstance(e, InputError):
+            msg = f"{type(e).__name__}: {msg}"
+        failure = {"status": "failed", "id": inp.id, "key": inp.key, "source": inp.display,
+                   "error": msg}
+        if not isinstance(e, InputError):
+            failure["traceback"] = traceback.format_exc(limit=8)
+        return failure
+
+
+def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
+    import numpy as np
+
+    from .. import __version__
+    from ..io import save_image
+    from ..pipeline import colorize
+
+    written: list[Path] = []
+
+    def save(rel: str, array) -> str:
+        path = out / rel
+        save_image(path, array)
+        written.append(path)
+        return sha256_file(path)
+
+    try:
+        img = load_input(inp, size=task["size"], line_width=task["line_width"])
+        options = dict(task["options"])
+        if inp.category is not None and task["category_hint"]:
+            options["category"] = inp.category
+        colors = task["colors"]
+        gate = _gate(task["vlm_concurrency"]) if task["vlm"] else None
+        regions = None
+        hashes: dict[str, str] = {}
+        rows = []
+        for style_name, style in task["styles"]:
+            for v in range(task["variants"]):
+                seed = derive_seed(task["seed"], inp.key, style_name, v)
+                st = jitter_style(style, derive_seed(seed, "style-jitter"), task["jitter"])
+                if gate is not None:
+                    with gate:
+                        res = colorize(img, style=st, seed=seed, segmenter=task["segmenter"],
+                                       colors=colors, regions=regions, **options)
+                else:
+                    res = colorize(img, style=st, seed=seed, segmenter=task["segmenter"],
+                                   colors=colors, regions=regions, **options)
+                if regions is None:  # segmentation has no seed: one per input serves all
+                    regions = res.regions
+                    if len(regions) == 0:
+                        raise InputError(f"{inp.display}: no closed regions found")
+                paths = output_paths(inp.id, style_name, v)
+                if not hashes:
+                    hashes["sketch"] = save(paths["sketch"], res.sketch)
+                    hashes["labels"] = save(paths["labels"], regions.labels.astype(np.uint16))
+                hashes["color"] = save(paths["color"], res.image)
+                hashes["flat"] = save(paths["flat"], res.flat)
+                if task["save_fields"]:
+                    path = out / paths["fields"]
+                    save_npz(path, {**{k: getattr(res.fields, k) for k in FIELD_ARRAYS},
+                                    "labels": regions.labels,
+                                    "light_angle": np.float64(res.fields.light_angle)})
+                    written.append(path)
+                    hashes["fields"] = sha256_file(path)
+                else:
+                    paths["fields"] = None
+                    hashes["fields"] = None
+                rows.append(_row(inp, task, style_name, v, seed, res, paths, hashes,
+                                 __version__))
+        write_table(rows, part_path(out, inp.id))
+        return rows
+    except BaseException:
+        for p in written:  # no orphans of a failed input (finished inputs are untouched)
+            p.unlink(missing_ok=True)
+        raise
+
+
+def _row(inp, task, style_name, v, seed, res, paths, hashes, version) -> dict:
+    h, w = res.sketch.shape
+    row = {
+        "output_id": f"{inp.id}/{style_name}/v{v}", "input_id": inp.id, "input_key": inp.key,
+        "source": inp.display, "category": inp.category, "style": style_name, "variant": v,
+        "seed": seed, "jitter": float(task["jitter"]), "width": w, "height": h,
+        "n_regions": len(res.regions), "light_angle": float(res.fields.light_angle),
+        "segmenter": task["segmenter"], "colors_method": res.plan.method,
+        "plan": plan_json(res.plan), "texsketch_version": version, "config": task["config"],
+    }
+    for k in FILE_KINDS:
+        row[f"{k}_path"] = paths[k]
+        row[f"sha256_{k}"] = hashes[k]
+    for s in STAGES:
+        row[f"time_{s}"] = float(res.timings.get(s, 0.0))
+    for k, val in res.style.params.items():
+        if k not in ("name", "description"):
+            row[f"param_{k}"] = list(val) if isinstance(val, tuple) else val
+    return row
