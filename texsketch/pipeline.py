@@ -100,6 +100,22 @@ def _split_overrides(overrides: dict):
     return seg, desc, sty, col
 
 
+def plan_options(colors) -> dict:
+    """``plan_colors`` keyword arguments from ``colorize(colors=...)``: a method name, a
+    CLI spec such as ``"palette:colors.txt"``, or a dict of keyword arguments (copied).
+
+    >>> plan_options("reference:photo.jpg")
+    {'method': 'palette', 'reference': 'photo.jpg'}
+    """
+    from .color import parse_colors_option
+
+    if isinstance(colors, dict):
+        return dict(colors)
+    if isinstance(colors, str) and ":" in colors:
+        return parse_colors_option(colors)
+    return {"method": colors}
+
+
 def colorize(
     sketch,
     *,
@@ -143,7 +159,7 @@ def colorize(
     Result
     """
     from . import __version__
-    from .color import parse_colors_option, plan_colors
+    from .color import plan_colors
     from .compositing import composite
     from .geometry import describe
     from .io import load_sketch
@@ -171,12 +187,7 @@ def colorize(
     t["segment"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if plan is None:
-        if isinstance(colors, dict):
-            ckw = dict(colors)
-        elif isinstance(colors, str) and ":" in colors:
-            ckw = parse_colors_option(colors)
-        else:
-            ckw = {"method": colors}
+        ckw = plan_options(colors)
         ckw.update(col_kw)
         plan = plan_colors(img, regions, seed=s_color, **ckw)
     t["colors"] = time.perf_counter() - t0

@@ -207,7 +207,8 @@ def generate(
     Summary
     """
     from .. import __version__
-    from ..color import METHOD_OPTIONS, parse_colors_option
+    from ..color import METHOD_OPTIONS
+    from ..pipeline import plan_options
     from ._card import write_card
     from ._webdataset import write_shards
 
@@ -228,12 +229,7 @@ def generate(
     from ._jitter import jitter_style
 
     jitter_style(style_list[0][1], 0, style_jitter)  # validates the amount
-    if isinstance(colors, dict):
-        ckw = dict(colors)
-    elif isinstance(colors, str) and ":" in colors:
-        ckw = parse_colors_option(colors)
-    else:
-        ckw = {"method": colors}
+    ckw = plan_options(colors)
     method = ckw.get("method", "heuristic")
     if method not in METHOD_OPTIONS:
         raise InputError(f"colors: unknown planner {method!r}; valid: {', '.join(METHOD_OPTIONS)}")
