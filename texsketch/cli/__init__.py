@@ -24,6 +24,7 @@ COMMANDS = (
     "colorize",
     "generate",
     "styles",
+    "evaluate",
     "bench",
     "study",
 )
@@ -35,6 +36,7 @@ EPILOG = """examples:
   texsketch colorize sketches/house.png -o out/color --style cel --seed 3
   texsketch generate sketches/ -o data/pairs --styles base,cel,watercolor --variants 4
   texsketch styles
+  texsketch evaluate sketches/ out/demo -o out/eval
   texsketch bench
 """
 
