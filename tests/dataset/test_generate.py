@@ -142,7 +142,8 @@ def test_webdataset_shards_read_back(runs):
         assert meta["output_id"] == key and meta["plan"]["colors"]
         assert s["color.png"] == (root / rows[key]["color_path"]).read_bytes()
         assert s["mask.png"] == (root / rows[key]["labels_path"]).read_bytes()
-    assert seen == sorted(rows)
+    order = [r["output_id"] for r in pq.read_table(root / "manifest.parquet").to_pylist()]
+    assert seen == order == sorted(rows, key=lambda k: (rows[k]["input_id"], k))
     decoded = list(wds.WebDataset(shards[:1], shardshuffle=False).decode("rgb"))
     assert len(decoded) == 5 and decoded[0]["color.png"].shape == (SIZE, SIZE, 3)
     _collect()

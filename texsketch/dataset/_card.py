@@ -5,12 +5,13 @@ The card has no dates or timings, so the same run gives the same card.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 
 from ..io import write_text
 from ._jitter import JITTER
 
-__all__ = ["write_card", "LOAD_SNIPPETS"]
+__all__ = ["write_card", "CardStats", "LOAD_SNIPPETS"]
 
 #: The card's loading code; the tests run it (the PyTorch class works without torch).
 LOAD_SNIPPETS = (
@@ -75,30 +76,53 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def _ranges(rows, style: str) -> list[str]:
-    mine = [r for r in rows if r["style"] == style]
-    lines = []
-    for name, kind, spread, what in JITTER:
-        vals = [r[f"param_{name}"] for r in mine]
-        if not vals:
-            continue
-        if isinstance(vals[0], list):
-            lo = [min(v[i] for v in vals) for i in range(len(vals[0]))]
-            hi = [max(v[i] for v in vals) for i in range(len(vals[0]))]
-        else:
-            lo, hi = min(vals), max(vals)
-        sign = "×(1 ± " if kind == "scale" else "+(± "
-        lines.append(f"| `{name}` | {what} | {sign}{spread:g}·a) | {_fmt(lo)} | {_fmt(hi)} |")
-    return lines
+class CardStats:
+    """What the card reports, accumulated row by row (the manifest is never in memory)."""
+
+    def __init__(self):
+        self.inputs: set[str] = set()
+        self.outputs = 0
+        self.per_style: Counter = Counter()
+        self.categories: Counter = Counter()
+        self.angles = [math.inf, -math.inf]
+        self.ranges: dict = {}  # (style, parameter) -> [lo, hi] (elementwise for tuples)
+
+    def add(self, row: dict) -> None:
+        self.inputs.add(row["input_id"])
+        self.outputs += 1
+        self.per_style[row["style"]] += 1
+        if row["category"] is not None:
+            self.categories[row["category"]] += 1
+        a = row["light_angle"]
+        self.angles = [min(self.angles[0], a), max(self.angles[1], a)]
+        for name, *_ in JITTER:
+            v = row[f"param_{name}"]
+            v = list(v) if isinstance(v, list | tuple) else [v]
+            lo_hi = self.ranges.get((row["style"], name))
+            if lo_hi is None:
+                self.ranges[(row["style"], name)] = [list(v), list(v)]
+            else:
+                lo_hi[0] = [min(x, y) for x, y in zip(lo_hi[0], v, strict=True)]
+                lo_hi[1] = [max(x, y) for x, y in zip(lo_hi[1], v, strict=True)]
+
+    def range_lines(self, style: str) -> list[str]:
+        lines = []
+        for name, kind, spread, what in JITTER:
+            if (style, name) not in self.ranges:
+                continue
+            lo, hi = self.ranges[(style, name)]
+            lo, hi = (lo[0], hi[0]) if len(lo) == 1 else (lo, hi)
+            sign = "×(1 ± " if kind == "scale" else "+(± "
+            lines.append(f"| `{name}` | {what} | {sign}{spread:g}·a) | {_fmt(lo)} | "
+                         f"{_fmt(hi)} |")
+        return lines
 
 
-def write_card(out, rows, summary, *, styles, variants, seed, jitter, fmt) -> None:
+def write_card(out, stats: CardStats, summary, *, styles, variants, seed, jitter,
+               fmt) -> None:
     from .. import __version__
 
-    inputs = sorted({r["input_id"] for r in rows})
-    cats = Counter(r["category"] for r in rows if r["category"] is not None)
-    per_style = Counter(r["style"] for r in rows)
-    angles = [r["light_angle"] for r in rows]
+    cats = stats.categories
     text = [
         "# TexSketch dataset",
         "",
@@ -110,14 +134,14 @@ def write_card(out, rows, summary, *, styles, variants, seed, jitter, fmt) -> No
         "",
         "| | count |",
         "|---|---|",
-        f"| input sketches | {len(inputs)} |",
+        f"| input sketches | {len(stats.inputs)} |",
         f"| failed inputs (`failures.jsonl`) | {summary.failed} |",
-        f"| colored outputs | {len(rows)} |",
+        f"| colored outputs | {stats.outputs} |",
         f"| categories | {len(cats)} |",
     ]
-    text += [f"| outputs in style `{s}` | {per_style.get(s, 0)} |" for s in styles]
-    if angles:
-        text += ["", f"Light angles span {min(angles):.3f} to {max(angles):.3f} rad."]
+    text += [f"| outputs in style `{s}` | {stats.per_style.get(s, 0)} |" for s in styles]
+    if stats.outputs:
+        text += ["", f"Light angles span {stats.angles[0]:.3f} to {stats.angles[1]:.3f} rad."]
     if cats:
         top = ", ".join(f"{c} ({n})" for c, n in sorted(cats.items(), key=lambda x: (-x[1], x[0]))
                         [:20])
@@ -142,7 +166,7 @@ def write_card(out, rows, summary, *, styles, variants, seed, jitter, fmt) -> No
                  "ranges:", ""]
         for s in styles:
             text += [f"### `{s}`", "", "| parameter | changes | spread | min | max |",
-                     "|---|---|---|---|---|", *_ranges(rows, s), ""]
+                     "|---|---|---|---|---|", *stats.range_lines(s), ""]
     else:
         text += ["The presets as they are (no jitter); variants differ in light angle and "
                  "palette.", ""]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import sys
@@ -12,7 +13,7 @@ from pathlib import Path
 from ..errors import InputError
 from ._cluster import open_client
 from ._inputs import Input, discover
-from ._manifest import require, write_table
+from ._manifest import require
 from ._task import run_task
 
 __all__ = ["generate", "Summary", "FORMATS", "MANAGED"]
@@ -209,8 +210,9 @@ def generate(
     from .. import __version__
     from ..color import METHOD_OPTIONS
     from ..pipeline import plan_options
-    from ._card import write_card
-    from ._webdataset import write_shards
+    from ._card import CardStats, write_card
+    from ._manifest import merge_parts
+    from ._webdataset import ShardWriter
 
     require("distributed")
     require("pyarrow")
@@ -267,8 +269,8 @@ def generate(
     }
     tasks = [dict(base, input=vars(i).copy()) for i in found]
     per_input = len(style_list) * variants
-    done = skipped = 0
-    rows: list[dict] = []
+    done = skipped = outputs = 0
+    finished: list[str] = []  # ids of inputs whose part is complete
     failures: list[dict] = []
     bar = _Progress(len(tasks), per_input, enabled=progress)
     threads = vlm_concurrency if method == "vlm" else 1
@@ -278,29 +280,40 @@ def generate(
         if link and (client is not None or scheduler or cluster or dashboard):
             log(f"texsketch generate: Dask dashboard at {link}")
         for res in _run_all(c, tasks):
+            made = 0
             if res["status"] == "failed":
                 failures.append(res)
             else:
-                rows.extend(res["rows"])
-                if res["status"] == "done":
-                    done += 1
-                else:
-                    skipped += 1
-            bar.update(0 if res["status"] == "failed" else len(res["rows"]))
+                finished.append(res["id"])
+                made = res["outputs"]
+                outputs += made
+                done += res["status"] == "done"
+                skipped += res["status"] == "skipped"
+            bar.update(made)
     bar.close()
     failures.sort(key=lambda f: f["id"])
     from ..io import write_text
+    from ._task import part_path
 
     write_text(out / "failures.jsonl",
                "".join(json.dumps({k: v for k, v in f.items() if k != "status"},
                                   sort_keys=True) + "\n" for f in failures))
-    write_table(rows, out / "manifest.parquet")
-    if format == "webdataset":
-        write_shards(out, rows, shard_size)
+    stats = CardStats()
+    parts = [part_path(out, i) for i in sorted(finished)]
+    with contextlib.ExitStack() as stack:
+        shards = stack.enter_context(ShardWriter(out, shard_size)) \
+            if format == "webdataset" else None
+
+        def on_row(row):
+            stats.add(row)
+            if shards is not None:
+                shards.add(row)
+
+        merge_parts(parts, out / "manifest.parquet", on_row)
     summary = Summary(total=len(tasks), done=done, skipped=skipped, failed=len(failures),
-                      outputs=len(rows), seconds=time.perf_counter() - t_start, out=out,
+                      outputs=outputs, seconds=time.perf_counter() - t_start, out=out,
                       failures=failures, strict=strict)
-    write_card(out, rows, summary, styles=[label for label, _ in style_list],
+    write_card(out, stats, summary, styles=[label for label, _ in style_list],
                variants=variants, seed=seed, jitter=style_jitter, fmt=format)
     return summary
 

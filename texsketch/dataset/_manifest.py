@@ -14,7 +14,7 @@ from pathlib import Path
 from ..errors import InputError
 
 __all__ = ["manifest_schema", "TIMING_COLUMNS", "FILE_KINDS", "sha256_file", "write_table",
-           "read_part", "require", "STAGES"]
+           "read_part", "merge_parts", "require", "STAGES"]
 
 #: Files recorded per output: manifest columns ``<kind>_path`` and ``sha256_<kind>``.
 FILE_KINDS = ("sketch", "labels", "color", "flat", "fields")
@@ -102,6 +102,29 @@ def read_part(path) -> list[dict] | None:
         return pq.read_table(path).to_pylist()
     except (OSError, ValueError):
         return None
+
+
+def merge_parts(parts, path, on_row=None) -> int:
+    """Concatenate manifest parts into one Parquet file, streaming (one part in memory).
+
+    ``parts`` are part paths in the order wanted (the run sorts them by input id; rows
+    within a part by output id). ``on_row(row)`` sees every row on the way. Returns the
+    row count. The file is written atomically: readers see the old manifest or the new.
+    """
+    pq = require("pyarrow.parquet")
+    from ..io import atomic_path
+
+    schema = manifest_schema()
+    n = 0
+    with atomic_path(path) as tmp, pq.ParquetWriter(tmp, schema) as writer:
+        for part in parts:
+            table = pq.read_table(part, schema=schema).sort_by("output_id")
+            writer.write_table(table)
+            n += table.num_rows
+            if on_row is not None:
+                for row in table.to_pylist():
+                    on_row(row)
+    return n
 
 
 def plan_json(plan) -> str:

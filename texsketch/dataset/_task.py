@@ -1,7 +1,8 @@
 """One task: one input through every style × variant, run in a Dask worker.
 
 A task reads its input from its path, writes every file atomically, then its manifest
-part; it returns small rows (paths, hashes, parameters), never arrays. A task whose
+part (the rows: paths, hashes, parameters); it returns only its id and output count,
+never arrays. A task whose
 part is already on disk with the same configuration and whose files still hash to
 what the part says is skipped, so a resumed run redoes only what was lost.
 """
@@ -80,7 +81,8 @@ def _finished(out: Path, inp: Input, config: str) -> list[dict] | None:
     if not p.is_file():
         return None
     rows = read_part(p)
-    if not rows or any(r["config"] != config or r["input_key"] != inp.key for r in rows):
+    if not rows or any((r["config"], r["input_key"], r["source"]) != (config, inp.key, inp.display)
+                       for r in rows):
         return None
     checked = {}
     for r in rows:
@@ -97,17 +99,18 @@ def _finished(out: Path, inp: Input, config: str) -> list[dict] | None:
 
 
 def run_task(task: dict) -> dict:
-    """Process one input; returns ``{"status": "done"|"skipped"|"failed", ...}``."""
+    """Process one input; returns ``{"status": "done"|"skipped"|"failed", ...}``: the
+    input's id and output count (its rows are in its part), or the error."""
     inp = Input(**task["input"])
     out = Path(task["out"])
     try:
         _pin_threads()
         rows = _finished(out, inp, task["config"])
         if rows is not None:
-            return {"status": "skipped", "id": inp.id, "rows": rows}
+            return {"status": "skipped", "id": inp.id, "outputs": len(rows)}
         t0 = time.perf_counter()
         rows = _generate(inp, out, task)
-        return {"status": "done", "id": inp.id, "rows": rows,
+        return {"status": "done", "id": inp.id, "outputs": len(rows),
                 "seconds": time.perf_counter() - t0}
     except Exception as e:  # noqa: BLE001 - a bad input is recorded, never fatal to the run
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__

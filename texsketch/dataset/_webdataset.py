@@ -8,6 +8,7 @@ same dataset gives byte-identical shards.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import tarfile
@@ -15,7 +16,7 @@ from pathlib import Path
 
 from ..io import atomic_path
 
-__all__ = ["write_shards", "SAMPLE_MEMBERS"]
+__all__ = ["ShardWriter", "SAMPLE_MEMBERS"]
 
 #: Sample member extension → manifest file kind.
 SAMPLE_MEMBERS = {"sketch.png": "sketch", "color.png": "color", "mask.png": "labels",
@@ -32,26 +33,58 @@ def _add(tar: tarfile.TarFile, name: str, data: bytes) -> None:
     tar.addfile(info, io.BytesIO(data))
 
 
-def write_shards(out, rows: list[dict], shard_size: int) -> list[Path]:
-    """Write ``out/shards/shard-NNNNNN.tar`` from manifest rows; returns the shard paths."""
-    out = Path(out)
-    folder = out / "shards"
-    rows = sorted(rows, key=lambda r: r["output_id"])
-    paths = []
-    for i in range(0, len(rows), shard_size):
-        path = folder / f"shard-{i // shard_size:06d}.tar"
-        with atomic_path(path) as tmp, tarfile.open(tmp, "w", format=tarfile.PAX_FORMAT) as tar:
-            for r in rows[i:i + shard_size]:
-                key = r["output_id"]
-                for ext, kind in SAMPLE_MEMBERS.items():
-                    _add(tar, f"{key}.{ext}", (out / r[f"{kind}_path"]).read_bytes())
-                meta = {k: v for k, v in r.items() if not k.startswith("time_")}
-                meta["plan"] = json.loads(r["plan"])
-                _add(tar, f"{key}.json", json.dumps(meta, sort_keys=True).encode())
-        paths.append(path)
-    keep = {p.name for p in paths}
-    if folder.is_dir():
-        for p in folder.glob("shard-*.tar"):
-            if p.name not in keep:  # shards of an earlier, larger run
-                p.unlink()
-    return paths
+class ShardWriter:
+    """Write ``out/shards/shard-NNNNNN.tar`` of ``shard_size`` samples from manifest rows,
+    one shard open at a time (each written atomically); stale shards of an earlier,
+    larger run are removed on success."""
+
+    def __init__(self, out, shard_size: int):
+        self.out = Path(out)
+        self.folder = self.out / "shards"
+        self.size = shard_size
+        self.paths: list[Path] = []
+        self._stack: contextlib.ExitStack | None = None
+        self._tar = None
+        self._count = 0
+
+    def _next(self) -> None:
+        self._finish()
+        path = self.folder / f"shard-{len(self.paths):06d}.tar"
+        self._stack = contextlib.ExitStack()
+        tmp = self._stack.enter_context(atomic_path(path))
+        self._tar = self._stack.enter_context(
+            tarfile.open(tmp, "w", format=tarfile.PAX_FORMAT))
+        self._count = 0
+        self.paths.append(path)
+
+    def _finish(self) -> None:
+        if self._stack is not None:
+            self._stack.close()
+            self._stack = self._tar = None
+
+    def add(self, row: dict) -> None:
+        if self._tar is None or self._count == self.size:
+            self._next()
+        key = row["output_id"]
+        for ext, kind in SAMPLE_MEMBERS.items():
+            _add(self._tar, f"{key}.{ext}", (self.out / row[f"{kind}_path"]).read_bytes())
+        meta = {k: v for k, v in row.items() if not k.startswith("time_")}
+        meta["plan"] = json.loads(row["plan"])
+        _add(self._tar, f"{key}.json", json.dumps(meta, sort_keys=True).encode())
+        self._count += 1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if exc[0] is not None:
+            if self._stack is not None:
+                self._stack.__exit__(*exc)  # the open shard's temporary file is removed
+            return False
+        self._finish()
+        keep = {p.name for p in self.paths}
+        if self.folder.is_dir():
+            for p in self.folder.glob("shard-*.tar"):
+                if p.name not in keep:
+                    p.unlink()
+        return False

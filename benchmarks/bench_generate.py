@@ -1,0 +1,142 @@
+"""``texsketch generate`` throughput and memory: 1 vs 2 local Dask workers at 512².
+
+Prints
+
+- outputs per second (wall clock, cluster start-up excluded) on the twelve bundled samples
+  at 512², styles base, cel and watercolor, ``--variants`` each, with 1 and with 2
+  workers, and the speed-up (target ≥ 1.8× on a 2-core machine);
+- worker CPU seconds per output (``time.process_time`` of the worker processes, less
+  sensitive to other load on a shared machine than wall clock);
+- the peak resident memory of each worker over a run of ≥ ``--long`` outputs, in the first
+  and the second half of the run (target: flat, no growth);
+- the hours that TU-Berlin (20,000 sketches) × 3 styles × 4 variants would take on one
+  32-core node, extrapolated from the 1-worker CPU time per output and the measured
+  2-worker parallel efficiency.
+
+The load average is printed before and after: on a shared machine the wall-clock
+speed-up is bounded by what the other processes leave free.
+
+Run: ``PYTHONPATH=. python benchmarks/bench_generate.py [--variants 4] [--long 500]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+STYLES = "base,cel,watercolor"
+TU_BERLIN = 20_000
+
+
+def _rss() -> int:
+    import psutil
+
+    return psutil.Process().memory_info().rss
+
+
+def _cpu() -> float:
+    return time.process_time()
+
+
+def write_samples(folder: Path, size: int) -> Path:
+    from texsketch import samples
+    from texsketch.io import load_sketch, save_image
+
+    for name in samples.names():
+        save_image(folder / f"{name}.png", load_sketch(samples.load(name), max_side=size))
+    return folder
+
+
+def run(client, src, out, *, variants, size, sample_memory=False):
+    """(wall seconds, outputs, worker CPU seconds, memory samples [(t, {worker: rss})])."""
+    from texsketch.dataset import generate
+
+    samples_mem: list = []
+    stop = threading.Event()
+
+    def sampler():
+        t0 = time.perf_counter()
+        while not stop.is_set():
+            try:
+                samples_mem.append((time.perf_counter() - t0, client.run(_rss)))
+            except Exception:  # noqa: BLE001 - a sample lost at shutdown is no matter
+                pass
+            stop.wait(0.5)
+
+    cpu0 = sum(client.run(_cpu).values())
+    th = threading.Thread(target=sampler, daemon=True)
+    if sample_memory:
+        th.start()
+    t = time.perf_counter()
+    s = generate([src], out, styles=STYLES, variants=variants, size=size, style_jitter=1.0,
+                 client=client, progress=False)
+    wall = time.perf_counter() - t
+    stop.set()
+    if sample_memory:
+        th.join()
+    cpu = sum(client.run(_cpu).values()) - cpu0
+    assert s.failed == 0 and s.done == s.total, s.line()
+    return wall, s.outputs, cpu, samples_mem
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--variants", type=int, default=4, help="variants per style (default 4)")
+    ap.add_argument("--long", type=int, default=500, help="outputs of the memory run")
+    args = ap.parse_args()
+    from texsketch import samples
+    from texsketch.dataset import open_client
+
+    n_inputs = len(samples.names())
+    per_input = 3 * args.variants
+    print(f"texsketch generate: {n_inputs} bundled samples at {args.size}², {STYLES}, "
+          f"{args.variants} variants, style jitter 1 ({n_inputs * per_input} outputs a run)")
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
+          f"on {os.cpu_count()} cores (a shared machine: other processes compete)")
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        src = write_samples(tmp / "in", args.size)
+        for n in (1, 2):
+            with open_client(workers=n) as client:
+                run(client, src, tmp / f"warm{n}", variants=1, size=args.size)  # imports, caches
+                wall, outs, cpu, _ = run(client, src, tmp / f"run{n}", variants=args.variants,
+                                         size=args.size)
+            results[n] = (wall, outs, cpu)
+            print(f"  {n} worker{'s' if n > 1 else ' '}: {outs} outputs in {wall:6.1f} s = "
+                  f"{outs / wall:5.2f} outputs/s; worker CPU {cpu / outs:.3f} s/output")
+        speedup = (results[2][1] / results[2][0]) / (results[1][1] / results[1][0])
+        print(f"  speed-up 2 vs 1 workers: {speedup:.2f}x (target >= 1.8x)")
+
+        long_variants = max(1, math.ceil(args.long / (n_inputs * 3)))
+        with open_client(workers=2) as client:
+            wall, outs, _, mem = run(client, src, tmp / "long", variants=long_variants,
+                                     size=args.size, sample_memory=True)
+        print(f"memory, 2 workers, {outs} outputs in {wall:.1f} s ({len(mem)} samples):")
+        if mem:
+            half = mem[-1][0] / 2
+            workers = sorted(mem[-1][1])
+            for i, w in enumerate(workers):
+                first = [m[w] for t, m in mem if t <= half and w in m]
+                second = [m[w] for t, m in mem if t > half and w in m]
+                a = max(first, default=0) / 2**20
+                b = max(second, default=0) / 2**20
+                print(f"  worker {i}: peak RSS {a:7.1f} MiB in the first half, {b:7.1f} MiB "
+                      f"in the second ({b - a:+.1f} MiB)")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    cpu_per_output = results[1][2] / results[1][1]
+    efficiency = min(1.0, speedup / 2)
+    hours = TU_BERLIN * 12 * cpu_per_output / (32 * efficiency) / 3600
+    print(f"TU-Berlin ({TU_BERLIN} sketches) x 3 styles x 4 variants at {args.size}² on one "
+          f"32-core node: {TU_BERLIN * 12} outputs x {cpu_per_output:.3f} CPU s / (32 workers x "
+          f"{efficiency:.2f} efficiency) = {hours:.1f} h")
+
+
+if __name__ == "__main__":
+    main()
