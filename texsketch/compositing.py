@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import check_field
 from .errors import InputError
+from .memory import check_memory
 from .segmentation._postprocess import soft_masks
 from .styles import Style
 
@@ -62,6 +64,10 @@ def composite(
     -------
     (H, W, 3) ndarray of uint8
     """
+    ranges = Style.__dataclass_fields__  # the same valid ranges as the style's
+    mask_sigma = check_field(ranges["mask_sigma"], mask_sigma)
+    boundary_strength = check_field(ranges["boundary_strength"], boundary_strength)
+    line_blend = check_field(ranges["line_blend"], line_blend)
     sketch = np.asarray(sketch, np.float32)
     labels = np.asarray(labels)
     rgb = np.asarray(rgb, np.float32)
@@ -70,6 +76,7 @@ def composite(
             f"composite: shapes differ (sketch {sketch.shape}, labels {labels.shape}, "
             f"rgb {rgb.shape})"
         )
+    check_memory("composite", labels.shape)
     h, w = labels.shape
     canvas = np.zeros((h, w, 3), np.float32)
     cover = np.zeros((h, w), np.float32)

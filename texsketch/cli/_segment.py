@@ -4,20 +4,23 @@ from __future__ import annotations
 
 import argparse
 
+from ..segmentation import METHODS, SegmentSettings
+
 S = argparse.SUPPRESS
+_S = SegmentSettings
 
 
 def add_segment_options(p: argparse.ArgumentParser) -> None:
     """Segmentation options shared by every command that segments."""
     g = p.add_argument_group("segmentation (§3.1)")
-    g.add_argument("--segmenter", dest="method", default=S, choices=("lineart", "sam"),
+    g.add_argument("--segmenter", dest="method", default=S, choices=tuple(METHODS),
                    help="back end (default: lineart)")
     g.add_argument("--min-area", dest="min_area", type=int, default=S,
-                   help="drop regions smaller than this many pixels")
+                   help=_S.help("min_area", "drop regions smaller than this many pixels"))
     g.add_argument("--keep-border", dest="drop_border", action="store_false", default=S,
                    help="keep regions touching the image border")
     g.add_argument("--smooth-sigma", dest="smooth_sigma", type=float, default=S,
-                   help="sigma of the label smoothing (0 = off)")
+                   help=_S.help("smooth_sigma", "σ of the label smoothing, px; 0 = off"))
     g.add_argument("--max-side", dest="max_side", type=int, default=S,
                    help="downsample inputs so the longer side is at most this")
     g.add_argument("--sam-encoder", dest="encoder", default=S, help="SAM encoder .onnx")
@@ -38,7 +41,8 @@ def register(sub) -> None:
         "segment",
         help="segment sketches into regions (16-bit label PNG + overlay PNG)",
         description="Segment sketches into closed regions (§3.1). Writes NAME_labels.png "
-        "(16-bit label map, 0 = no region) and NAME_overlay.png for each input.",
+        "(16-bit label map, 0 = no region; NAME_labels.tif, 32-bit, when there are more "
+        "than 65535 regions) and NAME_overlay.png for each input.",
     )
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="sketch files or folders")
     p.add_argument("-o", "--out", required=True, help="output folder")
@@ -49,7 +53,7 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from ..io import load_sketch, save_image
+    from ..io import load_sketch, save_image, save_labels
     from ..segmentation import segment
     from . import user_options
     from ._common import for_each_input
@@ -61,8 +65,12 @@ def run(args: argparse.Namespace) -> int:
     def work(path, name):
         sketch = load_sketch(path, **load_opts)
         regions = segment(sketch, **opts)
-        save_image(out / f"{name}_labels.png", regions.labels.astype("uint16"))
+        labels = save_labels(out / f"{name}_labels.png", regions.labels)
         save_image(out / f"{name}_overlay.png", regions.overlay(sketch))
-        print(f"{path}: {len(regions)} regions -> {out / name}_{{labels,overlay}}.png")
+        print(f"{path}: {len(regions)} regions -> {labels}, {out / name}_overlay.png")
 
-    return for_each_input(args.inputs, "segment", work)
+    def outputs(name):
+        return [out / f"{name}_labels.png", out / f"{name}_labels.tif",
+                out / f"{name}_overlay.png"]
+
+    return for_each_input(args.inputs, "segment", work, out=out, outputs=outputs)
