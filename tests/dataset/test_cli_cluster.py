@@ -76,3 +76,13 @@ def test_cli_run_end_to_end(sketch_dir, tmp_path, capsys, client1):
     assert "1 done, 0 skipped, 1 failed of 2 inputs; 4 outputs" in err
     assert "empty.png: the file is empty" in err and "Dask dashboard at" in err
     assert len(list((tmp_path / "d" / "color" / "watercolor").rglob("*.png"))) == 2
+
+
+def test_missing_dist_extra_is_one_clear_message(monkeypatch, tmp_path, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import fails as if not installed
+    assert main(["generate", str(tmp_path), "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "needs distributed: pip install 'texsketch[dist]'" in err
