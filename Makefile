@@ -1,6 +1,7 @@
 # texsketch — set-up, demo and tests on a fresh machine with Python 3.11.
 #   make demo   create .venv, install, colorize the bundled samples into out/demo/
 #   make test   create/update .venv, install everything the tests need, run the whole suite
+#   make blender  create .venv-blender (bpy 5.0.1 + numpy<2) for the Blender renderer
 PYTHON ?= python3.11
 VENV   ?= .venv
 BIN    := $(VENV)/bin
@@ -8,7 +9,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out/demo
 PYTEST_ARGS ?=
 
-.PHONY: demo test venv install browser lint bench figures clean
+.PHONY: demo test venv install browser blender lint bench figures clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,8 +31,19 @@ browser:
 	  echo "installing Debian chromium for the browser tests"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
-test: $(STAMP) browser
-	TEXSKETCH_REQUIRE_BROWSER=1 $(BIN)/python -m pytest tests texsketch study --doctest-modules $(PYTEST_ARGS)
+# The Blender renderer's own environment (bpy needs numpy < 2; nothing else of ours).
+BLENDER_VENV ?= .venv-blender
+BLENDER_STAMP := $(BLENDER_VENV)/.installed
+$(BLENDER_STAMP):
+	$(PYTHON) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(BLENDER_VENV)/bin/python -m pip install --quiet "bpy==5.0.1" "numpy<2"
+	touch $@
+
+blender: $(BLENDER_STAMP)
+
+test: $(STAMP) browser $(BLENDER_STAMP)
+	TEXSKETCH_REQUIRE_BROWSER=1 TEXSKETCH_REQUIRE_BLENDER=1 $(BIN)/python -m pytest tests texsketch study --doctest-modules $(PYTEST_ARGS)
 	@if ls notebooks/*.ipynb >/dev/null 2>&1; then \
 	  $(BIN)/python -m pytest --nbval-lax -p no:cacheprovider notebooks; fi
 
@@ -45,4 +57,4 @@ figures: $(STAMP)
 	$(BIN)/python figures/make_figures.py
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) $(BLENDER_VENV) out .pytest_cache

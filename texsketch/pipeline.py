@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import platform
 import time
 from dataclasses import dataclass, field
@@ -12,9 +13,10 @@ from .errors import InputError
 
 __all__ = ["colorize", "Result", "RENDERERS"]
 
-#: Stylization back ends. ``numpy`` is the mirror in ``texsketch.stylization``; the
-#: canonical OSL shader rendered by Blender is a separate back end.
-RENDERERS = ("numpy",)
+#: Stylization back ends: ``numpy`` is the mirror in ``texsketch.stylization``,
+#: ``blender`` the canonical OSL shader of ``osl/`` rendered by Cycles
+#: (:mod:`texsketch.render`). Both read the same baked inputs; §3.5 is shared.
+RENDERERS = ("numpy", "blender")
 
 
 @dataclass(frozen=True)
@@ -129,8 +131,9 @@ def colorize(
         A ``plan_colors`` method (``"heuristic"``, ``"vlm"``, ``"palette"``, ``"user"``),
         a CLI spec such as ``"palette:colors.txt"``, or a dict of ``plan_colors``
         keyword arguments.
-    renderer : {"numpy"}
-        Stylization back end.
+    renderer : {"numpy", "blender"}
+        Stylization back end: the NumPy mirror, or the OSL shader in Blender (needs
+        ``make blender`` or ``TEXSKETCH_BLENDER``; see ``osl/README.md``).
     regions, plan, fields : optional
         Precomputed stage outputs to reuse (ablations: swap one stage, re-run the rest).
     **overrides
@@ -155,6 +158,10 @@ def colorize(
         raise InputError(f"renderer: unknown {renderer!r}; valid: {', '.join(RENDERERS)}")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"seed: expected a non-negative integer, got {seed!r}")
+    if renderer == "blender":
+        from .render import blender_command
+
+        blender_command()  # no Blender: one line saying how to get it, before any work
     seg_kw, desc_kw, sty_kw, col_kw = _split_overrides(overrides)
     st = load_style(style, **sty_kw)
     img = load_sketch(sketch)
@@ -185,7 +192,13 @@ def colorize(
         fields = describe(regions, seed=s_light, **desc_kw)
     t["describe"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    layers = stylize(regions, plan, fields, st, seed=s_shader)
+    if renderer == "blender":
+        from .render import render_layers
+
+        name = str(sketch) if isinstance(sketch, str | os.PathLike) else "sketch"
+        layers = render_layers(regions, plan, fields, st, seed=s_shader, name=name)
+    else:
+        layers = stylize(regions, plan, fields, st, seed=s_shader)
     t["stylize"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     image = composite(img, layers.labels, layers.rgb, mask_sigma=st.mask_sigma,

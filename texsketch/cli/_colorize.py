@@ -22,6 +22,9 @@ def register(sub) -> None:
     p.add_argument("-o", "--out", required=True, help="output folder")
     p.add_argument("--style", default=S, help="preset name or .toml file (default: base)")
     p.add_argument("--seed", type=int, default=S, help="random seed (default: 0)")
+    p.add_argument("--renderer", choices=("numpy", "blender"), default=S,
+                   help="stylization back end: the NumPy mirror (default) or the OSL shader "
+                   "rendered by Blender (make blender, or TEXSKETCH_BLENDER=executable)")
     p.add_argument("--save-intermediates", action="store_true",
                    help="also write labels, flat colours, fields and a JSON record")
     add_color_options(p)
@@ -57,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     from . import user_options
     from ._common import for_each_input
 
-    opts = user_options(args, ("style", "seed"))
+    opts = user_options(args, ("style", "seed", "renderer"))
     colors = plan_kwargs(args)
     colors.pop("seed", None)  # colorize derives the colour seed from --seed
     opts["colors"] = colors

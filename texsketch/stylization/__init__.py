@@ -5,8 +5,9 @@ source, and 32-bit integer hashing so that noise is reproducible bit for bit.
 """
 
 from ._hash import hash2, hash3, lowbias32, to_unit
-from ._noise import fbm, gabor_kernel, gabor_noise, multi_gabor, simplex2
+from ._noise import fbm, gabor_geometry, gabor_kernel, gabor_noise, multi_gabor, simplex2
 from ._primitives import (
+    direction_angle,
     direction_vectors,
     dot_layer,
     quantize,
@@ -16,11 +17,26 @@ from ._primitives import (
     warp,
     warp_coords,
 )
-from ._shader import Layers, shader_seeds, stylize, warp_maps
+from ._shader import (
+    Layers,
+    ShaderInputs,
+    bilinear_reflect,
+    prepare,
+    shade,
+    shader_seeds,
+    stylize,
+    warp_maps,
+)
 
 __all__ = [
     "stylize",
+    "prepare",
+    "shade",
+    "ShaderInputs",
+    "bilinear_reflect",
     "Layers",
+    "direction_angle",
+    "gabor_geometry",
     "direction_vectors",
     "sample_position",
     "warp_coords",

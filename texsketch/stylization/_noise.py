@@ -13,7 +13,7 @@ import numpy as np
 
 from ._hash import hash2, lowbias32, to_unit
 
-__all__ = ["simplex2", "fbm", "gabor_kernel", "gabor_noise", "multi_gabor"]
+__all__ = ["simplex2", "fbm", "gabor_geometry", "gabor_kernel", "gabor_noise", "multi_gabor"]
 
 _F2 = np.float32(0.5 * (math.sqrt(3.0) - 1.0))
 _G2 = np.float32((3.0 - math.sqrt(3.0)) / 6.0)
@@ -90,6 +90,22 @@ def _gabor_a(frequency: float, bandwidth: float) -> float:
 def _gabor_radius(a: float) -> float:
     """Truncation radius: the Gaussian envelope falls below 5 % there."""
     return math.sqrt(-math.log(0.05) / math.pi) / a
+
+
+def gabor_geometry(frequency: float, bandwidth: float, impulses_per_cell: int) -> dict:
+    """The derived constants of one Gabor component, shared by both renderers.
+
+    ``a`` (Gaussian width), ``cell`` (lattice cell = ⌈radius⌉ px), ``r2max`` (⌊r²⌋: an
+    integer offset d lies inside the kernel iff d·d ≤ r2max) and ``scale`` (three
+    analytic standard deviations of G, by which it is divided).
+    """
+    a = _gabor_a(frequency, bandwidth)
+    radius = _gabor_radius(a)
+    cell = max(1, int(math.ceil(radius)))
+    # Var G = (density) · E[w²] · ∫K² with ∫K² = (1 + exp(-2πF²/a²)) / (4a²)
+    density = impulses_per_cell / cell**2
+    std = math.sqrt(density * (1 + math.exp(-2 * math.pi * frequency**2 / a**2)) / (4 * a * a))
+    return {"a": a, "cell": cell, "r2max": int(math.floor(radius * radius)), "scale": 3 * std}
 
 
 def gabor_kernel(frequency: float, orientation: float, bandwidth: float = 0.8) -> np.ndarray:
@@ -178,14 +194,10 @@ def gabor_noise(
 
         raise InputError("gabor_noise: frequency and bandwidth must be > 0, impulses ≥ 1")
     h, w = shape
-    a = _gabor_a(frequency, bandwidth)
-    radius = _gabor_radius(a)
-    cell = max(1, int(math.ceil(radius)))
+    geo = gabor_geometry(frequency, bandwidth, impulses_per_cell)
+    cell = geo["cell"]
     pad = cell + 1
     impulses = _impulse_image((h, w), cell, impulses_per_cell, seed, pad)
-    # Var G = (density) · E[w²] · ∫K² with ∫K² = (1 + exp(-2πF²/a²)) / (4a²)
-    density = impulses_per_cell / cell**2
-    std = math.sqrt(density * (1 + math.exp(-2 * math.pi * frequency**2 / a**2)) / (4 * a * a))
 
     def conv(theta):
         k = gabor_kernel(frequency, float(theta), bandwidth)
@@ -208,7 +220,7 @@ def gabor_noise(
         take = np.take_along_axis
         g = (1 - frac) * take(stack, lo[None], 0)[0]
         g += frac * take(stack, ((lo + 1) % n)[None], 0)[0]
-    return np.clip(g / np.float32(3 * std), -1.0, 1.0).astype(np.float32)
+    return np.clip(g / np.float32(geo["scale"]), -1.0, 1.0).astype(np.float32)
 
 
 def multi_gabor(shape, *, frequencies, weights, orientations, bandwidth=0.8,

@@ -16,6 +16,7 @@ from ._hash import hash2, to_unit
 from ._noise import simplex2
 
 __all__ = [
+    "direction_angle",
     "direction_vectors",
     "sample_position",
     "warp_coords",
@@ -25,6 +26,11 @@ __all__ = [
     "dot_layer",
     "stroke_layer",
 ]
+
+
+def direction_angle(a):
+    """θ(p) = 2π·a(p) − π (§3.4.1), float32, from a = M_dir / 255 in [0, 1]."""
+    return np.float32(2 * math.pi) * np.asarray(a, np.float32) - np.float32(math.pi)
 
 
 def direction_vectors(a):
@@ -44,7 +50,7 @@ def direction_vectors(a):
     >>> np.round(ux, 6).tolist(), np.round(uy, 6).tolist()
     ([1.0, 0.0], [0.0, 1.0])
     """
-    theta = np.float32(2 * math.pi) * np.asarray(a, np.float32) - np.float32(math.pi)
+    theta = direction_angle(a)
     return np.cos(theta), np.sin(theta)
 
 
@@ -172,8 +178,9 @@ def dot_layer(
     cx = (I + 0.5) * spacing
     cy = (J + 0.5) * spacing
     spawn = to_unit(hash2(I, J, seed)) < tau_p
-    qx = cx + eta * simplex2(I + 0.5, J + 0.5, seed + 1)
-    qy = cy + eta * simplex2(I + 0.5, J + 0.5, seed + 2)
+    # float32 like the OSL shader (cx is exact, so this is one float32 addition)
+    qx = (cx + eta * simplex2(I + 0.5, J + 0.5, seed + 1)).astype(np.float32)
+    qy = (cy + eta * simplex2(I + 0.5, J + 0.5, seed + 2)).astype(np.float32)
     r = r0 * remap(simplex2(cx / noise_scale, cy / noise_scale, seed + 3), -1, 1, r_min, 1)
     owner, _, _ = _label_at(labels, qx, qy)
     sel = spawn & (owner > 0)
@@ -228,8 +235,8 @@ def stroke_layer(
     dxs, dys = (float(spacing[0]), float(spacing[1]))
     I, J = _lattice(labels.shape, dxs, dys, eta + 1)
     spawn = to_unit(hash2(I, J, seed)) < tau_p
-    x0 = I * dxs + eta * simplex2(I + 0.5, J + 0.5, seed + 1)
-    y0 = J * dys + eta * simplex2(I + 0.5, J + 0.5, seed + 2)
+    x0 = (I * dxs + eta * simplex2(I + 0.5, J + 0.5, seed + 1)).astype(np.float32)
+    y0 = (J * dys + eta * simplex2(I + 0.5, J + 0.5, seed + 2)).astype(np.float32)
     owner, xi, yi = _label_at(labels, x0, y0)
     sel = spawn & (owner > 0)
     x0, y0, owner, xi, yi = x0[sel], y0[sel], owner[sel], xi[sel], yi[sel]
@@ -238,8 +245,14 @@ def stroke_layer(
     half = 0.5 * length * n
     xm, ym = x0 + half * ux, y0 + half * uy
     _, xmi, ymi = _label_at(labels, xm, ym)
-    vx, vy = direction_vectors(np.asarray(dir_unit)[ymi, xmi])
-    flip = np.where(vx * ux + vy * uy < 0, -1.0, 1.0).astype(np.float32)  # tangents are ±
+    am = np.asarray(dir_unit, np.float32)[ymi, xmi]
+    vx, vy = direction_vectors(am)
+    # tangents are ±: flip v where it turns by more than 90° from u, i.e. u·v < 0 — decided
+    # on the encoded angles (a turn of Δa ∈ (¼, ¾)) so that perpendicular directions, a
+    # tie that float rounding of cos/sin would break either way, never flip
+    turn = am - np.asarray(dir_unit, np.float32)[yi, xi]
+    turn = np.where(turn < 0, turn + np.float32(1.0), turn)
+    flip = np.where((turn > 0.25) & (turn < 0.75), -1.0, 1.0).astype(np.float32)
     vx, vy = vx * flip, vy * flip
     x1, y1 = xm + half * vx, ym + half * vy
     f32 = np.float32

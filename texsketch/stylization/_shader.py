@@ -19,6 +19,7 @@ from ..segmentation._regions import label_edges
 from ._hash import hash2, to_unit
 from ._noise import fbm, multi_gabor, simplex2
 from ._primitives import (
+    direction_angle,
     direction_vectors,
     dot_layer,
     quantize,
@@ -28,7 +29,8 @@ from ._primitives import (
     warp_coords,
 )
 
-__all__ = ["stylize", "Layers", "shader_seeds", "warp_maps"]
+__all__ = ["stylize", "shade", "prepare", "ShaderInputs", "Layers", "shader_seeds", "warp_maps",
+           "bilinear_reflect"]
 
 
 @dataclass(frozen=True)
@@ -132,32 +134,32 @@ def _region_blur(values, labels, sigma: float):
     return np.where(inside > 0, num / np.maximum(den, 1e-6), 0).astype(np.float32)
 
 
-def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
-    """Run the procedural shader over the whole image (§3.4).
+@dataclass(frozen=True)
+class ShaderInputs:
+    """Everything the per-pixel shader reads: the baked input textures of §3.4.
 
-    L(p) = L_0 · 𝒢(p) · M_shadow(p) · M_curv(p) (§3.4.6), each factor a field remapped to
-    the range the style sets and quantised by Q(v, L) with dithering; the contour
-    emphasis of M_dist (Algorithm 1 passes M_dist to Color) and, for watercolor, a
-    low-frequency wash and edge pooling join the product. Stroke and dot layers
-    then darken L where they lie, and S is raised with the primitive density.
-    HSL → RGB once, at the end.
-
-    Parameters
-    ----------
-    regions : Regions
-    plan : ColorPlan
-        A base colour for every region.
-    fields : Fields
-        Descriptor fields of the same shape (§3.3).
-    style : str, path, Style or dict
-        Anything :func:`texsketch.styles.load_style` accepts.
-    seed : int
-        Seed of all shader randomness (primitives, noise, dithering).
-
-    Returns
-    -------
-    Layers
+    All the work that is not per pixel is done here, once, in Python — the watercolor
+    mask warp, region-restricted blurs, the edge distance transform, the low-resolution
+    noise fields — so that the NumPy mirror (:func:`shade`) and the OSL shader rendered
+    by Blender (:mod:`texsketch.render`) read identical inputs. Maps are (H, W) float32.
     """
+
+    labels: np.ndarray  # region id per pixel (int32; warped for watercolor)
+    hue: np.ndarray  # base H (degrees), S and L per pixel
+    sat: np.ndarray
+    light: np.ndarray
+    dir_unit: np.ndarray  # a(p) = M_dir / 255 in [0, 1]
+    dist: np.ndarray
+    shadow: np.ndarray  # after the region-restricted blur of cel
+    curv: np.ndarray
+    edge_dist: np.ndarray  # distance to the region's own edge (0 unless edge pooling)
+    warp_noise: np.ndarray  # s of warp(I, s, u, α) (1 where uniform)
+    wash: np.ndarray  # raw low-frequency fBm (0 unless washes)
+    seeds: dict
+
+
+def prepare(regions, plan, fields, style="base", *, seed: int = 0) -> ShaderInputs:
+    """Bake the shader's input textures (everything of §3.4 that is not per pixel)."""
     from ..styles import load_style
 
     st = load_style(style)
@@ -179,32 +181,120 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
         lab = labels
     phi = np.arctan2(maps["uy"], maps["ux"]).astype(np.float32)
     a = ((phi + np.float32(math.pi)) / np.float32(2 * math.pi)).astype(np.float32)  # M_dir/255
-    region = lab > 0
-
     H0, S0, L0 = plan.hsl_maps(lab)
+    shadow, curv = maps["shadow"], maps["curv"]
+    if st.field_blur > 0:  # smooth band edges (cel): blur within each region only
+        shadow, curv = (_region_blur(v, lab, st.field_blur) for v in (shadow, curv))
+    zeros = np.zeros((h, w), np.float32)
+    if st.warp_noise_scale > 0:
+        sc = st.warp_noise_scale
+        s = _lowres_noise((h, w), lambda x, y: simplex2(x / sc, y / sc, seeds["warp"]), sc)
+    else:
+        s = np.ones((h, w), np.float32)
+    wash = zeros
+    if st.wash_octaves > 0:
+        sc = st.wash_scale
+        wash = _lowres_noise(
+            (h, w), lambda x, y: fbm(x / sc, y / sc, seeds["wash"], octaves=st.wash_octaves), sc
+        )
+    edge = _edge_distance(lab) if st.edge_darkening > 0 else zeros
+    f32 = np.float32
+    return ShaderInputs(
+        labels=np.asarray(lab, np.int32), hue=H0.astype(f32), sat=S0.astype(f32),
+        light=L0.astype(f32), dir_unit=a, dist=np.asarray(maps["dist"], f32),
+        shadow=np.asarray(shadow, f32), curv=np.asarray(curv, f32),
+        edge_dist=np.asarray(edge, f32), warp_noise=np.asarray(s, f32),
+        wash=np.asarray(wash, f32), seeds=seeds,
+    )
+
+
+def bilinear_reflect(image, x, y):
+    """Bilinear lookup of ``image`` at (x, y) (column, row), edges mirrored as
+    ``fedcba|abcdef`` (OpenCV's BORDER_REFLECT), in plain float32 arithmetic: the same
+    per-pixel formula as the OSL shader (cv2.remap quantises the weights to 1/32)."""
+    img = np.asarray(image, np.float32)
+    h, w = img.shape
+    x = np.asarray(x, np.float32)
+    y = np.asarray(y, np.float32)
+    x0f, y0f = np.floor(x), np.floor(y)
+    fx, fy = x - x0f, y - y0f
+    x0, y0 = x0f.astype(np.int64), y0f.astype(np.int64)
+
+    def refl(i, n):
+        i = np.where(i < 0, -i - 1, i)
+        i = np.where(i >= n, 2 * n - i - 1, i)
+        return np.clip(i, 0, n - 1)
+
+    xa, xb = refl(x0, w), refl(x0 + 1, w)
+    ya, yb = refl(y0, h), refl(y0 + 1, h)
+    one = np.float32(1.0)
+    top = (one - fx) * img[ya, xa] + fx * img[ya, xb]
+    bot = (one - fx) * img[yb, xa] + fx * img[yb, xb]
+    return ((one - fy) * top + fy * bot).astype(np.float32)
+
+
+def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
+    """Run the procedural shader over the whole image (§3.4).
+
+    L(p) = L_0 · 𝒢(p) · M_shadow(p) · M_curv(p) (§3.4.6), each factor a field remapped to
+    the range the style sets and quantised by Q(v, L) with dithering; the contour
+    emphasis of M_dist (Algorithm 1 passes M_dist to Color) and, for watercolor, a
+    low-frequency wash and edge pooling join the product. Stroke and dot layers
+    then darken L where they lie, and S is raised with the primitive density.
+    HSL → RGB once, at the end. This is :func:`shade` over :func:`prepare`'s inputs.
+
+    Parameters
+    ----------
+    regions : Regions
+    plan : ColorPlan
+        A base colour for every region.
+    fields : Fields
+        Descriptor fields of the same shape (§3.3).
+    style : str, path, Style or dict
+        Anything :func:`texsketch.styles.load_style` accepts.
+    seed : int
+        Seed of all shader randomness (primitives, noise, dithering).
+
+    Returns
+    -------
+    Layers
+    """
+    from ..styles import load_style
+
+    st = load_style(style)
+    return shade(prepare(regions, plan, fields, st, seed=seed), st)
+
+
+def shade(inputs: ShaderInputs, style="base") -> Layers:
+    """The per-pixel shader (the NumPy mirror of ``osl/texsketch.osl``) over baked inputs."""
+    from ..styles import load_style
+
+    st = load_style(style)
+    inp = inputs
+    lab = inp.labels
+    h, w = lab.shape
+    seeds = inp.seeds
+    a = inp.dir_unit
+    region = lab > 0
+    H0, S0, L0 = inp.hue, inp.sat, inp.light
+    dist = inp.dist
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    theta = direction_angle(a)
     ux, uy = direction_vectors(a)
     comp = {}
 
     # §3.4.1–2, §3.4.5: Gabor grain at the direction-biased, warped position
     if any(wk != 0 for wk in st.gabor_weights) and st.grain_range[0] != st.grain_range[1]:
-        import cv2
-
         grain = multi_gabor(
             (h, w), frequencies=st.gabor_frequencies, weights=st.gabor_weights,
             orientations=st.gabor_orientations, bandwidth=st.gabor_bandwidth,
             impulses_per_cell=st.gabor_impulses, seed=seeds["gabor"],
-            direction=phi, follow=st.gabor_follow, n_orientations=st.gabor_orientation_bins,
+            direction=theta, follow=st.gabor_follow, n_orientations=st.gabor_orientation_bins,
         )
         px, py = sample_position(xx, yy, ux, uy, st.dir_offset)
-        if st.warp_noise_scale > 0:
-            sc = st.warp_noise_scale
-            s = _lowres_noise((h, w), lambda x, y: simplex2(x / sc, y / sc, seeds["warp"]), sc)
-        else:
-            s = np.float32(1.0)
+        s = inp.warp_noise if st.warp_noise_scale > 0 else np.float32(1.0)
         px, py = warp_coords(px, py, ux, uy, s, st.warp_alpha)
-        grain = cv2.remap(grain, px.astype(np.float32), py.astype(np.float32), cv2.INTER_LINEAR,
-                          borderMode=cv2.BORDER_REFLECT)
+        grain = bilinear_reflect(grain, px, py)
         comp["grain"] = remap(grain, -1, 1, *st.grain_range)
     else:
         grain = None
@@ -221,24 +311,17 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
         step = 1.0 / (levels - 1)
         return quantize(np.clip(v + np.float32(st.dither * step) * dith, 0, 1), levels)
 
-    shadow, curv = maps["shadow"], maps["curv"]
-    if st.field_blur > 0:  # smooth band edges (cel): blur within each region only
-        shadow, curv = (_region_blur(v, lab, st.field_blur) for v in (shadow, curv))
-    comp["shadow"] = remap(q(shadow, st.shadow_levels), 0, 1, *st.shadow_range)
-    comp["curv"] = remap(q(curv, st.curv_levels), 0, 1, *st.curv_range)
-    comp["rim"] = remap(q(maps["dist"], st.dist_levels), 0, 1, *st.rim_range)
+    comp["shadow"] = remap(q(inp.shadow, st.shadow_levels), 0, 1, *st.shadow_range)
+    comp["curv"] = remap(q(inp.curv, st.curv_levels), 0, 1, *st.curv_range)
+    comp["rim"] = remap(q(dist, st.dist_levels), 0, 1, *st.rim_range)
 
     L = L0 * comp["grain"] * comp["shadow"] * comp["curv"] * comp["rim"]
     if st.wash_octaves > 0:
-        sc = st.wash_scale
-        wash = _lowres_noise(
-            (h, w), lambda x, y: fbm(x / sc, y / sc, seeds["wash"], octaves=st.wash_octaves), sc
-        )
-        comp["wash"] = remap(np.clip(wash * 1.6, -1, 1), -1, 1, *st.wash_range)
+        comp["wash"] = remap(np.clip(inp.wash * np.float32(1.6), -1, 1), -1, 1, *st.wash_range)
         L = L * comp["wash"]
     if st.edge_darkening > 0:
         comp["edge"] = 1 - np.float32(st.edge_darkening) * np.exp(
-            -_edge_distance(lab) / np.float32(st.edge_width)
+            -inp.edge_dist / np.float32(st.edge_width)
         ).astype(np.float32)
         L = L * comp["edge"]
     L = L * np.float32(st.lightness_scale)
@@ -249,7 +332,7 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
         width=st.stroke_width, eta=st.stroke_eta, min_length=st.stroke_min_length,
         taper=st.stroke_taper, seed=seeds["strokes"],
     )
-    strokes *= 1 - np.float32(st.stroke_edge_bias) * np.clip(maps["dist"], 0, 1)
+    strokes *= 1 - np.float32(st.stroke_edge_bias) * np.clip(dist, 0, 1)
     dots = dot_layer(
         lab, spacing=st.dot_spacing, tau_p=st.dot_tau, eta=st.dot_eta, r0=st.dot_r0,
         noise_scale=st.dot_noise_scale, seed=seeds["dots"],
@@ -266,7 +349,7 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
         t = np.clip((grain - np.float32(st.tooth_threshold)) / np.float32(1 - st.tooth_threshold),
                     0, 1)
         t *= np.float32(st.tooth_strength)
-        t *= 1 - np.float32(st.tooth_edge_pressure) * (1 - np.clip(maps["dist"], 0, 1))
+        t *= 1 - np.float32(st.tooth_edge_pressure) * (1 - np.clip(dist, 0, 1))
         t *= 1 - density  # primitives are pigment
         comp["tooth"] = t
         L = L + (1 - L) * t

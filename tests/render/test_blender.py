@@ -1,0 +1,216 @@
+"""The OSL shader in Blender against the NumPy mirror (issue #13).
+
+Runs the real worker (``.venv-blender``, created by ``make blender``; ``make test``
+creates it and sets TEXSKETCH_REQUIRE_BLENDER=1 so that a missing environment fails
+instead of skipping). Vocabulary of OSL's test suite: failthresh, failpercent, hardfail
+(``texsketch.render.PARITY``).
+"""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from texsketch.render import (
+    MISSING,
+    OSL_DIR,
+    PARITY,
+    BlenderError,
+    BlenderWorker,
+    blender_command,
+    compare_images,
+    param_block,
+    render_layers,
+)
+from texsketch.styles import preset_names
+from texsketch.stylization import (
+    fbm,
+    gabor_geometry,
+    gabor_noise,
+    hash2,
+    simplex2,
+    stylize,
+    to_unit,
+)
+
+DEBUG = OSL_DIR / "debug_noise.osl"
+FAILURES = Path(os.environ.get("TEXSKETCH_PARITY_OUT", "out/parity-failures"))
+
+
+def _have_blender() -> str | None:
+    try:
+        blender_command()
+    except BlenderError as e:
+        return str(e)
+    return None
+
+
+@pytest.fixture(scope="module")
+def worker():
+    why = _have_blender()
+    if why:
+        if os.environ.get("TEXSKETCH_REQUIRE_BLENDER"):
+            pytest.fail(why)
+        pytest.skip(why)
+    with BlenderWorker() as w:
+        yield w
+
+
+def test_param_block_is_generated_from_style():
+    text = (OSL_DIR / "lib" / "style_params.h").read_text("utf-8")
+    assert text == param_block(), "run `python -m texsketch.render._params`"
+
+
+def test_missing_environment_is_one_clear_line(monkeypatch, tmp_path):
+    from texsketch import colorize
+
+    monkeypatch.delenv("TEXSKETCH_BLENDER", raising=False)
+    monkeypatch.setenv("TEXSKETCH_BLENDER_PYTHON", str(tmp_path / "none" / "python"))
+    with pytest.raises(BlenderError, match="make blender"):
+        colorize(np.ones((32, 32), np.float32), renderer="blender")
+    env = dict(os.environ, TEXSKETCH_BLENDER_PYTHON=str(tmp_path / "none" / "python"))
+    env.pop("TEXSKETCH_BLENDER", None)
+    from texsketch import samples
+    from texsketch.io import save_image
+
+    save_image(tmp_path / "in.png", (samples.load("house") * 255).astype(np.uint8))
+    r = subprocess.run([sys.executable, "-m", "texsketch", "colorize", str(tmp_path / "in.png"),
+                        "-o", str(tmp_path / "out"), "--renderer", "blender"],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 2
+    assert MISSING in r.stderr + r.stdout and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in OSL_DIR.glob("*.osl")))
+def test_every_osl_compiles(worker, name):
+    try:
+        worker.compile(OSL_DIR / name)
+    except BlenderError as e:
+        pytest.fail(f"{name} does not compile: {e}")
+
+
+def test_compiler_message_on_failure(worker, tmp_path):
+    bad = tmp_path / "bad.osl"
+    bad.write_text("shader bad(output color C = 0) { C = undefined_thing; }\n")
+    with pytest.raises(BlenderError, match="undefined_thing"):
+        worker.compile(bad)
+
+
+@pytest.mark.parametrize("shape", [(23, 37), (64, 64), (5, 130)])
+def test_uv_pixel_mapping_exact(worker, shape):
+    """A texture whose texels hold their own (column, row) comes back unchanged."""
+    h, w = shape
+    tex = np.zeros((h, w, 3), np.float32)
+    tex[..., 0] = np.arange(w)[None]
+    tex[..., 1] = np.arange(h)[:, None]
+    tex[..., 2] = np.float32(0.123456789) + np.arange(h * w).reshape(h, w) * np.float32(1e-3)
+    out = worker.render(DEBUG, w, h, {"mode": 3}, {"tex": tex}, name="mapping")
+    assert out.shape == (h, w, 3)
+    assert np.array_equal(out, tex)
+
+
+def test_hash_bit_exact(worker):
+    h, w = 48, 61
+    out = worker.render(DEBUG, w, h, {"mode": 0, "seed": 12345}, {}, name="hash")
+    ref = hash2(np.arange(w)[None], np.arange(h)[:, None], 12345)
+    assert np.array_equal(out[..., 0], to_unit(ref))
+    assert np.array_equal(out[..., 1].astype(np.uint32), ref & np.uint32(0xFFFF))
+    assert np.array_equal(out[..., 2].astype(np.uint32), ref >> np.uint32(16))
+
+
+@pytest.mark.parametrize("seed", [0, 777, 2**31 - 1])
+def test_simplex_and_fbm_parity(worker, seed):
+    h, w = 40, 52
+    out = worker.render(DEBUG, w, h, {"mode": 1, "seed": seed, "scale": 7.3, "octaves": 3},
+                        {}, name="simplex")
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    np.testing.assert_allclose(out[..., 0], simplex2(xx / 7.3, yy / 7.3, seed), atol=1e-5)
+    np.testing.assert_allclose(out[..., 1], fbm(xx / 7.3, yy / 7.3, seed, octaves=3),
+                               atol=1e-5)
+    assert np.std(out[..., 0]) > 0.1  # a real noise, not a constant
+
+
+@pytest.mark.parametrize("freq,theta,impulses", [(0.32, 0.0, 6), (0.16, 1.1, 8), (0.05, 2.3, 4)])
+def test_gabor_parity(worker, freq, theta, impulses):
+    h, w = 45, 58
+    geo = gabor_geometry(freq, 0.7, impulses)
+    params = {"mode": 2, "seed": 99, "frequency": freq, "theta": theta, "impulses": impulses,
+              "gabor_a": geo["a"], "gabor_cell": geo["cell"], "gabor_r2max": geo["r2max"],
+              "gabor_scale": geo["scale"]}
+    out = worker.render(DEBUG, w, h, params, {}, name="gabor")
+    ref = gabor_noise((h, w), frequency=freq, orientation=theta, bandwidth=0.7,
+                      impulses_per_cell=impulses, seed=99)
+    np.testing.assert_allclose(out[..., 0], ref, atol=1e-5)
+    assert np.std(ref) > 0.05
+
+
+def _scene(name, size):
+    from texsketch import colorize
+    from texsketch.bench import scaled_sample
+
+    return colorize(scaled_sample(name, size), seed=3)
+
+
+@pytest.fixture(scope="module")
+def scenes():
+    return {}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("size", [128, 256])
+@pytest.mark.parametrize("sample", ["house", "cat_face", "flower"])
+def test_whole_image_parity(worker, scenes, sample, size):
+    """Every preset: Blender vs NumPy within PARITY; a diff image is saved on failure."""
+    key = (sample, size)
+    if key not in scenes:
+        scenes[key] = _scene(sample, size)
+    r = scenes[key]
+    failed = []
+    for style in preset_names():
+        ref = stylize(r.regions, r.plan, r.fields, style, seed=11)
+        got = render_layers(r.regions, r.plan, r.fields, style, seed=11, worker=worker,
+                            name=f"{sample}-{size}-{style}")
+        assert np.array_equal(got.labels, ref.labels)
+        cmp = compare_images(got.rgb, ref.rgb)
+        if not cmp["ok"]:
+            from texsketch.io import save_image
+
+            FAILURES.mkdir(parents=True, exist_ok=True)
+            diff = np.clip(cmp["diff"] / PARITY["hardfail"], 0, 1)
+            path = FAILURES / f"{sample}-{size}-{style}-diff.png"
+            save_image(path, np.rint(diff * 255).astype(np.uint8))
+            failed.append(f"{style}: max {cmp['max'] * 255:.2f}/255, "
+                          f"{cmp['percent']:.3f}% > failthresh (diff: {path})")
+    assert not failed, "; ".join(failed)
+
+
+def test_hang_and_crash_become_errors_and_the_worker_restarts(worker):
+    tex = {"tex": np.zeros((8, 8, 3), np.float32)}
+    worker.timeout, saved = 1e-3, worker.timeout
+    try:
+        with pytest.raises(BlenderError, match="hung-image.*did not answer"):
+            worker.render(DEBUG, 8, 8, {"mode": 3}, tex, name="hung-image")
+    finally:
+        worker.timeout = saved
+    worker.start()
+    worker.proc.kill()
+    with pytest.raises(BlenderError, match="crashed-image"):
+        worker.render(DEBUG, 8, 8, {"mode": 3}, tex, name="crashed-image")
+    out = worker.render(DEBUG, 8, 8, {"mode": 3}, tex, name="after")
+    assert np.array_equal(out, tex["tex"])
+
+
+def test_colorize_with_blender_renderer(worker, monkeypatch):
+    import texsketch.render as render
+    from texsketch import colorize, samples
+
+    monkeypatch.setattr(render, "_DEFAULT", worker)
+    img = samples.load("flower")[::4, ::4].copy()
+    a = colorize(img, style="cel", seed=2, renderer="blender")
+    b = colorize(img, style="cel", seed=2)
+    assert a.provenance["renderer"] == "blender"
+    d = np.abs(a.image.astype(int) - b.image.astype(int))
+    assert d.max() <= 2

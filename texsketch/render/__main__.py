@@ -1,0 +1,38 @@
+"""``python -m texsketch.render SKETCH FOLDER``: a .blend that renders SKETCH with the OSL shader.
+
+Segments, plans colours and describes SKETCH as ``texsketch colorize`` does, bakes the
+shader's input textures and writes FOLDER/texsketch.blend (plus texsketch.oso and the
+EXR textures). Open it in Blender (Cycles, Open Shading Language on) and press F12;
+the node tree is Texture Coordinate → Script (texsketch.oso) → Emission → Output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def main(argv=None) -> int:
+    from ..errors import InputError
+    from ..pipeline import colorize
+    from . import export_blend
+
+    ap = argparse.ArgumentParser(prog="python -m texsketch.render", description=__doc__)
+    ap.add_argument("sketch")
+    ap.add_argument("folder")
+    ap.add_argument("--style", default="base")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    try:
+        r = colorize(args.sketch, style=args.style, seed=args.seed)
+        blend = export_blend(r.regions, r.plan, r.fields, args.folder, r.style,
+                             seed=r.provenance["stage_seeds"]["shader"])
+    except InputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {blend} (open in Blender and press F12)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
