@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import check_field
 from .errors import InputError
 from .segmentation._postprocess import soft_masks
+from .styles import Style
 
 __all__ = ["composite", "soft_masks", "screen"]
 
@@ -31,9 +33,9 @@ def composite(
     labels,
     rgb,
     *,
-    mask_sigma: float = 0.7,
-    boundary_strength: float = 0.25,
-    line_blend: float = 1.0,
+    mask_sigma: float = Style.mask_sigma,
+    boundary_strength: float = Style.boundary_strength,
+    line_blend: float = Style.line_blend,
     paper=(1.0, 1.0, 1.0),
 ) -> np.ndarray:
     """Composite the stylized colour into the final image (§3.5).
@@ -61,6 +63,10 @@ def composite(
     -------
     (H, W, 3) ndarray of uint8
     """
+    ranges = Style.__dataclass_fields__  # the same valid ranges as the style's
+    mask_sigma = check_field(ranges["mask_sigma"], mask_sigma)
+    boundary_strength = check_field(ranges["boundary_strength"], boundary_strength)
+    line_blend = check_field(ranges["line_blend"], line_blend)
     sketch = np.asarray(sketch, np.float32)
     labels = np.asarray(labels)
     rgb = np.asarray(rgb, np.float32)

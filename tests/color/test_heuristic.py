@@ -222,12 +222,19 @@ def test_empty_partition_gives_empty_plan():
     [
         ({"method": "crayon"}, r"method: unknown color planner 'crayon'; valid: heuristic, vlm"),
         ({"palete": ["#fff"]}, r"palete: not an option of the 'heuristic' planner"),
-        ({"seed": -1}, r"seed: must be >= 0"),
-        ({"seed": "x"}, r"seed: expected an integer"),
+        ({"seed": -1}, r"seed: expected a non-negative integer, got -1"),
+        ({"seed": "x"}, r"seed: expected a non-negative integer, got 'x'"),
+        ({"seed": 3.7}, r"seed: expected a non-negative integer, got 3.7"),
+        ({"seed": True}, r"seed: expected a non-negative integer, got True"),
+        ({"seed": "3"}, r"seed: expected a non-negative integer, got '3'"),
         ({"scheme": "rainbow"}, r"scheme: unknown harmony 'rainbow'"),
         ({"scheme": "curated:mauve"}, r"scheme: unknown curated palette 'curated:mauve'"),
         ({"lightness": (0.9, 0.2)}, r"lightness: expected 0.0 <= min <= max <= 1.0"),
-        ({"contrast": -3}, r"contrast: must be >= 0"),
+        ({"contrast": -3}, r"contrast: must be in \[0, 100\], got -3"),
+        ({"contrast": float("nan")}, r"contrast: expected a finite number, got nan"),
+        ({"tones": 0}, r"tones: must be in \[1, 16\], got 0"),
+        ({"gap": 2.5}, r"gap: expected an integer, got 2.5"),
+        ({"saturation": (0.2, float("inf"))}, r"saturation: expected a finite number, got inf"),
     ],
 )
 def test_bad_input(kwargs, match):

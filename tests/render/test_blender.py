@@ -195,10 +195,17 @@ def test_hang_and_crash_become_errors_and_the_worker_restarts(worker):
             worker.render(DEBUG, 8, 8, {"mode": 3}, tex, name="hung-image")
     finally:
         worker.timeout = saved
-    worker.start()
-    worker.proc.kill()
-    with pytest.raises(BlenderError, match="crashed-image"):
-        worker.render(DEBUG, 8, 8, {"mode": 3}, tex, name="crashed-image")
+    worker.render(DEBUG, 8, 8, {"mode": 3}, tex, name="warm")  # compiled and running
+    worker.proc.kill()  # Blender dies while it holds the next request
+    worker.proc.wait()
+    start = worker.start
+    worker.start = lambda: None
+    try:
+        with pytest.raises(BlenderError, match="crashed-image.*exited"):
+            worker.render(DEBUG, 8, 8, {"mode": 3}, tex, name="crashed-image")
+    finally:
+        worker.start = start
+    assert worker.proc is None
     out = worker.render(DEBUG, 8, 8, {"mode": 3}, tex, name="after")
     assert np.array_equal(out, tex["tex"])
 
