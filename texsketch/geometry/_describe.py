@@ -9,6 +9,7 @@ import numpy as np
 from .._checks import check_seed
 from ..constants import ALPHA_RANGE, SIGMA
 from ..errors import InputError
+from ..memory import check_memory
 from ._boundary import _boundary_features, _is_real
 from ._fields import Fields
 from ._nearest import _nearest_planes, inner_boundary
@@ -190,6 +191,7 @@ def describe(
     True
     """
     regions = _to_regions(regions)
+    check_memory("describe", regions.shape)
     cfg = DescribeSettings(
         light_angle=light_angle, sigma=sigma, gamma=gamma, ring_radius=ring_radius,
         pca_radius=pca_radius, method=method, passes=passes, blur=blur,
