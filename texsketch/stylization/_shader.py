@@ -213,27 +213,32 @@ def prepare(regions, plan, fields, style="base", *, seed: int = 0) -> ShaderInpu
 
 
 def bilinear_reflect(image, x, y):
-    """Bilinear lookup of ``image`` at (x, y) (column, row), edges mirrored as
-    ``fedcba|abcdef`` (OpenCV's BORDER_REFLECT), in plain float32 arithmetic: the same
-    per-pixel formula as the OSL shader (cv2.remap quantises the weights to 1/32)."""
+    """Bilinear lookup of ``image`` at (x, y) (column, row), edges mirrored once as
+    ``cba|abc`` (OpenCV's BORDER_REFLECT) and clamped beyond, in plain float32
+    arithmetic: the same per-pixel formula as the OSL shader (``cv2.remap`` quantises the
+    weights to 1/32)."""
     img = np.asarray(image, np.float32)
     h, w = img.shape
     x = np.asarray(x, np.float32)
     y = np.asarray(y, np.float32)
     x0f, y0f = np.floor(x), np.floor(y)
     fx, fy = x - x0f, y - y0f
-    x0, y0 = x0f.astype(np.int64), y0f.astype(np.int64)
-
-    def refl(i, n):
-        i = np.where(i < 0, -i - 1, i)
-        i = np.where(i >= n, 2 * n - i - 1, i)
-        return np.clip(i, 0, n - 1)
-
-    xa, xb = refl(x0, w), refl(x0 + 1, w)
-    ya, yb = refl(y0, h), refl(y0 + 1, h)
+    x0, y0 = x0f.astype(np.intp), y0f.astype(np.intp)
+    # mirror by padding (one reflection of up to min(h, w) pixels), clamp beyond it
+    need = int(max(0, -x0.min(), x0.max() + 2 - w, -y0.min(), y0.max() + 2 - h))
+    pad = min(need, h, w)
+    padded = np.pad(img, pad, mode="symmetric") if pad else img
+    row, rows = w + 2 * pad, h + 2 * pad
+    xa, ya = x0 + pad, y0 + pad
+    if need > pad:  # beyond one reflection: clamp the pair and its weight to the edge
+        fx = np.where(xa < 0, np.float32(0.0), np.where(xa > row - 2, np.float32(1.0), fx))
+        fy = np.where(ya < 0, np.float32(0.0), np.where(ya > rows - 2, np.float32(1.0), fy))
+        xa, ya = np.clip(xa, 0, row - 2), np.clip(ya, 0, rows - 2)
+    flat = padded.ravel()
+    idx = ya * row + xa
     one = np.float32(1.0)
-    top = (one - fx) * img[ya, xa] + fx * img[ya, xb]
-    bot = (one - fx) * img[yb, xa] + fx * img[yb, xb]
+    top = (one - fx) * flat[idx] + fx * flat[idx + 1]
+    bot = (one - fx) * flat[idx + row] + fx * flat[idx + row + 1]
     return ((one - fy) * top + fy * bot).astype(np.float32)
 
 
