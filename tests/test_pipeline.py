@@ -82,7 +82,12 @@ def test_stage_reuse_for_ablations(results, fish):
     swapped = texsketch.colorize(fish, style="cel", seed=1, regions=r.regions, plan=r.plan,
                                  fields=r.fields)
     assert swapped.plan is r.plan and swapped.regions is r.regions
-    assert np.array_equal(swapped.image, results["cel"].image)
+    # the style fixes the fields it shades (cel ignores larger holes): reused base fields
+    # give the cel image of base's field settings
+    assert swapped.fields is r.fields
+    same = texsketch.colorize(fish, style="cel", seed=1,
+                              fields_hole_fraction=r.style.fields_hole_fraction)
+    assert np.array_equal(swapped.image, same.image)
 
 
 def test_overrides_route_to_stages(fish):

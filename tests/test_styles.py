@@ -1,7 +1,11 @@
 """§5 styles: presets, validation, user TOML files."""
 
+import dataclasses
+
+import numpy as np
 import pytest
 
+from texsketch import colorize as texsketch_colorize
 from texsketch.errors import InputError
 from texsketch.styles import Style, list_styles, load_style, preset_names
 
@@ -60,3 +64,57 @@ def test_round_trip_toml(tmp_path):
 def test_frozen():
     with pytest.raises(AttributeError):
         load_style("base").stroke_length = 1.0
+
+
+def test_string_parameters_are_checked():
+    with pytest.raises(InputError, match="'shadow_mode': expected one of 'abs', 'signed'"):
+        load_style("base", shadow_mode="lambert")
+    with pytest.raises(InputError, match="'quantize_mode'"):
+        load_style("base", quantize_mode=3)
+
+
+def test_presets_light_one_side_and_paper_keeps_abs():
+    for name in preset_names():
+        expected = "abs" if name == "paper" else "signed"
+        assert load_style(name).shadow_mode == expected, name
+
+
+def test_paper_preset_is_the_papers_equations():
+    from texsketch import samples
+
+    st = load_style("paper")
+    assert st.describe_options() == {"shadow": "abs", "method": "jfa", "span_radius": 0.0,
+                                     "curv_smooth": 0.0, "hole_fraction": 0.0}
+    r = texsketch_colorize(samples.load("fish"), style="paper")
+    assert r.fields.params["method"] == "jfa" and r.fields.params["shadow"] == "abs"
+    c = r.layers.components
+    assert (c["rim"] == 1).all() and not {"tooth", "wash", "edge"} & set(c)
+    # L = L₀·𝒢·M_shadow·M_curv, then the stroke and dot layers (§3.4.6)
+    region = r.layers.labels > 0
+    _, _, L0 = r.plan.hsl_maps(r.layers.labels)
+    L = (L0 * c["grain"] * c["shadow"] * c["curv"] * (1 - st.stroke_strength * c["strokes"])
+         * (1 - st.dot_strength * c["dots"]))
+    L = np.clip(L, *st.lightness_clip)
+    np.testing.assert_allclose(r.layers.hsl[2][region], L[region], atol=1e-5)
+
+
+def test_every_parameter_of_every_preset_has_a_source_and_the_doc_is_current():
+    from pathlib import Path
+
+    from texsketch.styles import parameter_source, parameter_table, preset_notes
+
+    for name in preset_names():
+        st, notes = load_style(name), preset_notes(name)
+        for f in dataclasses.fields(Style):
+            if f.name in ("name", "description"):
+                continue
+            src, why = parameter_source(st, f.name, notes)
+            assert src in ("paper", "chosen") and why, (name, f.name)
+    # the paper preset's deviations from the paper are only values the paper does not give
+    st = load_style("paper")
+    for f in dataclasses.fields(Style):
+        if f.metadata.get("paper") is not None:
+            assert getattr(st, f.name) == f.metadata["paper"], f.name
+    doc = Path(__file__).parents[1] / "docs" / "style_parameters.md"
+    assert doc.read_text("utf-8") == parameter_table() + "\n", (
+        "docs/style_parameters.md is stale: texsketch styles --table > docs/style_parameters.md")

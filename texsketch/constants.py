@@ -44,3 +44,12 @@ CURV_SMOOTH = 2.0
 SPAN_RADIUS = 3.0
 #: Side of the "small box blur" applied to the propagated fields (§3.3), in pixels.
 BOX_BLUR = 5
+
+# §3.3 deviations from the paper, each with an off switch (docs/geometry.md) ----------
+#: The paper's shadow proxy s_e = |n·L| (Eq. 7); ``"signed"`` is the half-Lambert
+#: s_e = (1 + n·L) / 2 with n the inward normal, so one side of a region is lit.
+SHADOW_MODES = ("abs", "signed")
+#: Enclosed holes (seeds, eyes, buttons) smaller than this fraction of the enclosing
+#: region's area are not boundaries of that region for its fields (0 = the paper: every
+#: hole's outline is part of E).
+HOLE_FRACTION = 0.05

@@ -163,7 +163,9 @@ def colorize(
     t["colors"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if fields is None:
-        fields = describe(regions, seed=s_light, **desc_kw)
+        # the style fixes the fields it is shaded from (shadow proxy, holes, ...);
+        # describe() keywords given by name win
+        fields = describe(regions, seed=s_light, **(st.describe_options() | desc_kw))
     t["describe"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     layers = stylize(regions, plan, fields, st, seed=s_shader)

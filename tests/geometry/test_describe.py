@@ -12,6 +12,7 @@ from texsketch.geometry import (
     boundary_features,
     describe,
     falloff,
+    fill_small_holes,
     inner_boundary,
     light_angle_from_seed,
 )
@@ -239,6 +240,9 @@ def test_does_not_modify_input(scene_labels):
         ({"d_max": 0}, "d_max"),
         ({"span_radius": -1}, "span_radius"),
         ({"ring_radius": 0}, "ring_radius"),
+        ({"shadow": "lambert"}, "shadow"),
+        ({"hole_fraction": -0.1}, "hole_fraction"),
+        ({"hole_fraction": float("nan")}, "hole_fraction"),
     ],
 )
 def test_bad_parameters(kw, match):
@@ -272,3 +276,75 @@ def test_random_partitions_stay_in_range(k):
     assert np.isfinite(f.dir).all() and f.dir.min() > -math.pi and f.dir.max() <= math.pi
     inside = lab > 0
     assert (f.nearest[inside] >= 0).all() and (f.nearest[~inside] == -1).all()
+
+
+def _rims(f, lab, cy, cx, rho):
+    """Mean shadow on the left and right rims (within 6 px of the boundary)."""
+    ys, xs = np.nonzero(lab > 0)
+    r = np.hypot(ys - cy, xs - cx)
+    rim = r > rho - 6
+    left = rim & (xs < cx - rho * 0.8)
+    right = rim & (xs > cx + rho * 0.8)
+    return f.shadow[ys[left], xs[left]].mean(), f.shadow[ys[right], xs[right]].mean()
+
+
+def test_signed_shadow_lights_one_side_abs_both(disk_labels):
+    # α = 0: L = (1, 0) points to the right, toward the light
+    rho = 40
+    lab, (cy, cx) = disk_labels(rho)
+    left, right = _rims(describe(lab, light_angle=0.0, shadow="signed"), lab, cy, cx, rho)
+    assert right < 0.1 and left > 0.8  # lit on the right, shadowed on the left
+    left, right = _rims(describe(lab, light_angle=0.0, shadow="abs"), lab, cy, cx, rho)
+    assert left > 0.8 and right > 0.8 and abs(left - right) < 0.02
+    # α and α + π: the same field under |n·L|, different under the half-Lambert
+    a = describe(lab, light_angle=0.4)
+    b = describe(lab, light_angle=0.4 + math.pi)
+    np.testing.assert_allclose(a.shadow, b.shadow, atol=1e-5)
+    a = describe(lab, light_angle=0.4, shadow="signed")
+    b = describe(lab, light_angle=0.4 + math.pi, shadow="signed")
+    assert np.abs(a.shadow - b.shadow).max() > 0.5
+
+
+def test_signed_shadow_is_half_lambert_on_a_disk(disk_labels):
+    rho, alpha = 50, 1.1
+    lab, (cy, cx) = disk_labels(rho)
+    m = lab > 0
+    ys, xs = np.nonzero(m)
+    r = np.hypot(ys - cy, xs - cx)
+    f = describe(lab, light_angle=alpha, shadow="signed")
+    # inward normal n = −(radial unit vector): s = (1 − cos(angle between radius and L)) / 2
+    ref = 0.5 * (1 - np.cos(np.arctan2(ys - cy, xs - cx) - alpha)) * np.exp(-(rho - r) / 60.0)
+    err = np.abs(f.shadow[m] - ref)[r > 10]
+    assert err.max() <= 0.1 and err.mean() <= 0.02
+
+
+def test_small_holes_are_not_boundaries(disk_labels):
+    rho = 40
+    lab, (cy, cx) = disk_labels(rho)
+    filled = lab.copy()
+    lab[cy - 3 : cy + 3, cx + 10 : cx + 16] = 2  # a seed: 36 px, 0.7 % of the disk
+    lab[cy - 12 : cy - 4, cx - 20 : cx - 4] = 3  # an eye: 128 px, 2.5 %
+    own = lab == 1
+    ref = describe(filled, light_angle=0.3)
+    on = describe(lab, light_angle=0.3)  # default: holes < 5 % are ignored
+    off = describe(lab, light_angle=0.3, hole_fraction=0)  # the paper
+    for name in FIELDS01 + ("distance", "dir", "nearest"):
+        # ignoring the holes gives the disk's own fields, as if they were not there
+        np.testing.assert_array_equal(getattr(on, name)[own], getattr(ref, name)[own], name)
+    near = own & (np.abs(np.arange(lab.shape[0])[:, None] - cy) < 8)
+    assert np.abs(off.distance[near] - ref.distance[near]).max() > 5  # holes ring the disk
+    # the holes keep their own fields; a hole larger than the fraction stays a boundary
+    np.testing.assert_array_equal(on.distance[lab == 2], off.distance[lab == 2])
+    big = describe(lab, light_angle=0.3, hole_fraction=0.01)
+    assert big.distance[cy - 3, cx - 12] < 3 <= on.distance[cy - 3, cx - 12]
+    assert on.params["hole_fraction"] == 0.05 and off.params["hole_fraction"] == 0.0
+
+
+def test_fill_small_holes_keeps_open_and_large_gaps():
+    m = np.ones((20, 20), bool)
+    m[5:8, 5:8] = False  # enclosed, 9 px
+    m[12:20, 10:12] = False  # reaches the edge: not a hole
+    out = fill_small_holes(m, 0.05)
+    assert out[5:8, 5:8].all() and not out[12:20, 10:12].any()
+    assert not fill_small_holes(m, 0.01)[6, 6]
+    np.testing.assert_array_equal(fill_small_holes(m, 0.0), m)

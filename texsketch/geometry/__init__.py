@@ -5,7 +5,7 @@
 """
 
 from ._boundary import BoundaryFeatures, boundary_features, curvature_from_angle
-from ._describe import describe, falloff, light_angle_from_seed
+from ._describe import describe, falloff, fill_small_holes, light_angle_from_seed
 from ._fields import Fields
 from ._nearest import inner_boundary, jump_flood, nearest_boundary
 
@@ -20,4 +20,5 @@ __all__ = [
     "curvature_from_angle",
     "falloff",
     "light_angle_from_seed",
+    "fill_small_holes",
 ]

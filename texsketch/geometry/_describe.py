@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .._checks import check_seed
-from ..constants import ALPHA_RANGE, SIGMA
+from ..constants import ALPHA_RANGE, HOLE_FRACTION, SIGMA
 from ..errors import InputError
 from ._boundary import _boundary_features, _is_real
 from ._fields import Fields
@@ -16,7 +16,7 @@ from ._settings import DescribeSettings
 
 _D = DescribeSettings
 
-__all__ = ["describe", "falloff", "light_angle_from_seed"]
+__all__ = ["describe", "falloff", "light_angle_from_seed", "fill_small_holes"]
 
 
 def falloff(d, *, sigma: float = SIGMA):
@@ -73,6 +73,37 @@ def _pool_along_boundary(values, coords, shape, radius: float):
     return np.maximum(pooled[coords[:, 0], coords[:, 1]].astype(np.float64), values)
 
 
+def fill_small_holes(mask, fraction: float = HOLE_FRACTION):
+    """The region with its enclosed holes smaller than ``fraction`` of its area filled in.
+
+    A hole is a 4-connected component of the complement of ``mask`` that does not reach
+    the array's edge (a seed on a strawberry, an eye in a face: another region, or a line,
+    inside this one). Holes with ``area < fraction · mask.sum()`` become part of the
+    returned mask, so their outlines are no longer boundary pixels E of the region;
+    ``fraction=0`` returns ``mask`` unchanged (the paper: every outline is a boundary).
+
+    >>> m = np.ones((9, 9), bool); m[4, 4] = False      # one-pixel hole
+    >>> bool(fill_small_holes(m, 0.05)[4, 4]), bool(fill_small_holes(m, 0.0)[4, 4])
+    (True, False)
+    """
+    import cv2
+
+    m = np.asarray(mask, bool)
+    if fraction <= 0 or m.size == 0:
+        return m
+    h, w = m.shape
+    comp = np.ones((h + 2, w + 2), np.uint8)
+    comp[1:-1, 1:-1] = ~m
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(comp, connectivity=4)
+    outside = lab[0, 0]
+    small = stats[:, cv2.CC_STAT_AREA] < fraction * np.count_nonzero(m)
+    small[0] = False  # the region itself (label 0 of the complement)
+    small[outside] = False
+    if not small[1:].any():
+        return m
+    return m | small[lab[1:-1, 1:-1]]
+
+
 def _to_regions(regions):
     from ..segmentation._regions import Regions
 
@@ -102,6 +133,8 @@ def describe(
     curv_fallback: float = _D.curv_fallback,
     curv_smooth: float = _D.curv_smooth,
     kmeans: str = _D.kmeans,
+    shadow: str = _D.shadow,
+    hole_fraction: float = _D.hole_fraction,
 ) -> Fields:
     """Geometric descriptor fields of every region (§3.3), computed per region independently.
 
@@ -118,8 +151,10 @@ def describe(
       :func:`~texsketch.geometry.boundary_features` (θ of Eq. 6 mapped by 1 − θ/π,
       averaged along the contour within ``curv_smooth``),
       M_curv(p) = κ_nearest(p) · w(d(p)) with w(d) = exp(−d/σ) (Eq. 1);
-    - shadow proxy (§3.3.3): L = (cos α, sin α), n = t turned by 90°,
-      s_e = |n·L| (Eq. 7), M_shadow(p) = s_nearest(p) · w(d(p)) (Eq. 8);
+    - shadow proxy (§3.3.3): L = (cos α, sin α), n = t turned by 90° (the inward normal),
+      s_e = |n·L| (Eq. 7; ``shadow="abs"``) or the half-Lambert s_e = (1 + n·L)/2
+      (``shadow="signed"``: 0 on the side facing the light, 1 on the far side),
+      M_shadow(p) = s_nearest(p) · w(d(p)) (Eq. 8);
     - direction field (§3.3.4): φ = atan2(t_y, t_x) of the PCA tangent t, propagated with
       the same falloff as the vector t_nearest(p) · w(d(p));
 
@@ -128,6 +163,11 @@ def describe(
     leaks across region borders. The direction field is blurred as vectors and converted
     back with atan2, so there is no seam at ±π; the PCA tangent's sign is fixed by orienting
     every t so that n points into the region, so neighbouring boundary pixels agree.
+
+    Enclosed holes smaller than ``hole_fraction`` of the region (seeds, eyes, buttons) are
+    filled in before E is taken (:func:`fill_small_holes`), so their outlines do not ring
+    the region around them with shading; they stay regions of their own with their own
+    fields, and their lines stay drawn. ``hole_fraction=0`` is the paper.
 
     Vectors are (x, y) = (column, row), y pointing down the image: t = (t_x, t_y),
     n = (−t_y, t_x) (t turned by +90° in this frame), L = (cos α, sin α), and the shader's
@@ -175,6 +215,14 @@ def describe(
         propagated (default 2; 0 = the per-pixel values). See ``boundary_features``.
     kmeans : {"batched", "opencv"}
         k-means back end of the ring intersection (see ``boundary_features``).
+    shadow : {"abs", "signed"}
+        The shadow proxy: ``"abs"`` the paper's |n·L| (Eq. 7), which darkens opposite
+        sides equally (α and α + π give the same field); ``"signed"`` the half-Lambert
+        (1 + n·L)/2, light from direction L: the presets use it (``docs/geometry.md``).
+    hole_fraction : float
+        Holes with an area below this fraction of the region's are not part of its
+        boundary (default 0.05; 0 = the paper, every hole is a boundary). A deviation
+        from the paper, documented in ``docs/geometry.md``.
 
     Returns
     -------
@@ -194,13 +242,14 @@ def describe(
         light_angle=light_angle, sigma=sigma, gamma=gamma, ring_radius=ring_radius,
         pca_radius=pca_radius, method=method, passes=passes, blur=blur,
         span_radius=span_radius, d_max=d_max, curv_fallback=curv_fallback,
-        curv_smooth=curv_smooth, kmeans=kmeans,
+        curv_smooth=curv_smooth, kmeans=kmeans, shadow=shadow, hole_fraction=hole_fraction,
     )
     if not isinstance(seed, np.random.SeedSequence):
         seed = check_seed(seed)
     sigma, gamma, ring_radius, blur, span_radius = (
         cfg.sigma, cfg.gamma, cfg.ring_radius, cfg.blur, cfg.span_radius)
     curv_fallback, curv_smooth, d_max = cfg.curv_fallback, cfg.curv_smooth, cfg.d_max
+    shadow, hole_fraction = cfg.shadow, cfg.hole_fraction
     pca_radius = ring_radius if cfg.pca_radius is None else cfg.pca_radius
     alpha = light_angle_from_seed(seed) if cfg.light_angle is None else cfg.light_angle
 
@@ -217,13 +266,17 @@ def describe(
     dist = np.zeros((h, w), np.float32)
     distance = np.zeros((h, w), np.float32)
     curv = np.zeros((h, w), np.float32)
-    shadow = np.zeros((h, w), np.float32)
+    m_shadow = np.zeros((h, w), np.float32)
     direction = np.zeros((h, w), np.float32)
     nearest = np.full((h, w, 2), -1, np.int32)
 
     for reg in regions:
         sl = reg.slices
-        m = labels[sl] == reg.id
+        own = labels[sl] == reg.id
+        # the fields are computed on the region with its small holes filled, and kept
+        # on the region's own pixels
+        m = fill_small_holes(own, hole_fraction)
+        keep = own[m]
         bh, bw = m.shape
         e = inner_boundary(m)
         iy, ix, d = _nearest_planes(e, method, passes)
@@ -254,7 +307,11 @@ def describe(
         m_int = np.where(le > 0, dp / np.where(le > 0, le, 1.0), 0.0) ** gamma
         wd = np.exp(-dp / sigma).astype(np.float32)  # w(d) (Eq. 1)
         tx, ty = feats.tangent[:, 0], feats.tangent[:, 1]
-        s_e = np.abs(-ty * np.float32(lx) + tx * np.float32(ly))  # |n·L| (Eq. 7)
+        n_dot_l = -ty * np.float32(lx) + tx * np.float32(ly)
+        if shadow == "abs":
+            s_e = np.abs(n_dot_l)  # |n·L| (Eq. 7)
+        else:  # half-Lambert on the inward normal: 0 facing the light, 1 away from it
+            s_e = np.float32(0.5) * (np.float32(1.0) + n_dot_l)
         table = np.stack([feats.curv, s_e, tx, ty], axis=1).astype(np.float32)
 
         # propagated values f(e_p)·w(d), then the region-restricted box blur
@@ -279,15 +336,15 @@ def describe(
 
         g = np.clip((dp / d_max) ** gamma, 0.0, 1.0)  # M_global (Eq. 3)
         mi = np.clip(blurred[:, 0], 0.0, 1.0)  # M_interior (Eq. 4)
-        dist_global[sl][m] = g
-        dist_interior[sl][m] = mi
-        dist[sl][m] = np.where(dp > 0, mi, g)
-        distance[sl][m] = dp
-        curv[sl][m] = np.clip(blurred[:, 1], 0.0, 1.0)
-        shadow[sl][m] = np.clip(blurred[:, 2], 0.0, 1.0)
-        direction[sl][m] = phi
-        nearest[..., 0][sl][m] = ny + sl[0].start
-        nearest[..., 1][sl][m] = nx + sl[1].start
+        dist_global[sl][own] = g[keep]
+        dist_interior[sl][own] = mi[keep]
+        dist[sl][own] = np.where(dp > 0, mi, g)[keep]
+        distance[sl][own] = dp[keep]
+        curv[sl][own] = np.clip(blurred[keep, 1], 0.0, 1.0)
+        m_shadow[sl][own] = np.clip(blurred[keep, 2], 0.0, 1.0)
+        direction[sl][own] = phi[keep]
+        nearest[..., 0][sl][own] = ny[keep] + sl[0].start
+        nearest[..., 1][sl][own] = nx[keep] + sl[1].start
 
     params = {
         "method": method,
@@ -302,6 +359,8 @@ def describe(
         "curv_fallback": float(curv_fallback),
         "curv_smooth": float(curv_smooth),
         "kmeans": kmeans,
+        "shadow": shadow,
+        "hole_fraction": float(hole_fraction),
         "seed": seed if not isinstance(seed, np.random.SeedSequence) else repr(seed),
         "light_angle": alpha,
     }
@@ -311,7 +370,7 @@ def describe(
         dist_interior=dist_interior,
         distance=distance,
         curv=curv,
-        shadow=shadow,
+        shadow=m_shadow,
         dir=direction,
         nearest=nearest,
         light_angle=alpha,

@@ -17,7 +17,9 @@ from ..constants import (
     CURV_FALLBACK,
     CURV_SMOOTH,
     GAMMA,
+    HOLE_FRACTION,
     RING_RADIUS,
+    SHADOW_MODES,
     SIGMA,
     SPAN_RADIUS,
 )
@@ -62,3 +64,8 @@ class DescribeSettings(Settings):
     curv_smooth: float = setting(CURV_SMOOTH, 0.0, 32.0,
                                  "radius of the curvature mean along the contour, px")
     kmeans: str = setting("batched", choices=KMEANS, doc="k-means back end")
+    shadow: str = setting("abs", choices=SHADOW_MODES,
+                          doc="shadow proxy: 'abs' |n·L| (Eq. 7) or 'signed' (1 + n·L)/2")
+    hole_fraction: float = setting(HOLE_FRACTION, 0.0, 1.0,
+                                   "holes below this fraction of a region are not its "
+                                   "boundary; 0 = the paper")

@@ -16,14 +16,47 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from ..constants import DIR_SAMPLE_OFFSET, TAU_P
+from ..constants import (
+    CURV_SMOOTH,
+    DIR_SAMPLE_OFFSET,
+    HOLE_FRACTION,
+    SHADOW_MODES,
+    SPAN_RADIUS,
+    TAU_P,
+)
 from ..errors import InputError
 
-__all__ = ["Style", "load_style", "preset_names", "list_styles"]
+__all__ = ["Style", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
+           "DESCRIBE_PARAMS", "parameter_table", "parameter_source", "preset_notes"]
+
+#: How Q(v, L) maps v ∈ [0, 1] to L levels: ``"paper"`` is ⌊v/δ⌋·δ with δ = 1/(L − 1)
+#: (§3.4.4; the top level only at v = 1 exactly), ``"all"`` is min(⌊v·L⌋, L − 1)·δ
+#: (L equal-width bins, every level reachable).
+QUANTIZE_MODES = ("paper", "all")
+
+#: Style parameters that are §3.3 ``describe()`` settings: style name → describe keyword.
+#: ``colorize`` passes them on, so a preset (e.g. ``paper``) fixes the fields it shades.
+DESCRIBE_PARAMS = {
+    "shadow_mode": "shadow",
+    "fields_method": "method",
+    "fields_span_radius": "span_radius",
+    "fields_curv_smooth": "curv_smooth",
+    "fields_hole_fraction": "hole_fraction",
+}
+
+#: Marks a parameter the paper gives no value for.
+NO_PAPER = None
 
 
-def _p(default, lo=None, hi=None, doc=""):
-    return field(default=default, metadata={"min": lo, "max": hi, "doc": doc})
+def _p(default, lo=None, hi=None, doc="", *, paper=NO_PAPER, ref="", why="", choices=None):
+    """A Style field with its range and provenance.
+
+    ``paper`` is the paper's value (``NO_PAPER`` when the paper gives none; the value
+    that switches a term off when the term is not in the paper), ``ref`` where the paper
+    says it, ``why`` the reason for the default when it is a choice.
+    """
+    return field(default=default, metadata={"min": lo, "max": hi, "doc": doc, "paper": paper,
+                                            "ref": ref, "why": why, "choices": choices})
 
 
 @dataclass(frozen=True)
@@ -38,13 +71,37 @@ class Style:
     name: str = "custom"
     description: str = ""
 
+    # §3.3 descriptor fields the style is shaded from (passed to describe())
+    shadow_mode: str = _p("abs", doc="shadow proxy: 'abs' |n·L| (Eq. 7) or 'signed' "
+                          "half-Lambert (1 + n·L)/2", paper="abs", ref="§3.3.3 Eq. 7",
+                          why="|n·L| darkens opposite sides alike; signed lights one side",
+                          choices=SHADOW_MODES)
+    fields_method: str = _p("edt", doc="nearest boundary: 'jfa' (the paper) or exact 'edt'",
+                            paper="jfa", ref="§3.3 (JFA)", choices=("edt", "jfa"),
+                            why="exact Eq. 2 and 2–3× faster than JFA on a CPU")
+    fields_span_radius: float = _p(SPAN_RADIUS, 0.0, 32.0, "L_e pooled over this radius, px",
+                                   paper=0.0, ref="§3.3.1 Eq. 4",
+                                   why="the literal L_e draws bright radial streaks")
+    fields_curv_smooth: float = _p(CURV_SMOOTH, 0.0, 32.0, "curvature averaged along the "
+                                   "contour, px", paper=0.0, ref="§3.3.2",
+                                   why="halves the ring's pixel-grid noise (radial streaks)")
+    fields_hole_fraction: float = _p(HOLE_FRACTION, 0.0, 1.0, "holes smaller than this "
+                                     "fraction of a region are not its boundary", paper=0.0,
+                                     ref="§3.3 (E = the region's boundary)",
+                                     why="seeds, eyes and buttons would ring their region "
+                                     "with shading")
+
     # §3.4.1 direction-field sampling and §3.4.2 warping
-    dir_offset: float = _p(DIR_SAMPLE_OFFSET, 0.0, 4.0, "p' = p − offset·u(p)")
-    warp_alpha: float = _p(2.0, 0.0, 32.0, "α of warp(I, s, u, α)")
+    dir_offset: float = _p(DIR_SAMPLE_OFFSET, 0.0, 4.0, "p' = p − offset·u(p)",
+                           paper=DIR_SAMPLE_OFFSET, ref="§3.4.1")
+    warp_alpha: float = _p(2.0, 0.0, 32.0, "α of warp(I, s, u, α)",
+        why=("§3.4.2 gives the warp but no α; 2 px bends the grain along the contours without "
+             "smearing it"))
     warp_noise_scale: float = _p(24.0, 0.0, 1024.0, "scale of the noise s; 0 = uniform s = 1")
 
     # §3.4.5 multi-frequency Gabor noise (paper grain / charcoal tooth)
-    gabor_frequencies: tuple = _p((0.32, 0.16, 0.06), 0.001, 0.5, "F_k = 1/λ_k, cycles/px")
+    gabor_frequencies: tuple = _p((0.32, 0.16, 0.06), 0.001, 0.5, "F_k = 1/λ_k, cycles/px",
+        why="§3.4.5 gives no λ_k; 3–16 px periods read as paper tooth at 512²")
     gabor_weights: tuple = _p((0.5, 0.3, 0.2), -10.0, 10.0, "w_k")
     gabor_orientations: tuple = _p((0.0, 1.1, 2.3), -2 * math.pi, 2 * math.pi, "θ_k, rad")
     gabor_bandwidth: float = _p(0.7, 0.05, 4.0, "Gaussian width a relative to F")
@@ -52,33 +109,58 @@ class Style:
     gabor_follow: tuple = _p((1.0, 0.0, 0.0), 0.0, 1.0,
                              "per component: 1 = θ_k relative to the direction field")
     gabor_orientation_bins: int = _p(6, 2, 32, "orientations interpolated when following")
-    grain_range: tuple = _p((0.86, 1.12), 0.0, 2.0, "remap of 𝒢 from [−1, 1]")
-    tooth_strength: float = _p(0.0, 0.0, 1.0, "paper showing through where 𝒢 is high")
+    grain_range: tuple = _p((0.86, 1.12), 0.0, 2.0, "remap of 𝒢 from [−1, 1]",
+        why=("§3.4.6 remaps the fields 'to the desired intensity range' without giving it; ±12 % "
+             "reads as grain, not noise"))
+    tooth_strength: float = _p(0.0, 0.0, 1.0, "paper showing through where 𝒢 is high",
+                           paper=0.0, ref="§3.4.6 (no such term)",
+        why="crayon: wax skips the paper's valleys (the look §5 calls crayon); not a term of Eq. L")
     tooth_threshold: float = _p(0.25, -1.0, 1.0, "𝒢 above which the paper shows")
     tooth_edge_pressure: float = _p(0.6, 0.0, 1.0, "less paper near edges (more pressure)")
 
     # shading from the descriptor fields (§3.4.6), quantised (§3.4.4)
-    shadow_range: tuple = _p((1.0, 0.62), 0.0, 2.0, "multiplier at M_shadow = 0 and 1")
-    shadow_levels: int = _p(4, 0, 64)
-    curv_range: tuple = _p((1.0, 0.78), 0.0, 2.0, "multiplier at M_curv = 0 and 1")
-    curv_levels: int = _p(4, 0, 64)
-    rim_range: tuple = _p((0.82, 1.0), 0.0, 2.0, "multiplier at M_dist = 0 (edge) and 1")
-    dist_levels: int = _p(5, 0, 64)
-    dither: float = _p(0.6, 0.0, 4.0, "dither amplitude before Q, in quantisation steps")
-    field_blur: float = _p(0.0, 0.0, 32.0, "Gaussian σ (px) on shadow/curv before Q")
+    shadow_range: tuple = _p((1.0, 0.62), 0.0, 2.0, "multiplier at M_shadow = 0 and 1",
+        why="§3.4.6 gives no range; the lit side slightly brighter, the dark side ~⅓ darker")
+    shadow_levels: int = _p(4, 0, 64,
+        why="§3.4.4 quantises with no L given; 3–4 levels read as hand-inked tones")
+    curv_range: tuple = _p((1.0, 0.78), 0.0, 2.0, "multiplier at M_curv = 0 and 1",
+        why="§3.4.6 gives no range; crevices up to ~20 % darker (ink accumulates there, §3.3.2)")
+    curv_levels: int = _p(4, 0, 64,
+        why="as shadow_levels")
+    rim_range: tuple = _p((0.82, 1.0), 0.0, 2.0, "multiplier at M_dist = 0 (edge) and 1",
+                           paper=(1.0, 1.0), ref="§3.4.6 (no M_dist term in L)",
+        why=("contour emphasis from M_dist (Algorithm 1 passes M_dist to Color); not a factor of "
+             "Eq. L"))
+    dist_levels: int = _p(5, 0, 64,
+        why="as shadow_levels")
+    dither: float = _p(0.6, 0.0, 4.0, "dither amplitude before Q, in quantisation steps",
+        why=("the paper's 'quantized dithered shading' gives no amplitude; 0.6 steps breaks the "
+             "band edges into grain"))
+    quantize_mode: str = _p("paper", doc="Q(v, L): 'paper' ⌊v/δ⌋·δ or 'all' (every level "
+                            "reachable)", paper="paper", ref="§3.4.4", choices=QUANTIZE_MODES,
+                            why="the paper's Q reaches its top level only at v = 1")
+    field_blur: float = _p(0.0, 0.0, 32.0, "Gaussian σ (px) on shadow/curv before Q",
+                           paper=0.0, ref="§3.3 (only the small box blur)",
+                           why="smooth band edges for cel")
+    band_edge: float = _p(0.0, 0.0, 4.0, "width (px) of the anti-aliased step between tone "
+                          "bands; 0 = hard Q", paper=0.0, ref="§3.4.4",
+                          why="hard steps of Q alias into jagged band edges")
 
     # §3.4.3 stochastic dots
-    dot_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the dot lattice")
-    dot_spacing: float = _p(8.0, 2.0, 256.0, "Δ, px")
+    dot_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the dot lattice", paper=TAU_P, ref="§3.4.3")
+    dot_spacing: float = _p(8.0, 2.0, 256.0, "Δ, px",
+        why="§3.4.3 gives no lattice step; 8 px stipples are visible but do not fill the region")
     dot_eta: float = _p(3.0, 0.0, 64.0, "η, px")
     dot_r0: float = _p(1.2, 0.0, 32.0, "r_0, px")
     dot_noise_scale: float = _p(40.0, 0.1, 4096.0, "s, px")
     dot_strength: float = _p(0.22, 0.0, 1.0, "darkening at full coverage")
 
     # §3.4.3 contour-aligned strokes
-    stroke_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the stroke lattice")
+    stroke_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the stroke lattice", paper=TAU_P,
+                           ref="§3.4.3")
     stroke_spacing: tuple = _p((11.0, 11.0), 2.0, 512.0, "(Δx, Δy), px")
-    stroke_length: float = _p(18.0, 0.0, 512.0, "ℓ, px")
+    stroke_length: float = _p(18.0, 0.0, 512.0, "ℓ, px",
+        why="§3.4.3 gives no ℓ; short strokes of ~1.5 lattice steps")
     stroke_width: float = _p(1.6, 0.0, 32.0, "px")
     stroke_eta: float = _p(4.0, 0.0, 64.0, "jitter of x_0, px")
     stroke_min_length: float = _p(0.45, 0.0, 1.0, "N(x_0, ξ) remapped to [this, 1]")
@@ -89,22 +171,33 @@ class Style:
     # saturation and lightness
     sat_range: tuple = _p((1.0, 1.25), 0.0, 4.0, "S multiplier at primitive density 0, 1")
     sat_scale: float = _p(1.0, 0.0, 4.0)
-    lightness_scale: float = _p(1.0, 0.0, 4.0)
+    lightness_scale: float = _p(1.0, 0.0, 4.0,
+                           paper=1.0, ref="§3.4.6")
     lightness_clip: tuple = _p((0.04, 0.97), 0.0, 1.0)
 
     # watercolor: warped masks, washes, pigment pooling at edges
-    mask_warp: float = _p(0.0, 0.0, 64.0, "amplitude of the region-mask warp, px")
+    mask_warp: float = _p(0.0, 0.0, 64.0, "amplitude of the region-mask warp, px",
+                           paper=0.0, ref="§3.5 (masks unwarped)",
+        why="§5 watercolor warps the masks; Algorithm 1 itself does not")
     mask_warp_scale: float = _p(36.0, 1.0, 4096.0, "feature size of the warp noise, px")
-    wash_octaves: int = _p(0, 0, 8, "fBm octaves of the low-frequency wash; 0 = off")
+    wash_octaves: int = _p(0, 0, 8, "fBm octaves of the low-frequency wash; 0 = off",
+                           paper=0, ref="§3.4.6 (no such term)",
+        why="watercolor pooling (§5 'low-frequency, multi-scale noise'); not a term of Eq. L")
     wash_scale: float = _p(90.0, 1.0, 4096.0, "px")
     wash_range: tuple = _p((0.85, 1.12), 0.0, 2.0, "remap of the wash from [−1, 1]")
-    edge_darkening: float = _p(0.0, 0.0, 1.0, "pigment pooling along the warped edge")
+    edge_darkening: float = _p(0.0, 0.0, 1.0, "pigment pooling along the warped edge",
+                           paper=0.0, ref="§3.4.6 (no such term)",
+        why="watercolor pigment pooling at the bled edge; not a term of Eq. L")
     edge_width: float = _p(3.0, 0.1, 64.0, "px")
 
     # §3.5 compositing
-    mask_sigma: float = _p(0.7, 0.0, 8.0, "anti-aliasing σ of the region masks, px")
-    boundary_strength: float = _p(0.25, 0.0, 1.0, "MergedBoundary subtracted")
-    line_blend: float = _p(1.0, 0.0, 1.0, "original line art multiplied back")
+    mask_sigma: float = _p(0.7, 0.0, 8.0, "anti-aliasing σ of the region masks, px",
+        why="§3.5 'anti-aliased boundary transitions' with no width; 0.7 px removes stair steps")
+    boundary_strength: float = _p(0.25, 0.0, 1.0, "MergedBoundary subtracted",
+        why="Algorithm 1 subtracts MergedBoundary with no weight given")
+    line_blend: float = _p(1.0, 0.0, 1.0, "original line art multiplied back", paper=1.0,
+                           ref="Algorithm 1 (Composite with ForegroundMask ⊙ I)",
+        why="Algorithm 1 composites the original lines back in full")
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -114,6 +207,10 @@ class Style:
                     raise InputError(f"style parameter {f.name!r}: expected a string, got {v!r}")
                 continue
             _check(f, v)
+
+    def describe_options(self) -> dict:
+        """The §3.3 ``describe()`` keywords this style fixes (see :data:`DESCRIBE_PARAMS`)."""
+        return {kw: getattr(self, name) for name, kw in DESCRIBE_PARAMS.items()}
 
     @property
     def params(self) -> dict:
@@ -145,6 +242,12 @@ def _check(f: dataclasses.Field, v) -> None:
     lo, hi = f.metadata.get("min"), f.metadata.get("max")
     kind = type(f.default)
     name = f.name
+    if kind is str:
+        choices = f.metadata.get("choices")
+        if not isinstance(v, str) or v not in choices:
+            raise InputError(f"style parameter {name!r}: expected one of "
+                             f"{', '.join(map(repr, choices))}, got {v!r}")
+        return
     if kind is bool:
         if not isinstance(v, bool):
             raise InputError(f"style parameter {name!r}: expected true or false, got {v!r}")
@@ -246,6 +349,8 @@ def _load(style, overrides, depth) -> Style:
             )
         data = _read_toml(text, origin)
     data = _flatten(data)
+    for k in [k for k in data if k.startswith("why_")]:
+        del data[k]  # the reasons, read by parameter_table()
     parent = data.pop("extends", None)
     base = _load(parent, {}, depth + 1) if parent else Style()
     fields = {f.name for f in dataclasses.fields(Style)}
@@ -255,6 +360,96 @@ def _load(style, overrides, depth) -> Style:
     if "name" not in data and not isinstance(style, Style | dict):
         data["name"] = Path(str(style)).stem
     return base.replace(**(data | overrides))
+
+
+def _preset_data(name: str) -> dict:
+    text = resources.files(__name__).joinpath(f"{name}.toml").read_text("utf-8")
+    return _read_toml(text, f"preset {name!r}")
+
+
+def preset_notes(name: str) -> dict[str, str]:
+    """The reasons a preset gives for its values (its TOML's ``[why]`` table).
+
+    A reason is inherited through ``extends`` only while the child keeps the value; a
+    reason starting with ``"paper:"`` marks a value the paper prescribes.
+    """
+    chain, cur = [], name
+    while cur:
+        data = _preset_data(cur)
+        chain.append(data)
+        cur = data.get("extends")
+    fields = {f.name for f in dataclasses.fields(Style)}
+    notes: dict[str, str] = {}
+    for data in reversed(chain):
+        own = dict(data.get("why", {}))
+        flat = _flatten({k: v for k, v in data.items() if k != "why"})
+        for k in flat:
+            notes.pop(k, None)
+        for k, v in own.items():
+            if k not in fields:
+                raise InputError(f"preset {name!r}: [why] names unknown parameter {k!r}")
+            notes[k] = str(v)
+    return notes
+
+
+def _fmt(v) -> str:
+    if isinstance(v, tuple):
+        return "[" + ", ".join(f"{x:g}" for x in v) + "]"
+    if isinstance(v, float):
+        return f"{v:g}"
+    return str(v)
+
+
+def parameter_source(style: Style, name: str, notes: dict | None = None) -> tuple[str, str]:
+    """``("paper" | "chosen", why)`` for one parameter of a style, from the field metadata.
+
+    "paper" when the value is the one the paper gives (or switches off a term the paper's
+    equations do not have), or the preset's reason says ``paper: ...``; otherwise
+    "chosen", with the preset's reason or the parameter's own.
+    """
+    f = {x.name: x for x in dataclasses.fields(Style)}[name]
+    md, v = f.metadata, getattr(style, name)
+    note = (notes or {}).get(name, "")
+    if note.startswith("paper:"):
+        return "paper", note.removeprefix("paper:").strip()
+    paper = md.get("paper")
+    if paper is not None and v == paper:
+        return "paper", md.get("ref") or "the paper's value"
+    why = note or md.get("why") or "the paper gives no value; set by eye on the bundled samples"
+    if paper is not None:
+        why += f" (paper: {_fmt(paper)}, {md.get('ref')})"
+    return "chosen", why
+
+
+def parameter_table(names=None) -> str:
+    """Markdown: for every parameter of every preset, its value and whether it is the
+    paper's or chosen, and why (generated from the ``Style`` metadata and the presets'
+    ``[why]`` tables; ``docs/styles.md`` is this output)."""
+    names = list(names or preset_names())
+    out = [
+        "# Style parameters: the paper's value or a choice",
+        "",
+        "Generated by `texsketch styles --table` from the `Style` field metadata",
+        "(`texsketch/styles/__init__.py`: the paper's value and where it says it, the reason",
+        "for a default) and the presets' `[why]` tables; a test keeps this file current.",
+        "*paper*: the value the paper gives, or the value that leaves out a term the paper's",
+        "equations do not have. *chosen*: the paper gives no value, or we deviate (the",
+        "paper's value is then given in brackets). The `paper` preset is the paper's",
+        "equations and nothing else; where it says *chosen*, the paper gives no number.",
+        "",
+    ]
+    for n in names:
+        st, notes = load_style(n), preset_notes(n)
+        out += [f"### `{n}`", "", st.description, "",
+                "| parameter | value | source | why |", "|---|---|---|---|"]
+        for f in dataclasses.fields(Style):
+            if f.name in ("name", "description"):
+                continue
+            src, why = parameter_source(st, f.name, notes)
+            why = why.replace("|", "\\|")
+            out.append(f"| `{f.name}` | {_fmt(getattr(st, f.name))} | {src} | {why} |")
+        out.append("")
+    return "\n".join(out)
 
 
 def list_styles() -> list[tuple[str, str]]:

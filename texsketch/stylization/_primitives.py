@@ -22,6 +22,7 @@ __all__ = [
     "warp_coords",
     "warp",
     "quantize",
+    "smooth_quantize",
     "remap",
     "dot_layer",
     "stroke_layer",
@@ -75,18 +76,62 @@ def warp(image, s, ux, uy, alpha: float):
                      borderMode=cv2.BORDER_REPLICATE)
 
 
-def quantize(v, levels: int):
+def quantize(v, levels: int, *, mode: str = "paper"):
     """Q(v, L) = ⌊v/δ⌋·δ with δ = 1/(L − 1) (§3.4.4); ``levels`` < 2 leaves v unchanged.
+
+    The paper's Q reaches its top level 1 only at v = 1 exactly. ``mode="all"`` uses L
+    equal bins of [0, 1] instead, min(⌊v·L⌋, L − 1)·δ, so every level is reached by a
+    fraction 1/L of the values (same output levels 0, δ, ..., 1).
 
     >>> [round(float(v), 4) for v in quantize(np.array([0.0, 0.32, 0.34, 0.99, 1.0]), 4)]
     [0.0, 0.0, 0.3333, 0.6667, 1.0]
+    >>> [round(float(v), 4) for v in quantize(np.array([0.0, 0.3, 0.6, 0.9, 1.0]), 3, mode="all")]
+    [0.0, 0.0, 0.5, 1.0, 1.0]
     """
     v = np.asarray(v, np.float32)
     if levels < 2:
         return v
     delta = np.float32(1.0 / (levels - 1))
+    if mode == "all":
+        k = np.minimum(np.floor(v * np.float32(levels)), np.float32(levels - 1))
+        return np.maximum(k, 0) * delta
     # a tiny epsilon keeps exact multiples of δ (such as 1.0) on their own level
     return np.floor(v / delta + np.float32(1e-5)) * delta
+
+
+def smooth_quantize(v, levels: int, width: float, *, mode: str = "paper"):
+    """Q(v, L) with each step between levels a smoothstep ``width`` pixels wide.
+
+    The hard steps of Q alias into jagged band edges; here a pixel within ``width``/2 px
+    of a level threshold (measured with the local gradient |∇v|, so the edge is equally
+    sharp wherever the field is steep or flat) blends the two neighbouring levels by
+    smoothstep. Far from a threshold the result equals :func:`quantize` exactly, so the
+    levels and the band areas are those of Q. ``width`` ≤ 0 is :func:`quantize`.
+
+    >>> v = np.tile(np.linspace(0, 1, 11, dtype=np.float32), (3, 1))
+    >>> bool(np.allclose(smooth_quantize(v, 3, 0.0), quantize(v, 3)))
+    True
+    """
+    v = np.asarray(v, np.float32)
+    if levels < 2 or width <= 0:
+        return quantize(v, levels, mode=mode)
+    scale = np.float32(levels if mode == "all" else levels - 1)
+    x = v * scale
+    gy, gx = np.gradient(x)
+    grad = np.maximum(np.hypot(gx, gy), np.float32(1e-4))  # threshold units per px
+    n = np.rint(x)
+    d = (x - n) / grad / np.float32(width) + np.float32(0.5)  # 0..1 across the edge
+    t = np.clip(d, 0, 1)
+    t = t * t * (3 - 2 * t)
+    level = np.clip(n - 1 + t, 0, levels - 1)
+    if mode != "all":
+        # away from edges this equals ⌊x⌋ (with quantize's epsilon at exact multiples)
+        level = np.where(np.abs(x - n) <= grad * np.float32(width / 2), level,
+                         np.minimum(np.floor(x + np.float32(1e-5)), levels - 1))
+    else:
+        level = np.where(np.abs(x - n) <= grad * np.float32(width / 2), level,
+                         np.minimum(np.floor(x), levels - 1))
+    return (level / np.float32(levels - 1)).astype(np.float32)
 
 
 def remap(v, A: float, B: float, m: float, M: float):

@@ -22,9 +22,9 @@ from ._noise import fbm, multi_gabor, simplex2
 from ._primitives import (
     direction_vectors,
     dot_layer,
-    quantize,
     remap,
     sample_position,
+    smooth_quantize,
     stroke_layer,
     warp_coords,
 )
@@ -221,7 +221,9 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
         if levels < 2:
             return np.asarray(v, np.float32)
         step = 1.0 / (levels - 1)
-        return quantize(np.clip(v + np.float32(st.dither * step) * dith, 0, 1), levels)
+        if st.dither > 0:
+            v = np.clip(v + np.float32(st.dither * step) * dith, 0, 1)
+        return smooth_quantize(v, levels, st.band_edge, mode=st.quantize_mode)
 
     shadow, curv = maps["shadow"], maps["curv"]
     if st.field_blur > 0:  # smooth band edges (cel): blur within each region only
