@@ -24,9 +24,9 @@ from ._primitives import (
     direction_angle,
     direction_vectors,
     dot_layer,
-    quantize,
     remap,
     sample_position,
+    smooth_quantize,
     stroke_layer,
     warp_coords,
 )
@@ -318,7 +318,9 @@ def shade(inputs: ShaderInputs, style="base") -> Layers:
         if levels < 2:
             return np.asarray(v, np.float32)
         step = 1.0 / (levels - 1)
-        return quantize(np.clip(v + np.float32(st.dither * step) * dith, 0, 1), levels)
+        if st.dither > 0:
+            v = np.clip(v + np.float32(st.dither * step) * dith, 0, 1)
+        return smooth_quantize(v, levels, st.band_edge, mode=st.quantize_mode)
 
     comp["shadow"] = remap(q(inp.shadow, st.shadow_levels), 0, 1, *st.shadow_range)
     comp["curv"] = remap(q(inp.curv, st.curv_levels), 0, 1, *st.curv_range)
