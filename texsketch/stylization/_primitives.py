@@ -17,15 +17,22 @@ from ._hash import hash2, to_unit
 from ._noise import simplex2
 
 __all__ = [
+    "direction_angle",
     "direction_vectors",
     "sample_position",
     "warp_coords",
     "warp",
     "quantize",
+    "smooth_quantize",
     "remap",
     "dot_layer",
     "stroke_layer",
 ]
+
+
+def direction_angle(a):
+    """θ(p) = 2π·a(p) − π (§3.4.1), float32, from a = M_dir / 255 in [0, 1]."""
+    return np.float32(2 * math.pi) * np.asarray(a, np.float32) - np.float32(math.pi)
 
 
 def direction_vectors(a):
@@ -45,7 +52,7 @@ def direction_vectors(a):
     >>> np.round(ux, 6).tolist(), np.round(uy, 6).tolist()
     ([1.0, 0.0], [0.0, 1.0])
     """
-    theta = np.float32(2 * math.pi) * np.asarray(a, np.float32) - np.float32(math.pi)
+    theta = direction_angle(a)
     return np.cos(theta), np.sin(theta)
 
 
@@ -75,18 +82,62 @@ def warp(image, s, ux, uy, alpha: float):
                      borderMode=cv2.BORDER_REPLICATE)
 
 
-def quantize(v, levels: int):
+def quantize(v, levels: int, *, mode: str = "paper"):
     """Q(v, L) = ⌊v/δ⌋·δ with δ = 1/(L − 1) (§3.4.4); ``levels`` < 2 leaves v unchanged.
+
+    The paper's Q reaches its top level 1 only at v = 1 exactly. ``mode="all"`` uses L
+    equal bins of [0, 1] instead, min(⌊v·L⌋, L − 1)·δ, so every level is reached by a
+    fraction 1/L of the values (same output levels 0, δ, ..., 1).
 
     >>> [round(float(v), 4) for v in quantize(np.array([0.0, 0.32, 0.34, 0.99, 1.0]), 4)]
     [0.0, 0.0, 0.3333, 0.6667, 1.0]
+    >>> [round(float(v), 4) for v in quantize(np.array([0.0, 0.3, 0.6, 0.9, 1.0]), 3, mode="all")]
+    [0.0, 0.0, 0.5, 1.0, 1.0]
     """
     v = np.asarray(v, np.float32)
     if levels < 2:
         return v
     delta = np.float32(1.0 / (levels - 1))
+    if mode == "all":
+        k = np.minimum(np.floor(v * np.float32(levels)), np.float32(levels - 1))
+        return np.maximum(k, 0) * delta
     # a tiny epsilon keeps exact multiples of δ (such as 1.0) on their own level
     return np.floor(v / delta + np.float32(1e-5)) * delta
+
+
+def smooth_quantize(v, levels: int, width: float, *, mode: str = "paper"):
+    """Q(v, L) with each step between levels a smoothstep ``width`` pixels wide.
+
+    The hard steps of Q alias into jagged band edges; here a pixel within ``width``/2 px
+    of a level threshold (measured with the local gradient |∇v|, so the edge is equally
+    sharp wherever the field is steep or flat) blends the two neighbouring levels by
+    smoothstep. Far from a threshold the result equals :func:`quantize` exactly, so the
+    levels and the band areas are those of Q. ``width`` ≤ 0 is :func:`quantize`.
+
+    >>> v = np.tile(np.linspace(0, 1, 11, dtype=np.float32), (3, 1))
+    >>> bool(np.allclose(smooth_quantize(v, 3, 0.0), quantize(v, 3)))
+    True
+    """
+    v = np.asarray(v, np.float32)
+    if levels < 2 or width <= 0:
+        return quantize(v, levels, mode=mode)
+    scale = np.float32(levels if mode == "all" else levels - 1)
+    x = v * scale
+    gy, gx = np.gradient(x)
+    grad = np.maximum(np.hypot(gx, gy), np.float32(1e-4))  # threshold units per px
+    n = np.rint(x)
+    d = (x - n) / grad / np.float32(width) + np.float32(0.5)  # 0..1 across the edge
+    t = np.clip(d, 0, 1)
+    t = t * t * (3 - 2 * t)
+    level = np.clip(n - 1 + t, 0, levels - 1)
+    if mode != "all":
+        # away from edges this equals ⌊x⌋ (with quantize's epsilon at exact multiples)
+        level = np.where(np.abs(x - n) <= grad * np.float32(width / 2), level,
+                         np.minimum(np.floor(x + np.float32(1e-5)), levels - 1))
+    else:
+        level = np.where(np.abs(x - n) <= grad * np.float32(width / 2), level,
+                         np.minimum(np.floor(x), levels - 1))
+    return (level / np.float32(levels - 1)).astype(np.float32)
 
 
 def remap(v, A: float, B: float, m: float, M: float):
@@ -173,8 +224,9 @@ def dot_layer(
     cx = (I + 0.5) * spacing
     cy = (J + 0.5) * spacing
     spawn = to_unit(hash2(I, J, seed)) < tau_p
-    qx = cx + eta * simplex2(I + 0.5, J + 0.5, seed + 1)
-    qy = cy + eta * simplex2(I + 0.5, J + 0.5, seed + 2)
+    # float32 like the OSL shader (cx is exact, so this is one float32 addition)
+    qx = (cx + eta * simplex2(I + 0.5, J + 0.5, seed + 1)).astype(np.float32)
+    qy = (cy + eta * simplex2(I + 0.5, J + 0.5, seed + 2)).astype(np.float32)
     r = r0 * remap(simplex2(cx / noise_scale, cy / noise_scale, seed + 3), -1, 1, r_min, 1)
     owner, _, _ = _label_at(labels, qx, qy)
     sel = spawn & (owner > 0)
@@ -229,8 +281,8 @@ def stroke_layer(
     dxs, dys = (float(spacing[0]), float(spacing[1]))
     I, J = _lattice(labels.shape, dxs, dys, eta + 1)
     spawn = to_unit(hash2(I, J, seed)) < tau_p
-    x0 = I * dxs + eta * simplex2(I + 0.5, J + 0.5, seed + 1)
-    y0 = J * dys + eta * simplex2(I + 0.5, J + 0.5, seed + 2)
+    x0 = (I * dxs + eta * simplex2(I + 0.5, J + 0.5, seed + 1)).astype(np.float32)
+    y0 = (J * dys + eta * simplex2(I + 0.5, J + 0.5, seed + 2)).astype(np.float32)
     owner, xi, yi = _label_at(labels, x0, y0)
     sel = spawn & (owner > 0)
     x0, y0, owner, xi, yi = x0[sel], y0[sel], owner[sel], xi[sel], yi[sel]
@@ -239,8 +291,14 @@ def stroke_layer(
     half = 0.5 * length * n
     xm, ym = x0 + half * ux, y0 + half * uy
     _, xmi, ymi = _label_at(labels, xm, ym)
-    vx, vy = direction_vectors(np.asarray(dir_unit)[ymi, xmi])
-    flip = np.where(vx * ux + vy * uy < 0, -1.0, 1.0).astype(np.float32)  # tangents are ±
+    am = np.asarray(dir_unit, np.float32)[ymi, xmi]
+    vx, vy = direction_vectors(am)
+    # tangents are ±: flip v where it turns by more than 90° from u, i.e. u·v < 0 — decided
+    # on the encoded angles (a turn of Δa ∈ (¼, ¾)) so that perpendicular directions, a
+    # tie that float rounding of cos/sin would break either way, never flip
+    turn = am - np.asarray(dir_unit, np.float32)[yi, xi]
+    turn = np.where(turn < 0, turn + np.float32(1.0), turn)
+    flip = np.where((turn > 0.25) & (turn < 0.75), -1.0, 1.0).astype(np.float32)
     vx, vy = vx * flip, vy * flip
     x1, y1 = xm + half * vx, ym + half * vy
     f32 = np.float32
