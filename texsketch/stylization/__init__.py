@@ -5,22 +5,39 @@ source, and 32-bit integer hashing so that noise is reproducible bit for bit.
 """
 
 from ._hash import hash2, hash3, lowbias32, to_unit
-from ._noise import fbm, gabor_kernel, gabor_noise, multi_gabor, simplex2
+from ._noise import fbm, gabor_geometry, gabor_kernel, gabor_noise, multi_gabor, simplex2
 from ._primitives import (
+    direction_angle,
     direction_vectors,
     dot_layer,
     quantize,
     remap,
     sample_position,
+    smooth_quantize,
     stroke_layer,
     warp,
     warp_coords,
 )
-from ._shader import Layers, shader_seeds, stylize, warp_maps
+from ._shader import (
+    Layers,
+    ShaderInputs,
+    bilinear_reflect,
+    prepare,
+    shade,
+    shader_seeds,
+    stylize,
+    warp_maps,
+)
 
 __all__ = [
     "stylize",
+    "prepare",
+    "shade",
+    "ShaderInputs",
+    "bilinear_reflect",
     "Layers",
+    "direction_angle",
+    "gabor_geometry",
     "direction_vectors",
     "sample_position",
     "warp_coords",
@@ -28,6 +45,7 @@ __all__ = [
     "dot_layer",
     "stroke_layer",
     "quantize",
+    "smooth_quantize",
     "remap",
     "simplex2",
     "fbm",
