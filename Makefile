@@ -1,6 +1,7 @@
 # texsketch — set-up, demo and tests on a fresh machine with Python 3.11.
 #   make demo   create .venv, install, colorize the bundled samples into out/demo/
 #   make test   create/update .venv, install everything the tests need, run the whole suite
+#   make test-fast  the suite without the tests marked slow
 PYTHON ?= python3.11
 VENV   ?= .venv
 BIN    := $(VENV)/bin
@@ -8,7 +9,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out/demo
 PYTEST_ARGS ?=
 
-.PHONY: demo test venv install browser lint bench figures clean
+.PHONY: demo test test-fast venv install browser lint bench figures clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -31,9 +32,14 @@ browser:
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
 test: $(STAMP) browser
-	TEXSKETCH_REQUIRE_BROWSER=1 $(BIN)/python -m pytest tests texsketch study --doctest-modules $(PYTEST_ARGS)
+	TEXSKETCH_REQUIRE_BROWSER=1 $(BIN)/python -m pytest $(PYTEST_ARGS)
 	@if ls notebooks/*.ipynb >/dev/null 2>&1; then \
 	  $(BIN)/python -m pytest --nbval-lax -p no:cacheprovider notebooks; fi
+
+# The suite without the tests marked slow (study simulations, browser, subprocess and
+# end-to-end runs): the edit-test loop. Paths, doctests and README come from pyproject.
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow" $(PYTEST_ARGS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check texsketch study tests benchmarks

@@ -30,6 +30,7 @@ def test_no_submodule_shadows_an_exported_name():
     assert not modules & set(texsketch.__all__)
 
 
+@pytest.mark.slow
 def test_exports_are_the_functions_after_colorize_in_a_fresh_interpreter():
     code = """
 import types

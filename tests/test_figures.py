@@ -6,6 +6,8 @@ import pytest
 from texsketch import InputError, ablation, figures, samples, viz, widgets
 from texsketch.io import save_image
 
+pytestmark = pytest.mark.slow
+
 
 def test_make_figures_subset_with_captions(tmp_path):
     done = figures.make_figures(tmp_path, only=["fig_pipeline.png", "tab_comparison.tex"])

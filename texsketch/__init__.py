@@ -1,15 +1,23 @@
 """TexSketch: texture-aware procedural colorization of line sketches.
 
-The pipeline (Algorithm 1 of the paper), one public function per stage::
+The pipeline (Algorithm 1 of the paper), one public function per stage:
 
-    sketch  = load_sketch("cat.png")                 # §3   texsketch.io
-    regions = segment(sketch)                        # §3.1 texsketch.segmentation
-    plan    = plan_colors(sketch, regions)           # §3.2 texsketch.color
-    fields  = describe(regions, seed=0)              # §3.3 texsketch.geometry
-    layers  = stylize(regions, plan, fields, style)  # §3.4 texsketch.stylization
-    image   = composite(sketch, regions, layers)     # §3.5 texsketch.compositing
+>>> from texsketch import (colorize, composite, describe, load_sketch, plan_colors,
+...                        samples, segment, stylize)
+>>> sketch = load_sketch(samples.load("house"))      # §3   texsketch.io (or a path)
+>>> regions = segment(sketch)                        # §3.1 texsketch.segmentation
+>>> plan = plan_colors(sketch, regions, seed=0)      # §3.2 texsketch.color
+>>> fields = describe(regions, seed=0)               # §3.3 texsketch.geometry
+>>> layers = stylize(regions, plan, fields, "base", seed=0)  # §3.4 texsketch.stylization
+>>> image = composite(sketch, layers.labels, layers.rgb)     # §3.5 texsketch.compositing
+>>> image.shape, image.dtype
+((512, 512, 3), dtype('uint8'))
 
-or all at once: ``colorize(sketch, style="base", seed=0)``.
+or all at once, with every intermediate kept:
+
+>>> result = colorize(sketch, style="base", seed=0)
+>>> result.image.shape, len(result.regions) == len(result.plan)
+((512, 512, 3), True)
 """
 
 from __future__ import annotations

@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from texsketch.cli import main
@@ -14,6 +15,7 @@ def run(*args):
                           text=True, timeout=300)
 
 
+@pytest.mark.slow
 def test_help_lists_commands():
     p = run("--help")
     assert p.returncode == 0
@@ -34,6 +36,7 @@ def test_samples_and_segment(tmp_path, capsys):
     assert "regions" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_bad_input_exit_2_no_traceback(tmp_path):
     (tmp_path / "bad.png").write_text("nope")
     p = run("segment", str(tmp_path / "bad.png"), str(tmp_path / "missing.png"), "-o",
@@ -58,6 +61,7 @@ def test_only_user_options_are_passed(monkeypatch, tmp_path):
     assert seen == {"min_area": 5}
 
 
+@pytest.mark.slow
 def test_colorize_many_with_a_bad_one(tmp_path):
     main(["samples", "-o", str(tmp_path / "s"), "fish", "car"])
     (tmp_path / "s" / "broken.png").write_bytes(b"\x89PNG\r\n\x1a\n garbage")
@@ -80,6 +84,7 @@ def test_styles_command(capsys):
     assert main(["styles", "nope"]) == 2
 
 
+@pytest.mark.slow
 def test_demo_writes_styles_and_contact_sheet(tmp_path, capsys):
     assert main(["demo", "-o", str(tmp_path), "--styles", "base,cel", "fish", "house"]) == 0
     for st in ("input", "base", "cel"):

@@ -3,9 +3,12 @@
 import csv
 
 import numpy as np
+import pytest
 
 from texsketch.cli import main
 from texsketch.io import save_image
+
+pytestmark = pytest.mark.slow
 
 
 def read(path):

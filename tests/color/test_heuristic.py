@@ -280,6 +280,7 @@ def _random_partition(data):
     return Regions.from_labels(lab)
 
 
+@pytest.mark.slow
 def test_contrast_bound_property():
     from hypothesis import given, settings
     from hypothesis import strategies as st

@@ -313,6 +313,7 @@ def test_check_responses_rejects(mutate, match):
         check_responses(mutate(df))
 
 
+@pytest.mark.slow
 def test_analyze_end_to_end_simulated():
     df = simulate_study(participants=12, samples=4, seed=3, inattentive=1)
     res = analyze(df, n_boot=300)

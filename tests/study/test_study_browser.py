@@ -22,7 +22,7 @@ CHROMIUM = os.environ.get("TEXSKETCH_CHROMIUM", "/usr/bin/chromium")
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 if not (Path(CHROMIUM).exists() or shutil.which("chromium")):
     if os.environ.get("TEXSKETCH_REQUIRE_BROWSER"):

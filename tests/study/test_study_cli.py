@@ -14,6 +14,8 @@ from _study_helpers import complete_submission
 from study.cli import main
 from study.design import load_design
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 
 

@@ -198,6 +198,7 @@ def test_oversized_real_body(study_dir):
         srv.close()
 
 
+@pytest.mark.slow
 def test_500_concurrent_submissions(collector, study_dir):
     d = load_design(study_dir)
     n = 500

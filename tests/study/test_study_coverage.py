@@ -15,6 +15,8 @@ from scipy.stats import binom
 
 from study.simulate import coverage, like_paper_parameters
 
+pytestmark = pytest.mark.slow
+
 N = 1000
 
 

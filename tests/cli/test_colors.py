@@ -100,6 +100,7 @@ def test_user_errors_exit_2(drawn, capsys, argv, match):
     assert "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_vlm_through_the_cli(drawn, capsys, tmp_path):
     from vlm_server import ChatServer, answer
 
