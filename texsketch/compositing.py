@@ -13,6 +13,7 @@ import numpy as np
 
 from ._checks import check_field
 from .errors import InputError
+from .memory import check_memory
 from .segmentation._postprocess import soft_masks
 from .styles import Style
 
@@ -75,6 +76,7 @@ def composite(
             f"composite: shapes differ (sketch {sketch.shape}, labels {labels.shape}, "
             f"rgb {rgb.shape})"
         )
+    check_memory("composite", labels.shape)
     h, w = labels.shape
     canvas = np.zeros((h, w, 3), np.float32)
     cover = np.zeros((h, w), np.float32)

@@ -14,6 +14,7 @@ import numpy as np
 
 from .._checks import check_choice, check_options, keyword_names
 from ..io import load_sketch
+from ..memory import check_memory
 from ._lineart import candidate_labels as _lineart_candidates
 from ._postprocess import finalize_labels, smooth_labels
 from ._preprocess import preprocess
@@ -102,6 +103,7 @@ def segment(
         check_options(options, keyword_names(backend) + tuple(SamConfig.__dataclass_fields__),
                       where=f"the {method!r} segmenter")
     img = load_sketch(sketch)
+    check_memory("segment", (img.shape[0] + 2 * margin, img.shape[1] + 2 * margin))
     pre = preprocess(img, **pre_options)
     pre = np.pad(pre, margin, mode="constant", constant_values=1.0)
     candidates = backend(pre, **options)
