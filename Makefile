@@ -2,6 +2,7 @@
 #   make demo   create .venv, install, colorize the bundled samples into out/demo/
 #   make test   create/update .venv, install everything the tests need, run the whole suite
 #   make test-fast  the suite without the tests marked slow
+#   make blender  create .venv-blender (bpy 5.0.1 + numpy<2) for the Blender renderer
 PYTHON ?= python3.11
 VENV   ?= .venv
 BIN    := $(VENV)/bin
@@ -9,7 +10,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out/demo
 PYTEST_ARGS ?=
 
-.PHONY: demo test test-fast venv install browser lint bench figures clean
+.PHONY: demo test test-fast venv install browser blender lint bench figures clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -31,8 +32,20 @@ browser:
 	  echo "installing Debian chromium for the browser tests"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
-test: $(STAMP) browser
-	TEXSKETCH_REQUIRE_BROWSER=1 $(BIN)/python -m pytest $(PYTEST_ARGS)
+# The Blender renderer's own environment (bpy needs numpy < 2; nothing else of ours).
+BLENDER_VENV ?= .venv-blender
+BLENDER_STAMP := $(BLENDER_VENV)/.installed
+$(BLENDER_STAMP):
+	$(PYTHON) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(BLENDER_VENV)/bin/python -m pip install --quiet "bpy==5.0.1" "numpy<2"
+	touch $@
+
+blender: $(BLENDER_STAMP)
+
+# Paths (tests, texsketch, study, README.md) and --doctest-modules come from pyproject.
+test: $(STAMP) browser $(BLENDER_STAMP)
+	TEXSKETCH_REQUIRE_BROWSER=1 TEXSKETCH_REQUIRE_BLENDER=1 $(BIN)/python -m pytest $(PYTEST_ARGS)
 	@if ls notebooks/*.ipynb >/dev/null 2>&1; then \
 	  $(BIN)/python -m pytest --nbval-lax -p no:cacheprovider notebooks; fi
 
@@ -51,4 +64,4 @@ figures: $(STAMP)
 	$(BIN)/python figures/make_figures.py
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) $(BLENDER_VENV) out .pytest_cache

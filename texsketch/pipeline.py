@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import platform
 import time
 from dataclasses import dataclass, field
@@ -15,6 +16,7 @@ from .compositing import composite
 from .errors import InputError
 from .geometry import describe
 from .io import load_sketch
+from .render import blender_command, render_layers
 from .segmentation import segment
 from .segmentation._lineart import candidate_labels as lineart_options
 from .segmentation._sam import candidate_labels as sam_options
@@ -24,9 +26,10 @@ from .stylization import stylize
 
 __all__ = ["colorize", "Result", "RENDERERS"]
 
-#: Stylization back ends. ``numpy`` is the mirror in ``texsketch.stylization``; the
-#: canonical OSL shader rendered by Blender is a separate back end.
-RENDERERS = ("numpy",)
+#: Stylization back ends: ``numpy`` is the mirror in ``texsketch.stylization``,
+#: ``blender`` the canonical OSL shader of ``osl/`` rendered by Cycles
+#: (:mod:`texsketch.render`). Both read the same baked inputs; §3.5 is shared.
+RENDERERS = ("numpy", "blender")
 
 
 @dataclass(frozen=True)
@@ -121,8 +124,9 @@ def colorize(
         A ``plan_colors`` method (``"heuristic"``, ``"vlm"``, ``"palette"``, ``"user"``),
         a CLI spec such as ``"palette:colors.txt"``, or a dict of ``plan_colors``
         keyword arguments.
-    renderer : {"numpy"}
-        Stylization back end.
+    renderer : {"numpy", "blender"}
+        Stylization back end: the NumPy mirror, or the OSL shader in Blender (needs
+        ``make blender`` or ``TEXSKETCH_BLENDER``; see ``osl/README.md``).
     regions, plan, fields : optional
         Precomputed stage outputs to reuse (ablations: swap one stage, re-run the rest).
     **overrides
@@ -136,6 +140,8 @@ def colorize(
     """
     check_choice(renderer, "renderer", RENDERERS)
     seed = check_seed(seed)
+    if renderer == "blender":
+        blender_command()  # no Blender: one line saying how to get it, before any work
     seg_kw, desc_kw, sty_kw, col_kw = _split_overrides(overrides)
     st = load_style(style, **sty_kw)
     img = load_sketch(sketch)
@@ -163,10 +169,16 @@ def colorize(
     t["colors"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if fields is None:
-        fields = describe(regions, seed=s_light, **desc_kw)
+        # the style fixes the fields it is shaded from (shadow proxy, holes, ...);
+        # describe() keywords given by name win
+        fields = describe(regions, seed=s_light, **(st.describe_options() | desc_kw))
     t["describe"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    layers = stylize(regions, plan, fields, st, seed=s_shader)
+    if renderer == "blender":
+        name = str(sketch) if isinstance(sketch, str | os.PathLike) else "sketch"
+        layers = render_layers(regions, plan, fields, st, seed=s_shader, name=name)
+    else:
+        layers = stylize(regions, plan, fields, st, seed=s_shader)
     t["stylize"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     image = composite(img, layers.labels, layers.rgb, mask_sigma=st.mask_sigma,
