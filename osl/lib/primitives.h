@@ -11,13 +11,40 @@
 // 3.4.1: theta(p) = 2 pi a(p) - pi, u(p) = (cos theta, sin theta); a = M_dir / 255
 float direction_angle(float a) { return 6.28318548203 * a - 3.14159274101; }
 
-// 3.4.4: Q(v, L) = floor(v / delta) delta, delta = 1 / (L - 1); L < 2 leaves v unchanged
-float quantize(float v, int levels)
+// 3.4.4: Q(v, L) = floor(v / delta) delta, delta = 1 / (L - 1); L < 2 leaves v unchanged.
+// mode 1 ("all"): L equal bins of [0, 1], min(floor(v L), L - 1) delta
+float quantize(float v, int levels, int mode)
 {
     if (levels < 2)
         return v;
     float delta = 1.0 / (levels - 1);
+    if (mode == 1) {
+        float k = min(floor(v * levels), (float)(levels - 1));
+        return max(k, 0.0) * delta;
+    }
     return floor(v / delta + 1e-5) * delta;
+}
+
+// Q(v, L) with each step between levels a smoothstep `width` px wide, measured with the
+// local gradient |grad x| of x = v * scale (central differences, one-sided at the image
+// edges, as numpy.gradient): texsketch.stylization.smooth_quantize
+// (gx, gy: the gradient of x = v * smooth_quantize_scale(levels, mode), per px)
+float smooth_quantize_scale(int levels, int mode) { return mode == 1 ? levels : levels - 1; }
+
+float smooth_quantize(float v, float gx, float gy, int levels, float width, int mode)
+{
+    if (levels < 2 || width <= 0.0)
+        return quantize(v, levels, mode);
+    float x = v * smooth_quantize_scale(levels, mode);
+    float grad = max(hypot(gx, gy), 1e-4);
+    float n = rint_even(x);
+    float d = (x - n) / grad / width + 0.5;
+    float t = clamp(d, 0.0, 1.0);
+    t = t * t * (3.0 - 2.0 * t);
+    float level = clamp(n - 1.0 + t, 0.0, levels - 1.0);
+    if (!(abs(x - n) <= grad * (width * 0.5)))
+        level = min(floor(mode == 1 ? x : x + 1e-5), levels - 1.0);
+    return level / (levels - 1.0);
 }
 
 // 3.4.4: remap(v, A, B, m, M) = m + (M - m)(v - A) / (B - A)

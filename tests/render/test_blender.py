@@ -61,7 +61,7 @@ def worker():
 
 def test_param_block_is_generated_from_style():
     text = (OSL_DIR / "lib" / "style_params.h").read_text("utf-8")
-    assert text == param_block(), "run `python -m texsketch.render._params`"
+    assert text == param_block(), "run `python -m texsketch.render --write-params`"
 
 
 def test_missing_environment_is_one_clear_line(monkeypatch, tmp_path):

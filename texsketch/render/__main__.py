@@ -1,5 +1,7 @@
 """``python -m texsketch.render SKETCH FOLDER``: a .blend that renders SKETCH with the OSL shader.
 
+(``python -m texsketch.render --write-params`` regenerates ``osl/lib/style_params.h``.)
+
 Segments, plans colours and describes SKETCH as ``texsketch colorize`` does, bakes the
 shader's input textures and writes FOLDER/texsketch.blend (plus texsketch.oso and the
 EXR textures). Open it in Blender (Cycles, Open Shading Language on) and press F12;
@@ -17,6 +19,12 @@ def main(argv=None) -> int:
     from ..pipeline import colorize
     from . import export_blend
 
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv == ["--write-params"]:
+        from ._params import write_param_block
+
+        print(f"wrote {write_param_block()}")
+        return 0
     ap = argparse.ArgumentParser(prog="python -m texsketch.render", description=__doc__)
     ap.add_argument("sketch")
     ap.add_argument("folder")
