@@ -1,0 +1,178 @@
+"""``dataset_card.md``: what a generated dataset holds and how to load it.
+
+The card has no dates or timings, so the same run gives the same card.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+from ..io import write_text
+from ._jitter import JITTER
+
+__all__ = ["write_card", "CardStats", "LOAD_SNIPPETS"]
+
+#: The card's loading code; the tests run it (the PyTorch class works without torch).
+LOAD_SNIPPETS = (
+    '''from pathlib import Path
+
+import pandas as pd
+
+root = Path(".")  # this folder
+manifest = pd.read_parquet(root / "manifest.parquet")
+print(len(manifest), "outputs", manifest["style"].value_counts().to_dict())''',
+    '''from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from PIL import Image
+
+try:
+    from torch.utils.data import Dataset
+except ImportError:  # without torch the class is a plain sequence
+    Dataset = object
+
+
+class TexSketchPairs(Dataset):
+    """(sketch, color) pairs as float32 arrays in [0, 1]: (1, H, W) and (3, H, W)."""
+
+    def __init__(self, root=".", style=None):
+        self.root = Path(root)
+        rows = pd.read_parquet(self.root / "manifest.parquet")
+        if style is not None:
+            rows = rows[rows["style"] == style]
+        self.rows = rows.reset_index(drop=True)
+
+    def __len__(self):
+        return len(self.rows)
+
+    def __getitem__(self, i):
+        r = self.rows.iloc[i]
+        sketch = np.asarray(Image.open(self.root / r["sketch_path"]), np.float32) / 255
+        color = np.asarray(Image.open(self.root / r["color_path"]).convert("RGB"), np.float32)
+        return sketch[None], color.transpose(2, 0, 1) / 255
+
+
+pairs = TexSketchPairs(".")
+sketch, color = pairs[0]  # torch.utils.data.DataLoader(pairs, batch_size=...) batches them''',
+)
+
+_WDS = '''from pathlib import Path
+
+import webdataset as wds
+
+shards = sorted(str(p) for p in Path("shards").glob("shard-*.tar"))
+dataset = wds.WebDataset(shards, shardshuffle=False).decode("rgb")
+for sample in dataset:  # (H, W, 3) float arrays in [0, 1] and the manifest row
+    sketch, color, meta = sample["sketch.png"], sample["color.png"], sample["json"]'''
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    return str(v)
+
+
+class CardStats:
+    """What the card reports, accumulated row by row (the manifest is never in memory)."""
+
+    def __init__(self):
+        self.inputs: set[str] = set()
+        self.outputs = 0
+        self.per_style: Counter = Counter()
+        self.categories: Counter = Counter()
+        self.angles = [math.inf, -math.inf]
+        self.ranges: dict = {}  # (style, parameter) -> [lo, hi] (elementwise for tuples)
+
+    def add(self, row: dict) -> None:
+        self.inputs.add(row["input_id"])
+        self.outputs += 1
+        self.per_style[row["style"]] += 1
+        if row["category"] is not None:
+            self.categories[row["category"]] += 1
+        a = row["light_angle"]
+        self.angles = [min(self.angles[0], a), max(self.angles[1], a)]
+        for name, *_ in JITTER:
+            v = row[f"param_{name}"]
+            v = list(v) if isinstance(v, list | tuple) else [v]
+            lo_hi = self.ranges.get((row["style"], name))
+            if lo_hi is None:
+                self.ranges[(row["style"], name)] = [list(v), list(v)]
+            else:
+                lo_hi[0] = [min(x, y) for x, y in zip(lo_hi[0], v, strict=True)]
+                lo_hi[1] = [max(x, y) for x, y in zip(lo_hi[1], v, strict=True)]
+
+    def range_lines(self, style: str) -> list[str]:
+        lines = []
+        for name, kind, spread, what in JITTER:
+            if (style, name) not in self.ranges:
+                continue
+            lo, hi = self.ranges[(style, name)]
+            lo, hi = (lo[0], hi[0]) if len(lo) == 1 else (lo, hi)
+            sign = "×(1 ± " if kind == "scale" else "+(± "
+            lines.append(f"| `{name}` | {what} | {sign}{spread:g}·a) | {_fmt(lo)} | "
+                         f"{_fmt(hi)} |")
+        return lines
+
+
+def write_card(out, stats: CardStats, summary, *, styles, variants, seed, jitter,
+               fmt) -> None:
+    from .. import __version__
+
+    cats = stats.categories
+    text = [
+        "# TexSketch dataset",
+        "",
+        f"Generated with `texsketch generate` (texsketch {__version__}): every input sketch "
+        f"× {len(styles)} style(s) × {variants} variant(s), seed {seed}, style jitter "
+        f"{jitter:g}. Every output's seed is `derive_seed({seed}, input key, style, variant)`;"
+        " `manifest.parquet` has one row per colored output with every parameter, the "
+        "colour plan and the sha256 of every file.",
+        "",
+        "| | count |",
+        "|---|---|",
+        f"| input sketches | {len(stats.inputs)} |",
+        f"| failed inputs (`failures.jsonl`) | {summary.failed} |",
+        f"| colored outputs | {stats.outputs} |",
+        f"| categories | {len(cats)} |",
+    ]
+    text += [f"| outputs in style `{s}` | {stats.per_style.get(s, 0)} |" for s in styles]
+    if stats.outputs:
+        text += ["", f"Light angles span {stats.angles[0]:.3f} to {stats.angles[1]:.3f} rad."]
+    if cats:
+        top = ", ".join(f"{c} ({n})" for c, n in sorted(cats.items(), key=lambda x: (-x[1], x[0]))
+                        [:20])
+        text += ["", f"Categories (outputs): {top}{', ...' if len(cats) > 20 else ''}."]
+    text += [
+        "",
+        "## Files",
+        "",
+        "- `sketches/ID.png`: the normalised input sketch (8-bit gray, 255 = paper)",
+        "- `labels/ID.png`: the region label map (16-bit, 0 = no region)",
+        "- `color/STYLE/ID_vK.png`: the colored sketch; `flat/STYLE/ID_vK.png`: its flat colours",
+        "- `fields/STYLE/ID_vK.npz`: the descriptor fields (when generated with "
+        "`--save-fields`)",
+        "- `parts/ID.parquet`: manifest rows per input (what a resumed run checks)",
+    ]
+    if fmt == "webdataset":
+        text.append("- `shards/shard-NNNNNN.tar`: WebDataset shards (`sketch.png`, "
+                    "`color.png`, `mask.png`, `flat.png`, `json` per sample)")
+    text += ["", "## Style parameters", ""]
+    if jitter:
+        text += [f"Sampled per output around each preset (amount a = {jitter:g}); observed "
+                 "ranges:", ""]
+        for s in styles:
+            text += [f"### `{s}`", "", "| parameter | changes | spread | min | max |",
+                     "|---|---|---|---|---|", *stats.range_lines(s), ""]
+    else:
+        text += ["The presets as they are (no jitter); variants differ in light angle and "
+                 "palette.", ""]
+    text += ["## Loading", "", "With pandas (run from this folder):", "", "```python",
+             LOAD_SNIPPETS[0], "```", "", "As a PyTorch `Dataset`:", "", "```python",
+             LOAD_SNIPPETS[1], "```", ""]
+    if fmt == "webdataset":
+        text += ["With the `webdataset` library:", "", "```python", _WDS, "```", ""]
+    write_text(out / "dataset_card.md", "\n".join(text))
