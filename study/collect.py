@@ -8,10 +8,19 @@ anything outside it. It answers ``GET /api/ping``, ``GET /api/slot?participant=`
 participants) and ``POST /api/submit``: the body must be JSON of at most
 ``max_bytes``; it is validated against the design (study id, every item of the
 participant's slot rated on every criterion exactly once, integer ratings 1-5,
-numeric response times, every attention check answered) and stored as one row per
-rating in ``responses.sqlite`` (WAL mode) in a single transaction. A participant
-who submits again gets ``200 {"status": "duplicate"}`` and nothing changes
-(idempotent per participant and item).
+numeric response times, every attention check answered, the slot the participant was
+assigned) and stored as one row per rating in ``responses.sqlite`` (WAL mode) in a
+single transaction; the reply carries the study's completion code, which the form
+does not contain. A participant who submits again gets ``200 {"status":
+"duplicate"}`` and nothing changes (idempotent per participant and item).
+
+Participant ids must match ``[A-Za-z0-9_.:@-]{1,128}`` as a whole. Malformed bodies
+(wrong types, over-long numbers, deep nesting) get a 400, never a dropped
+connection. Each socket operation times out after :data:`IDLE_TIMEOUT` seconds, a
+connection lives at most :data:`CONNECTION_LIFETIME` seconds, and at most
+:data:`MAX_CONNECTIONS` are served at once (more wait in the listen backlog, and get a
+503 after :data:`ACCEPT_WAIT` seconds), so stalled clients cannot pin the server's
+threads.
 """
 
 from __future__ import annotations
@@ -21,6 +30,7 @@ import json
 import re
 import sqlite3
 import threading
+import time
 import urllib.parse
 from datetime import UTC, datetime
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -57,7 +67,18 @@ EXPORT_COLUMNS = (
     "attention_ok",
     "source",
 )
-_ID = re.compile(r"^[A-Za-z0-9_.:@-]{1,128}$")
+#: Participant ids: 1-128 of these characters, the whole string (``fullmatch``: a
+#: trailing newline does not pass, so ``p-1`` and ``p-1\n`` cannot count twice).
+_ID = re.compile(r"[A-Za-z0-9_.:@-]{1,128}")
+#: Connections served at once; more are answered 503 and closed at once.
+MAX_CONNECTIONS = 64
+#: Seconds a connection may stay idle (each socket read or write), and its whole life.
+IDLE_TIMEOUT = 10.0
+CONNECTION_LIFETIME = 60.0
+#: Seconds a new connection may wait for a free one before it is answered 503.
+ACCEPT_WAIT = 5.0
+#: Slot reservations kept in memory (oldest dropped first) for ids not yet submitted.
+MAX_RESERVATIONS = 100_000
 _MAX_RT_MS = 86_400_000
 _CONTENT_TYPES = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg",
                   ".webp": "image/webp", ".gif": "image/gif"}
@@ -88,15 +109,26 @@ class SubmissionError(ValueError):
         self.status = status
 
 
+def _short(v) -> str:
+    """A short, safe repr for messages (no huge or deeply nested values)."""
+    if isinstance(v, (list, dict)):
+        return f"a JSON {'list' if isinstance(v, list) else 'object'}"
+    try:
+        r = repr(v)
+    except (ValueError, RecursionError):
+        return type(v).__name__
+    return r if len(r) <= 40 else r[:39] + "…"
+
+
 def _int(v, what, lo, hi):
     if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-        raise SubmissionError(f"{what}: expected an integer in {lo}..{hi}, got {v!r}")
+        raise SubmissionError(f"{what}: expected an integer in {lo}..{hi}, got {_short(v)}")
     return v
 
 
 def _num(v, what, lo, hi):
     if isinstance(v, bool) or not isinstance(v, int | float) or not lo <= v <= hi:
-        raise SubmissionError(f"{what}: expected a number in {lo}..{hi}, got {v!r}")
+        raise SubmissionError(f"{what}: expected a number in {lo}..{hi}, got {_short(v)}")
     return float(v)
 
 
@@ -104,10 +136,16 @@ def _str(v, what, *, pattern=None, max_len=128, optional=False):
     if v is None and optional:
         return ""
     if not isinstance(v, str) or len(v) > max_len:
-        raise SubmissionError(f"{what}: expected a string of at most {max_len} characters")
-    if pattern is not None and not (optional and v == "") and not pattern.match(v):
-        raise SubmissionError(f"{what}: {v!r} has characters outside [A-Za-z0-9_.:@-]")
+        raise SubmissionError(f"{what}: expected a string of at most {max_len} characters",
+                              400 if not isinstance(v, str) else 422)
+    if pattern is not None and not (optional and v == "") and not pattern.fullmatch(v):
+        raise SubmissionError(f"{what}: {v[:40]!r} has characters outside [A-Za-z0-9_.:@-]")
     return v
+
+
+def participant_id(v) -> str | None:
+    """The participant id if ``v`` is a valid one (the whole string), else None."""
+    return v if isinstance(v, str) and _ID.fullmatch(v) else None
 
 
 def validate_submission(sub, design: dict) -> dict:
@@ -120,7 +158,7 @@ def validate_submission(sub, design: dict) -> dict:
     """
     if not isinstance(sub, dict):
         raise SubmissionError("body: expected a JSON object", 400)
-    if sub.get("study_id") != design["study_id"]:
+    if not isinstance(sub.get("study_id"), str) or sub["study_id"] != design["study_id"]:
         raise SubmissionError(f"study_id: expected {design['study_id']!r}")
     slots = design["participants"]
     slot = _int(sub.get("slot"), "slot", 0, len(slots) - 1)
@@ -151,11 +189,12 @@ def validate_submission(sub, design: dict) -> dict:
         if not isinstance(r, dict):
             raise SubmissionError(f"ratings[{k}]: expected an object", 400)
         item = r.get("item")
-        if item not in positions:
-            raise SubmissionError(f"ratings[{k}].item: {item!r} is not an item of slot {slot}")
+        if not isinstance(item, str) or item not in positions:
+            raise SubmissionError(f"ratings[{k}].item: {str(item)[:40]!r} is not an item of "
+                                  f"slot {slot}")
         crit = r.get("criterion")
-        if crit not in criteria:
-            raise SubmissionError(f"ratings[{k}].criterion: unknown criterion {crit!r}")
+        if not isinstance(crit, str) or crit not in criteria:
+            raise SubmissionError(f"ratings[{k}].criterion: unknown criterion {str(crit)[:40]!r}")
         if (item, crit) in seen:
             raise SubmissionError(f"ratings[{k}]: {item}/{crit} rated twice")
         seen.add((item, crit))
@@ -181,7 +220,8 @@ def validate_submission(sub, design: dict) -> dict:
         raise SubmissionError("attention: expected a list", 400)
     got = {}
     for k, a in enumerate(att):
-        if not isinstance(a, dict) or a.get("check") not in expected or a["check"] in got:
+        check = a.get("check") if isinstance(a, dict) else None
+        if not isinstance(check, str) or check not in expected or check in got:
             raise SubmissionError(f"attention[{k}]: unknown or repeated check")
         got[a["check"]] = {
             "check_id": a["check"],
@@ -204,6 +244,7 @@ class ResponseStore:
     def __init__(self, path):
         self.path = Path(path)
         self._lock = threading.Lock()
+        self._reserved: dict[str, int] = {}  # insertion-ordered: oldest first
         self._con = sqlite3.connect(self.path, check_same_thread=False, timeout=30)
         self._con.execute("PRAGMA journal_mode=WAL")
         self._con.execute("PRAGMA synchronous=NORMAL")
@@ -215,9 +256,21 @@ class ResponseStore:
             self._con.close()
 
     def store(self, sub: dict) -> str:
-        """Store a validated submission; ``"stored"`` or ``"duplicate"`` (nothing written)."""
+        """Store a validated submission; ``"stored"`` or ``"duplicate"`` (nothing written).
+
+        Raises :class:`SubmissionError` (409) when the slot differs from the one the
+        participant was assigned.
+        """
         now = datetime.now(UTC).isoformat(timespec="milliseconds")
         with self._lock, self._con:
+            assigned = self._assigned(sub["participant"])
+            if assigned is not None and assigned != sub["slot"]:
+                done = self._con.execute("SELECT 1 FROM submissions WHERE participant=?",
+                                         (sub["participant"],)).fetchone()
+                if done:
+                    return "duplicate"
+                raise SubmissionError(
+                    f"slot: participant was assigned slot {assigned}, got {sub['slot']}", 409)
             cur = self._con.execute(
                 "INSERT OR IGNORE INTO submissions VALUES (?,?,?,?,?,?,?,?,?)",
                 (sub["participant"], sub["slot"], sub["prolific_pid"], sub["prolific_study_id"],
@@ -231,6 +284,9 @@ class ResponseStore:
                   r["rating"], r["rt_ms"], r["position"], r["trial"], r["timestamp"] or now)
                  for r in sub["ratings"]],
             )
+            self._con.execute("INSERT OR IGNORE INTO slots VALUES (?,?,?)",
+                              (sub["participant"], sub["slot"], now))
+            self._reserved.pop(sub["participant"], None)
             self._con.executemany(
                 "INSERT OR IGNORE INTO attention VALUES (?,?,?,?,?,?)",
                 [(sub["participant"], a["check_id"], a["response"], a["expected"], a["rt_ms"],
@@ -238,17 +294,27 @@ class ResponseStore:
             )
         return "stored"
 
+    def _assigned(self, participant: str) -> int | None:
+        row = self._con.execute(
+            "SELECT slot FROM slots WHERE participant=?", (participant,)).fetchone()
+        return row[0] if row else self._reserved.get(participant)
+
     def slot_for(self, participant: str, n_slots: int) -> int:
-        """The participant's slot: the next free one in arrival order, stable on repeat."""
-        with self._lock, self._con:
-            row = self._con.execute(
-                "SELECT slot FROM slots WHERE participant=?", (participant,)).fetchone()
-            if row:
-                return row[0]
+        """The participant's slot: the next in arrival order, stable on repeat.
+
+        Only a stored submission writes a row (its slot); until then the assignment is
+        a reservation in memory (at most :data:`MAX_RESERVATIONS`, oldest dropped), so
+        asking with made-up ids does not grow the database.
+        """
+        with self._lock:
+            slot = self._assigned(participant)
+            if slot is not None:
+                return slot
             (n,) = self._con.execute("SELECT COUNT(*) FROM slots").fetchone()
-            slot = n % n_slots
-            self._con.execute("INSERT INTO slots VALUES (?,?,?)",
-                              (participant, slot, datetime.now(UTC).isoformat()))
+            slot = (n + len(self._reserved)) % n_slots
+            self._reserved[participant] = slot
+            while len(self._reserved) > MAX_RESERVATIONS:
+                del self._reserved[next(iter(self._reserved))]
             return slot
 
     def rows(self, sql, args=()):
@@ -259,6 +325,7 @@ class ResponseStore:
 class _Handler(BaseHTTPRequestHandler):
     server_version = "texsketch-study/1"
     protocol_version = "HTTP/1.1"
+    timeout = IDLE_TIMEOUT  # socket timeout of every read and write (slow clients)
 
     def log_message(self, format, *args):  # noqa: A002 - quiet unless asked
         if self.server.verbose:
@@ -309,8 +376,8 @@ class _Handler(BaseHTTPRequestHandler):
             return self._json(200, {"collector": True, "study_id": self.server.design["study_id"]})
         if url.path == "/api/slot":
             q = urllib.parse.parse_qs(url.query)
-            pid = q.get("participant", [""])[0]
-            if not _ID.match(pid):
+            pid = participant_id(q.get("participant", [""])[0])
+            if pid is None:
                 return self._json(400, {"error": "participant: missing or invalid"})
             n = len(self.server.design["participants"])
             return self._json(200, {"slot": self.server.store.slot_for(pid, n)})
@@ -334,14 +401,21 @@ class _Handler(BaseHTTPRequestHandler):
             return self._json(415, {"error": "Content-Type must be application/json"})
         try:
             sub = json.loads(body.decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as e:
-            return self._json(400, {"error": f"body is not valid JSON: {e}"})
+        except (UnicodeDecodeError, ValueError) as e:  # also over-long integers
+            return self._json(400, {"error": f"body is not valid JSON: {str(e)[:200]}"})
+        except RecursionError:
+            return self._json(400, {"error": "body is not valid JSON: nested too deeply"})
         try:
             clean = validate_submission(sub, self.server.design)
+            status = self.server.store.store(clean)
         except SubmissionError as e:
             return self._json(e.status, {"error": str(e)})
-        status = self.server.store.store(clean)
-        self._json(200, {"status": status, "participant": clean["participant"]})
+        except (TypeError, ValueError, KeyError, AttributeError, RecursionError) as e:
+            self.log_error("malformed submission: %s", type(e).__name__)
+            return self._json(400, {"error": "malformed submission"})
+        # the completion code is handed out only here, after an accepted submission
+        self._json(200, {"status": status, "participant": clean["participant"],
+                         "completion_code": self.server.design["completion_code"]})
 
 
 class StudyServer(ThreadingHTTPServer):
@@ -349,6 +423,8 @@ class StudyServer(ThreadingHTTPServer):
 
     daemon_threads = True
     request_queue_size = 1024
+    max_connections = MAX_CONNECTIONS
+    connection_lifetime = CONNECTION_LIFETIME
 
     def __init__(self, study_dir, host="127.0.0.1", port=8000, *, max_bytes=MAX_BODY_BYTES,
                  verbose=False):
@@ -357,7 +433,58 @@ class StudyServer(ThreadingHTTPServer):
         self.max_bytes = int(max_bytes)
         self.verbose = verbose
         self.store = ResponseStore(self.study_dir / DB_FILE)
+        self._slots = threading.BoundedSemaphore(self.max_connections)
+        self._open: dict = {}  # socket -> time it was accepted
+        self._open_lock = threading.Lock()
         super().__init__((host, int(port)), _Handler)
+        threading.Thread(target=self._reap, daemon=True, name="collector-reaper").start()
+
+    def _reap(self):
+        """One thread closes every connection older than :attr:`connection_lifetime`."""
+        import socket
+
+        while True:
+            time.sleep(min(0.5, self.connection_lifetime / 4))
+            now = time.monotonic()
+            with self._open_lock:
+                old = [s for s, t in self._open.items() if now - t > self.connection_lifetime]
+            for s in old:
+                try:
+                    s.shutdown(socket.SHUT_RDWR)
+                except OSError:
+                    pass
+
+    def process_request(self, request, client_address):
+        """One thread per connection, at most :attr:`max_connections` at once.
+
+        At the cap, accepting pauses (new connections wait in the listen backlog, not
+        in threads) until a connection ends or :data:`ACCEPT_WAIT` seconds pass; then
+        the new one gets a 503.
+        """
+        if not self._slots.acquire(timeout=ACCEPT_WAIT):
+            try:  # still full: answer at once instead of starting a thread
+                request.sendall(b"HTTP/1.1 503 Service Unavailable\r\nContent-Length: 0\r\n"
+                                b"Retry-After: 5\r\nConnection: close\r\n\r\n")
+            except OSError:
+                pass
+            self.shutdown_request(request)
+            return
+        try:
+            super().process_request(request, client_address)
+        except BaseException:
+            self._slots.release()
+            raise
+
+    def process_request_thread(self, request, client_address):
+        # a connection lives at most connection_lifetime seconds, however slowly it talks
+        with self._open_lock:
+            self._open[request] = time.monotonic()
+        try:
+            super().process_request_thread(request, client_address)
+        finally:
+            with self._open_lock:
+                self._open.pop(request, None)
+            self._slots.release()
 
     @property
     def url(self) -> str:

@@ -304,7 +304,8 @@ def load_design(study_dir) -> dict:
 
 
 def public_design(design: dict) -> dict:
-    """The part of a design the form needs, without method or sketch names (blinded)."""
+    """The part of a design the form needs, without method or sketch names (blinded)
+    and without the completion code (``study.collect`` returns it on submission)."""
     sketch_of = {}
     for rec in design["samples"]:
         for iid in rec["items"].values():
@@ -322,5 +323,5 @@ def public_design(design: dict) -> dict:
             {"id": c["id"], "instruction": c["instruction"]} for c in design["attention_checks"]
         ],
         "slots": [s["sequence"] for s in design["participants"]],
-        "completion_code": design["completion_code"],
+        # no completion_code: the collector hands it out after an accepted submission
     }

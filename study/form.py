@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from importlib import resources
 from pathlib import Path
 
@@ -28,9 +29,9 @@ def render_form(design: dict) -> str:
     payload = json.dumps(public_design(design), separators=(",", ":"))
     # keep the JSON inert inside <script>: no "</script>" or "<!--" can close it
     payload = payload.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
-    return template.replace("__TITLE__", html.escape(design["title"])).replace(
-        "__DESIGN__", payload
-    )
+    # one pass over the template: a marker inside the title stays text
+    values = {"__TITLE__": html.escape(design["title"]), "__DESIGN__": payload}
+    return re.sub("__TITLE__|__DESIGN__", lambda m: values[m.group()], template)
 
 
 def write_form(design: dict, path) -> Path:

@@ -149,7 +149,10 @@ def test_form_from_file_downloads_csv(browser, study_dir, tmp_path):
             page.click("#next")
     path = tmp_path / "download.csv"
     dl.value.save_as(path)
-    assert page.inner_text("#completion-code") == d["completion_code"]
+    # without a collector nobody has accepted the responses: no completion code
+    assert page.locator("#completion-code").count() == 0
+    assert "completion code" in page.inner_text("#no-code")
+    assert d["completion_code"] not in page.content()
     ctx.close()
     rows = list(csv.DictReader(path.read_text().splitlines()))
     ratings = [r for r in rows if r["criterion"] != "attention"]
