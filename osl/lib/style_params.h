@@ -5,7 +5,7 @@
 // shader's parameter list)
     float dir_offset = 0.5 [[ string help = "p' = p − offset·u(p)", float min = 0.0, float max = 4.0 ]],
     float warp_alpha = 2.0 [[ string help = "α of warp(I, s, u, α)", float min = 0.0, float max = 32.0 ]],
-    float warp_noise_scale = 24.0 [[ string help = "scale of the noise s; 0 = uniform s = 1", float min = 0.0, float max = 1024.0 ]],
+    float warp_noise_scale = 24.0 [[ string help = "scale of the noise s, px; 0 = uniform s = 1 (finer than half a pixel the float32 noise overflows)", float min = 0.5, float max = 1024.0 ]],
     float gabor_frequencies_0 = 0.32 [[ string help = "F_k = 1/λ_k, cycles/px [0]", float min = 0.001, float max = 0.5 ]],
     float gabor_frequencies_1 = 0.16 [[ string help = "F_k = 1/λ_k, cycles/px [1]", float min = 0.001, float max = 0.5 ]],
     float gabor_frequencies_2 = 0.06 [[ string help = "F_k = 1/λ_k, cycles/px [2]", float min = 0.001, float max = 0.5 ]],

@@ -48,15 +48,20 @@ DESCRIBE_PARAMS = {
 NO_PAPER = None
 
 
-def _p(default, lo=None, hi=None, doc="", *, paper=NO_PAPER, ref="", why="", choices=None):
+def _p(default, lo=None, hi=None, doc="", *, paper=NO_PAPER, ref="", why="", choices=None,
+       off=None):
     """A Style field with its range and provenance.
+
+    ``off`` is a value outside ``[lo, hi]`` that is also valid and switches the term off
+    (e.g. a noise scale of 0 = no noise, while scales below ``lo`` are meaningless).
 
     ``paper`` is the paper's value (``NO_PAPER`` when the paper gives none; the value
     that switches a term off when the term is not in the paper), ``ref`` where the paper
     says it, ``why`` the reason for the default when it is a choice.
     """
     return field(default=default, metadata={"min": lo, "max": hi, "doc": doc, "paper": paper,
-                                            "ref": ref, "why": why, "choices": choices})
+                                            "ref": ref, "why": why, "choices": choices,
+                                            "off": off})
 
 
 @dataclass(frozen=True)
@@ -97,7 +102,9 @@ class Style:
     warp_alpha: float = _p(2.0, 0.0, 32.0, "α of warp(I, s, u, α)",
         why=("§3.4.2 gives the warp but no α; 2 px bends the grain along the contours without "
              "smearing it"))
-    warp_noise_scale: float = _p(24.0, 0.0, 1024.0, "scale of the noise s; 0 = uniform s = 1")
+    warp_noise_scale: float = _p(24.0, 0.5, 1024.0, "scale of the noise s, px; 0 = uniform "
+                                 "s = 1 (finer than half a pixel the float32 noise overflows)",
+                                 off=0.0)
 
     # §3.4.5 multi-frequency Gabor noise (paper grain / charcoal tooth)
     gabor_frequencies: tuple = _p((0.32, 0.16, 0.06), 0.001, 0.5, "F_k = 1/λ_k, cycles/px",
@@ -274,8 +281,12 @@ def _check(f: dataclasses.Field, v) -> None:
             raise InputError(f"style parameter {name!r}: expected a number, got {x!r}")
         if kind is int and not isinstance(x, int):
             raise InputError(f"style parameter {name!r}: expected an integer, got {x!r}")
+        if f.metadata.get("off") is not None and x == f.metadata["off"]:
+            continue
         if not math.isfinite(x) or (lo is not None and x < lo) or (hi is not None and x > hi):
-            raise InputError(f"style parameter {name!r}: {x!r} is outside [{lo}, {hi}]")
+            off = f.metadata.get("off")
+            alt = f" (or {off!r}, off)" if off is not None else ""
+            raise InputError(f"style parameter {name!r}: {x!r} is outside [{lo}, {hi}]{alt}")
 
 
 def _coerce(style: Style, name: str, v):

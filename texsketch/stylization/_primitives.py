@@ -112,15 +112,15 @@ def smooth_quantize(v, levels: int, width: float, *, mode: str = "paper"):
     of a level threshold (measured with the local gradient |∇v|, so the edge is equally
     sharp wherever the field is steep or flat) blends the two neighbouring levels by
     smoothstep. Far from a threshold the result equals :func:`quantize` exactly, so the
-    levels and the band areas are those of Q. ``width`` ≤ 0 is :func:`quantize`.
+    levels and the band areas are those of Q. ``width`` < 0.001 px is :func:`quantize`.
 
     >>> v = np.tile(np.linspace(0, 1, 11, dtype=np.float32), (3, 1))
     >>> bool(np.allclose(smooth_quantize(v, 3, 0.0), quantize(v, 3)))
     True
     """
     v = np.asarray(v, np.float32)
-    if levels < 2 or width <= 0:
-        return quantize(v, levels, mode=mode)
+    if levels < 2 or width < 1e-3:  # narrower than 1/1000 px is the hard step (and a width
+        return quantize(v, levels, mode=mode)  # that underflows float32 divided by zero)
     scale = np.float32(levels if mode == "all" else levels - 1)
     x = v * scale
     gy, gx = np.gradient(x)
