@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import time
 
-__all__ = ["ABLATIONS", "available_ablations", "run_ablations", "ablation_table"]
+__all__ = ["ABLATIONS", "available_ablations", "run_ablations", "ablation_table",
+           "compare_nearest"]
 
 #: name -> (stage, changes). ``stage`` is the first stage the variant changes:
 #: ``style`` (shader parameters), ``describe`` (descriptor options), ``colors`` or
@@ -97,3 +98,34 @@ def ablation_table(rows, *, metrics=None) -> list[dict]:
     keys = list(METRICS if metrics is None else metrics)
     return [{"variant": r["name"], "stage": r["stage"], "seconds": round(r["seconds"], 3),
              **{k: r.get(k) for k in keys}} for r in rows]
+
+
+def compare_nearest(regions, *, repeats: int = 3, seed: int = 0, **options) -> dict:
+    """Jump flooding against the exact EDT for ``describe`` (§3.3): the fastest of
+    ``repeats`` runs of each, and how far JFA's distances are from the exact ones.
+
+    Returns ``edt`` and ``jfa`` (:class:`~texsketch.geometry.Fields`), ``seconds``
+    (``{"edt": s, "jfa": s}``), ``error`` (``(H, W)`` float32, JFA distance − exact
+    distance in px, 0 outside regions), ``exact_fraction`` (region pixels whose JFA
+    distance is the exact one), ``max_error`` and ``mean_error`` (px), and
+    ``shadow_max_diff`` (largest M_shadow difference).
+    """
+    import numpy as np
+
+    from .geometry import describe
+
+    out, secs = {}, {}
+    for method in ("edt", "jfa"):
+        best = float("inf")
+        for _ in range(max(1, int(repeats))):
+            t0 = time.perf_counter()
+            out[method] = describe(regions, seed=seed, method=method, **options)
+            best = min(best, time.perf_counter() - t0)
+        secs[method] = best
+    inside = np.asarray(regions.labels) > 0
+    err = np.where(inside, out["jfa"].distance - out["edt"].distance, 0).astype(np.float32)
+    e = np.abs(err[inside]) if inside.any() else np.zeros(1, np.float32)
+    return {"edt": out["edt"], "jfa": out["jfa"], "seconds": secs, "error": err,
+            "exact_fraction": float(np.mean(e < 1e-4)), "max_error": float(e.max()),
+            "mean_error": float(e.mean()),
+            "shadow_max_diff": float(np.abs(out["jfa"].shadow - out["edt"].shadow).max())}

@@ -28,6 +28,7 @@ from .errors import InputError
 
 __all__ = ["make_figures", "fig_pipeline", "fig_style_variants", "fig_our_results",
            "fig_comparison", "fig_mean_rating_bars", "fig_ablations", "load_sketches",
+           "gallery", "colorize_all", "style_variants", "comparison_rows", "flat_fill",
            "FIGURES", "STYLE_VARIANT_SAMPLES", "COMPARISON_METHODS"]
 
 STYLES = ("base", "cel", "watercolor")
@@ -123,23 +124,38 @@ def fig_style_variants(out, *, sketches=None, styles=STYLES, seed: int = 0) -> P
     return out
 
 
+def colorize_all(sketches, *, style: str = "base", seed: int = 0) -> list:
+    """``colorize`` every sketch of ``{name: sketch}``; sketch ``k`` uses seed ``seed + k``
+    (so a gallery does not repeat one palette, and a re-run reproduces every image)."""
+    from .pipeline import colorize
+
+    return [colorize(sk, style=style, seed=seed + k) for k, sk in enumerate(sketches.values())]
+
+
+def gallery(results, *, pairs_per_row: int = 3, tile: int = 200) -> np.ndarray:
+    """The ``fig:our_results`` layout of :class:`~texsketch.pipeline.Result` objects:
+    input / colored pairs, ``pairs_per_row`` a row."""
+    from .viz import contact_sheet
+
+    cells = []
+    for r in results:
+        cells += [r.sketch, r.image]
+    per = 2 * pairs_per_row
+    rows = [cells[i : i + per] for i in range(0, len(cells), per)]
+    return contact_sheet(rows, titles=["input sketch", "color sketch"] * pairs_per_row,
+                         tile=tile)
+
+
 def fig_our_results(out, *, source=None, style: str = "base", seed: int = 0,
                     pairs_per_row: int = 3, limit: int = 12) -> Path:
     """``fig:our_results``: the gallery layout (input / colored pairs, three pairs a row) on
     the bundled samples or on a folder of sketches (TU-Berlin, ImageNet-Sketch)."""
     from .io import save_image
-    from .pipeline import colorize
-    from .viz import contact_sheet
 
     out = Path(out)
     sketches = load_sketches(source, limit=limit)
-    cells = []
-    for k, sk in enumerate(sketches.values()):
-        cells += [sk, colorize(sk, style=style, seed=seed + k).image]
-    per = 2 * pairs_per_row
-    rows = [cells[i : i + per] for i in range(0, len(cells), per)]
-    save_image(out, contact_sheet(rows, titles=["input sketch", "color sketch"] * pairs_per_row,
-                                  tile=200))
+    save_image(out, gallery(colorize_all(sketches, style=style, seed=seed),
+                            pairs_per_row=pairs_per_row))
     _caption(out, "Results (fig:our_results): input / colored sketch pairs.",
              sketches=list(sketches), source=str(source) if source else "bundled samples",
              style=style, seeds=f"{seed} + sketch index", segmenter="lineart",
