@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .._checks import check_choice, check_options, check_seed, keyword_names
 from ..errors import InputError
+from ..memory import check_memory
 from ._heuristic import plan_heuristic
 from ._image import as_sketch
 from ._plan import ColorPlan
@@ -104,6 +105,7 @@ def plan_colors(
     check_options(options, METHOD_OPTIONS[method], where=f"the {method!r} planner")
     seed = check_seed(seed)
     img = _check_inputs(sketch, regions, need_sketch=(method == "vlm"))
+    check_memory("plan_colors", regions.shape)
     if method == "vlm":
         return plan_vlm(img, regions, seed=seed, **options)
     return _PLANNERS[method](regions, seed=seed, **options)

@@ -7,22 +7,17 @@ import math
 import numpy as np
 
 from .._checks import check_seed
-from ..constants import (
-    ALPHA_RANGE,
-    BOX_BLUR,
-    CURV_FALLBACK,
-    CURV_SMOOTH,
-    GAMMA,
-    RING_RADIUS,
-    SIGMA,
-    SPAN_RADIUS,
-)
+from ..constants import ALPHA_RANGE, HOLE_FRACTION, SIGMA
 from ..errors import InputError
-from ._boundary import _boundary_features, _check_feature_params, _is_real
+from ..memory import check_memory
+from ._boundary import _boundary_features, _is_real
 from ._fields import Fields
-from ._nearest import JFA_PASSES, METHODS, _nearest_planes, inner_boundary
+from ._nearest import _nearest_planes, inner_boundary
+from ._settings import DescribeSettings
 
-__all__ = ["describe", "falloff", "light_angle_from_seed"]
+_D = DescribeSettings
+
+__all__ = ["describe", "falloff", "light_angle_from_seed", "fill_small_holes"]
 
 
 def falloff(d, *, sigma: float = SIGMA):
@@ -79,6 +74,37 @@ def _pool_along_boundary(values, coords, shape, radius: float):
     return np.maximum(pooled[coords[:, 0], coords[:, 1]].astype(np.float64), values)
 
 
+def fill_small_holes(mask, fraction: float = HOLE_FRACTION):
+    """The region with its enclosed holes smaller than ``fraction`` of its area filled in.
+
+    A hole is a 4-connected component of the complement of ``mask`` that does not reach
+    the array's edge (a seed on a strawberry, an eye in a face: another region, or a line,
+    inside this one). Holes with ``area < fraction · mask.sum()`` become part of the
+    returned mask, so their outlines are no longer boundary pixels E of the region;
+    ``fraction=0`` returns ``mask`` unchanged (the paper: every outline is a boundary).
+
+    >>> m = np.ones((9, 9), bool); m[4, 4] = False      # one-pixel hole
+    >>> bool(fill_small_holes(m, 0.05)[4, 4]), bool(fill_small_holes(m, 0.0)[4, 4])
+    (True, False)
+    """
+    import cv2
+
+    m = np.asarray(mask, bool)
+    if fraction <= 0 or m.size == 0:
+        return m
+    h, w = m.shape
+    comp = np.ones((h + 2, w + 2), np.uint8)
+    comp[1:-1, 1:-1] = ~m
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(comp, connectivity=4)
+    outside = lab[0, 0]
+    small = stats[:, cv2.CC_STAT_AREA] < fraction * np.count_nonzero(m)
+    small[0] = False  # the region itself (label 0 of the complement)
+    small[outside] = False
+    if not small[1:].any():
+        return m
+    return m | small[lab[1:-1, 1:-1]]
+
+
 def _to_regions(regions):
     from ..segmentation._regions import Regions
 
@@ -95,19 +121,21 @@ def describe(
     regions,
     *,
     seed=0,
-    light_angle: float | None = None,
-    sigma: float = SIGMA,
-    gamma: float = GAMMA,
-    ring_radius: float = RING_RADIUS,
-    pca_radius: float | None = None,
-    method: str = "edt",
-    passes: str = "jfa+2",
-    blur: int = BOX_BLUR,
-    span_radius: float = SPAN_RADIUS,
-    d_max: float | None = None,
-    curv_fallback: float = CURV_FALLBACK,
-    curv_smooth: float = CURV_SMOOTH,
-    kmeans: str = "batched",
+    light_angle: float | None = _D.light_angle,
+    sigma: float = _D.sigma,
+    gamma: float = _D.gamma,
+    ring_radius: float = _D.ring_radius,
+    pca_radius: float | None = _D.pca_radius,
+    method: str = _D.method,
+    passes: str = _D.passes,
+    blur: int = _D.blur,
+    span_radius: float = _D.span_radius,
+    d_max: float | None = _D.d_max,
+    curv_fallback: float = _D.curv_fallback,
+    curv_smooth: float = _D.curv_smooth,
+    kmeans: str = _D.kmeans,
+    shadow: str = _D.shadow,
+    hole_fraction: float = _D.hole_fraction,
 ) -> Fields:
     """Geometric descriptor fields of every region (§3.3), computed per region independently.
 
@@ -124,8 +152,10 @@ def describe(
       :func:`~texsketch.geometry.boundary_features` (θ of Eq. 6 mapped by 1 − θ/π,
       averaged along the contour within ``curv_smooth``),
       M_curv(p) = κ_nearest(p) · w(d(p)) with w(d) = exp(−d/σ) (Eq. 1);
-    - shadow proxy (§3.3.3): L = (cos α, sin α), n = t turned by 90°,
-      s_e = |n·L| (Eq. 7), M_shadow(p) = s_nearest(p) · w(d(p)) (Eq. 8);
+    - shadow proxy (§3.3.3): L = (cos α, sin α), n = t turned by 90° (the inward normal),
+      s_e = |n·L| (Eq. 7; ``shadow="abs"``) or the half-Lambert s_e = (1 + n·L)/2
+      (``shadow="signed"``: 0 on the side facing the light, 1 on the far side),
+      M_shadow(p) = s_nearest(p) · w(d(p)) (Eq. 8);
     - direction field (§3.3.4): φ = atan2(t_y, t_x) of the PCA tangent t, propagated with
       the same falloff as the vector t_nearest(p) · w(d(p));
 
@@ -134,6 +164,11 @@ def describe(
     leaks across region borders. The direction field is blurred as vectors and converted
     back with atan2, so there is no seam at ±π; the PCA tangent's sign is fixed by orienting
     every t so that n points into the region, so neighbouring boundary pixels agree.
+
+    Enclosed holes smaller than ``hole_fraction`` of the region (seeds, eyes, buttons) are
+    filled in before E is taken (:func:`fill_small_holes`), so their outlines do not ring
+    the region around them with shading; they stay regions of their own with their own
+    fields, and their lines stay drawn. ``hole_fraction=0`` is the paper.
 
     Vectors are (x, y) = (column, row), y pointing down the image: t = (t_x, t_y),
     n = (−t_y, t_x) (t turned by +90° in this frame), L = (cos α, sin α), and the shader's
@@ -181,6 +216,14 @@ def describe(
         propagated (default 2; 0 = the per-pixel values). See ``boundary_features``.
     kmeans : {"batched", "opencv"}
         k-means back end of the ring intersection (see ``boundary_features``).
+    shadow : {"abs", "signed"}
+        The shadow proxy: ``"abs"`` the paper's |n·L| (Eq. 7), which darkens opposite
+        sides equally (α and α + π give the same field); ``"signed"`` the half-Lambert
+        (1 + n·L)/2, light from direction L: the presets use it (``docs/geometry.md``).
+    hole_fraction : float
+        Holes with an area below this fraction of the region's are not part of its
+        boundary (default 0.05; 0 = the paper, every hole is a boundary). A deviation
+        from the paper, documented in ``docs/geometry.md``.
 
     Returns
     -------
@@ -196,28 +239,21 @@ def describe(
     True
     """
     regions = _to_regions(regions)
-    if method not in METHODS:
-        raise InputError(f"method: expected 'edt' or 'jfa', got {method!r}")
-    if passes not in JFA_PASSES:
-        raise InputError(f"passes: expected one of {', '.join(JFA_PASSES)}, got {passes!r}")
-    if not (_is_real(sigma) and sigma > 0):
-        raise InputError(f"sigma: must be a positive number, got {sigma!r}")
-    if not (_is_real(gamma) and gamma > 0):
-        raise InputError(f"gamma: must be a positive number, got {gamma!r}")
-    if not (isinstance(blur, (int, np.integer)) and not isinstance(blur, bool) and blur >= 1):
-        raise InputError(f"blur: must be a positive integer, got {blur!r}")
-    if blur % 2 == 0:
-        raise InputError(f"blur: must be odd so the box is centred, got {blur}")
-    if not (_is_real(span_radius) and span_radius >= 0):
-        raise InputError(f"span_radius: must be a number ≥ 0, got {span_radius!r}")
-    _check_feature_params(ring_radius, pca_radius, curv_fallback, kmeans, curv_smooth)
-    pca_radius = ring_radius if pca_radius is None else pca_radius
-    if light_angle is None:
-        alpha = light_angle_from_seed(seed)
-    elif _is_real(light_angle):
-        alpha = float(light_angle)
-    else:
-        raise InputError(f"light_angle: must be a finite number (radians), got {light_angle!r}")
+    check_memory("describe", regions.shape)
+    cfg = DescribeSettings(
+        light_angle=light_angle, sigma=sigma, gamma=gamma, ring_radius=ring_radius,
+        pca_radius=pca_radius, method=method, passes=passes, blur=blur,
+        span_radius=span_radius, d_max=d_max, curv_fallback=curv_fallback,
+        curv_smooth=curv_smooth, kmeans=kmeans, shadow=shadow, hole_fraction=hole_fraction,
+    )
+    if not isinstance(seed, np.random.SeedSequence):
+        seed = check_seed(seed)
+    sigma, gamma, ring_radius, blur, span_radius = (
+        cfg.sigma, cfg.gamma, cfg.ring_radius, cfg.blur, cfg.span_radius)
+    curv_fallback, curv_smooth, d_max = cfg.curv_fallback, cfg.curv_smooth, cfg.d_max
+    shadow, hole_fraction = cfg.shadow, cfg.hole_fraction
+    pca_radius = ring_radius if cfg.pca_radius is None else cfg.pca_radius
+    alpha = light_angle_from_seed(seed) if cfg.light_angle is None else cfg.light_angle
 
     labels = regions.labels
     h, w = labels.shape
@@ -225,8 +261,6 @@ def describe(
         raise InputError(f"regions: JFA supports images up to 8192 px a side, got {(h, w)}")
     if d_max is None:
         d_max = max(1.0, math.hypot(h - 1, w - 1))
-    elif not (_is_real(d_max) and d_max > 0):
-        raise InputError(f"d_max: must be a positive number, got {d_max!r}")
     lx, ly = math.cos(alpha), math.sin(alpha)
 
     dist_global = np.zeros((h, w), np.float32)
@@ -234,13 +268,17 @@ def describe(
     dist = np.zeros((h, w), np.float32)
     distance = np.zeros((h, w), np.float32)
     curv = np.zeros((h, w), np.float32)
-    shadow = np.zeros((h, w), np.float32)
+    m_shadow = np.zeros((h, w), np.float32)
     direction = np.zeros((h, w), np.float32)
     nearest = np.full((h, w, 2), -1, np.int32)
 
     for reg in regions:
         sl = reg.slices
-        m = labels[sl] == reg.id
+        own = labels[sl] == reg.id
+        # the fields are computed on the region with its small holes filled, and kept
+        # on the region's own pixels
+        m = fill_small_holes(own, hole_fraction)
+        keep = own[m]
         bh, bw = m.shape
         e = inner_boundary(m)
         iy, ix, d = _nearest_planes(e, method, passes)
@@ -271,7 +309,11 @@ def describe(
         m_int = np.where(le > 0, dp / np.where(le > 0, le, 1.0), 0.0) ** gamma
         wd = np.exp(-dp / sigma).astype(np.float32)  # w(d) (Eq. 1)
         tx, ty = feats.tangent[:, 0], feats.tangent[:, 1]
-        s_e = np.abs(-ty * np.float32(lx) + tx * np.float32(ly))  # |n·L| (Eq. 7)
+        n_dot_l = -ty * np.float32(lx) + tx * np.float32(ly)
+        if shadow == "abs":
+            s_e = np.abs(n_dot_l)  # |n·L| (Eq. 7)
+        else:  # half-Lambert on the inward normal: 0 facing the light, 1 away from it
+            s_e = np.float32(0.5) * (np.float32(1.0) + n_dot_l)
         table = np.stack([feats.curv, s_e, tx, ty], axis=1).astype(np.float32)
 
         # propagated values f(e_p)·w(d), then the region-restricted box blur
@@ -296,15 +338,15 @@ def describe(
 
         g = np.clip((dp / d_max) ** gamma, 0.0, 1.0)  # M_global (Eq. 3)
         mi = np.clip(blurred[:, 0], 0.0, 1.0)  # M_interior (Eq. 4)
-        dist_global[sl][m] = g
-        dist_interior[sl][m] = mi
-        dist[sl][m] = np.where(dp > 0, mi, g)
-        distance[sl][m] = dp
-        curv[sl][m] = np.clip(blurred[:, 1], 0.0, 1.0)
-        shadow[sl][m] = np.clip(blurred[:, 2], 0.0, 1.0)
-        direction[sl][m] = phi
-        nearest[..., 0][sl][m] = ny + sl[0].start
-        nearest[..., 1][sl][m] = nx + sl[1].start
+        dist_global[sl][own] = g[keep]
+        dist_interior[sl][own] = mi[keep]
+        dist[sl][own] = np.where(dp > 0, mi, g)[keep]
+        distance[sl][own] = dp[keep]
+        curv[sl][own] = np.clip(blurred[keep, 1], 0.0, 1.0)
+        m_shadow[sl][own] = np.clip(blurred[keep, 2], 0.0, 1.0)
+        direction[sl][own] = phi[keep]
+        nearest[..., 0][sl][own] = ny[keep] + sl[0].start
+        nearest[..., 1][sl][own] = nx[keep] + sl[1].start
 
     params = {
         "method": method,
@@ -319,6 +361,8 @@ def describe(
         "curv_fallback": float(curv_fallback),
         "curv_smooth": float(curv_smooth),
         "kmeans": kmeans,
+        "shadow": shadow,
+        "hole_fraction": float(hole_fraction),
         "seed": seed if not isinstance(seed, np.random.SeedSequence) else repr(seed),
         "light_angle": alpha,
     }
@@ -328,7 +372,7 @@ def describe(
         dist_interior=dist_interior,
         distance=distance,
         curv=curv,
-        shadow=shadow,
+        shadow=m_shadow,
         dir=direction,
         nearest=nearest,
         light_angle=alpha,
