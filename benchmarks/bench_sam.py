@@ -29,7 +29,7 @@ from texsketch.segmentation._sam import (  # noqa: E402
     load_sam_models,
     resolve_overlaps,
 )
-from texsketch.segmentation._sam_testing import make_decoder, make_encoder, scene  # noqa: E402
+from texsketch.testing import make_decoder, make_encoder, scene  # noqa: E402
 
 
 def square_scene():

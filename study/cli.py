@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from texsketch._dispatch import dispatch
 from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 
@@ -158,7 +159,5 @@ def _simulate(args):
 
 def main(argv: list[str] | None = None) -> int:
     """Run the study command line; returns the exit code (2 for user errors)."""
-    from texsketch.cli._common import dispatch
-
     argv = list(sys.argv[1:] if argv is None else argv)
     return dispatch(build_parser(), argv, "study")

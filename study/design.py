@@ -23,6 +23,7 @@ from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 from texsketch.io import write_text
 
+from .form import public_design, write_form
 from .reference import CRITERIA, SCALE_LABELS
 
 __all__ = ["williams_square", "pair_outputs", "design_study", "load_design", "public_design"]
@@ -283,8 +284,6 @@ def design_study(
         "completion_code": _token(name_rng, 8).upper(),
     }
     write_text(out / DESIGN_FILE, json.dumps(design, indent=1))
-    from .form import write_form
-
     write_form(design, out / FORM_FILE)
     return design
 
@@ -301,26 +300,3 @@ def load_design(study_dir) -> dict:
     if design.get("format") != "texsketch-study/1":
         raise InputError(f"STUDY_DIR: {path} is not a texsketch study design")
     return design
-
-
-def public_design(design: dict) -> dict:
-    """The part of a design the form needs, without method or sketch names (blinded)."""
-    sketch_of = {}
-    for rec in design["samples"]:
-        for iid in rec["items"].values():
-            sketch_of[iid] = rec["sketch"]
-    return {
-        "study_id": design["study_id"],
-        "title": design["title"],
-        "consent": design["consent"],
-        "instructions": design["instructions"],
-        "criteria": design["criteria"],
-        "scale_labels": design["scale_labels"],
-        "items": {i: {"image": r["image"], "sketch": sketch_of[i]}
-                  for i, r in design["items"].items()},
-        "attention_checks": [
-            {"id": c["id"], "instruction": c["instruction"]} for c in design["attention_checks"]
-        ],
-        "slots": [s["sequence"] for s in design["participants"]],
-        "completion_code": design["completion_code"],
-    }

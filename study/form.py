@@ -1,6 +1,6 @@
 """The self-contained HTML rating form (inline CSS and JS; images relative to STUDY_DIR).
 
-The form embeds the blinded part of the design (:func:`study.design.public_design`).
+The form embeds the blinded part of the design (:func:`public_design`).
 Opened from a collector (``study serve``) it POSTs the responses to ``api/submit``;
 opened from ``file://`` or a static host without a collector it offers them as a
 CSV download. Participant, study and session ids are read from Prolific-style URL
@@ -17,14 +17,35 @@ from pathlib import Path
 
 from texsketch.io import write_text
 
-__all__ = ["render_form", "write_form"]
+__all__ = ["public_design", "render_form", "write_form"]
+
+
+def public_design(design: dict) -> dict:
+    """The part of a design the form needs, without method or sketch names (blinded)."""
+    sketch_of = {}
+    for rec in design["samples"]:
+        for iid in rec["items"].values():
+            sketch_of[iid] = rec["sketch"]
+    return {
+        "study_id": design["study_id"],
+        "title": design["title"],
+        "consent": design["consent"],
+        "instructions": design["instructions"],
+        "criteria": design["criteria"],
+        "scale_labels": design["scale_labels"],
+        "items": {i: {"image": r["image"], "sketch": sketch_of[i]}
+                  for i, r in design["items"].items()},
+        "attention_checks": [
+            {"id": c["id"], "instruction": c["instruction"]} for c in design["attention_checks"]
+        ],
+        "slots": [s["sequence"] for s in design["participants"]],
+        "completion_code": design["completion_code"],
+    }
 
 
 def render_form(design: dict) -> str:
     """The form's HTML for a design (a ``design.json`` dict)."""
     template = resources.files("study").joinpath("templates/form.html").read_text("utf-8")
-    from .design import public_design
-
     payload = json.dumps(public_design(design), separators=(",", ":"))
     # keep the JSON inert inside <script>: no "</script>" or "<!--" can close it
     payload = payload.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")

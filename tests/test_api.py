@@ -264,3 +264,44 @@ def test_every_settings_field_has_a_finite_range_or_is_not_numeric():
                     assert lo <= f.default <= hi, (cls.__name__, f.name)
             assert f.metadata.get("doc"), (cls.__name__, f.name)
         cls()  # the defaults are valid
+
+
+# --- code in its room ---------------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("module", "must_not_import"),
+    [
+        # §3.1 draws no colors and needs no later stage
+        ("texsketch.segmentation", ("texsketch.color", "texsketch.stylization",
+                                    "texsketch.compositing", "texsketch.viz")),
+        # the shader and the compositor share mask helpers, not the segmenter's privates
+        ("texsketch.stylization", ("texsketch.segmentation",)),
+        ("texsketch.compositing", ("texsketch.segmentation", "texsketch.stylization")),
+        # the two command lines do not import each other; the form does not need the design
+        ("study.cli", ("texsketch.cli",)),
+        ("study.form", ("study.design",)),
+        # test fixtures are not part of the library
+        ("texsketch.pipeline", ("texsketch.testing", "onnx", "onnxruntime", "openai")),
+    ],
+)
+def test_module_dependencies_point_one_way(module, must_not_import):
+    code = (f"import sys, {module}; "
+            f"print([m for m in {must_not_import!r} if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
+def test_import_texsketch_is_fast_and_loads_no_stage():
+    """``import texsketch`` stays lazy (budget 0.3 s, measured ~0.2 ms): the stages and
+    their dependencies (NumPy, SciPy, OpenCV) load with the first exported name used."""
+    code = ("import sys, time; t = time.perf_counter(); import texsketch; "
+            "dt = time.perf_counter() - t; "
+            "print(dt, [m for m in ('numpy', 'cv2', 'scipy', 'texsketch.pipeline') "
+            "if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    dt, loaded = out.stdout.split(" ", 1)
+    assert loaded.strip() == "[]"
+    assert float(dt) < 0.3

@@ -13,11 +13,11 @@ import numpy as np
 
 from ._checks import check_field
 from .errors import InputError
+from .masks import soft_masks
 from .memory import check_memory
-from .segmentation._postprocess import soft_masks
 from .styles import Style
 
-__all__ = ["composite", "soft_masks", "screen"]
+__all__ = ["composite", "screen"]
 
 
 def screen(a, b):

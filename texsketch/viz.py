@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .color import hsl_to_rgb
+from .errors import InputError
+
 __all__ = ["contact_sheet", "to_rgb8", "style_rows", "png_bytes", "field_image", "direction_image",
-           "swatches", "plan_records", "panel_grid", "pipeline_panels", "show"]
+           "swatches", "plan_records", "panel_grid", "pipeline_panels", "show",
+           "region_overlay"]
 
 
 def to_rgb8(image) -> np.ndarray:
@@ -153,7 +157,7 @@ def pipeline_panels(result) -> list[tuple[str, np.ndarray]]:
     inside = result.regions.labels > 0
     comp = lay.components
     out = [("input sketch", result.sketch),
-           (f"§3.1 regions ({len(result.regions)})", result.regions.overlay(result.sketch)),
+           (f"§3.1 regions ({len(result.regions)})", region_overlay(result.regions, result.sketch)),
            (f"§3.2 colour plan ({result.plan.method})", result.flat),
            ("§3.3 M_dist", field_image(f.dist, mask=inside)),
            ("§3.3 M_curv", field_image(f.curv, vmax=max(float(f.curv.max()), 1e-6),
@@ -183,3 +187,35 @@ def show(image, *, width: int | None = None):
         return image
     display(Image(data=png_bytes(image), width=width))
     return None
+
+
+def region_overlay(regions, sketch=None, *, alpha: float = 0.55, seed: int = 0) -> np.ndarray:
+    """An RGB ``(H, W, 3) uint8`` picture of a partition: each region in its own color
+    over the sketch, region outlines darkened.
+
+    Colors are distinct hues spaced by the golden angle (in region order), so the same
+    partition always gives the same picture; ``seed`` rotates the hues.
+
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((4, 6), np.int32); lab[:, 3:] = 1
+    >>> ov = region_overlay(Regions.from_labels(lab))
+    >>> ov.shape, ov[0, 0].tolist()
+    ((4, 6, 3), [255, 255, 255])
+    """
+    labels = regions.labels
+    h, w = labels.shape
+    if sketch is None:
+        base = np.ones((h, w), np.float32)
+    else:
+        base = np.asarray(sketch, np.float32)
+        if base.shape != (h, w):
+            raise InputError(f"sketch: shape {base.shape} does not match labels {(h, w)}")
+    lut = np.ones((int(labels.max()) + 1, 3), np.float32)
+    for k, r in enumerate(regions.regions):
+        hue = (seed * 47.0 + k * 137.50776) % 360.0
+        lut[r.id] = hsl_to_rgb(hue, 0.75, 0.55 if k % 2 else 0.65)
+    colors = lut[labels]
+    a = np.where(labels > 0, alpha, 0.0)[..., None]
+    out = base[..., None] * ((1 - a) + a * colors)
+    out[regions.boundaries(mode="inner")] *= 0.6
+    return np.clip(np.rint(out * 255), 0, 255).astype(np.uint8)

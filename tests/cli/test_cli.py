@@ -98,7 +98,7 @@ def test_segment_with_sam_back_end(tmp_path):
     """--segmenter sam end to end through onnxruntime, on the tiny SAM-shaped test models."""
     import onnx
 
-    from texsketch.segmentation import _sam_testing as tiny
+    from texsketch import testing as tiny
 
     sc = tiny.scene()
     onnx.save(tiny.make_encoder(), tmp_path / "enc.onnx")

@@ -1,4 +1,4 @@
-"""The Regions partition: metadata, adjacency, boundaries, overlay."""
+"""The Regions partition: metadata, adjacency, boundaries."""
 
 import numpy as np
 import pytest
@@ -56,14 +56,6 @@ def test_boundaries_inner_is_region_edge():
     assert np.array_equal(b, expected)
     with pytest.raises(InputError, match="mode"):
         Regions.from_labels(lab).boundaries(mode="sideways")
-
-
-def test_overlay_shape_and_paper():
-    r = Regions.from_labels(lab3())
-    ov = r.overlay(np.ones(lab3().shape, np.float32))
-    assert ov.shape == (10, 12, 3) and ov.dtype == np.uint8
-    assert (ov[4, 5] == 255).all()  # unassigned pixel stays paper
-    assert not (ov[2, 2] == 255).all()
 
 
 def test_smooth_labels_keeps_straight_edges_and_removes_spurs():

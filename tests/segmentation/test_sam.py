@@ -1,6 +1,6 @@
 """The SAM back end, run end to end through onnxruntime on tiny stand-in models.
 
-The models (``texsketch/segmentation/_sam_testing.py``) have the real export's names and shapes;
+The models (``texsketch/testing.py``) have the real export's names and shapes;
 the decoder's masks, IoUs and logit amplitudes are functions of the gray level under the
 prompt that the tests control, so each of SAM's filters is shown to keep or drop what it should.
 """
@@ -27,7 +27,7 @@ from texsketch.segmentation._sam import (  # noqa: E402
     load_sam_models,
     resolve_overlaps,
 )
-from texsketch.segmentation._sam_testing import (  # noqa: E402
+from texsketch.testing import (  # noqa: E402
     make_decoder,
     make_encoder,
     reference_mask,

@@ -65,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code (2 for user errors)."""
-    from ._common import dispatch
+    from .._dispatch import dispatch
 
     argv = list(sys.argv[1:] if argv is None else argv)
     return dispatch(build_parser(), argv, "texsketch")

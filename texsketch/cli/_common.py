@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
-__all__ = ["iter_inputs", "progress", "stem", "for_each_input", "dispatch", "IMAGE_EXTS"]
+__all__ = ["iter_inputs", "progress", "stem", "for_each_input", "IMAGE_EXTS"]
 
 
 IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
@@ -119,33 +119,3 @@ def for_each_input(inputs, command: str, work, *, out=None, outputs=None) -> int
         total = len(inputs) + len(problems)
         print(f"texsketch {command}: {failed} of {total} input(s) failed", file=sys.stderr)
     return 2 if failed else 0
-
-
-def dispatch(parser, argv, prog: str) -> int:
-    """Parse ``argv`` and run the chosen command; user errors → one line, exit code 2."""
-    import warnings
-
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
-
-    def show(message, category, filename, lineno, file=None, line=None):
-        # the message only: a user needs no Python source path and line number
-        print(f"{prog} {args.command}: warning: {message}", file=file or sys.stderr)
-
-    try:
-        with warnings.catch_warnings():
-            warnings.showwarning = show
-            return int(args.func(args) or 0)
-    except InputError as e:
-        print(f"{prog} {args.command}: error: {e}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # e.g. `texsketch colors x.png | head`
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0

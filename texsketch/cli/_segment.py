@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..segmentation import METHODS, SegmentSettings
+from ..viz import region_overlay
 
 S = argparse.SUPPRESS
 _S = SegmentSettings
@@ -66,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         sketch = load_sketch(path, **load_opts)
         regions = segment(sketch, **opts)
         labels = save_labels(out / f"{name}_labels.png", regions.labels)
-        save_image(out / f"{name}_overlay.png", regions.overlay(sketch))
+        save_image(out / f"{name}_overlay.png", region_overlay(regions, sketch))
         print(f"{path}: {len(regions)} regions -> {labels}, {out / name}_overlay.png")
 
     def outputs(name):

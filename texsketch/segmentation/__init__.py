@@ -14,9 +14,10 @@ import numpy as np
 
 from .._checks import check_choice, check_options, keyword_names
 from ..io import load_sketch
+from ..masks import smooth_labels
 from ..memory import check_memory
 from ._lineart import candidate_labels as _lineart_candidates
-from ._postprocess import finalize_labels, smooth_labels
+from ._postprocess import finalize_labels
 from ._preprocess import preprocess
 from ._regions import Region, Regions
 from ._settings import LineartSettings, PreprocessSettings, SegmentSettings

@@ -6,60 +6,15 @@ adjacency, and are subsequently smoothed to remove aliasing artifacts."
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 from scipy import ndimage as ndi
 
-from .._checks import check_number
-from ._settings import MAX_SMOOTH_SIGMA, SegmentSettings
+from ..masks import smooth_labels
+from ._settings import SegmentSettings
 
 _D = SegmentSettings
 
-__all__ = ["finalize_labels", "smooth_labels", "soft_masks"]
-
-
-def soft_masks(labels, *, sigma: float = 0.7):
-    """Yield ``(region_id, (ys, xs), mask)``: each region's anti-aliased mask in its
-    bounding box (padded by 3σ), a Gaussian-blurred indicator in [0, 1]."""
-    sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
-    labels = np.asarray(labels)
-    h, w = labels.shape
-    pad = int(np.ceil(3 * sigma)) + 1
-    for i, sl in enumerate(ndi.find_objects(labels), start=1):
-        if sl is None:
-            continue
-        ys = slice(max(sl[0].start - pad, 0), min(sl[0].stop + pad, h))
-        xs = slice(max(sl[1].start - pad, 0), min(sl[1].stop + pad, w))
-        m = (labels[ys, xs] == i).astype(np.float32)
-        if sigma > 0:
-            m = cv2.GaussianBlur(m, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)
-        yield i, (ys, xs), m
-
-
-def smooth_labels(labels: np.ndarray, *, sigma: float = _D.smooth_sigma) -> np.ndarray:
-    """Soft-majority smoothing of a label map.
-
-    Every label (background 0 included) is blurred as an indicator image with a
-    Gaussian of standard deviation ``sigma``; each pixel takes the label with the
-    largest blurred indicator. This removes staircase aliasing and one-pixel spurs
-    without moving straight boundaries. ``sigma=0`` returns a copy.
-
-    >>> lab = np.zeros((9, 9), np.int32); lab[2:7, 2:7] = 1; lab[1, 4] = 1  # a spur
-    >>> int(smooth_labels(lab, sigma=1.0)[1, 4]), int(smooth_labels(lab, sigma=1.0)[4, 4])
-    (0, 1)
-    """
-    labels = np.asarray(labels)
-    sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
-    if sigma == 0:
-        return labels.copy()
-    best = cv2.GaussianBlur((labels == 0).astype(np.float32), (0, 0), sigma,
-                            borderType=cv2.BORDER_REPLICATE)
-    out = np.zeros_like(labels)
-    for i, (ys, xs), soft in soft_masks(labels, sigma=sigma):
-        win = soft > best[ys, xs]
-        best[ys, xs][win] = soft[win]
-        out[ys, xs][win] = i
-    return out
+__all__ = ["finalize_labels"]
 
 
 def finalize_labels(

@@ -8,21 +8,9 @@ import numpy as np
 from scipy import ndimage as ndi
 
 from ..errors import InputError
+from ..masks import label_edges
 
-__all__ = ["Region", "Regions", "label_edges"]
-
-
-def label_edges(labels) -> np.ndarray:
-    """Pixels with a 4-neighbour of another label; the canvas edge counts as label 0.
-
-    >>> label_edges(np.array([[0, 1, 1], [0, 1, 1]])).astype(int).tolist()
-    [[1, 1, 1], [1, 1, 1]]
-    """
-    labels = np.asarray(labels)
-    lab = np.pad(labels, 1, mode="constant")
-    edge = (labels != lab[:-2, 1:-1]) | (labels != lab[2:, 1:-1])
-    edge |= (labels != lab[1:-1, :-2]) | (labels != lab[1:-1, 2:])
-    return edge
+__all__ = ["Region", "Regions"]
 
 
 @dataclass(frozen=True)
@@ -233,30 +221,3 @@ class Regions:
         nbrs = (lab[:-2, 1:-1], lab[2:, 1:-1], lab[1:-1, :-2], lab[1:-1, 2:])
         outer = np.logical_or.reduce([(n > 0) & (n != c) for n in nbrs])
         return outer if mode == "outer" else inner | outer
-
-    # pictures ---------------------------------------------------------------------------
-    def overlay(self, sketch=None, *, alpha: float = 0.55, seed: int = 0) -> np.ndarray:
-        """An RGB ``(H, W, 3) uint8`` picture: each region in its own color over the sketch.
-
-        Colors are distinct hues spaced by the golden angle (in region order), so the
-        same partition always gives the same picture.
-        """
-        from ..color._convert import hsl_to_rgb
-
-        h, w = self.labels.shape
-        if sketch is None:
-            base = np.ones((h, w), np.float32)
-        else:
-            base = np.asarray(sketch, np.float32)
-            if base.shape != (h, w):
-                raise InputError(f"sketch: shape {base.shape} does not match labels {(h, w)}")
-        lut = np.ones((int(self.labels.max()) + 1, 3), np.float32)
-        for k, r in enumerate(self.regions):
-            hue = (seed * 47.0 + k * 137.50776) % 360.0
-            lut[r.id] = hsl_to_rgb(hue, 0.75, 0.55 if k % 2 else 0.65)
-        colors = lut[self.labels]
-        a = np.where(self.labels > 0, alpha, 0.0)[..., None]
-        out = base[..., None] * ((1 - a) + a * colors)
-        edges = self.boundaries(mode="inner")
-        out[edges] *= 0.6
-        return np.clip(np.rint(out * 255), 0, 255).astype(np.uint8)

@@ -11,16 +11,14 @@ from dataclasses import dataclass
 
 from .._checks import Settings, check_number, setting
 from ..errors import InputError
+from ..masks import MAX_SMOOTH_SIGMA
 
 __all__ = ["PreprocessSettings", "LineartSettings", "SegmentSettings", "MAX_AREA",
            "MAX_SMOOTH_SIGMA"]
 
 #: Largest pixel count accepted for an area threshold (any image is smaller).
 MAX_AREA = 2**31 - 1
-#: Largest σ (px) of the soft-majority label smoothing and of the anti-aliased masks: the
-#: smoothing removes aliasing, a few pixels wide; every region is blurred in its bounding
-#: box padded by 3σ, so σ bounds the work per region.
-MAX_SMOOTH_SIGMA = 16.0
+
 
 
 @dataclass(frozen=True)

@@ -15,9 +15,8 @@ import numpy as np
 from .._checks import check_seed
 from ..color import hsl_to_rgb
 from ..errors import InputError
+from ..masks import label_edges, smooth_labels
 from ..memory import check_memory
-from ..segmentation._postprocess import smooth_labels
-from ..segmentation._regions import label_edges
 from ._hash import hash2, to_unit
 from ._noise import fbm, multi_gabor, simplex2
 from ._primitives import (

@@ -1,9 +1,10 @@
-"""Tiny stand-ins for exported SAM models, built with ``onnx.helper`` (tests and benchmarks).
+"""Test fixtures: tiny stand-ins for exported SAM models, built with ``onnx.helper``.
 
-Not part of the public API. Needs the ``onnx`` package (the ``sam`` extra), imported only when
-a model is built. Usable by any test that needs a working ``--segmenter sam`` without weights::
+For tests, benchmarks and examples that need a working ``segment(method="sam")`` /
+``--segmenter sam`` without model weights (the library never imports this module). Needs
+the ``onnx`` package (the ``sam`` extra), imported only when a model is built::
 
-    from texsketch.segmentation._sam_testing import make_decoder, make_encoder, scene
+    from texsketch.testing import make_decoder, make_encoder, scene
     sc = scene()
     enc, dec = make_encoder(), make_decoder(sc.shades)   # onnx.ModelProto; .SerializeToString()
 
@@ -33,6 +34,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from .errors import InputError
 
 MEAN0, STD0 = 123.675, 58.395
 MEAN = np.array([123.675, 116.28, 103.53], np.float32)
@@ -368,7 +371,8 @@ def _interp_matrix(n_in: int, n_out: int) -> np.ndarray:
 def reference_logits(cells: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """SAM's post-processing of (256, 256) logits for an image of ``shape`` (longest = 1024)."""
     h, w = shape
-    assert max(h, w) == 1024
+    if max(h, w) != 1024:
+        raise InputError(f"shape: the longer side must be 1024 (SAM's input), got {shape}")
     up = _interp_matrix(256, 1024) @ cells @ _interp_matrix(256, 1024).T
     return up[:h, :w]
 

@@ -1,0 +1,79 @@
+"""Mask helpers on label maps, shared by §3.1 segmentation, the §3.4 shader and §3.5.
+
+A label map is an ``(H, W)`` integer array, 0 = no region. These helpers belong to no
+single stage: the segmenter smooths its labels with :func:`smooth_labels`, the shader
+needs :func:`label_edges` (watercolor edge pooling) and :func:`smooth_labels` (warped
+masks), and compositing blends :func:`soft_masks`.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from scipy import ndimage as ndi
+
+from ._checks import check_number
+
+__all__ = ["label_edges", "soft_masks", "smooth_labels", "MAX_SMOOTH_SIGMA"]
+
+#: Largest σ (px) of the soft-majority label smoothing and of the anti-aliased masks: the
+#: smoothing removes aliasing, a few pixels wide; every region is blurred in its bounding
+#: box padded by 3σ, so σ bounds the work per region.
+MAX_SMOOTH_SIGMA = 16.0
+
+
+def label_edges(labels) -> np.ndarray:
+    """Pixels with a 4-neighbour of another label; the canvas edge counts as label 0.
+
+    >>> label_edges(np.array([[0, 1, 1], [0, 1, 1]])).astype(int).tolist()
+    [[1, 1, 1], [1, 1, 1]]
+    """
+    labels = np.asarray(labels)
+    lab = np.pad(labels, 1, mode="constant")
+    edge = (labels != lab[:-2, 1:-1]) | (labels != lab[2:, 1:-1])
+    edge |= (labels != lab[1:-1, :-2]) | (labels != lab[1:-1, 2:])
+    return edge
+
+
+def soft_masks(labels, *, sigma: float = 0.7):
+    """Yield ``(region_id, (ys, xs), mask)``: each region's anti-aliased mask in its
+    bounding box (padded by 3σ), a Gaussian-blurred indicator in [0, 1]."""
+    sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
+    labels = np.asarray(labels)
+    h, w = labels.shape
+    pad = int(np.ceil(3 * sigma)) + 1
+    for i, sl in enumerate(ndi.find_objects(labels), start=1):
+        if sl is None:
+            continue
+        ys = slice(max(sl[0].start - pad, 0), min(sl[0].stop + pad, h))
+        xs = slice(max(sl[1].start - pad, 0), min(sl[1].stop + pad, w))
+        m = (labels[ys, xs] == i).astype(np.float32)
+        if sigma > 0:
+            m = cv2.GaussianBlur(m, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)
+        yield i, (ys, xs), m
+
+
+def smooth_labels(labels: np.ndarray, *, sigma: float) -> np.ndarray:
+    """Soft-majority smoothing of a label map.
+
+    Every label (background 0 included) is blurred as an indicator image with a
+    Gaussian of standard deviation ``sigma``; each pixel takes the label with the
+    largest blurred indicator. This removes staircase aliasing and one-pixel spurs
+    without moving straight boundaries. ``sigma=0`` returns a copy.
+
+    >>> lab = np.zeros((9, 9), np.int32); lab[2:7, 2:7] = 1; lab[1, 4] = 1  # a spur
+    >>> int(smooth_labels(lab, sigma=1.0)[1, 4]), int(smooth_labels(lab, sigma=1.0)[4, 4])
+    (0, 1)
+    """
+    labels = np.asarray(labels)
+    sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
+    if sigma == 0:
+        return labels.copy()
+    best = cv2.GaussianBlur((labels == 0).astype(np.float32), (0, 0), sigma,
+                            borderType=cv2.BORDER_REPLICATE)
+    out = np.zeros_like(labels)
+    for i, (ys, xs), soft in soft_masks(labels, sigma=sigma):
+        win = soft > best[ys, xs]
+        best[ys, xs][win] = soft[win]
+        out[ys, xs][win] = i
+    return out
