@@ -1,5 +1,9 @@
 """Bundled sample sketches."""
 
+import hashlib
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -24,7 +28,12 @@ def test_deterministic_and_independent_copies():
     a[:] = 0
     b = samples.load("house_freehand")
     assert b.max() == 1.0
-    assert np.array_equal(b, samples._render(samples._house(), seed=11))
+    # drawing is deterministic: a fresh interpreter draws the same bytes
+    code = ("import hashlib; from texsketch import samples; "
+            "print(hashlib.sha256(samples.load('house_freehand').tobytes()).hexdigest())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True)
+    assert out.stdout.strip() == hashlib.sha256(b.tobytes()).hexdigest()
 
 
 def test_freehand_differs_from_clean():

@@ -14,11 +14,17 @@ from texsketch.color._heuristic import (
     SCHEMES,
     curated_palettes,
     make_palette,
-    processing_order,
     shape_iou,
 )
 from texsketch.errors import InputError
 from texsketch.segmentation import Regions
+
+
+def largest_first(labels):
+    """Region ids by decreasing pixel count, ties by the smaller id (counted here)."""
+    counts = np.bincount(np.asarray(labels).ravel())
+    ids = [i for i in range(1, len(counts)) if counts[i]]
+    return sorted(ids, key=lambda i: (-counts[i], i))
 
 
 def test_delta_e_matches_sharma_table():
@@ -153,7 +159,7 @@ def test_order_is_largest_first():
     plan = plan_colors(None, regions, seed=0)
     areas = [regions[c.region_id].area for c in plan]
     assert areas == sorted(areas, reverse=True)
-    assert [c.region_id for c in plan] == processing_order(regions)
+    assert [c.region_id for c in plan] == largest_first(regions.labels)
 
 
 @pytest.mark.parametrize(
@@ -290,7 +296,7 @@ def test_contrast_bound_property():
     def check(data, seed):
         regions = _random_partition(data)
         plan = plan_colors(None, regions, seed=seed)
-        assert [c.region_id for c in plan] == processing_order(regions)
+        assert [c.region_id for c in plan] == largest_first(regions.labels)
         _check_contrast(regions, plan, DELTA_E_MIN)
         assert plan.params["contrast_violations"] == []
 

@@ -20,15 +20,22 @@ pytestmark = pytest.mark.slow
 N = 1000
 
 
-def _region(n=N, p=0.95, alpha=0.001):
-    return binom.ppf(alpha / 2, n, p) / n, binom.isf(alpha / 2, n, p) / n
+#: The central 99.9 % region of Binomial(1000, 0.95) / 1000 (module docstring).
+LO, HI = 0.926, 0.971
 
 
-LO, HI = _region()
+def test_tolerance_is_the_central_99_9_percent_of_the_binomial():
+    """Exact binomial sums (math.comb, not scipy): at most 0.05 % of the mass lies below
+    LO and at most 0.05 % above HI, and the region is the narrowest such one."""
+    from math import comb
 
+    def pmf(k):
+        return comb(N, k) * 0.95**k * 0.05 ** (N - k)
 
-def test_region_is_what_the_docstring_says():
-    assert (LO, HI) == pytest.approx((0.926, 0.971), abs=1e-9)
+    lo, hi = round(LO * N), round(HI * N)
+    below, above = sum(pmf(k) for k in range(lo)), sum(pmf(k) for k in range(hi + 1, N + 1))
+    assert below <= 0.0005 and above <= 0.0005
+    assert below + pmf(lo) > 0.0005 and above + pmf(hi) > 0.0005
 
 
 def test_participant_bias_only():
