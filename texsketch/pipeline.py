@@ -5,12 +5,19 @@ from __future__ import annotations
 import platform
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from . import __version__
 from ._checks import check_choice, check_seed, keyword_names
-from .color import METHOD_OPTIONS, parse_colors_option, plan_colors
+from .color import (
+    METHOD_OPTIONS,
+    note_category_hint,
+    parse_colors_option,
+    plan_colors,
+    resolve_category,
+)
 from .compositing import composite
 from .errors import InputError
 from .geometry import describe
@@ -19,6 +26,7 @@ from .segmentation import segment
 from .segmentation._lineart import candidate_labels as lineart_options
 from .segmentation._sam import candidate_labels as sam_options
 from .segmentation._sam_amg import SamConfig
+from .seeds import derive_seed, input_key
 from .styles import Style, load_style
 from .stylization import stylize
 
@@ -103,6 +111,8 @@ def colorize(
     regions=None,
     plan=None,
     fields=None,
+    input_id: str | None = None,
+    per_input_seed: bool = True,
     **overrides,
 ) -> Result:
     """Colorize a line sketch: §3.1 segment → §3.2 colours → §3.3 fields → §3.4 shader → §3.5.
@@ -115,7 +125,9 @@ def colorize(
         A preset (``base``, ``cel``, ``watercolor``, ...) or a TOML file.
     seed : int
         One seed for everything random: colours, light direction, primitives, noise.
-        Same seed → byte-identical image.
+        Same seed → byte-identical image. Each input gets its own seed
+        ``derive_seed(seed, input_id)`` (:mod:`texsketch.seeds`), so one seed over a folder
+        gives every sketch its own palette and light; the provenance records it.
     segmenter : {"lineart", "sam"}
     colors : str or dict
         A ``plan_colors`` method (``"heuristic"``, ``"vlm"``, ``"palette"``, ``"user"``),
@@ -125,10 +137,19 @@ def colorize(
         Stylization back end.
     regions, plan, fields : optional
         Precomputed stage outputs to reuse (ablations: swap one stage, re-run the rest).
+    input_id : str, optional
+        The input's identity for its seed and its name hint: by default
+        :func:`~texsketch.seeds.input_key` of ``sketch`` (``"folder/stem"`` for a path,
+        a content hash for an array). Give the path's key when passing a loaded array.
+    per_input_seed : bool
+        ``False`` uses ``seed`` itself for this input (no derivation).
     **overrides
         Parameters of any stage by name: segmentation (``min_area``, ``radii``, ...),
         descriptors (``sigma``, ``gamma``, ``light_angle``, ``ring_radius``, ...), colours
         (``palette``, ``category``, ...) or style (``stroke_length``, ...).
+        ``category="auto"`` (the default for a path or a given ``input_id``) takes the
+        hint from the input's file stem and folder (:func:`texsketch.color.category_hint`)
+        for the heuristic planner; an explicit ``category`` wins, no match changes nothing.
 
     Returns
     -------
@@ -139,9 +160,15 @@ def colorize(
     seg_kw, desc_kw, sty_kw, col_kw = _split_overrides(overrides)
     st = load_style(style, **sty_kw)
     img = load_sketch(sketch)
-    # one user seed → independent stage seeds
+    named = input_id is not None or isinstance(sketch, str | Path)
+    if input_id is None:
+        input_id = input_key(sketch if isinstance(sketch, str | Path) else img)
+    elif not isinstance(input_id, str):
+        raise InputError(f"input_id: expected a string, got {input_id!r}")
+    # one user seed → this input's seed → independent stage seeds
+    input_seed = derive_seed(seed, input_id) if per_input_seed else seed
     s_color, s_light, s_shader = (
-        int(x) & 0x7FFFFFFF for x in np.random.SeedSequence(int(seed)).generate_state(3)
+        int(x) & 0x7FFFFFFF for x in np.random.SeedSequence(int(input_seed)).generate_state(3)
     )
     t = {}
     t0 = time.perf_counter()
@@ -159,7 +186,8 @@ def colorize(
         else:
             ckw = {"method": colors}
         ckw.update(col_kw)
-        plan = plan_colors(img, regions, seed=s_color, **ckw)
+        ckw, hint = resolve_category(ckw, input_id if named else None)
+        plan = note_category_hint(plan_colors(img, regions, seed=s_color, **ckw), hint)
     t["colors"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if fields is None:
@@ -180,6 +208,8 @@ def colorize(
         "numpy": np.__version__,
         "python": platform.python_version(),
         "seed": int(seed),
+        "input_id": input_id,
+        "input_seed": int(input_seed),
         "stage_seeds": {"colors": s_color, "light": s_light, "shader": s_shader},
         "segmenter": segmenter,
         "renderer": renderer,

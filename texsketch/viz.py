@@ -56,13 +56,15 @@ def style_rows(sketches, styles, *, seed: int = 0):
     """Colorize each sketch in each style: yields ``(name, sketch, {style: Result})``.
 
     ``sketches`` maps names to sketches (anything :func:`texsketch.colorize` accepts).
-    Sketch ``k`` uses seed ``seed + k`` so a sheet of many drawings does not repeat one
-    palette; a re-run with the same seed reproduces every image.
+    The name is the sketch's ``input_id``: each sketch gets its own seed derived from
+    ``(seed, name)`` (so a sheet of many drawings does not repeat one palette) and its
+    name hint; a re-run with the same seed reproduces every image.
     """
     from .pipeline import colorize
 
-    for k, (name, sketch) in enumerate(sketches.items()):
-        yield name, sketch, {st: colorize(sketch, style=st, seed=seed + k) for st in styles}
+    for name, sketch in sketches.items():
+        yield name, sketch, {st: colorize(sketch, style=st, seed=seed, input_id=name)
+                             for st in styles}
 
 
 # panels: one labelled picture per intermediate ------------------------------------------

@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..io import load_sketch
     from ..pipeline import colorize
+    from ..seeds import input_key
     from . import user_options
     from ._common import for_each_input
 
@@ -72,8 +73,9 @@ def run(args: argparse.Namespace) -> int:
         opts["style"] = load_style(opts["style"])
 
     def work(path, name):
+        # the input's seed and name hint come from its path, also when it is loaded here
         sketch = load_sketch(path, **load) if load else path
-        result = colorize(sketch, **opts)
+        result = colorize(sketch, input_id=input_key(path), **opts)
         save_result(result, out, name, intermediates=args.save_intermediates)
         print(f"{path} -> {out / name}.png ({len(result.regions)} regions, "
               f"{result.timings['total']:.2f} s)")

@@ -19,7 +19,9 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
         "scribble:IMAGE",
     )
     g.add_argument("--category", default=S, metavar="NAME",
-                   help="class name hint for the largest region, e.g. banana (heuristic)")
+                   help="class name hint for the largest region, e.g. banana (heuristic); "
+                   "default auto: a color word of the file name or its folder "
+                   "(strawberry_simple.png -> strawberry), none if no word is a color")
     g.add_argument("--scheme", default=S, metavar="NAME",
                    help="force a palette (heuristic): analogous, complementary, "
                    "split-complementary, triadic, tetradic, curated or curated:NAME")
@@ -47,6 +49,8 @@ def plan_kwargs(args: argparse.Namespace) -> dict:
              "base_url": "--vlm-url", "model": "--vlm-model", "timeout": "--vlm-timeout",
              "cache_dir": "--vlm-cache"}
     for name, value in user_options(args, PLAN_OPTIONS).items():
+        if name == "category" and value == "auto" and name not in allowed:
+            continue  # auto means "a hint if the planner takes one"
         if name not in allowed:
             raise InputError(f"{flags[name]}: not used by --colors {args.colors}")
         kw[name] = value
@@ -159,7 +163,11 @@ def run(args: argparse.Namespace) -> int:
     if len(regions) == 0:
         print(f"texsketch colors: {args.input}: no closed region", file=sys.stderr)
         return 1
-    plan = plan_colors(sketch, regions, **kw)
+    from ..color import note_category_hint, resolve_category
+    from ..seeds import input_key
+
+    kw, hint = resolve_category(kw, input_key(args.input))
+    plan = note_category_hint(plan_colors(sketch, regions, **kw), hint)
     if args.json_out == "-":
         print(plan.to_json())
         return 0

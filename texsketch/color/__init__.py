@@ -9,6 +9,8 @@ See ``docs/color.md``.
 from ._api import METHOD_OPTIONS, METHODS, parse_colors_option, plan_colors
 from ._convert import hex_to_rgb, hsl_to_rgb, rgb_to_hex, rgb_to_hsl
 from ._heuristic import DELTA_E_MIN, SCHEMES
+from ._hint import AUTO, note_category_hint, resolve_category
+from ._lexicon import category_hint
 from ._plan import SOURCES, ColorPlan, RegionColor
 from ._table import format_plan
 
@@ -21,6 +23,9 @@ __all__ = [
     "RegionColor",
     "SOURCES",
     "format_plan",
+    "category_hint",
+    "resolve_category",
+    "note_category_hint",
     "DELTA_E_MIN",
     "SCHEMES",
     "hsl_to_rgb",

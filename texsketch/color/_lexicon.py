@@ -14,7 +14,7 @@ import re
 from functools import lru_cache
 from importlib import resources
 
-__all__ = ["lexicon", "lookup_category", "normalize_category"]
+__all__ = ["lexicon", "lookup_category", "normalize_category", "category_hint"]
 
 
 @lru_cache(maxsize=1)
@@ -67,3 +67,44 @@ def lookup_category(category: str) -> list[tuple[str, str]]:
             found.sort(key=lambda nc: (nc[0] != w, nc[0]))
             return found
     return []
+
+
+def _exact(word: str) -> str | None:
+    """``word`` (or its singular) when it is itself a color name of the lexicon."""
+    names = lexicon()
+    tries = [word]
+    if word.endswith("ies"):
+        tries.append(word[:-3] + "y")
+    if word.endswith("es"):
+        tries.append(word[:-2])
+    if word.endswith("s"):
+        tries.append(word[:-1])
+    return next((w for w in tries if w in names), None)
+
+
+def category_hint(key: str) -> tuple[str | None, str]:
+    """A category word from an input's name: its file stem first, then its folder.
+
+    ``key`` is ``"folder/stem"`` (:func:`texsketch.seeds.input_key` of a path). The stem's
+    and then the folder's words (split at ``_``, ``-``, spaces and digits), longest
+    phrase first, are looked up as whole color names of the lexicon, so
+    ``strawberry_simple`` gives ``strawberry`` and ``soft_drink`` nothing (``soft`` is only
+    part of ``soft blue``). Returns ``(category, where it came from)``, or
+    ``(None, "")`` when no word is a color name.
+
+    >>> category_hint("fruit/strawberry_simple")
+    ('strawberry', "file name 'strawberry_simple'")
+    >>> category_hint("lemon/12")
+    ('lemon', "folder 'lemon'")
+    >>> category_hint("sketches/soft_drink")
+    (None, '')
+    """
+    folder, _, stem = str(key).rpartition("/")
+    for part, where in ((stem, "file name"), (folder, "folder")):
+        words = [w for w in re.split(r"[^a-z]+", part.lower()) if w]
+        for n in range(len(words), 0, -1):
+            for i in range(len(words) - n + 1):
+                found = _exact(" ".join(words[i : i + n]))
+                if found:
+                    return found, f"{where} {part!r}"
+    return None, ""
