@@ -27,6 +27,9 @@ def test_table1_is_the_reference():
     for m, row in TABLE1.items():
         assert [means[m][c] for c in criterion_keys()] == row
     assert "Table 1" in ref["citation"] and "tab:comparison" in ref["citation"]
+    # the paper by name, never a file on some machine
+    assert "TexSketch: Bringing Texture-Aware Colorization to Sketches" in ref["citation"]
+    assert "/" not in ref["citation"] and ".tex" not in ref["citation"]
 
 
 def test_bar_chart_kept_with_bounds():

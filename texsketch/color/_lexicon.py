@@ -87,15 +87,18 @@ def category_hint(key: str) -> tuple[str | None, str]:
 
     ``key`` is ``"folder/stem"`` (:func:`texsketch.seeds.input_key` of a path). The stem's
     and then the folder's words (split at ``_``, ``-``, spaces and digits), longest
-    phrase first, are looked up as whole color names of the lexicon, so
-    ``strawberry_simple`` gives ``strawberry`` and ``soft_drink`` nothing (``soft`` is only
-    part of ``soft blue``). Returns ``(category, where it came from)``, or
+    phrase first and, among equally long ones, the last first (the head noun of an English
+    compound), are looked up as whole color names of the lexicon, so
+    ``strawberry_simple`` gives ``strawberry``, ``ice_cream_cone`` ``cream`` (not ``ice``)
+    and ``soft_drink`` nothing (``soft`` is only part of ``soft blue``). Returns ``(category, where it came from)``, or
     ``(None, "")`` when no word is a color name.
 
     >>> category_hint("fruit/strawberry_simple")
     ('strawberry', "file name 'strawberry_simple'")
     >>> category_hint("lemon/12")
     ('lemon', "folder 'lemon'")
+    >>> category_hint("food/ice_cream_cone")[0]
+    'cream'
     >>> category_hint("sketches/soft_drink")
     (None, '')
     """
@@ -103,7 +106,7 @@ def category_hint(key: str) -> tuple[str | None, str]:
     for part, where in ((stem, "file name"), (folder, "folder")):
         words = [w for w in re.split(r"[^a-z]+", part.lower()) if w]
         for n in range(len(words), 0, -1):
-            for i in range(len(words) - n + 1):
+            for i in reversed(range(len(words) - n + 1)):  # the head noun comes last
                 found = _exact(" ".join(words[i : i + n]))
                 if found:
                     return found, f"{where} {part!r}"
