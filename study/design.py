@@ -23,6 +23,7 @@ from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 from texsketch.io import write_text
 
+from .form import public_design, write_form
 from .reference import CRITERIA, SCALE_LABELS
 
 __all__ = ["williams_square", "pair_outputs", "design_study", "load_design", "public_design"]
@@ -283,8 +284,6 @@ def design_study(
         "completion_code": _token(name_rng, 8).upper(),
     }
     write_text(out / DESIGN_FILE, json.dumps(design, indent=1))
-    from .form import write_form
-
     write_form(design, out / FORM_FILE)
     return design
 
@@ -301,6 +300,7 @@ def load_design(study_dir) -> dict:
     if design.get("format") != "texsketch-study/1":
         raise InputError(f"STUDY_DIR: {path} is not a texsketch study design")
     return design
+<<<<<<< HEAD
 
 
 def public_design(design: dict) -> dict:
@@ -325,3 +325,5 @@ def public_design(design: dict) -> dict:
         "slots": [s["sequence"] for s in design["participants"]],
         # no completion_code: the collector hands it out after an accepted submission
     }
+=======
+>>>>>>> main
