@@ -300,30 +300,3 @@ def load_design(study_dir) -> dict:
     if design.get("format") != "texsketch-study/1":
         raise InputError(f"STUDY_DIR: {path} is not a texsketch study design")
     return design
-<<<<<<< HEAD
-
-
-def public_design(design: dict) -> dict:
-    """The part of a design the form needs, without method or sketch names (blinded)
-    and without the completion code (``study.collect`` returns it on submission)."""
-    sketch_of = {}
-    for rec in design["samples"]:
-        for iid in rec["items"].values():
-            sketch_of[iid] = rec["sketch"]
-    return {
-        "study_id": design["study_id"],
-        "title": design["title"],
-        "consent": design["consent"],
-        "instructions": design["instructions"],
-        "criteria": design["criteria"],
-        "scale_labels": design["scale_labels"],
-        "items": {i: {"image": r["image"], "sketch": sketch_of[i]}
-                  for i, r in design["items"].items()},
-        "attention_checks": [
-            {"id": c["id"], "instruction": c["instruction"]} for c in design["attention_checks"]
-        ],
-        "slots": [s["sequence"] for s in design["participants"]],
-        # no completion_code: the collector hands it out after an accepted submission
-    }
-=======
->>>>>>> main

@@ -22,7 +22,8 @@ __all__ = ["public_design", "render_form", "write_form"]
 
 
 def public_design(design: dict) -> dict:
-    """The part of a design the form needs, without method or sketch names (blinded)."""
+    """The part of a design the form needs, without method or sketch names (blinded)
+    and without the completion code (``study.collect`` returns it on submission)."""
     sketch_of = {}
     for rec in design["samples"]:
         for iid in rec["items"].values():
@@ -40,7 +41,7 @@ def public_design(design: dict) -> dict:
             {"id": c["id"], "instruction": c["instruction"]} for c in design["attention_checks"]
         ],
         "slots": [s["sequence"] for s in design["participants"]],
-        "completion_code": design["completion_code"],
+        # no completion_code: the collector hands it out after an accepted submission
     }
 
 

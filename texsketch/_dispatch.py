@@ -2,7 +2,8 @@
 
 Shared by ``texsketch`` and ``python -m study`` (neither command-line package imports
 the other's): a user mistake (:class:`~texsketch.errors.InputError`) is one line and
-exit code 2, warnings print their message only (control characters escaped), Ctrl-C is 130, a closed pipe is quiet.
+exit code 2, warnings print their message only (control characters
+escaped), Ctrl-C is 130, a closed pipe is quiet.
 """
 
 from __future__ import annotations
