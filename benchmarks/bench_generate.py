@@ -22,6 +22,7 @@ Run: ``PYTHONPATH=. python benchmarks/bench_generate.py [--variants 4] [--long 5
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import tempfile
@@ -74,7 +75,7 @@ def run(client, src, out, *, variants, size, sample_memory=False):
         th.start()
     t = time.perf_counter()
     s = generate([src], out, styles=STYLES, variants=variants, size=size, style_jitter=1.0,
-                 client=client, progress=False)
+                 client=client, progress=False, log=lambda msg: None)
     wall = time.perf_counter() - t
     stop.set()
     if sample_memory:
@@ -89,6 +90,8 @@ def main() -> None:
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--variants", type=int, default=4, help="variants per style (default 4)")
     ap.add_argument("--long", type=int, default=500, help="outputs of the memory run")
+    ap.add_argument("--only", choices=("speed", "memory"), default=None,
+                    help="run one half (the whole script takes ~10 min on an idle 2-core box)")
     args = ap.parse_args()
     from texsketch import samples
     from texsketch.dataset import open_client
@@ -103,7 +106,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         src = write_samples(tmp / "in", args.size)
-        for n in (1, 2):
+        for n in (1, 2) if args.only != "memory" else ():
             with open_client(workers=n) as client:
                 run(client, src, tmp / f"warm{n}", variants=1, size=args.size)  # imports, caches
                 wall, outs, cpu, _ = run(client, src, tmp / f"run{n}", variants=args.variants,
@@ -111,15 +114,24 @@ def main() -> None:
             results[n] = (wall, outs, cpu)
             print(f"  {n} worker{'s' if n > 1 else ' '}: {outs} outputs in {wall:6.1f} s = "
                   f"{outs / wall:5.2f} outputs/s; worker CPU {cpu / outs:.3f} s/output")
-        speedup = (results[2][1] / results[2][0]) / (results[1][1] / results[1][0])
-        print(f"  speed-up 2 vs 1 workers: {speedup:.2f}x (target >= 1.8x)")
+        if args.only != "memory":
+            speedup = (results[2][1] / results[2][0]) / (results[1][1] / results[1][0])
+            cpu_ratio = (results[1][2] / results[1][1]) / (results[2][2] / results[2][1])
+            print(f"  speed-up 2 vs 1 workers: {speedup:.2f}x wall clock (target >= 1.8x)")
+            print(f"  CPU per output, 1 worker / 2 workers: {cpu_ratio:.2f} -> "
+                  f"{2 * cpu_ratio:.2f}x with two free cores (what the wall-clock figure "
+                  "tends to when the machine is otherwise idle)")
 
         long_variants = max(1, math.ceil(args.long / (n_inputs * 3)))
-        with open_client(workers=2) as client:
-            wall, outs, _, mem = run(client, src, tmp / "long", variants=long_variants,
-                                     size=args.size, sample_memory=True)
-        print(f"memory, 2 workers, {outs} outputs in {wall:.1f} s ({len(mem)} samples):")
-        if mem:
+        if args.only == "speed":
+            long_variants = 0
+        with open_client(workers=2) if long_variants else contextlib.nullcontext() as client:
+            if long_variants:
+                wall, outs, _, mem = run(client, src, tmp / "long", variants=long_variants,
+                                         size=args.size, sample_memory=True)
+                print(f"memory, 2 workers, {outs} outputs in {wall:.1f} s "
+                      f"({len(mem)} samples):")
+        if long_variants and mem:
             half = mem[-1][0] / 2
             workers = sorted(mem[-1][1])
             for i, w in enumerate(workers):
@@ -130,12 +142,15 @@ def main() -> None:
                 print(f"  worker {i}: peak RSS {a:7.1f} MiB in the first half, {b:7.1f} MiB "
                       f"in the second ({b - a:+.1f} MiB)")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    if args.only == "memory":
+        return
     cpu_per_output = results[1][2] / results[1][1]
-    efficiency = min(1.0, speedup / 2)
-    hours = TU_BERLIN * 12 * cpu_per_output / (32 * efficiency) / 3600
-    print(f"TU-Berlin ({TU_BERLIN} sketches) x 3 styles x 4 variants at {args.size}² on one "
-          f"32-core node: {TU_BERLIN * 12} outputs x {cpu_per_output:.3f} CPU s / (32 workers x "
-          f"{efficiency:.2f} efficiency) = {hours:.1f} h")
+    for label, efficiency in (("measured wall-clock", min(1.0, speedup / 2)),
+                              ("CPU-bound", min(1.0, cpu_ratio))):
+        hours = TU_BERLIN * 12 * cpu_per_output / (32 * efficiency) / 3600
+        print(f"TU-Berlin ({TU_BERLIN} sketches) x 3 styles x 4 variants at {args.size}² on one "
+              f"32-core node ({label} efficiency {efficiency:.2f}): {TU_BERLIN * 12} outputs x "
+              f"{cpu_per_output:.3f} CPU s / (32 workers x {efficiency:.2f}) = {hours:.1f} h")
 
 
 if __name__ == "__main__":

@@ -11,10 +11,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError
+from ..io import write_text
+from ._card import CardStats, write_card
 from ._cluster import open_client
 from ._inputs import Input, discover
-from ._manifest import require
-from ._task import run_task
+from ._jitter import jitter_style
+from ._manifest import merge_parts, require
+from ._task import part_path, run_task
+from ._webdataset import ShardWriter
 
 __all__ = ["generate", "Summary", "FORMATS", "MANAGED"]
 
@@ -210,9 +214,6 @@ def generate(
     from .. import __version__
     from ..color import METHOD_OPTIONS
     from ..pipeline import plan_options
-    from ._card import CardStats, write_card
-    from ._manifest import merge_parts
-    from ._webdataset import ShardWriter
 
     require("distributed")
     require("pyarrow")
@@ -228,8 +229,6 @@ def generate(
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise InputError(f"seed: expected a non-negative integer, got {seed!r}")
     style_list = _style_list(styles)
-    from ._jitter import jitter_style
-
     jitter_style(style_list[0][1], 0, style_jitter)  # validates the amount
     ckw = plan_options(colors)
     method = ckw.get("method", "heuristic")
@@ -292,9 +291,6 @@ def generate(
             bar.update(made)
     bar.close()
     failures.sort(key=lambda f: f["id"])
-    from ..io import write_text
-    from ._task import part_path
-
     write_text(out / "failures.jsonl",
                "".join(json.dumps({k: v for k, v in f.items() if k != "status"},
                                   sort_keys=True) + "\n" for f in failures))
