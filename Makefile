@@ -1,6 +1,7 @@
 # texsketch — set-up, demo and tests on a fresh machine with Python 3.11.
 #   make demo   create .venv, install, colorize the bundled samples into out/demo/
 #   make test   create/update .venv, install everything the tests need, run the whole suite
+#   make test-fast  the suite without the tests marked slow
 #   make blender  create .venv-blender (bpy 5.0.1 + numpy<2) for the Blender renderer
 PYTHON ?= python3.11
 VENV   ?= .venv
@@ -9,7 +10,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out/demo
 PYTEST_ARGS ?=
 
-.PHONY: demo test venv install browser blender lint bench figures clean
+.PHONY: demo test test-fast venv install browser blender lint bench figures clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -42,10 +43,16 @@ $(BLENDER_STAMP):
 
 blender: $(BLENDER_STAMP)
 
+# Paths (tests, texsketch, study, README.md) and --doctest-modules come from pyproject.
 test: $(STAMP) browser $(BLENDER_STAMP)
-	TEXSKETCH_REQUIRE_BROWSER=1 TEXSKETCH_REQUIRE_BLENDER=1 $(BIN)/python -m pytest tests texsketch study --doctest-modules $(PYTEST_ARGS)
+	TEXSKETCH_REQUIRE_BROWSER=1 TEXSKETCH_REQUIRE_BLENDER=1 $(BIN)/python -m pytest $(PYTEST_ARGS)
 	@if ls notebooks/*.ipynb >/dev/null 2>&1; then \
 	  $(BIN)/python -m pytest --nbval-lax -p no:cacheprovider notebooks; fi
+
+# The suite without the tests marked slow (study simulations, browser, subprocess and
+# end-to-end runs): the edit-test loop. Paths, doctests and README come from pyproject.
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow" $(PYTEST_ARGS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check texsketch study tests benchmarks
