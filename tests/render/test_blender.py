@@ -221,3 +221,34 @@ def test_colorize_with_blender_renderer(worker, monkeypatch):
     assert a.provenance["renderer"] == "blender"
     d = np.abs(a.image.astype(int) - b.image.astype(int))
     assert d.max() <= 2
+
+
+def test_exported_blend_renders_the_same_image(worker, tmp_path):
+    """python -m texsketch.render's .blend, opened and rendered by a fresh bpy process."""
+    from texsketch import colorize
+    from texsketch.bench import scaled_sample
+    from texsketch.render import export_blend
+
+    cmd = blender_command()
+    if not cmd[-1].endswith("_worker.py"):
+        pytest.skip("TEXSKETCH_BLENDER: the check runs with .venv-blender's bpy")
+    r = colorize(scaled_sample("cat_face", 96), style="base", seed=1)
+    blend = export_blend(r.regions, r.plan, r.fields, tmp_path / "scene", r.style, seed=4,
+                         worker=worker)
+    script = tmp_path / "open.py"
+    out = tmp_path / "render.npy"
+    script.write_text(
+        "import os, sys, bpy, numpy as np\n"
+        "sys.path.append(os.path.join(bpy.utils.resource_path('LOCAL'), 'python', 'lib',\n"
+        "    'python3.11', 'site-packages'))\n"
+        "import OpenImageIO as oiio\n"
+        f"bpy.ops.wm.open_mainfile(filepath={str(blend)!r})\n"
+        f"bpy.context.scene.render.filepath = {str(tmp_path / 'r.exr')!r}\n"
+        "bpy.ops.render.render(write_still=True)\n"
+        f"i = oiio.ImageInput.open({str(tmp_path / 'r.exr')!r})\n"
+        f"np.save({str(out)!r}, np.asarray(i.read_image('float'))[..., :3])\n"
+        "os._exit(0)\n")
+    p = subprocess.run([cmd[0], str(script)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    ref = stylize(r.regions, r.plan, r.fields, r.style, seed=4)
+    assert compare_images(np.load(out), ref.rgb)["ok"]
