@@ -108,6 +108,7 @@ class BlenderWorker:
         self._compiled: dict = {}
         self._count = 0
         self._log = None
+        self._lock = threading.RLock()  # one request at a time (threads may share a worker)
 
     # process management -------------------------------------------------------------------
     def start(self) -> None:
@@ -166,6 +167,10 @@ class BlenderWorker:
 
     def request(self, what: str, timeout: float | None = None, **msg) -> dict:
         """Send one request; the answer dict (``ok`` true) or a :class:`BlenderError`."""
+        with self._lock:
+            return self._request(what, timeout, msg)
+
+    def _request(self, what, timeout, msg) -> dict:
         self.start()
         try:
             self.proc.stdin.write(json.dumps(msg) + "\n")
@@ -208,6 +213,10 @@ class BlenderWorker:
     # shaders and images -------------------------------------------------------------------
     def compile(self, source, what: str | None = None) -> Path:
         """Compile an ``.osl`` file (with Blender's OSL compiler) to a cached ``.oso``."""
+        with self._lock:
+            return self._compile(source, what)
+
+    def _compile(self, source, what):
         source = Path(source).resolve()
         stamp = (source.stat().st_mtime_ns, *(p.stat().st_mtime_ns
                                                for p in sorted(source.parent.glob("lib/*.h"))))
@@ -226,6 +235,10 @@ class BlenderWorker:
 
         ``textures`` maps string parameters to arrays ((H, W) or (H, W, C) float).
         """
+        with self._lock:
+            return self._render(shader, width, height, params, textures, name)
+
+    def _render(self, shader, width, height, params, textures, name):
         oso = (self.compile(shader, f"{name} ({Path(shader).name})")
                if str(shader).endswith(".osl") else Path(shader))
         self._count += 1
@@ -272,7 +285,8 @@ def render_layers(regions, plan, fields, style="base", *, seed: int = 0, worker=
                   name: str = "image"):
     """§3.4 with the OSL shader in Blender: the :class:`~texsketch.stylization.Layers`
     that :func:`texsketch.stylization.stylize` returns, ``rgb`` rendered by Cycles
-    (``components`` stay empty: the shader returns only the colour)."""
+    (``hsl`` converted back from it; ``components`` stay empty: the shader returns only
+    the colour)."""
     from ..styles import load_style
     from ..stylization import Layers, prepare
 
@@ -289,9 +303,11 @@ def render_layers(regions, plan, fields, style="base", *, seed: int = 0, worker=
     if rgb.shape != (h, w, 3) or not np.isfinite(rgb).all():
         raise BlenderError(f"{name}: Blender returned an image of shape {rgb.shape} "
                            "or with non-finite values")
+    from ..color import rgb_to_hsl
+
     rgb = np.clip(rgb, 0.0, 1.0).astype(np.float32)
-    return Layers(rgb=rgb, labels=inputs.labels, hsl=(inputs.hue, None, None),
-                  components={}, seeds=inputs.seeds)
+    hsl = tuple(np.asarray(c, np.float32) for c in rgb_to_hsl(rgb))
+    return Layers(rgb=rgb, labels=inputs.labels, hsl=hsl, components={}, seeds=inputs.seeds)
 
 
 def export_blend(regions, plan, fields, folder, style="base", *, seed: int = 0, worker=None):
