@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import json
 import shutil
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
 
+from texsketch._checks import Settings, check_seed, setting
 from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 from texsketch.io import write_text
@@ -26,7 +28,8 @@ from texsketch.io import write_text
 from .form import public_design, write_form
 from .reference import CRITERIA, SCALE_LABELS
 
-__all__ = ["williams_square", "pair_outputs", "design_study", "load_design", "public_design"]
+__all__ = ["williams_square", "pair_outputs", "design_study", "load_design", "public_design",
+           "StudySettings"]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".gif")
 DESIGN_FILE = "design.json"
@@ -140,16 +143,37 @@ def _token(rng, n=12):
     return "".join(rng.choice(list("abcdefghijkmnpqrstuvwxyz23456789"), size=n))
 
 
+@dataclass(frozen=True)
+class StudySettings(Settings):
+    """The numbers of a study design, with their valid ranges (§4: 40 participants, 15
+    sketches)."""
+
+    where = "design_study"
+
+    samples: int = setting(STUDY_SAMPLES, 1, 1000, "sketches rated by every participant")
+    participants: int = setting(STUDY_PARTICIPANTS, 1, 100000, "participant slots")
+    attention_checks: int = setting(2, 0, 10, "instructed-response items per participant")
+    title: str = setting("Rating colored sketches", doc="title shown on the form")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not isinstance(self.title, str) or not 0 < len(self.title) <= 200:
+            raise InputError(f"title: expected 1 to 200 characters, got {self.title!r}")
+
+
+_D = StudySettings
+
+
 def design_study(
     methods,
     *,
     sketches,
     out_dir,
-    samples=STUDY_SAMPLES,
-    participants=STUDY_PARTICIPANTS,
+    samples=_D.samples,
+    participants=_D.participants,
     seed=0,
-    attention_checks=2,
-    title="Rating colored sketches",
+    attention_checks=_D.attention_checks,
+    title=_D.title,
 ):
     """Design a rating study and write ``design.json``, ``images/`` and ``index.html``.
 
@@ -179,20 +203,18 @@ def design_study(
     design : dict
         The design as written to ``design.json``.
     """
-    samples, participants = int(samples), int(participants)
-    if samples < 1:
-        raise InputError(f"--samples must be >= 1, got {samples}")
-    if participants < 1:
-        raise InputError(f"--participants must be >= 1, got {participants}")
-    if not 0 <= int(attention_checks) <= 10:
-        raise InputError(f"--attention-checks must be in 0..10, got {attention_checks}")
+    cfg = StudySettings(samples=samples, participants=participants,
+                        attention_checks=attention_checks, title=title)
+    samples, participants, attention_checks = cfg.samples, cfg.participants, cfg.attention_checks
+    seed = check_seed(seed)
     out = Path(out_dir)
     if out.exists() and any(out.iterdir()):
         raise InputError(f"-o: {out} exists and is not empty")
     pairs = pair_outputs(sketches, methods)
     if len(pairs) < samples:
         raise InputError(
-            f"--samples {samples}: only {len(pairs)} sketches have an output from every method"
+            f"samples: {samples} requested, but only {len(pairs)} sketches have an output "
+            "from every method"
         )
     ss = np.random.SeedSequence(int(seed))
     sel_ss, name_ss, order_ss, check_ss = ss.spawn(4)
@@ -261,7 +283,7 @@ def design_study(
     design = {
         "format": "texsketch-study/1",
         "study_id": study_id,
-        "title": str(title),
+        "title": cfg.title,
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "seed": int(seed),
         "methods": method_names,

@@ -305,3 +305,12 @@ def test_import_texsketch_is_fast_and_loads_no_stage():
     dt, loaded = out.stdout.split(" ", 1)
     assert loaded.strip() == "[]"
     assert float(dt) < 0.3
+
+
+def test_stage_outputs_are_read_only():
+    r = texsketch.colorize(SQUARE, seed=1)
+    arrays = [r.image, r.sketch, r.regions.labels, r.fields.dist, r.fields.nearest,
+              r.layers.rgb, r.layers.labels, *r.layers.hsl, *r.layers.components.values()]
+    for a in arrays:
+        with pytest.raises(ValueError, match="read-only"):
+            a[(0,) * a.ndim] = 0

@@ -46,6 +46,7 @@ __all__ = [
     "setting",
     "Settings",
     "MAX_SEED",
+    "read_only",
 ]
 
 #: Seeds are non-negative integers below 2**63 (what every ``SeedSequence`` consumer and
@@ -55,6 +56,26 @@ MAX_SEED = 2**63 - 1
 
 def _bound(x: float) -> str:
     return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def read_only(value: Any) -> Any:
+    """Make the NumPy arrays in ``value`` (an array, or a tuple/list/dict of them)
+    read-only, in place; returns ``value``. Result objects are frozen dataclasses: their
+    arrays are read-only too, so a caller cannot change a stage's output by accident.
+
+    >>> import numpy as np
+    >>> read_only({"a": np.zeros(2)})["a"].flags.writeable
+    False
+    """
+    if isinstance(value, dict):
+        for v in value.values():
+            read_only(v)
+    elif isinstance(value, tuple | list):
+        for v in value:
+            read_only(v)
+    elif hasattr(value, "setflags") and hasattr(value, "flags"):
+        value.setflags(write=False)
+    return value
 
 
 def check_seed(seed: Any, name: str = "seed") -> int:

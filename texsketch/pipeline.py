@@ -6,23 +6,24 @@ import os
 import platform
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from . import __version__
-from ._checks import check_choice, check_seed, keyword_names
-from .color import METHOD_OPTIONS, parse_colors_option, plan_colors
+from ._checks import check_choice, check_seed, keyword_names, read_only
+from .color import METHOD_OPTIONS, ColorPlan, parse_colors_option, plan_colors
 from .compositing import composite
 from .errors import InputError
-from .geometry import describe
+from .geometry import Fields, describe
 from .io import load_sketch
 from .render import blender_command, render_layers
-from .segmentation import segment
+from .segmentation import Regions, segment
 from .segmentation._lineart import candidate_labels as lineart_options
 from .segmentation._sam import candidate_labels as sam_options
 from .segmentation._sam_amg import SamConfig
 from .styles import Style, load_style
-from .stylization import stylize
+from .stylization import Layers, stylize
 
 __all__ = ["colorize", "Result", "RENDERERS"]
 
@@ -57,14 +58,17 @@ class Result:
 
     image: np.ndarray
     sketch: np.ndarray
-    regions: object
-    plan: object
-    fields: object
-    layers: object
-    style: object
+    regions: Regions
+    plan: ColorPlan
+    fields: Fields
+    layers: Layers
+    style: Style
     seed: int
-    timings: dict = field(default_factory=dict)
-    provenance: dict = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        read_only([self.image, self.sketch])
 
     @property
     def flat(self) -> np.ndarray:

@@ -126,10 +126,13 @@ def test_consent_and_criteria_definitions(tmp_path, image_dirs):
 @pytest.mark.parametrize(
     ("kw", "match"),
     [
-        ({"samples": 9}, "only 5 sketches"),
-        ({"samples": 0}, "--samples"),
-        ({"participants": 0}, "--participants"),
-        ({"attention_checks": -1}, "--attention-checks"),
+        ({"samples": 9}, r"^samples: 9 requested, but only 5 sketches"),
+        ({"samples": 0}, r"^samples: must be in \[1, 1000\], got 0"),
+        ({"samples": 2.5}, r"^samples: expected an integer, got 2.5"),
+        ({"participants": 0}, r"^participants: must be in \[1, 100000\], got 0"),
+        ({"attention_checks": -1}, r"^attention_checks: must be in \[0, 10\], got -1"),
+        ({"seed": -1}, r"^seed: expected a non-negative integer, got -1"),
+        ({"title": ""}, r"^title: expected 1 to 200 characters"),
     ],
 )
 def test_design_rejects_bad_input(tmp_path, image_dirs, kw, match):

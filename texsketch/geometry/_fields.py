@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._checks import read_only
+
 __all__ = ["Fields"]
 
 
@@ -50,6 +52,10 @@ class Fields:
     nearest: np.ndarray
     light_angle: float
     params: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        read_only([self.dist, self.dist_global, self.dist_interior, self.distance, self.curv,
+                   self.shadow, self.dir, self.nearest])
 
     @property
     def shape(self) -> tuple[int, int]:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._checks import check_seed
+from .._checks import check_seed, read_only
 from ..color import hsl_to_rgb
 from ..errors import InputError
 from ..masks import label_edges, smooth_labels
@@ -58,6 +58,9 @@ class Layers:
     hsl: tuple
     components: dict = field(default_factory=dict)
     seeds: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        read_only([self.rgb, self.labels, self.hsl, self.components])
 
 
 _COMPONENTS = ("gabor", "warp", "dots", "strokes", "dither", "mask_warp", "wash")
