@@ -1,9 +1,9 @@
-"""``python -m study`` / ``texsketch study``: design, serve, export, analyze, simulate.
+r"""``python -m study`` / ``texsketch study``: design, serve, export, analyze, simulate.
 
 examples::
 
-    python -m study design --sketches sketches/ --method Ours=out/ours \\
-        --method SketchDeco=out/deco --method ColorizeDiffusionXL=out/cdxl \\
+    python -m study design --sketches sketches/ --method Ours=out/ours \
+        --method SketchDeco=out/deco --method ColorizeDiffusionXL=out/cdxl \
         --samples 15 --participants 42 --seed 1 -o study1
     python -m study serve study1 --port 8000
     python -m study export study1 -o responses.csv
@@ -36,6 +36,7 @@ def _method(text):
 
 
 def build_parser(prog="study") -> argparse.ArgumentParser:
+    """The ``study`` argument parser with every sub-command (``prog`` names it in help)."""
     p = _Parser(prog=prog, description="User studies of sketch colorization: design, "
                 "collect, analyze (MOS with 95 % CIs).", epilog=__doc__.split("examples::")[1],
                 formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -146,7 +146,8 @@ def _token(rng, n=12):
 @dataclass(frozen=True)
 class StudySettings(Settings):
     """The numbers of a study design, with their valid ranges (§4: 40 participants, 15
-    sketches)."""
+    sketches).
+    """
 
     where = "design_study"
 

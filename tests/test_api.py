@@ -314,3 +314,13 @@ def test_stage_outputs_are_read_only():
     for a in arrays:
         with pytest.raises(ValueError, match="read-only"):
             a[(0,) * a.ndim] = 0
+
+
+def test_settings_doc_is_current():
+    import pathlib
+
+    from texsketch.settings import settings_table
+
+    doc = pathlib.Path(__file__).parents[1] / "docs" / "settings.md"
+    assert doc.read_text("utf-8") == settings_table() + "\n", (
+        "docs/settings.md is stale: python -m texsketch.settings > docs/settings.md")

@@ -1,3 +1,5 @@
+"""``python -m texsketch``: the command line (same as ``texsketch``)."""
+
 import sys
 
 from .cli import main

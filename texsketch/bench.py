@@ -58,6 +58,7 @@ def bench_colorize(*, sizes=(512, 1024), repeats: int = 5, names=None, style: st
 
 
 def format_table(res: dict) -> str:
+    """The per-stage timings of :func:`bench_colorize` as a text table, one column per size."""
     sizes = list(res)
     lines = ["stage        " + "".join(f"{s}²".rjust(12) for s in sizes)]
     for k in (*STAGES, "cpu_per_run"):

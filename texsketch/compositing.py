@@ -1,5 +1,7 @@
 """§3.5 Compositing and post-processing (the last lines of Algorithm 1).
 
+Algorithm 1 ends with::
+
     s_c ← s_c ⊙ s                            each region layer × its anti-aliased mask
     I_c ← ScreenBlend({s_c})                 layers combined
     I_c ← ReplaceBlack(I_c)                  where no layer covers: paper white

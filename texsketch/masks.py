@@ -37,7 +37,8 @@ def label_edges(labels) -> np.ndarray:
 
 def soft_masks(labels, *, sigma: float = 0.7):
     """Yield ``(region_id, (ys, xs), mask)``: each region's anti-aliased mask in its
-    bounding box (padded by 3σ), a Gaussian-blurred indicator in [0, 1]."""
+    bounding box (padded by 3σ), a Gaussian-blurred indicator in [0, 1].
+    """
     sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
     labels = np.asarray(labels)
     h, w = labels.shape

@@ -297,6 +297,8 @@ PAPER, INK = 255, 0
 
 @dataclass(frozen=True)
 class Scene:
+    """A test picture and the gray-level table its decoder answers from."""
+
     image: np.ndarray  # (H, W) float32 in [0, 1]
     gray: np.ndarray  # (H, W) uint8
     shades: dict
@@ -379,7 +381,8 @@ def reference_logits(cells: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 def reference_mask(scene_gray: np.ndarray, grays, inside: float = 10.0) -> np.ndarray:
     """Expected mask of the pixels whose gray is in ``grays`` (a 1024-long scene whose
-    regions are all at least 3 cells = 12 px wide)."""
+    regions are all at least 3 cells = 12 px wide).
+    """
     h, w = scene_gray.shape
     frame = np.full((1024, 1024), -1, np.int16)
     frame[:h, :w] = scene_gray

@@ -83,7 +83,8 @@ def png_bytes(image) -> bytes:
 def field_image(values, *, vmin: float = 0.0, vmax: float = 1.0, cmap: str = "viridis",
                 mask=None) -> np.ndarray:
     """A scalar field as a colour-mapped ``uint8`` RGB image (OpenCV colormaps); pixels
-    outside ``mask`` are white."""
+    outside ``mask`` are white.
+    """
     import cv2
 
     v = np.asarray(values, np.float32)
@@ -124,7 +125,8 @@ def swatches(plan, *, size: int = 40, width: int = 420) -> np.ndarray:
 
 def plan_records(plan) -> list[dict]:
     """The colour plan as one dict per region (for tables): id, hex, HSL, identified
-    object, palette concept, rationale, source."""
+    object, palette concept, rationale, source.
+    """
     return [{"region": c.region_id, "hex": c.hex, "H": round(c.h, 1), "S": round(c.s, 3),
              "L": round(c.l, 3), "object": c.identified_object, "palette": c.palette_concept,
              "rationale": c.rationale, "source": c.source} for c in plan]
@@ -152,7 +154,8 @@ def panel_grid(panels, *, ncol: int = 4, tile: int = 220, gap: int = 6,
 def pipeline_panels(result) -> list[tuple[str, np.ndarray]]:
     """Every intermediate of a :class:`~texsketch.pipeline.Result`, in pipeline order
     (Fig. ``fig:pipeline``): input, regions, colour plan, the §3.3 fields, the §3.4 shader
-    components, the stylized layer and the §3.5 composite."""
+    components, the stylized layer and the §3.5 composite.
+    """
     f, lay = result.fields, result.layers
     inside = result.regions.labels > 0
     comp = lay.components

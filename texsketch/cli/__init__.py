@@ -42,6 +42,7 @@ EPILOG = """examples:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``texsketch`` argument parser with every registered command."""
     from .. import __version__
 
     parser = argparse.ArgumentParser(

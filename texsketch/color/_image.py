@@ -17,7 +17,8 @@ __all__ = ["as_sketch", "read_rgb"]
 
 def as_sketch(sketch) -> np.ndarray:
     """A ``(H, W) float32`` sketch in [0, 1] from an array or a path
-    (:func:`texsketch.io.load_sketch`)."""
+    (:func:`texsketch.io.load_sketch`).
+    """
     from ..io import load_sketch
 
     return load_sketch(sketch)

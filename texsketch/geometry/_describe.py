@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 
 from .._checks import check_seed
 from ..constants import ALPHA_RANGE, HOLE_FRACTION, SIGMA
 from ..errors import InputError
 from ..memory import check_memory
+from ..segmentation import Regions
 from ._boundary import _boundary_features, _is_real
 from ._fields import Fields
 from ._nearest import _nearest_planes, inner_boundary
@@ -57,15 +59,11 @@ def _box_sum(values, size: int):
     dividing by that channel gives the box blur restricted to the region: the mean over
     the region's own pixels of each window, so nothing leaks in from outside it.
     """
-    import cv2
-
     return cv2.boxFilter(values, -1, (size, size), normalize=False, borderType=cv2.BORDER_CONSTANT)
 
 
 def _pool_along_boundary(values, coords, shape, radius: float):
     """Max of ``values`` (one per boundary pixel) over the boundary pixels within ``radius``."""
-    import cv2
-
     img = np.zeros(shape, np.float32)
     img[coords[:, 0], coords[:, 1]] = values
     r = int(math.floor(radius))
@@ -87,8 +85,6 @@ def fill_small_holes(mask, fraction: float = HOLE_FRACTION):
     >>> bool(fill_small_holes(m, 0.05)[4, 4]), bool(fill_small_holes(m, 0.0)[4, 4])
     (True, False)
     """
-    import cv2
-
     m = np.asarray(mask, bool)
     if fraction <= 0 or m.size == 0:
         return m
@@ -106,8 +102,6 @@ def fill_small_holes(mask, fraction: float = HOLE_FRACTION):
 
 
 def _to_regions(regions):
-    from ..segmentation._regions import Regions
-
     if isinstance(regions, Regions):
         return regions
     if isinstance(regions, np.ndarray):

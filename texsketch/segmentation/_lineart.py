@@ -11,6 +11,7 @@ pixels are given to the nearest region so that masks reach the middle of the lin
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 from scipy import ndimage as ndi
 
@@ -31,8 +32,6 @@ def ink_mask(sketch, *, ink_threshold: float = _D.ink_threshold) -> np.ndarray:
 
 def _components(mask: np.ndarray) -> tuple[np.ndarray, int]:
     """4-connected components of a boolean mask (OpenCV; same partition as ndi.label)."""
-    import cv2
-
     n, lab = cv2.connectedComponents(mask.astype(np.uint8), connectivity=4, ltype=cv2.CV_32S)
     return lab, n - 1
 
@@ -58,8 +57,6 @@ def trapped_ball_fill(free: np.ndarray, radii=_D.radii) -> np.ndarray:
     (H, W) ndarray of int32
         Labels 1..N of the filled areas; 0 where no ball reached (ink, thin slivers).
     """
-    import cv2
-
     radii = sorted({int(r) for r in radii}, reverse=True)
     if not radii or radii[-1] < 1:
         raise InputError(f"radii: need positive integer ball radii, got {radii}")
@@ -158,8 +155,6 @@ def _merge_constrictions(
     a gap in a line. Each fill merges into at most one neighbour per round, so a
     sliver in a gap can never bridge the two areas on either side of it.
     """
-    import cv2
-
     dt = cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
     h, w = labels.shape
     np.minimum(dt, np.float32(h + w), out=dt)  # no ink at all gives "infinite" distances
@@ -223,8 +218,6 @@ def _merge_constrictions(
 
 def _assign_lines(labels: np.ndarray, ink: np.ndarray) -> np.ndarray:
     """Give every ink pixel the label of the nearest labelled pixel (masks meet mid-line)."""
-    import cv2
-
     unlabeled = (labels == 0).astype(np.uint8)
     if not unlabeled.any() or not (labels > 0).any():
         return labels
