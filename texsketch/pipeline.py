@@ -26,11 +26,11 @@ from .errors import InputError
 from .geometry import Fields, describe
 from .io import load_sketch
 from .render import blender_command, render_layers
+from .seeds import derive_seed, input_key
 from .segmentation import Regions, segment
 from .segmentation._lineart import candidate_labels as lineart_options
 from .segmentation._sam import candidate_labels as sam_options
 from .segmentation._sam_amg import SamConfig
-from .seeds import derive_seed, input_key
 from .styles import Style, load_style
 from .stylization import Layers, stylize
 

@@ -24,6 +24,7 @@ __all__ = [
     "SOURCES",
     "format_plan",
     "category_hint",
+    "AUTO",
     "resolve_category",
     "note_category_hint",
     "DELTA_E_MIN",

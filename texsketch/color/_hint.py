@@ -57,7 +57,8 @@ def resolve_category(options: dict, key: str | None) -> tuple[dict, str]:
 
 def note_category_hint(plan, where: str):
     """The plan with the origin of an automatic hint in its params and in the rationale
-    of the region the hint colored."""
+    of the region the hint colored.
+    """
     if not where:
         return plan
     colors = tuple(

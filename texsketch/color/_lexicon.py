@@ -90,8 +90,8 @@ def category_hint(key: str) -> tuple[str | None, str]:
     phrase first and, among equally long ones, the last first (the head noun of an English
     compound), are looked up as whole color names of the lexicon, so
     ``strawberry_simple`` gives ``strawberry``, ``ice_cream_cone`` ``cream`` (not ``ice``)
-    and ``soft_drink`` nothing (``soft`` is only part of ``soft blue``). Returns ``(category, where it came from)``, or
-    ``(None, "")`` when no word is a color name.
+    and ``soft_drink`` nothing (``soft`` is only part of ``soft blue``). Returns
+    ``(category, where it came from)``, or ``(None, "")`` when no word is a color name.
 
     >>> category_hint("fruit/strawberry_simple")
     ('strawberry', "file name 'strawberry_simple'")
