@@ -46,13 +46,18 @@ def test_style_variants_hold_segmentation_and_colors_fixed():
 
 
 def test_ablations_remove_one_component_each():
-    variants = {k: ablation.ABLATIONS[k] for k in ("full", "no strokes", "JFA (not EDT)")}
+    variants = {k: ablation.ABLATIONS[k] for k in ("full", "no strokes", "JFA (not EDT)",
+                                                     "shadow |n·L| (Eq. 7)", "preset: paper")}
     rows = ablation.run_ablations(samples.load("fish"), variants=variants)
     by = {r["name"]: r for r in rows}
     assert by["full"]["result"].layers.components["strokes"].max() > 0
     assert by["no strokes"]["result"].layers.components["strokes"].max() == 0
     assert by["no strokes"]["result"].regions is by["full"]["result"].regions
     assert by["JFA (not EDT)"]["result"].fields.params["method"] == "jfa"
+    assert by["shadow |n·L| (Eq. 7)"]["result"].fields.params["shadow"] == "abs"
+    paper = by["preset: paper"]["result"]
+    assert paper.style.name == "paper" and paper.fields.params["method"] == "jfa"
+    assert paper.plan is by["full"]["result"].plan
     table = ablation.ablation_table(rows)
     assert [t["variant"] for t in table] == list(variants)
     assert all(0 <= t["coverage"] <= 1 for t in table)

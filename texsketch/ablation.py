@@ -3,7 +3,8 @@
 :data:`ABLATIONS` names each variant and what it changes: a style parameter (§3.4
 components: shadow, curvature, rim, Gabor grain, strokes, dots, quantisation), a §3.3
 descriptor option (JFA instead of exact EDT; the paper-literal fields without span or
-curvature smoothing) or a §3.1/§3.2 back end. :func:`run_ablations` reuses every stage
+curvature smoothing; the shadow proxy |n·L| or signed), the ``paper`` preset (the paper's
+equations and nothing else) or a §3.1/§3.2 back end. :func:`run_ablations` reuses every stage
 the variant does not change (``colorize(regions=..., plan=..., fields=...)``), so only
 the changed stage and the ones after it are recomputed, and returns each image with its
 :func:`texsketch.metrics.evaluate` numbers.
@@ -17,8 +18,10 @@ __all__ = ["ABLATIONS", "available_ablations", "run_ablations", "ablation_table"
            "compare_nearest"]
 
 #: name -> (stage, changes). ``stage`` is the first stage the variant changes:
-#: ``style`` (shader parameters), ``describe`` (descriptor options), ``colors`` or
-#: ``segment`` (back ends).
+#: ``style`` (shader parameters), ``describe`` (descriptor options, over the style's own),
+#: ``preset`` (another style with its own field settings, e.g. ``paper``: the paper's
+#: equations only), ``colors`` or ``segment`` (back ends). Of the two shadow variants one
+#: equals ``full`` (the style's ``shadow_mode``); both are listed so any style is covered.
 ABLATIONS = {
     "full": ("style", {}),
     "no shadow": ("style", {"shadow_range": (1.0, 1.0)}),
@@ -29,7 +32,11 @@ ABLATIONS = {
     "no dots": ("style", {"dot_tau": 0.0}),
     "no quantisation": ("style", {"shadow_levels": 0, "curv_levels": 0, "dist_levels": 0}),
     "JFA (not EDT)": ("describe", {"method": "jfa"}),
-    "paper-literal fields": ("describe", {"span_radius": 0.0, "curv_smooth": 0.0}),
+    "paper-literal fields": ("describe", {"span_radius": 0.0, "curv_smooth": 0.0,
+                                          "hole_fraction": 0.0}),
+    "shadow |n·L| (Eq. 7)": ("describe", {"shadow": "abs"}),
+    "shadow signed": ("describe", {"shadow": "signed"}),
+    "preset: paper": ("preset", {"style": "paper"}),
     "colors: palette": ("colors", {"method": "palette",
                                    "palette": ["#e63946", "#f1c453", "#2a9d8f", "#457b9d",
                                                "#8d6a9f", "#f4a261"]}),
@@ -73,6 +80,9 @@ def run_ablations(sketch, *, style="base", seed: int = 0, variants=None, metrics
             kw = {("describe_method" if k == "method" else k): v for k, v in changes.items()}
             res = colorize(full.sketch, style=st, seed=seed, regions=full.regions,
                            plan=full.plan, **kw)
+        elif stage == "preset":
+            res = colorize(full.sketch, style=changes["style"], seed=seed,
+                           regions=full.regions, plan=full.plan)
         elif stage == "colors":
             res = colorize(full.sketch, style=st, seed=seed, regions=full.regions,
                            fields=full.fields, colors=dict(changes))

@@ -108,10 +108,23 @@ def _labels(regions, shape) -> np.ndarray:
     return lab.astype(np.int32)
 
 
+_LAB_CACHE: dict = {}
+
+
 def _lab(rgb01) -> np.ndarray:
+    """CIELAB of an RGB image; the last image's result is kept (``evaluate`` asks for the
+    same image's Lab in several metrics)."""
+    import hashlib
+
     from skimage.color import rgb2lab
 
-    return rgb2lab(rgb01)
+    key = (rgb01.shape, hashlib.blake2b(np.ascontiguousarray(rgb01).tobytes(),
+                                        digest_size=16).digest())
+    if key not in _LAB_CACHE:
+        _LAB_CACHE.clear()
+        _LAB_CACHE[key] = rgb2lab(rgb01)
+        _LAB_CACHE[key].setflags(write=False)
+    return _LAB_CACHE[key]
 
 
 def _ink(sketch, ink: float, grow: int = 0) -> np.ndarray:
@@ -261,7 +274,14 @@ def bleeding(sketch, image, regions, *, reach: float = 6.0, tolerance: float = 1
 
 
 def _paper_like(lab, tolerance):
-    return _de(lab, np.broadcast_to(_WHITE_LAB, lab.shape)) <= tolerance
+    """CIEDE2000 to paper white ≤ ``tolerance``; only light pixels can be that close
+    (ΔE00 ≥ |ΔL*| / S_L with S_L ≤ 1.7 near L* = 100), so only they are measured."""
+    out = np.zeros(lab.shape[:-1], bool)
+    light = lab[..., 0] >= 100.0 - 1.8 * tolerance
+    if light.any():
+        sub = lab[light]
+        out[light] = _de(sub, np.broadcast_to(_WHITE_LAB, sub.shape)) <= tolerance
+    return out
 
 
 def white_holes(sketch, image, regions, *, min_hole: int = 9, tolerance: float = 5.0,
