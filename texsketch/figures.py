@@ -273,7 +273,8 @@ def fig_ablations(out, *, sample: str = "teapot", style: str = "base", seed: int
     rows = run_ablations(samples.load(sample), style=style, seed=seed, variants=variants)
     save_image(out, panel_grid([(r["name"], r["result"].image) for r in rows], ncol=4,
                                tile=240))
-    table = ablation_table(rows)
+    # timings vary from run to run; they are in notebook 07, not in the regenerated table
+    table = [{k: v for k, v in t.items() if k != "seconds"} for t in ablation_table(rows)]
     write_csv(out.with_name("tab_ablations.csv"), table, list(table[0]))
     _caption(out, "Ablations: one component removed (or one stage's back end swapped) per "
              "tile, every other stage reused; metrics in tab_ablations.csv.",
