@@ -23,7 +23,8 @@ __all__ = ["public_design", "render_form", "write_form"]
 
 def public_design(design: dict) -> dict:
     """The part of a design the form needs, without method or sketch names (blinded)
-    and without the completion code (``study.collect`` returns it on submission)."""
+    and without the completion code (``study.collect`` returns it on submission).
+    """
     sketch_of = {}
     for rec in design["samples"]:
         for iid in rec["items"].values():
