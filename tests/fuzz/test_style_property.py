@@ -1,10 +1,12 @@
 """Property test (#12): for any Style inside its declared ranges, ``colorize`` never raises
 and every color it computes stays inside [0, 255] (no NaN cast silently to 0).
 
-The strategy is built from the ranges ``Style`` declares in its field metadata, so a new
-parameter is covered as soon as it is declared. The sketch is tiny (64²) and the
-segmentation and colour plan are computed once, so each example runs the §3.3 fields,
-the shader and compositing only.
+Styles are drawn from the ranges ``Style`` declares in its field metadata, so a new
+parameter is covered as soon as it is declared. The draws come from a fixed NumPy seed,
+not Hypothesis: Hypothesis' examples also depend on its cache of constants found in the
+source (``.hypothesis/constants``), so a fresh clone and a working copy tested different
+styles. The sketch is tiny (64²) and the segmentation and colour plan are computed once,
+so each example runs the §3.3 fields, the shader and compositing only.
 """
 
 import dataclasses
@@ -13,55 +15,55 @@ import math
 import numpy as np
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
-from texsketch import colorize, samples  # noqa: E402
-from texsketch.styles import Style  # noqa: E402
+from texsketch import colorize, samples
+from texsketch.styles import Style
 
 #: Tuples that describe the Gabor components: they share one length.
 GABOR_TUPLES = ("gabor_frequencies", "gabor_weights", "gabor_orientations", "gabor_follow")
 FIXED_SUFFIXES = ("_range", "_spacing", "_clip")
 
 
-def _number(f):
-    lo, hi = f.metadata.get("min"), f.metadata.get("max")
-    if isinstance(f.default, int) or (isinstance(f.default, tuple)
-                                      and all(isinstance(x, int) for x in f.default)
-                                      and not f.default):
-        return st.integers(int(lo), int(hi))
-    return st.floats(float(lo), float(hi), allow_nan=False, allow_infinity=False)
-
-
-@st.composite
-def styles(draw):
-    n_gabor = draw(st.integers(1, 4))
+def random_style(rng):
+    """A Style with every parameter drawn inside its declared range (choices, bools,
+    tuples of the declared length; the Gabor tuples share one length)."""
+    n_gabor = int(rng.integers(1, 5))
     values = {}
     for f in dataclasses.fields(Style):
         if f.name in ("name", "description"):
             continue
         choices = f.metadata.get("choices")
         if choices:
-            values[f.name] = draw(st.sampled_from(tuple(choices)))
+            values[f.name] = tuple(choices)[int(rng.integers(len(tuple(choices))))]
         elif isinstance(f.default, bool):
-            values[f.name] = draw(st.booleans())
+            values[f.name] = bool(rng.integers(2))
         elif isinstance(f.default, tuple):
             if f.name.endswith(FIXED_SUFFIXES):
                 n = len(f.default)
             elif f.name in GABOR_TUPLES:
                 n = n_gabor
             else:
-                n = draw(st.integers(1, 4))
-            values[f.name] = tuple(draw(st.lists(_number(f), min_size=n, max_size=n)))
+                n = int(rng.integers(1, 5))
+            if f.default and all(isinstance(x, int) for x in f.default):
+                values[f.name] = tuple(int(rng.integers(int(f.metadata["min"]),
+                                                        int(f.metadata["max"]) + 1))
+                                       for _ in range(n))
+            else:
+                values[f.name] = tuple(_number_float(f, rng) for _ in range(n))
         elif isinstance(f.default, int):
-            values[f.name] = draw(st.integers(int(f.metadata["min"]), int(f.metadata["max"])))
+            values[f.name] = int(rng.integers(int(f.metadata["min"]),
+                                              int(f.metadata["max"]) + 1))
         else:
-            num = _number(f)
-            if f.metadata.get("off") is not None:  # the declared "off" value is valid too
-                num = st.one_of(st.just(f.metadata["off"]), num)
-            values[f.name] = draw(num)
+            off = f.metadata.get("off")
+            if off is not None and rng.random() < 0.2:  # the declared "off" value is valid
+                values[f.name] = off
+            else:
+                values[f.name] = _number_float(f, rng)
     return Style(name="fuzz", **values)
+
+
+def _number_float(f, rng):
+    lo, hi = float(f.metadata["min"]), float(f.metadata["max"])
+    return lo + (hi - lo) * float(rng.random())
 
 
 @pytest.fixture(scope="module")
@@ -74,10 +76,15 @@ def stages():
     return sketch, first.regions, first.plan
 
 
-@settings(max_examples=25, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-@given(style=styles(), seed=st.integers(0, 2**31 - 1))
-def test_colorize_never_raises_and_stays_in_range(stages, style, seed):
+#: Number of random styles; each is one colorize() of a 64² sketch.
+N_STYLES = 25
+
+
+@pytest.mark.parametrize("k", range(N_STYLES))
+def test_colorize_never_raises_and_stays_in_range(stages, k):
+    rng = np.random.default_rng([20261215, k])
+    style = random_style(rng)
+    seed = int(rng.integers(0, 2**31 - 1))
     sketch, regions, plan = stages
     res = colorize(sketch, style=style, seed=seed, regions=regions, plan=plan)
     assert res.image.shape == (*sketch.shape, 3) and res.image.dtype == np.uint8
