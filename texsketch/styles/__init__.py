@@ -107,7 +107,7 @@ class Style:
                                  off=0.0)
 
     # §3.4.5 multi-frequency Gabor noise (paper grain / charcoal tooth)
-    gabor_frequencies: tuple = _p((0.32, 0.16, 0.06), 0.001, 0.5, "F_k = 1/λ_k, cycles/px",
+    gabor_frequencies: tuple = _p((0.32, 0.16, 0.06), 0.01, 0.5, "F_k = 1/λ_k, cycles/px",
         why="§3.4.5 gives no λ_k; 3–16 px periods read as paper tooth at 512²")
     gabor_weights: tuple = _p((0.5, 0.3, 0.2), -10.0, 10.0, "w_k")
     gabor_orientations: tuple = _p((0.0, 1.1, 2.3), -2 * math.pi, 2 * math.pi, "θ_k, rad")
@@ -122,7 +122,7 @@ class Style:
     tooth_strength: float = _p(0.0, 0.0, 1.0, "paper showing through where 𝒢 is high",
                            paper=0.0, ref="§3.4.6 (no such term)",
         why="crayon: wax skips the paper's valleys (the look §5 calls crayon); not a term of Eq. L")
-    tooth_threshold: float = _p(0.25, -1.0, 1.0, "𝒢 above which the paper shows")
+    tooth_threshold: float = _p(0.25, -1.0, 0.95, "𝒢 above which the paper shows")
     tooth_edge_pressure: float = _p(0.6, 0.0, 1.0, "less paper near edges (more pressure)")
 
     # shading from the descriptor fields (§3.4.6), quantised (§3.4.4)
