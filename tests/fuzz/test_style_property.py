@@ -43,27 +43,25 @@ def random_style(rng):
                 n = n_gabor
             else:
                 n = int(rng.integers(1, 5))
-            if f.default and all(isinstance(x, int) for x in f.default):
-                values[f.name] = tuple(int(rng.integers(int(f.metadata["min"]),
-                                                        int(f.metadata["max"]) + 1))
-                                       for _ in range(n))
-            else:
-                values[f.name] = tuple(_number_float(f, rng) for _ in range(n))
+            integer = bool(f.default) and all(isinstance(x, int) for x in f.default)
+            values[f.name] = tuple(_draw(f, rng, integer) for _ in range(n))
         elif isinstance(f.default, int):
-            values[f.name] = int(rng.integers(int(f.metadata["min"]),
-                                              int(f.metadata["max"]) + 1))
+            values[f.name] = _draw(f, rng, True)
         else:
             off = f.metadata.get("off")
             if off is not None and rng.random() < 0.2:  # the declared "off" value is valid
                 values[f.name] = off
             else:
-                values[f.name] = _number_float(f, rng)
+                values[f.name] = _draw(f, rng, False)
     return Style(name="fuzz", **values)
 
 
-def _number_float(f, rng):
-    lo, hi = float(f.metadata["min"]), float(f.metadata["max"])
-    return lo + (hi - lo) * float(rng.random())
+def _draw(f, rng, integer):
+    """One value uniformly inside the declared [min, max] of field ``f``."""
+    lo, hi = f.metadata["min"], f.metadata["max"]
+    if integer:
+        return int(rng.integers(int(lo), int(hi) + 1))
+    return float(lo) + (float(hi) - float(lo)) * float(rng.random())
 
 
 @pytest.fixture(scope="module")
