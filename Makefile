@@ -56,6 +56,7 @@ test-fast: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check texsketch study tests benchmarks
+	$(BIN)/mypy
 
 bench: $(STAMP)
 	$(BIN)/texsketch bench

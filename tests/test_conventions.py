@@ -1,0 +1,348 @@
+"""The package's conventions, checked over every module (#10 items 7 and 8).
+
+* Imports sit at the top of each module. Inside a function only the optional back
+  ends of :data:`texsketch._optional.EXTRAS` (plus ``bpy`` and Blender's own modules),
+  so a missing extra costs nothing until it is used, and ``import texsketch`` stays lazy
+  through ``texsketch/__init__.py`` alone.
+* Every public module declares ``__all__``; every public function and method is fully
+  annotated and has a numpydoc docstring with Parameters, Returns and Examples (checked
+  by numpydoc's own validator); public classes document their parameters.
+* The functions that implement an equation of the paper cite it in a References section
+  (:data:`PAPER_REFERENCES`, read off ``paper/texsketch.tex``: its equations are numbered
+  1–17 in order of appearance).
+
+``PENDING_*`` name the files not yet converted; they only shrink.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import inspect
+import pkgutil
+import re
+from pathlib import Path
+
+import pytest
+from numpydoc.validate import validate
+
+import study
+import texsketch
+from texsketch._optional import EXTRAS
+
+ROOT = Path(__file__).resolve().parents[1]
+SOURCES = sorted(
+    p.relative_to(ROOT).as_posix()
+    for pkg in ("texsketch", "study")
+    for p in (ROOT / pkg).rglob("*.py")
+)
+
+#: Modules a function may import: the optional extras, Blender's (the render worker runs
+#: inside Blender), and ``onnx``'s helper modules.
+OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "mathutils"}
+
+# Files whose function-level imports are not yet moved to the top (item 7).
+PENDING_IMPORTS = {
+    # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
+    "texsketch/io.py",
+    "texsketch/samples.py",
+    "texsketch/segmentation/__init__.py",
+    "texsketch/segmentation/_sam_models.py",
+
+    # color
+    "texsketch/color/_contrast.py",
+    "texsketch/color/_convert.py",
+    "texsketch/color/_heuristic.py",
+    "texsketch/color/_image.py",
+    "texsketch/color/_user.py",
+    "texsketch/color/_vlm.py",
+
+    # geometry, stylization, compositing, styles, render
+    "texsketch/geometry/_boundary.py",
+    "texsketch/geometry/_nearest.py",
+    "texsketch/render/__init__.py",
+    "texsketch/render/__main__.py",
+    "texsketch/render/_params.py",
+    "texsketch/render/_worker.py",
+    "texsketch/stylization/_noise.py",
+    "texsketch/stylization/_primitives.py",
+    "texsketch/stylization/_shader.py",
+
+    # tools: metrics, viz, widgets, ablation, figures, bench
+    "texsketch/ablation.py",
+    "texsketch/bench.py",
+    "texsketch/figures.py",
+    "texsketch/metrics.py",
+    "texsketch/viz.py",
+    "texsketch/widgets.py",
+
+    # cli and dataset
+    "texsketch/cli/__init__.py",
+    "texsketch/cli/_bench.py",
+    "texsketch/cli/_colorize.py",
+    "texsketch/cli/_colors.py",
+    "texsketch/cli/_common.py",
+    "texsketch/cli/_demo.py",
+    "texsketch/cli/_describe.py",
+    "texsketch/cli/_evaluate.py",
+    "texsketch/cli/_generate.py",
+    "texsketch/cli/_samples.py",
+    "texsketch/cli/_segment.py",
+    "texsketch/cli/_study.py",
+    "texsketch/cli/_styles.py",
+    "texsketch/dataset/_card.py",
+    "texsketch/dataset/_cluster.py",
+    "texsketch/dataset/_generate.py",
+    "texsketch/dataset/_inputs.py",
+    "texsketch/dataset/_jitter.py",
+    "texsketch/dataset/_manifest.py",
+    "texsketch/dataset/_task.py",
+
+    # study
+    "study/analysis.py",
+    "study/cli.py",
+    "study/collect.py",
+    "study/report.py",
+    "study/simulate.py",
+}
+
+# Files whose public objects are not yet annotated and numpydoc-complete (item 8).
+PENDING_DOCS = {
+    # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
+    "texsketch/constants.py",
+    "texsketch/testing.py",
+    "texsketch/io.py",
+    "texsketch/masks.py",
+    "texsketch/memory.py",
+    "texsketch/pipeline.py",
+    "texsketch/samples.py",
+    "texsketch/seeds.py",
+    "texsketch/segmentation/__init__.py",
+    "texsketch/segmentation/_postprocess.py",
+    "texsketch/segmentation/_preprocess.py",
+    "texsketch/segmentation/_regions.py",
+    "texsketch/segmentation/_settings.py",
+    "texsketch/settings.py",
+
+    # color
+    "texsketch/color/_api.py",
+    "texsketch/color/_convert.py",
+    "texsketch/color/_hint.py",
+    "texsketch/color/_lexicon.py",
+    "texsketch/color/_plan.py",
+    "texsketch/color/_settings.py",
+    "texsketch/color/_table.py",
+
+    # geometry, stylization, compositing, styles, render
+    "texsketch/compositing.py",
+    "texsketch/geometry/_boundary.py",
+    "texsketch/geometry/_describe.py",
+    "texsketch/geometry/_fields.py",
+    "texsketch/geometry/_nearest.py",
+    "texsketch/geometry/_settings.py",
+    "texsketch/render/__init__.py",
+    "texsketch/render/_params.py",
+    "texsketch/styles/__init__.py",
+    "texsketch/stylization/_hash.py",
+    "texsketch/stylization/_noise.py",
+    "texsketch/stylization/_primitives.py",
+    "texsketch/stylization/_shader.py",
+
+    # tools: metrics, viz, widgets, ablation, figures, bench
+    "texsketch/ablation.py",
+    "texsketch/bench.py",
+    "texsketch/figures.py",
+    "texsketch/metrics.py",
+    "texsketch/viz.py",
+    "texsketch/widgets.py",
+
+    # cli and dataset
+    "texsketch/cli/__init__.py",
+    "texsketch/dataset/_cluster.py",
+    "texsketch/dataset/_generate.py",
+    "texsketch/dataset/_inputs.py",
+    "texsketch/dataset/_jitter.py",
+
+    # study
+    "study/__init__.py",
+    "study/analysis.py",
+    "study/cli.py",
+    "study/collect.py",
+    "study/design.py",
+    "study/form.py",
+    "study/reference.py",
+    "study/report.py",
+    "study/simulate.py",
+}
+
+#: Public function -> the paper's section and equations its References must cite.
+PAPER_REFERENCES = {
+    "texsketch.preprocess": ["§3.1"],
+    "texsketch.segment": ["§3.1"],
+    "texsketch.plan_colors": ["§3.2", "Appendix A"],
+    "texsketch.describe": ["§3.3", "Eq. (1)", "Eq. (9)"],
+    "texsketch.geometry.falloff": ["§3.3", "Eq. (1)"],
+    "texsketch.geometry.nearest_boundary": ["§3.3", "Eq. (2)"],
+    "texsketch.geometry.jump_flood": ["§3.3", "Eq. (2)"],
+    "texsketch.geometry.boundary_features": ["§3.3.2", "Eq. (5)", "Eq. (6)", "Eq. (7)"],
+    "texsketch.geometry.curvature_from_angle": ["§3.3.2", "Eq. (6)"],
+    "texsketch.geometry.light_angle_from_seed": ["§3.3.3"],
+    "texsketch.stylization.direction_vectors": ["§3.4.1", "Eq. (10)"],
+    "texsketch.stylization.sample_position": ["§3.4.1"],
+    "texsketch.stylization.warp": ["§3.4.2", "Eq. (11)"],
+    "texsketch.stylization.dot_layer": ["§3.4.3", "Eq. (12)"],
+    "texsketch.stylization.stroke_layer": ["§3.4.3", "Eq. (13)"],
+    "texsketch.stylization.quantize": ["§3.4.4", "Eq. (14)"],
+    "texsketch.stylization.remap": ["§3.4.4", "Eq. (15)"],
+    "texsketch.stylization.multi_gabor": ["§3.4.5", "Eq. (16)"],
+    "texsketch.stylize": ["§3.4", "Eq. (17)"],
+    "texsketch.composite": ["§3.5"],
+    "texsketch.colorize": ["Algorithm 1"],
+}
+
+#: numpydoc checks every public function must pass (numpydoc.validate codes): a
+#: docstring, known sections in order, every parameter documented with a type and a
+#: description, Returns/Yields, Examples.
+FUNCTION_CHECKS = {"GL06", "GL07", "GL08", "PR01", "PR02", "PR03", "PR04", "PR07", "PR10",
+                   "RT01", "RT03", "YD01", "EX01"}
+#: ... every public method (Examples optional: the class shows its use).
+METHOD_CHECKS = FUNCTION_CHECKS - {"EX01"}
+#: ... and every public class: its constructor's parameters documented.
+CLASS_CHECKS = {"GL06", "GL07", "GL08", "PR01", "PR02", "PR04", "PR07", "PR10"}
+
+
+def _source(obj) -> str:
+    """The repository path of the file that defines ``obj``."""
+    return Path(inspect.getsourcefile(inspect.unwrap(obj))).resolve().relative_to(ROOT).as_posix()
+
+
+def _public_modules() -> list[str]:
+    names = ["texsketch", "study"]
+    for pkg in (texsketch, study):
+        for m in pkgutil.walk_packages(pkg.__path__, pkg.__name__ + "."):
+            parts = m.name.split(".")[1:]
+            if not any(p.startswith("_") for p in parts):
+                names.append(m.name)
+    return names
+
+
+PUBLIC_MODULES = _public_modules()
+
+
+def _public_objects():
+    """(public name, object) for every function and class a public module exports."""
+    seen = {}
+    for name in PUBLIC_MODULES:
+        mod = importlib.import_module(name)
+        for attr in getattr(mod, "__all__", ()):
+            obj = getattr(mod, attr)
+            if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue
+            if obj.__module__.split(".")[0] not in ("texsketch", "study"):
+                continue
+            seen.setdefault((obj.__module__, obj.__qualname__), (f"{name}.{attr}", obj))
+    return sorted(seen.values(), key=lambda t: t[0])
+
+
+PUBLIC = _public_objects()
+
+
+def _methods(cls):
+    for attr, value in vars(cls).items():
+        if attr.startswith("_") or not inspect.isfunction(
+                getattr(value, "__func__", value)):
+            continue
+        yield attr, getattr(value, "__func__", value)
+
+
+def _inner_imports(path: str) -> list[str]:
+    tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+    found = []
+    for fn in ast.walk(tree):
+        if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+            continue
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Import):
+                mods = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                mods = ["." * node.level + (node.module or "")]
+            else:
+                continue
+            for m in mods:
+                if m.split(".")[0] not in OPTIONAL_MODULES:
+                    found.append(f"{path}:{node.lineno} {m} (in {fn.name})")
+    return found
+
+
+@pytest.mark.parametrize("path", SOURCES)
+def test_imports_at_top(path):
+    if path in PENDING_IMPORTS:
+        pytest.skip("not yet converted (#10 item 7)")
+    assert _inner_imports(path) == []
+
+
+def test_pending_lists_only_shrink():
+    """A converted file leaves the pending lists (stale entries fail)."""
+    assert PENDING_IMPORTS <= set(SOURCES)
+    assert PENDING_DOCS <= set(SOURCES)
+    done = [p for p in PENDING_IMPORTS if not _inner_imports(p)]
+    assert done == [], "remove from PENDING_IMPORTS"
+
+
+@pytest.mark.parametrize("module", PUBLIC_MODULES)
+def test_public_modules_declare_all(module):
+    mod = importlib.import_module(module)
+    if _source(mod) in PENDING_DOCS:
+        pytest.skip("not yet converted (#10 item 8)")
+    assert hasattr(mod, "__all__"), f"{module} has no __all__"
+    for name in mod.__all__:
+        assert hasattr(mod, name), f"{module}.__all__ lists a missing {name}"
+
+
+def _annotation_gaps(fn) -> list[str]:
+    sig = inspect.signature(fn)
+    gaps = [p for p, v in sig.parameters.items()
+            if v.annotation is inspect.Parameter.empty and p not in ("self", "cls")]
+    if sig.return_annotation is inspect.Signature.empty:
+        gaps.append("return")
+    return gaps
+
+
+def _numpydoc_errors(qualified: str, checks: set[str]) -> list[str]:
+    return [f"{code} {msg}" for code, msg in validate(qualified)["errors"] if code in checks]
+
+
+@pytest.mark.parametrize("name,obj", PUBLIC, ids=[n for n, _ in PUBLIC])
+def test_public_api_typed_and_documented(name, obj):
+    if _source(obj) in PENDING_DOCS:
+        pytest.skip("not yet converted (#10 item 8)")
+    qualified = f"{obj.__module__}.{obj.__qualname__}"
+    problems = []
+    if inspect.isfunction(obj):
+        problems += [f"unannotated: {g}" for g in _annotation_gaps(obj)]
+        problems += _numpydoc_errors(qualified, FUNCTION_CHECKS)
+    else:
+        checks = {"GL08"} if issubclass(obj, BaseException) else CLASS_CHECKS
+        problems += _numpydoc_errors(qualified, checks)
+        for attr, fn in _methods(obj):
+            problems += [f"{attr}: unannotated {g}" for g in _annotation_gaps(fn)]
+            problems += [f"{attr}: {e}"
+                         for e in _numpydoc_errors(f"{qualified}.{attr}", METHOD_CHECKS)]
+    assert problems == []
+
+
+def _references(obj) -> str:
+    doc = inspect.getdoc(obj) or ""
+    m = re.search(r"^References\n-+\n(.*?)(?=^\w[\w ]*\n-+\n|\Z)", doc, re.M | re.S)
+    return m.group(1) if m else ""
+
+
+@pytest.mark.parametrize("name", sorted(PAPER_REFERENCES))
+def test_paper_functions_cite_the_paper(name):
+    module, _, attr = name.rpartition(".")
+    obj = getattr(importlib.import_module(module), attr)
+    if _source(obj) in PENDING_DOCS:
+        pytest.skip("not yet converted (#10 item 8)")
+    refs = _references(obj)
+    missing = [c for c in PAPER_REFERENCES[name] if c not in refs]
+    assert not missing, f"References of {name} should cite {missing}"
