@@ -241,6 +241,53 @@ def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> An
                         odd=meta.get("odd", False))
 
 
+def _valid(meta: Mapping[str, Any], default: Any) -> str:
+    """The valid values of a :func:`setting` field, as the docs and ``--help`` show them."""
+    if meta.get("choices"):
+        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+    if meta.get("min") is None and meta.get("max") is None:
+        return ""
+    lo = "-inf" if meta.get("min") is None else _bound(meta["min"])
+    hi = "inf" if meta.get("max") is None else _bound(meta["max"])
+    valid = f"{'(' if meta.get('lo_open') else '['}{lo}, {hi}]"
+    return valid + (" or None" if meta.get("optional") else "")
+
+
+def parameters_section(fields: Iterable[tuple[str, str, dataclasses.Field]]) -> str:
+    """A numpydoc ``Parameters`` section generated from :func:`setting` fields.
+
+    The settings classes (and :class:`~texsketch.styles.Style`) document their fields
+    this way, so each field's meaning, default and range have one home: its declaration.
+
+    Parameters
+    ----------
+    fields : iterable of (str, str, dataclasses.Field)
+        ``(name, type annotation, field)`` in declaration order.
+
+    Returns
+    -------
+    str
+        The section, unindented, ending in a newline.
+
+    Examples
+    --------
+    >>> f = setting(0.5, 0.0, 1.0, "blend weight")
+    >>> parameters_section([("w", "float", f)]).splitlines()[2:]
+    ['w : float, default 0.5', '    blend weight; valid [0, 1].']
+    """
+    out = ["Parameters", "----------"]
+    for name, annotation, f in fields:
+        d = f.default
+        shown = f"{d:g}" if isinstance(d, float) else repr(d) if isinstance(d, str) else str(d)
+        out.append(f"{name} : {annotation}, default {shown}")
+        doc = str(f.metadata.get("doc", "")).strip() or name.replace("_", " ")
+        valid = _valid(f.metadata, d)
+        text = doc + (f"; {valid}" if valid.startswith("one of") else
+                      f"; valid {valid}" if valid else "")
+        out.append(f"    {text}{'' if text.endswith('.') else '.'}")
+    return "\n".join(out) + "\n"
+
+
 @dataclasses.dataclass(frozen=True)
 class Settings:
     """Base of the frozen, validated settings of a stage.
@@ -253,6 +300,16 @@ class Settings:
 
     #: Name used in error messages for unknown options (e.g. ``"describe"``).
     where: ClassVar[str] = "settings"
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Append the generated ``Parameters`` section to the subclass's docstring."""
+        super().__init_subclass__(**kwargs)
+        own = [(name, str(annotation), cls.__dict__[name])
+               for name, annotation in cls.__dict__.get("__annotations__", {}).items()
+               if isinstance(cls.__dict__.get(name), dataclasses.Field)]
+        if own and cls.__doc__ and "\nParameters\n" not in cls.__doc__:
+            cls.__doc__ = (inspect.cleandoc(cls.__doc__) + "\n\n"
+                           + parameters_section(own))
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
