@@ -76,28 +76,6 @@ PENDING_IMPORTS = {
     "texsketch/viz.py",
     "texsketch/widgets.py",
 
-    # cli and dataset
-    "texsketch/cli/__init__.py",
-    "texsketch/cli/_bench.py",
-    "texsketch/cli/_colorize.py",
-    "texsketch/cli/_colors.py",
-    "texsketch/cli/_common.py",
-    "texsketch/cli/_demo.py",
-    "texsketch/cli/_describe.py",
-    "texsketch/cli/_evaluate.py",
-    "texsketch/cli/_generate.py",
-    "texsketch/cli/_samples.py",
-    "texsketch/cli/_segment.py",
-    "texsketch/cli/_study.py",
-    "texsketch/cli/_styles.py",
-    "texsketch/dataset/_card.py",
-    "texsketch/dataset/_cluster.py",
-    "texsketch/dataset/_generate.py",
-    "texsketch/dataset/_inputs.py",
-    "texsketch/dataset/_jitter.py",
-    "texsketch/dataset/_manifest.py",
-    "texsketch/dataset/_task.py",
-
     # study
     "study/analysis.py",
     "study/cli.py",

@@ -47,6 +47,7 @@ def test_bad_input_exit_2_no_traceback(tmp_path):
 
 
 def test_only_user_options_are_passed(monkeypatch, tmp_path):
+    import texsketch.cli._segment as command
     import texsketch.segmentation as seg
 
     seen = {}
@@ -55,7 +56,7 @@ def test_only_user_options_are_passed(monkeypatch, tmp_path):
         seen.update(kw)
         return seg.Regions.from_labels(np.zeros(sketch.shape, np.int32))
 
-    monkeypatch.setattr(seg, "segment", fake)
+    monkeypatch.setattr(command, "segment", fake)
     Image.new("L", (8, 8), 255).save(tmp_path / "a.png")
     main(["segment", str(tmp_path / "a.png"), "-o", str(tmp_path / "o"), "--min-area", "5"])
     assert seen == {"min_area": 5}

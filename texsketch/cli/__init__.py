@@ -3,31 +3,50 @@
 Each command lives in its own module ``texsketch.cli._<name>`` exposing
 ``register(subparsers)``; library parameters are declared with
 ``default=argparse.SUPPRESS`` so only options the user set are passed on and the
-library's defaults stay the single source of truth.
+library's defaults stay the single source of truth (``--help`` shows them, read from
+the library).
+
+Start-up is lazy by command: ``texsketch COMMAND ...`` imports the module of
+``COMMAND`` only (and through it the library it needs), the other commands appear in
+the listing by name and summary (:data:`COMMANDS`). ``texsketch --help`` and
+``texsketch styles`` thus start in a tenth of the time they would take with every
+stage imported (measured: about 0.05 s against 0.8 s of CPU time).
+
+>>> parser = build_parser("styles")
+>>> parser.parse_args(["styles", "cel"]).name
+'cel'
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import sys
+from collections.abc import Callable, Mapping
 
-__all__ = ["main", "build_parser"]
+from .. import __version__
+from .._dispatch import dispatch
+from ..errors import InputError
 
-#: Command modules, in the order ``texsketch --help`` lists them (pipeline order).
-COMMANDS = (
-    "demo",
-    "samples",
-    "segment",
-    "colors",
-    "describe",
-    "colorize",
-    "generate",
-    "styles",
-    "evaluate",
-    "bench",
-    "study",
-)
+__all__ = ["main", "build_parser", "COMMANDS"]
+
+#: Command -> its one-line summary in ``texsketch --help``, in pipeline order. The
+#: command's module ``texsketch.cli._<command>`` registers its parser with this summary.
+COMMANDS = {
+    "demo": "colorize every bundled sample in the demo styles, with a contact sheet",
+    "samples": "write the bundled sample sketches as PNGs",
+    "segment": "segment sketches into regions (16-bit label PNG + overlay PNG)",
+    "colors": "plan region colors and print them as a table",
+    "describe": "compute the §3.3 descriptor fields (distance, curvature, shadow, direction)",
+    "colorize": "colorize sketches (segment, plan colours, describe, stylize, composite)",
+    "generate": "generate a paired sketch→color dataset (inputs × styles × variants) on Dask",
+    "styles": "list style presets (or print one as TOML)",
+    "evaluate": "automatic metrics (fidelity, bleeding, holes, colourfulness, contrast, "
+                "texture)",
+    "bench": "time every stage of colorize() on the bundled samples",
+    "study": "user study: design, serve, export, analyze, simulate",
+}
 
 EPILOG = """examples:
   texsketch demo -o out/demo
@@ -41,10 +60,64 @@ EPILOG = """examples:
 """
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``texsketch`` argument parser with every registered command."""
-    from .. import __version__
+def _option_flags(parser: argparse.ArgumentParser) -> dict[str, str]:
+    """``dest -> --flag`` of a parser's options (the long spelling when there is one)."""
+    flags = {}
+    for action in parser._actions:  # argparse has no public listing of its actions
+        if action.option_strings and action.dest not in ("help", argparse.SUPPRESS):
+            longest = max(action.option_strings, key=len)
+            flags.setdefault(action.dest, longest)
+    return flags
 
+
+def _naming_options(func: Callable[[argparse.Namespace], int],
+                    flags: Mapping[str, str]) -> Callable[[argparse.Namespace], int]:
+    """``func`` whose user errors name the command-line option, not the library keyword.
+
+    The library's messages start with the parameter's name (``min_area: must be ...``);
+    the user typed ``--min-area``, so that is what the one-line error shows.
+    """
+
+    @functools.wraps(func)
+    def run(args: argparse.Namespace) -> int:
+        try:
+            return func(args)
+        except InputError as e:
+            name, sep, rest = str(e).partition(":")
+            if sep and name in flags and len(e.args) == 1:
+                e.args = (f"{flags[name]}:{rest}",)
+            raise
+
+    return run
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``texsketch`` argument parser.
+
+    Parameters
+    ----------
+    command : str, optional
+        Register the options of this command only, importing only its module; the
+        other commands are listed by name and summary. ``None`` registers every
+        command; a name that is not a command registers none (the parser then reports
+        the invalid choice, or prints the listing for ``--help``).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        Parsing sets ``func`` (the command's ``run(args) -> exit code``) and the
+        options the user gave.
+
+    Examples
+    --------
+    Only the options the user set reach the library (its defaults stay its own):
+
+    >>> args = build_parser().parse_args(["segment", "a.png", "-o", "out", "--min-area", "5"])
+    >>> args.min_area, hasattr(args, "smooth_sigma")
+    (5, False)
+    >>> build_parser("").parse_args([]).command is None
+    True
+    """
     parser = argparse.ArgumentParser(
         prog="texsketch",
         description="Texture-aware procedural colorization of line sketches (TexSketch).",
@@ -53,25 +126,47 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"texsketch {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
-        try:
-            mod = importlib.import_module(f"._{name}", __name__)
-        except ModuleNotFoundError as e:  # a command whose module is not written yet
-            if e.name == f"{__name__}._{name}":
-                continue
-            raise
-        mod.register(sub)
+    for name, summary in COMMANDS.items():
+        if command is not None and name != command:
+            sub.add_parser(name, help=summary)  # listed; its options are not needed
+            continue
+        # the command registry: one module per command, imported when it is run
+        module = importlib.import_module(f"._{name}", __name__)
+        module.register(sub)
+        p = sub.choices[name]
+        p.set_defaults(func=_naming_options(p.get_default("func"), _option_flags(p)))
     return parser
 
 
+def _command(argv: list[str]) -> str:
+    """The command of a ``texsketch`` command line (its only top-level options,
+    ``--help`` and ``--version``, take no value): the first word not an option.
+    """
+    return next((a for a in argv if not a.startswith("-")), "")
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit code (2 for user errors)."""
-    from .._dispatch import dispatch
+    """Run the command line.
 
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``texsketch`` (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code: 0 on success, 2 for user errors (one line on stderr, no
+        traceback), 130 when interrupted.
+
+    Examples
+    --------
+    >>> main(["styles"])  # doctest: +ELLIPSIS
+    base         crayon (the paper's default): ...
+    ...
+    0
+    >>> main(["styles", "no-such-style"])
+    2
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
-    return dispatch(build_parser(), argv, "texsketch")
-
-
-def user_options(args: argparse.Namespace, names) -> dict:
-    """The library keyword arguments the user actually set on the command line."""
-    return {n: getattr(args, n) for n in names if hasattr(args, n)}
+    return dispatch(build_parser(_command(argv)), argv, "texsketch")

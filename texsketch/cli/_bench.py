@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+from ..bench import bench_colorize, format_table
+from ..errors import InputError
+from . import COMMANDS
+
 
 def register(sub) -> None:
-    p = sub.add_parser("bench", help="time every stage on the bundled samples (512², 1024²)",
+    p = sub.add_parser("bench", help=COMMANDS["bench"],
                        description="Median per-stage and total time of colorize() on the "
                        "bundled samples at each size, in one process. Targets: total ≤ 0.25 s "
                        "at 512², 1024² ≤ 4.5× the 512² time.")
@@ -16,9 +20,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..bench import bench_colorize, format_table
-    from ..errors import InputError
-
     try:
         sizes = tuple(int(x) for x in args.sizes.split(",") if x)
     except ValueError:

@@ -3,8 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 
+from ..io import load_sketch, save_image, save_labels, write_text
+from ..pipeline import colorize
+from ..seeds import input_key
+from ..styles import load_style
+from . import COMMANDS
 from ._colors import add_color_options, plan_kwargs
+from ._common import for_each_input, user_options
 from ._describe import FIELD_PNGS
 from ._segment import SEGMENT_OPTIONS, add_segment_options
 
@@ -14,7 +22,7 @@ S = argparse.SUPPRESS
 def register(sub) -> None:
     p = sub.add_parser(
         "colorize",
-        help="colorize sketches (segment, plan colours, describe, stylize, composite)",
+        help=COMMANDS["colorize"],
         description="Colorize sketches with a procedural style. Writes NAME.png per input "
         "(and NAME_{labels,flat,fields}.* plus NAME.json with --save-intermediates). "
         "A bad input is reported and skipped; the exit code is 2 if any failed.",
@@ -35,10 +43,6 @@ def register(sub) -> None:
 
 def save_result(result, out, name: str, *, intermediates: bool) -> None:
     """Write a Result's image (and optionally its intermediates) under ``out/name``."""
-    import json
-
-    from ..io import save_image, save_labels, write_text
-
     save_image(out / f"{name}.png", result.image)
     if not intermediates:
         return
@@ -52,14 +56,6 @@ def save_result(result, out, name: str, *, intermediates: bool) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from ..io import load_sketch
-    from ..pipeline import colorize
-    from ..seeds import input_key
-    from . import user_options
-    from ._common import for_each_input
-
     opts = user_options(args, ("style", "seed", "renderer"))
     colors = plan_kwargs(args)
     colors.pop("seed", None)  # colorize derives the colour seed from --seed
@@ -71,8 +67,6 @@ def run(args: argparse.Namespace) -> int:
     load = user_options(args, ("max_side",))
     out = Path(args.out)
     if "style" in opts:  # a bad style file is one error for the run, naming the file
-        from ..styles import load_style
-
         opts["style"] = load_style(opts["style"])
 
     def work(path, name):

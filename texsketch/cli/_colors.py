@@ -3,6 +3,29 @@
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+from ..color import (
+    METHOD_OPTIONS,
+    note_category_hint,
+    parse_colors_option,
+    plan_colors,
+    resolve_category,
+)
+from ..color._table import format_plan
+from ..errors import InputError
+from ..io import load_sketch, output_set, protect, save_image, write_text
+from ..seeds import input_key
+from ..segmentation import Regions, segment
+from . import COMMANDS
+from ._common import user_options
+from ._segment import SEGMENT_OPTIONS, add_segment_options
 
 S = argparse.SUPPRESS
 
@@ -43,10 +66,6 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
 
 def plan_kwargs(args: argparse.Namespace) -> dict:
     """``plan_colors`` keyword arguments from the parsed options."""
-    from ..color import METHOD_OPTIONS, parse_colors_option
-    from ..errors import InputError
-    from . import user_options
-
     kw = parse_colors_option(args.colors)
     allowed = METHOD_OPTIONS[kw["method"]]
     flags = {"category": "--category", "scheme": "--scheme", "contrast": "--contrast",
@@ -65,11 +84,9 @@ def plan_kwargs(args: argparse.Namespace) -> dict:
 
 
 def register(sub) -> None:
-    from ._segment import add_segment_options
-
     p = sub.add_parser(
         "colors",
-        help="plan region colors and print them as a table",
+        help=COMMANDS["colors"],
         description="Segment a sketch (§3.1), plan a base color for every region (§3.2) and "
         "print the plan: region, identified object, HSL, hex, a swatch on terminals that "
         "show 24-bit color, source and rationale.",
@@ -99,12 +116,6 @@ def register(sub) -> None:
 
 
 def _load_labels(path):
-    from pathlib import Path
-
-    import numpy as np
-
-    from ..errors import InputError
-
     p = Path(path)
     if not p.is_file():
         raise InputError(f"--labels: no such file {str(p)!r}")
@@ -114,8 +125,6 @@ def _load_labels(path):
         except (OSError, ValueError) as e:
             raise InputError(f"--labels: cannot read {str(p)!r} ({e})") from None
     else:
-        from PIL import Image, UnidentifiedImageError
-
         try:
             with Image.open(p) as im:
                 arr = np.asarray(im)
@@ -127,8 +136,6 @@ def _load_labels(path):
 
 
 def _use_swatch(mode: str, stream) -> bool:
-    import os
-
     if mode != "auto":
         return mode == "always"
     if os.environ.get("NO_COLOR") or not stream.isatty():
@@ -138,19 +145,6 @@ def _use_swatch(mode: str, stream) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
-    import os
-    import shutil
-    import sys
-    from pathlib import Path
-
-    from ..color import plan_colors
-    from ..color._table import format_plan
-    from ..errors import InputError
-    from ..io import load_sketch
-    from ..segmentation import Regions, segment
-    from . import user_options
-    from ._segment import SEGMENT_OPTIONS
-
     kw = plan_kwargs(args)
     for flag, target in (("--json", args.json_out), ("--flat", args.flat)):
         if target and target != "-" and (target.endswith(("/", os.sep)) or Path(target).is_dir()):
@@ -168,22 +162,15 @@ def run(args: argparse.Namespace) -> int:
     if len(regions) == 0:
         print(f"texsketch colors: {args.input}: no closed region", file=sys.stderr)
         return 1
-    from ..color import note_category_hint, resolve_category
-    from ..seeds import input_key
-
     kw, hint = resolve_category(kw, input_key(args.input))
     plan = note_category_hint(plan_colors(sketch, regions, **kw), hint)
     if args.json_out == "-":
         print(plan.to_json())
         return 0
-    from ..io import output_set, protect, save_image, write_text
-
     with protect([args.input] + ([args.labels] if args.labels else [])), output_set():
         if args.json_out:
             write_text(args.json_out, plan.to_json() + "\n")
         if args.flat:
-            import numpy as np
-
             flat = plan.flat_image(regions.labels) * sketch[..., None]
             save_image(args.flat, np.clip(np.rint(flat * 255), 0, 255).astype(np.uint8))
     tty = sys.stdout.isatty()

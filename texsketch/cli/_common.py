@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 from .._text import printable
 from ..errors import InputError
+from ..io import output_set, prepare_folder, protect
 
-__all__ = ["iter_inputs", "progress", "stem", "for_each_input", "IMAGE_EXTS"]
+__all__ = ["iter_inputs", "progress", "stem", "for_each_input", "user_options", "IMAGE_EXTS"]
 
 
 IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
@@ -97,8 +101,6 @@ def for_each_input(inputs, command: str, work, *, out=None, outputs=None) -> int
     not stop the others; the return value is the exit code: 2 if any input failed,
     else 0.
     """
-    from ..io import output_set, prepare_folder, protect
-
     if out is not None:
         prepare_folder(out)
     problems: list[str] = []
@@ -120,3 +122,8 @@ def for_each_input(inputs, command: str, work, *, out=None, outputs=None) -> int
         total = len(inputs) + len(problems)
         print(f"texsketch {command}: {failed} of {total} input(s) failed", file=sys.stderr)
     return 2 if failed else 0
+
+
+def user_options(args: argparse.Namespace, names: Iterable[str]) -> dict[str, Any]:
+    """The library keyword arguments the user actually set on the command line."""
+    return {n: getattr(args, n) for n in names if hasattr(args, n)}

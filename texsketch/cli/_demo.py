@@ -2,11 +2,19 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+from .. import samples
+from ..io import save_image
+from ..viz import contact_sheet, style_rows
+from . import COMMANDS
+from ._common import progress
+
 DEMO_STYLES = ("base", "cel", "watercolor")
 
 
 def register(sub) -> None:
-    p = sub.add_parser("demo", help="colorize every bundled sample in base, cel and watercolor",
+    p = sub.add_parser("demo", help=COMMANDS["demo"],
                        description="Colorize every bundled sample sketch in the base, cel and "
                        "watercolor styles and write a contact sheet (input + styles per row).")
     p.add_argument("-o", "--out", default="out/demo", help="output folder (default: out/demo)")
@@ -17,13 +25,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
-    from .. import samples
-    from ..io import save_image
-    from ..viz import contact_sheet, style_rows
-    from ._common import progress
-
     out = Path(args.out)
     styles = [s for s in args.styles.split(",") if s]
     names = args.names or samples.names()

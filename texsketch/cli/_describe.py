@@ -3,9 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 
+import numpy as np
+
+from ..geometry import describe
 from ..geometry._nearest import JFA_PASSES, METHODS
 from ..geometry._settings import KMEANS, DescribeSettings
+from ..io import atomic_path, load_sketch, save_image
+from ..segmentation import segment
+from . import COMMANDS
+from ._common import for_each_input, user_options
 from ._segment import SEGMENT_OPTIONS, add_segment_options
 
 S = argparse.SUPPRESS
@@ -22,7 +31,7 @@ FIELD_PNGS = ("dist", "dist_global", "dist_interior", "curv", "shadow", "dir")
 def register(sub) -> None:
     p = sub.add_parser(
         "describe",
-        help="compute the §3.3 descriptor fields (distance, curvature, shadow, direction)",
+        help=COMMANDS["describe"],
         description="Segment each sketch (§3.1) and compute its geometric descriptor fields "
         "(§3.3). Writes NAME_<field>.png for dist, dist_global, dist_interior, curv, shadow "
         "(round(v·255)) and dir (M_dir = round((φ+π)/2π·255)), and NAME_fields.npz with "
@@ -61,12 +70,6 @@ def register(sub) -> None:
 
 def save_fields(fields, labels, out, name: str) -> None:
     """Write ``NAME_<field>.png`` (8-bit encodings) and ``NAME_fields.npz`` under ``out``."""
-    import json
-
-    import numpy as np
-
-    from ..io import atomic_path, save_image
-
     for key, arr in fields.to_uint8().items():
         save_image(out / f"{name}_{key}.png", arr)
     arrays = {k: getattr(fields, k) for k in (
@@ -78,14 +81,6 @@ def save_fields(fields, labels, out, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from ..geometry import describe
-    from ..io import load_sketch
-    from ..segmentation import segment
-    from . import user_options
-    from ._common import for_each_input
-
     seg_opts = user_options(args, SEGMENT_OPTIONS)
     load_opts = user_options(args, ("max_side",))
     desc_opts = user_options(args, DESCRIBE_OPTIONS)

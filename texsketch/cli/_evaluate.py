@@ -3,7 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import csv
+import io
+import sys
+from pathlib import Path
 
+from .. import metrics
+from ..errors import InputError
+from ..io import load_sketch, write_text
+from ..metrics import load_output
+from ..segmentation import segment
+from . import COMMANDS
+from ._common import for_each_input, user_options
 from ._segment import SEGMENT_OPTIONS, add_segment_options
 
 S = argparse.SUPPRESS
@@ -30,7 +41,7 @@ examples:
 def register(sub) -> None:
     p = sub.add_parser(
         "evaluate",
-        help="automatic metrics (fidelity, bleeding, holes, colourfulness, contrast, texture)",
+        help=COMMANDS["evaluate"],
         description="Measure colorized outputs against their input sketches with the "
         "automatic proxies of the user study's criteria (texsketch.metrics): ink kept, edge "
         "F-measure, bleeding, white holes, coverage, colourfulness (Hasler-Süsstrunk M3), "
@@ -56,10 +67,6 @@ IMAGE_EXTS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp")
 
 def output_sets(folder, method: str) -> dict:
     """``{(method, style): {stem: path}}`` of one method's OUTPUTS folder (see LAYOUT)."""
-    from pathlib import Path
-
-    from ..errors import InputError
-
     root = Path(folder)
     if not root.is_dir():
         raise InputError(f"{root}: not a folder (OUTPUTS are folders of images, one per method)")
@@ -82,11 +89,6 @@ def output_sets(folder, method: str) -> dict:
 
 
 def write_csv(path, rows, columns) -> None:
-    import csv
-    import io
-
-    from ..io import write_text
-
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(columns), extrasaction="ignore", lineterminator="\n")
     w.writeheader()
@@ -96,17 +98,6 @@ def write_csv(path, rows, columns) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import sys
-    from pathlib import Path
-
-    from .. import metrics
-    from ..errors import InputError
-    from ..io import load_sketch
-    from ..metrics import load_output
-    from ..segmentation import segment
-    from . import user_options
-    from ._common import for_each_input
-
     names = args.methods or [Path(o).name for o in args.outputs]
     if len(names) != len(args.outputs):
         raise InputError(f"--method: {len(names)} name(s) for {len(args.outputs)} OUTPUTS "

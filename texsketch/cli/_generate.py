@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
+from ..dataset import CLUSTERS, FORMATS, LAYOUTS, generate, make_cluster
+from ..errors import InputError
+from . import COMMANDS
 from ._colors import add_color_options, plan_kwargs
+from ._common import user_options
 from ._segment import SEGMENT_OPTIONS, add_segment_options
 
 S = argparse.SUPPRESS
@@ -33,11 +38,9 @@ def _positive(text: str) -> int:
 
 
 def register(sub) -> None:
-    from ..dataset import CLUSTERS, FORMATS, LAYOUTS
-
     p = sub.add_parser(
         "generate",
-        help="generate a paired sketch→color dataset (inputs × styles × variants) on Dask",
+        help=COMMANDS["generate"],
         description="Colorize every input in every style and variant into a dataset folder: "
         "normalised sketches, 16-bit region label maps, colored and flat-color PNGs, "
         "manifest.parquet (one row per output with every parameter and file hash), "
@@ -119,8 +122,6 @@ def register(sub) -> None:
 
 def cluster_from_args(args):
     """The dask-jobqueue cluster object the ``--cluster*`` options describe (not scaled)."""
-    from ..dataset import make_cluster
-
     return make_cluster(
         args.cluster, cores=args.cluster_cores, memory=args.cluster_memory,
         processes=args.cluster_processes, queue=args.cluster_queue,
@@ -130,12 +131,6 @@ def cluster_from_args(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    import sys
-
-    from ..dataset import generate
-    from ..errors import InputError
-    from . import user_options
-
     chosen = [n for n, v in (("--workers", args.workers), ("--scheduler", args.scheduler),
                              ("--cluster", args.cluster)) if v is not None]
     if len(chosen) > 1:

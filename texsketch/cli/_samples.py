@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from .. import samples
+from ..io import save_image
+from . import COMMANDS
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "samples",
-        help="write the bundled sample sketches as PNGs",
+        help=COMMANDS["samples"],
         description="Write the bundled, code-drawn 512x512 sample sketches as PNG files.",
     )
     p.add_argument("-o", "--out", required=True, help="output folder")
@@ -18,11 +23,6 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from .. import samples
-    from ..io import save_image
-
     chosen = args.names or samples.names()
     if args.list:
         for n in chosen:

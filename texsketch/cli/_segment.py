@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
-from ..segmentation import METHODS, SegmentSettings
+from ..io import load_sketch, save_image, save_labels
+from ..segmentation import METHODS, SegmentSettings, segment
 from ..viz import region_overlay
+from . import COMMANDS
+from ._common import for_each_input, user_options
 
 S = argparse.SUPPRESS
 _S = SegmentSettings
@@ -40,7 +44,7 @@ SEGMENT_OPTIONS = ("method", "min_area", "drop_border", "smooth_sigma", "encoder
 def register(sub) -> None:
     p = sub.add_parser(
         "segment",
-        help="segment sketches into regions (16-bit label PNG + overlay PNG)",
+        help=COMMANDS["segment"],
         description="Segment sketches into closed regions (§3.1). Writes NAME_labels.png "
         "(16-bit label map, 0 = no region; NAME_labels.tif, 32-bit, when there are more "
         "than 65535 regions) and NAME_overlay.png for each input.",
@@ -52,13 +56,6 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from ..io import load_sketch, save_image, save_labels
-    from ..segmentation import segment
-    from . import user_options
-    from ._common import for_each_input
-
     opts = user_options(args, SEGMENT_OPTIONS)
     load_opts = user_options(args, ("max_side",))
     out = Path(args.out)

@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 
+from study.cli import main as study_main
+
+from . import COMMANDS
+
 
 def register(subparsers):
     p = subparsers.add_parser(
         "study",
-        help="user study: design, serve, export, analyze, simulate",
+        help=COMMANDS["study"],
         description="User-study tools (same as `python -m study`); "
         "`texsketch study --help` lists the sub-commands.",
         add_help=False,
@@ -20,6 +24,4 @@ def register(subparsers):
 
 
 def run(args) -> int:
-    from study.cli import main
-
-    return main(args.rest)
+    return study_main(args.rest)

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+from .._text import printable
+from ..styles import list_styles, load_style, parameter_table
+from . import COMMANDS
+
 
 def register(sub) -> None:
-    p = sub.add_parser("styles", help="list style presets (or print one as TOML)",
+    p = sub.add_parser("styles", help=COMMANDS["styles"],
                        description="List the style presets with one-line descriptions. "
                        "With NAME, print every parameter of that style as TOML — a "
                        "starting point for your own style file.")
@@ -16,16 +20,12 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..styles import list_styles, load_style, parameter_table
-
     if args.table:
         print(parameter_table([args.name] if args.name else None))
         return 0
     if args.name:
         print(load_style(args.name).to_toml(), end="")
         return 0
-    from .._text import printable
-
     for name, desc in list_styles():
         print(f"{name:12s} {printable(desc)}")
     return 0

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 
+from .. import __version__
 from ..io import write_text
 from ._jitter import JITTER
 
@@ -120,8 +121,6 @@ class CardStats:
 
 def write_card(out, stats: CardStats, summary, *, styles, variants, seed, jitter,
                fmt) -> None:
-    from .. import __version__
-
     cats = stats.categories
     text = [
         "# TexSketch dataset",

@@ -4,9 +4,11 @@ cluster built with dask-jobqueue (SLURM, PBS)."""
 from __future__ import annotations
 
 import contextlib
+import os
 
+from .._optional import require
 from ..errors import InputError
-from ._manifest import require
+from ._manifest import PURPOSE
 
 __all__ = ["CLUSTERS", "THREAD_ENV", "make_cluster", "open_client"]
 
@@ -46,7 +48,7 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
     processes = processes or cores
     if processes > cores:
         raise InputError(f"--cluster-processes {processes} exceeds --cluster-cores {cores}")
-    jq = require("dask_jobqueue")
+    jq = require("dask_jobqueue", purpose=PURPOSE)
     cls = getattr(jq, CLUSTERS[kind])
     kw = {"cores": cores, "memory": memory, "processes": processes,
           "job_script_prologue": [f"export {k}={v}" for k, v in THREAD_ENV.items()]
@@ -70,7 +72,7 @@ def open_client(*, client=None, workers: int | None = None, scheduler: str | Non
     jobqueue ``cluster`` scaled to ``jobs`` jobs, or on a new ``LocalCluster`` of
     ``workers`` processes with ``threads`` threads each (1 unless the work waits on a
     server, as VLM planning does). Whatever is created here is closed after."""
-    distributed = require("distributed")
+    distributed = require("distributed", purpose=PURPOSE)
     if client is not None:
         yield client
         return
@@ -87,13 +89,10 @@ def open_client(*, client=None, workers: int | None = None, scheduler: str | Non
         with cluster, distributed.Client(cluster) as c:
             yield c
         return
-    import os
-
     n = workers or os.cpu_count() or 1
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"--workers: expected a positive integer, got {workers!r}")
-    import dask
-
+    dask = require("dask", purpose=PURPOSE)
     with dask.config.set({"distributed.nanny.pre-spawn-environ": {
             **dask.config.get("distributed.nanny.pre-spawn-environ", {}), **THREAD_ENV}}):
         lc = distributed.LocalCluster(

@@ -10,13 +10,18 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import __version__
+from .._optional import require
+from ..color import METHOD_OPTIONS
 from ..errors import InputError
 from ..io import write_text
+from ..pipeline import _split_overrides, plan_options
+from ..styles import load_style, preset_names
 from ._card import CardStats, write_card
 from ._cluster import open_client
 from ._inputs import Input, discover
 from ._jitter import jitter_style
-from ._manifest import merge_parts, require
+from ._manifest import PURPOSE, merge_parts
 from ._task import part_path, run_task
 from ._webdataset import ShardWriter
 
@@ -89,8 +94,6 @@ class _Progress:
 
 def _style_list(styles) -> list[tuple[str, object]]:
     """(label, Style) per requested style; the label names the output folder and keys seeds."""
-    from ..styles import load_style, preset_names
-
     if isinstance(styles, str):
         styles = [s for s in styles.split(",") if s.strip()]
     out, labels = [], set()
@@ -211,12 +214,8 @@ def generate(
     -------
     Summary
     """
-    from .. import __version__
-    from ..color import METHOD_OPTIONS
-    from ..pipeline import plan_options
-
-    require("distributed")
-    require("pyarrow")
+    require("distributed", purpose=PURPOSE)
+    require("pyarrow", purpose=PURPOSE)
     t_start = time.perf_counter()
     log = log or (lambda msg: print(msg, file=sys.stderr))
     _check_int("variants", variants)
@@ -245,8 +244,6 @@ def generate(
     else:
         found = discover(items, layout=layout, class_map=class_map, limit=limit,
                          shuffle=shuffle, seed=seed)
-    from ..pipeline import _split_overrides
-
     _split_overrides(overrides)  # unknown parameter names fail here, not in every task
     out.mkdir(parents=True, exist_ok=True)
     swept = _sweep(out)
@@ -316,7 +313,7 @@ def generate(
 
 def _run_all(client, tasks, window: int = 512):
     """Results of ``run_task`` over ``tasks`` as they complete, at most ``window`` in flight."""
-    distributed = require("distributed")
+    distributed = require("distributed", purpose=PURPOSE)
     pending = iter(tasks)
     ac = distributed.as_completed()
     meta = {}

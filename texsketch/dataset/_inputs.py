@@ -14,9 +14,11 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from ..errors import InputError
+from ..io import load_sketch
 from ..seeds import derive_seed, input_key
 
 __all__ = ["Input", "LAYOUTS", "IMAGE_EXTS", "discover", "read_class_map", "load_input",
@@ -290,8 +292,6 @@ def rasterize_strokes(strokes, *, size: int = QUICKDRAW_SIZE, width: float | Non
     >>> img.shape, float(img.min()) < 0.1, float(img[0, -1])
     ((64, 64), True, 1.0)
     """
-    import cv2
-
     if isinstance(size, bool) or not isinstance(size, int | np.integer) or not 8 <= size <= 8192:
         raise InputError(f"size: expected an integer in [8, 8192], got {size!r}")
     width = QUICKDRAW_WIDTH * size / QUICKDRAW_SIZE if width is None else float(width)
@@ -338,8 +338,6 @@ def _read_drawing(inp: Input):
 
 def load_input(inp: Input, *, size: int | None = None, line_width: float | None = None):
     """The input's pixels as a sketch; ``size`` is the long side (down- or upsampled)."""
-    from ..io import load_sketch
-
     if inp.offset is not None:
         try:
             return rasterize_strokes(_read_drawing(inp), size=size or QUICKDRAW_SIZE,
@@ -350,8 +348,6 @@ def load_input(inp: Input, *, size: int | None = None, line_width: float | None 
                 from None
     img = load_sketch(inp.source, max_side=size)
     if size and max(img.shape) < size:
-        import cv2
-
         h, w = img.shape
         scale = size / max(h, w)
         img = cv2.resize(img, (max(1, round(w * scale)), max(1, round(h * scale))),

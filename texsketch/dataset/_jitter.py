@@ -16,6 +16,7 @@ import dataclasses
 import numpy as np
 
 from ..errors import InputError
+from ..styles import Style
 
 __all__ = ["JITTER", "jitter_style", "jitter_table"]
 
@@ -40,8 +41,6 @@ JITTER = (
 
 
 def _fields():
-    from ..styles import Style
-
     return {f.name: f for f in dataclasses.fields(Style)}
 
 

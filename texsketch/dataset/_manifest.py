@@ -11,10 +11,15 @@ import hashlib
 import json
 from pathlib import Path
 
-from ..errors import InputError
+from .._optional import require
+from ..io import atomic_path
+from ..styles import Style
 
 __all__ = ["manifest_schema", "TIMING_COLUMNS", "FILE_KINDS", "sha256_file", "write_table",
-           "read_part", "merge_parts", "require", "STAGES"]
+           "read_part", "merge_parts", "STAGES", "PURPOSE"]
+
+#: What needs the ``dist`` extra, the start of :func:`texsketch._optional.require`'s message.
+PURPOSE = "texsketch generate"
 
 #: Files recorded per output: manifest columns ``<kind>_path`` and ``sha256_<kind>``.
 FILE_KINDS = ("sketch", "labels", "color", "flat", "fields")
@@ -23,18 +28,6 @@ STAGES = ("segment", "colors", "describe", "stylize", "composite", "total")
 #: The only columns that differ between two runs of the same configuration.
 TIMING_COLUMNS = tuple(f"time_{s}" for s in STAGES)
 
-
-def require(module: str):
-    """Import an optional dependency of ``texsketch generate`` or fail with one message."""
-    import importlib
-
-    try:
-        return importlib.import_module(module)
-    except ImportError:
-        raise InputError(
-            f"texsketch generate needs {module.split('.')[0]}: pip install 'texsketch[dist]' "
-            "(dask[distributed], dask-jobqueue, pyarrow, webdataset)"
-        ) from None
 
 
 def sha256_file(path) -> str:
@@ -60,8 +53,7 @@ def _param_type(pa, f: dataclasses.Field):
 
 def manifest_schema():
     """Arrow schema of the manifest (every style parameter as ``param_<name>``)."""
-    pa = require("pyarrow")
-    from ..styles import Style
+    pa = require("pyarrow", purpose=PURPOSE)
 
     cols = [
         ("output_id", pa.string()), ("input_id", pa.string()), ("input_key", pa.string()),
@@ -82,9 +74,8 @@ def manifest_schema():
 
 def write_table(rows: list[dict], path) -> Path:
     """Write rows as Parquet atomically (sorted by ``output_id``)."""
-    pa = require("pyarrow")
-    pq = require("pyarrow.parquet")
-    from ..io import atomic_path
+    pa = require("pyarrow", purpose=PURPOSE)
+    pq = require("pyarrow.parquet", purpose=PURPOSE)
 
     schema = manifest_schema()
     rows = sorted(rows, key=lambda r: r["output_id"])
@@ -97,7 +88,7 @@ def write_table(rows: list[dict], path) -> Path:
 
 def read_part(path) -> list[dict] | None:
     """Rows of a manifest part, or None when it cannot be read (treated as not done)."""
-    pq = require("pyarrow.parquet")
+    pq = require("pyarrow.parquet", purpose=PURPOSE)
     try:
         return pq.read_table(path).to_pylist()
     except (OSError, ValueError):
@@ -111,8 +102,7 @@ def merge_parts(parts, path, on_row=None) -> int:
     within a part by output id). ``on_row(row)`` sees every row on the way. Returns the
     row count. The file is written atomically: readers see the old manifest or the new.
     """
-    pq = require("pyarrow.parquet")
-    from ..io import atomic_path
+    pq = require("pyarrow.parquet", purpose=PURPOSE)
 
     schema = manifest_schema()
     n = 0

@@ -12,9 +12,16 @@ from __future__ import annotations
 import threading
 import time
 import traceback
+import zipfile
 from pathlib import Path
 
+import cv2
+import numpy as np
+
+from .. import __version__
 from ..errors import InputError
+from ..io import atomic_path, save_image
+from ..pipeline import colorize
 from ..seeds import derive_seed
 from ._inputs import Input, load_input
 from ._jitter import jitter_style
@@ -36,8 +43,6 @@ def _gate(n: int):
 
 def _pin_threads() -> None:
     """One thread per worker: OpenCV's pool off (BLAS is pinned by the environment)."""
-    import cv2
-
     if cv2.getNumThreads() != 1:
         cv2.setNumThreads(1)
 
@@ -57,12 +62,6 @@ FIELD_ARRAYS = ("dist", "dist_global", "dist_interior", "distance", "curv", "sha
 
 def save_npz(path, arrays: dict) -> None:
     """``np.savez_compressed`` with fixed zip timestamps: same arrays, same bytes."""
-    import zipfile
-
-    import numpy as np
-
-    from ..io import atomic_path
-
     with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
         for name, arr in arrays.items():
             info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
@@ -124,12 +123,6 @@ def run_task(task: dict) -> dict:
 
 
 def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
-    import numpy as np
-
-    from .. import __version__
-    from ..io import save_image
-    from ..pipeline import colorize
-
     written: list[Path] = []
 
     def save(rel: str, array) -> str:
