@@ -28,10 +28,13 @@ from __future__ import annotations
 
 import math
 import warnings
+from itertools import combinations
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
+from texsketch._optional import require
 from texsketch.errors import InputError
 
 from .reference import criterion_keys
@@ -56,6 +59,8 @@ __all__ = [
 CI_METHODS = ("naive", "bootstrap", "mixed")
 DEFAULT_CI = "mixed"
 REQUIRED_COLUMNS = ("participant", "sample", "method", "criterion", "rating")
+#: The start of the message when an optional extra (pandas, statsmodels) is missing.
+_NEEDS = "the study analysis"
 ASSUMPTIONS = {
     "naive": "Student-t over all ratings as if independent (the paper's convention); ignores "
     "participant and sketch correlation.",
@@ -76,8 +81,7 @@ def load_responses(path):
         With ``participant, sample, method, criterion`` as strings and ``rating``
         as int; extra columns are kept.
     """
-    import pandas as pd
-
+    pd = require("pandas", purpose=_NEEDS)
     path = Path(path)
     if not path.is_file():
         raise InputError(f"responses: {path} not found")
@@ -90,8 +94,7 @@ def load_responses(path):
 
 def check_responses(df, *, what="responses"):
     """Validate a ratings DataFrame (see :func:`load_responses`); returns a copy."""
-    import pandas as pd
-
+    pd = require("pandas", purpose=_NEEDS)
     missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
     if missing:
         raise InputError(f"{what}: missing column(s) {', '.join(missing)}")
@@ -129,8 +132,6 @@ def t_interval(x, *, level=0.95):
     >>> [round(v, 4) for v in t_interval([1, 2, 3, 4, 5])]  # 3 +- 2.7764 * 1.5811 / sqrt(5)
     [3.0, 1.0368, 4.9632]
     """
-    from scipy import stats
-
     x = np.asarray(x, dtype=float)
     if x.size < 2:
         raise InputError("t_interval: need at least 2 ratings")
@@ -181,8 +182,6 @@ def cluster_bootstrap_ci(sums, counts, *, n_boot=2000, level=0.95, seed=0, expan
     hi = np.empty(len(s2))
     a = (1 - level) / 2
     if expand and c > 1:
-        from scipy import stats
-
         a = float(stats.norm.cdf(-math.sqrt(c / (c - 1)) * stats.t.ppf(1 - a, c - 1)))
     for i in range(0, len(s2), chunk):
         k = min(chunk, len(s2) - i)
@@ -200,8 +199,6 @@ def _satterthwaite(vp, vs, ve, n_p, n_s, *, level):
     combination ``MS_P + MS_S - MS_E`` (both components > 0), ``MS_S`` (vp = 0),
     ``MS_P`` (vs = 0) or the pooled ``MS_T`` (both 0), whose df follows.
     """
-    from scipy import stats
-
     ms_p, ms_s, ms_e = ve + n_s * vp, ve + n_p * vs, ve
     df_p, df_s, df_e = n_p - 1, n_s - 1, (n_p - 1) * (n_s - 1)
     if vp > 0 and vs > 0:
@@ -301,8 +298,7 @@ def mixedlm_ci(df, *, level=0.95):
         ``mean, lo, hi, se, df, var_participant, var_sample, var_residual,
         converged, warnings`` (statsmodels' warnings, recorded not raised).
     """
-    import statsmodels.formula.api as smf
-
+    smf = require("statsmodels.formula.api", purpose=_NEEDS)
     d = df[["participant", "sample", "rating"]].copy()
     d["rating"] = d["rating"].astype(float)
     d["_g"] = 1
@@ -417,13 +413,11 @@ def rank_biserial(x, y):
     >>> rank_biserial([2, 3, 1, 5, 6], [1, 1, 4, 1, 1])  # d = 1, 2, -3, 4, 5: (12 - 3) / 15
     0.6
     """
-    from scipy.stats import rankdata
-
     d = np.asarray(x, dtype=float) - np.asarray(y, dtype=float)
     d = d[d != 0]
     if d.size == 0:
         return 0.0
-    r = rankdata(np.abs(d))
+    r = stats.rankdata(np.abs(d))
     rp, rm = r[d > 0].sum(), r[d < 0].sum()
     return float((rp - rm) / (rp + rm))
 
@@ -458,11 +452,7 @@ def compare_methods(df, methods, *, criteria=None):
         "pairwise": [{a, b, n, statistic, p, p_holm, reject, rank_biserial,
         mean_difference}]}}``.
     """
-    from itertools import combinations
-
-    from scipy import stats
-    from statsmodels.stats.multitest import multipletests
-
+    multitest = require("statsmodels.stats.multitest", purpose=_NEEDS)
     criteria = list(criteria or [c for c in criterion_keys() if c in set(df["criterion"])])
     out = {}
     for crit in criteria:
@@ -485,7 +475,8 @@ def compare_methods(df, methods, *, criteria=None):
                 w = stats.wilcoxon(x, y, method=_wilcoxon_method(x - y))
                 raw.append((float(w.statistic), float(w.pvalue)))
         if raw:
-            reject, p_holm, _, _ = multipletests([p for _, p in raw], alpha=0.05, method="holm")
+            reject, p_holm, _, _ = multitest.multipletests([p for _, p in raw], alpha=0.05,
+                                                           method="holm")
         for (a, b), (st, p), ph, rj in zip(pairs, raw, p_holm, reject, strict=True):
             res["pairwise"].append({
                 "a": a, "b": b, "n": int(n), "statistic": st, "p": p, "p_holm": float(ph),

@@ -19,6 +19,13 @@ import sys
 from texsketch._dispatch import dispatch
 from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
+from texsketch.io import atomic_path
+
+from .analysis import analyze, load_responses
+from .collect import export_responses, serve
+from .design import design_study
+from .report import write_report
+from .simulate import simulate_study
 
 __all__ = ["main", "build_parser"]
 
@@ -98,8 +105,6 @@ def build_parser(prog="study") -> argparse.ArgumentParser:
 
 
 def _design(args):
-    from .design import design_study
-
     methods = dict(args.method)
     if len(methods) != len(args.method):
         raise InputError("--method: a method name is given twice")
@@ -117,25 +122,18 @@ def _design(args):
 
 
 def _serve(args):
-    from .collect import serve
-
     serve(args.study_dir, host=args.host, port=args.port, max_bytes=args.max_bytes,
           verbose=not args.quiet)
     return 0
 
 
 def _export(args):
-    from .collect import export_responses
-
     n = export_responses(args.study_dir, args.out, include=args.include)
     print(f"{args.out}: {n} ratings")
     return 0
 
 
 def _analyze(args):
-    from .analysis import analyze, load_responses
-    from .report import write_report
-
     df = load_responses(args.responses)
     res = analyze(df, methods=args.methods, level=args.level, n_boot=args.bootstrap,
                   seed=args.seed, screen_observers=args.screen_observers, default_ci=args.ci)
@@ -146,12 +144,8 @@ def _analyze(args):
 
 
 def _simulate(args):
-    from .simulate import simulate_study
-
     df = simulate_study(participants=args.participants, samples=args.samples, seed=args.seed,
                         inattentive=args.inattentive)
-    from texsketch.io import atomic_path
-
     with atomic_path(args.out) as tmp:
         df.to_csv(tmp, index=False)
     print(f"{args.out}: {len(df)} simulated ratings ({df['participant'].nunique()} participants)")

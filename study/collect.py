@@ -28,6 +28,7 @@ from __future__ import annotations
 import csv
 import json
 import re
+import socket
 import sqlite3
 import threading
 import time
@@ -37,6 +38,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 from texsketch.errors import InputError
+from texsketch.io import atomic_path
 
 from .design import FORM_FILE, IMAGE_DIR, load_design
 
@@ -441,8 +443,6 @@ class StudyServer(ThreadingHTTPServer):
 
     def _reap(self):
         """One thread closes every connection older than :attr:`connection_lifetime`."""
-        import socket
-
         while True:
             time.sleep(min(0.5, self.connection_lifetime / 4))
             now = time.monotonic()
@@ -575,8 +575,6 @@ def export_responses(study_dir, out_csv, *, include=()) -> int:
     crit_order = {c["key"]: i for i, c in enumerate(design["criteria"])}
     # methods in design order first, so their first appearance gives the report's order
     rows.sort(key=lambda r: (r[0], order[r[2]], r[1], crit_order[r[3]]))
-    from texsketch.io import atomic_path
-
     with atomic_path(out_csv) as tmp, open(tmp, "w", newline="", encoding="utf-8") as f:
         w = csv.writer(f)
         w.writerow(EXPORT_COLUMNS)

@@ -14,6 +14,9 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
+from texsketch._optional import require
 from texsketch.io import atomic_path, write_text
 
 from .reference import CRITERIA, load_reference
@@ -98,12 +101,9 @@ def table_latex(results, *, label="tab:comparison") -> str:
 
 def bar_chart(results, paths, *, ci=None):
     """The bar chart (PNG/PDF by suffix): MOS per criterion and method with CI error bars."""
-    import matplotlib
-
+    matplotlib = require("matplotlib", purpose="the study bar chart")
     matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    import numpy as np
-
+    plt = require("matplotlib.pyplot", purpose="the study bar chart")
     ci = ci or results["default_ci"]
     crits, methods = results["criteria"], results["methods"]
     cell = {(r["method"], r["criterion"]): r for r in results["mos"]}

@@ -22,10 +22,13 @@ import math
 from functools import lru_cache
 
 import numpy as np
+from scipy import optimize, stats
 
+from texsketch._optional import require
 from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 
+from .analysis import balanced_mixed_ci, cluster_bootstrap_ci
 from .reference import criterion_keys, load_reference
 
 __all__ = [
@@ -42,12 +45,10 @@ SHARES = (0.20, 0.06, 0.74)
 
 
 def _bin_probs(mu, sd):
-    from scipy.stats import norm
-
     mu = np.asarray(mu, dtype=float)[..., None]
     sd = np.asarray(sd, dtype=float)[..., None]
     edges = np.array([-np.inf, 1.5, 2.5, 3.5, 4.5, np.inf])
-    cdf = norm.cdf((edges - mu) / sd)
+    cdf = stats.norm.cdf((edges - mu) / sd)
     return np.diff(cdf, axis=-1)  # P(rating = 1..5)
 
 
@@ -84,8 +85,6 @@ def like_paper_parameters(*, participants=STUDY_PARTICIPANTS, samples=STUDY_SAMP
 
 @lru_cache(maxsize=4)
 def _like_paper(participants, samples):
-    from scipy import optimize, stats
-
     ref = load_reference()
     table = ref[ref["reference_source"]]["means"]
     bars = ref["bar_chart"]
@@ -137,8 +136,7 @@ def simulate_study(*, participants=STUDY_PARTICIPANTS, samples=STUDY_SAMPLES, se
         Tidy long ratings with the ``study export`` columns; ``source`` is
         ``"simulated"``. Expected cell means are Table 1's (for attentive raters).
     """
-    import pandas as pd
-
+    pd = require("pandas", purpose="the study simulation")
     participants, samples, inattentive = int(participants), int(samples), int(inattentive)
     if participants < 2 or samples < 2 or inattentive < 0:
         raise InputError("simulate: need >= 2 participants and >= 2 samples, inattentive >= 0")
@@ -252,10 +250,6 @@ def coverage(n_studies=500, *, participants=STUDY_PARTICIPANTS, samples=STUDY_SA
     out : dict
         ``{"naive", "bootstrap", "mixed"}`` coverage rates, ``truth`` and ``n_studies``.
     """
-    from scipy import stats
-
-    from .analysis import balanced_mixed_ci, cluster_bootstrap_ci
-
     ss = np.random.SeedSequence(int(seed))
     fx_ss, data_ss, boot_ss = ss.spawn(3)
     effects = None

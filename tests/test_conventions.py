@@ -98,12 +98,6 @@ PENDING_IMPORTS = {
     "texsketch/dataset/_manifest.py",
     "texsketch/dataset/_task.py",
 
-    # study
-    "study/analysis.py",
-    "study/cli.py",
-    "study/collect.py",
-    "study/report.py",
-    "study/simulate.py",
 }
 
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).

@@ -154,3 +154,45 @@ def test_collected_pipeline_design_store_export_analyze(tmp_path, image_dirs):
     assert all(means["Alpha", c] > means["Beta", c] > means["Gamma", c] for c in res["criteria"])
     assert "SIMULATED" not in (tmp_path / "rep" / "table1.tex").read_text()
     assert all(p["reject"] for c in res["comparisons"].values() for p in c["pairwise"])
+
+
+_WITHOUT_EXTRAS = """
+import sys
+for m in ("pandas", "matplotlib", "statsmodels", "playwright"):
+    sys.modules[m] = None  # importing it raises ImportError, as when the extra is missing
+from study.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_without_the_study_extras(tmp_path):
+    """``study --help`` needs no extra; a command that does says which, in one line."""
+    def run(*argv):
+        return subprocess.run([sys.executable, "-c", _WITHOUT_EXTRAS, *argv], cwd=ROOT,
+                              capture_output=True, text=True, timeout=120)
+
+    r = run("--help")
+    assert r.returncode == 0 and "analyze" in r.stdout, r.stderr
+    csv_path = tmp_path / "r.csv"
+    csv_path.write_text("participant,sample,method,criterion,rating\n")
+    r = run("analyze", str(csv_path), "-o", str(tmp_path / "rep"))
+    assert r.returncode == 2
+    assert r.stderr == ("study analyze: error: the study analysis needs pandas: "
+                        "pip install 'texsketch[notebooks]'\n")
+    r = run("simulate", "--like-paper", "-o", str(tmp_path / "s.csv"))
+    assert r.returncode == 2 and r.stderr.endswith("needs pandas: pip install "
+                                                   "'texsketch[notebooks]'\n")
+
+
+def test_bar_chart_without_matplotlib(monkeypatch, tmp_path):
+    from study.report import bar_chart
+    from texsketch._optional import MissingDependency
+
+    res = {"criteria": ["artifact_level"], "methods": ["A"], "default_ci": "naive",
+           "level": 0.95, "mos": [{"method": "A", "criterion": "artifact_level", "mean": 3.0,
+                                   "ci": {"naive": {"lo": 2.5, "hi": 3.5}}}]}
+    bar_chart(res, [tmp_path / "a.png"])
+    assert (tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    with pytest.raises(MissingDependency, match=r"^the study bar chart needs matplotlib: "):
+        bar_chart(res, [tmp_path / "b.png"])
