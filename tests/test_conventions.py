@@ -44,10 +44,6 @@ OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "ma
 # Files whose function-level imports are not yet moved to the top (item 7).
 PENDING_IMPORTS = {
     # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
-    "texsketch/io.py",
-    "texsketch/samples.py",
-    "texsketch/segmentation/__init__.py",
-    "texsketch/segmentation/_sam_models.py",
 
     # color
     "texsketch/color/_contrast.py",

@@ -12,7 +12,10 @@ import tempfile
 import warnings
 from pathlib import Path
 
+import cv2
 import numpy as np
+from PIL import Image, UnidentifiedImageError
+from scipy import sparse
 
 from .errors import InputError
 from .memory import check_memory
@@ -90,8 +93,6 @@ def _flatten_channels(img: np.ndarray) -> np.ndarray:
 
 
 def _resize_area(gray: np.ndarray, max_side: int) -> np.ndarray:
-    import cv2
-
     h, w = gray.shape
     scale = max_side / max(h, w)
     if scale >= 1.0:
@@ -122,8 +123,6 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
     block-averaged at once, so no full-size float array exists when ``max_side``
     shrinks the image.
     """
-    from PIL import Image, UnidentifiedImageError
-
     name = str(path)
     if not path.exists():
         raise InputError(f"{name}: no such file")
@@ -220,8 +219,6 @@ def _area_weights(n_in: int, n_out: int):
     Output pixel i covers source [i·s, (i+1)·s), s = n_in / n_out; its weight on
     source pixel j is the overlap of [j, j + 1) with that span, divided by s.
     """
-    from scipy import sparse
-
     s = n_in / n_out
     lo = np.arange(n_out) * s
     hi = lo + s
@@ -517,8 +514,6 @@ def save_image(path, array, **save_options) -> Path:
     Path
         The written path.
     """
-    from PIL import Image
-
     path = Path(path)
     arr, mode = _as_uint(array, str(path))
     ext = path.suffix.lower()
@@ -539,8 +534,6 @@ def save_labels(path, labels) -> Path:
     16 bits, so the map is written as a 32-bit integer TIFF beside it instead
     (``path`` with the suffix ``.tif``), never wrapped around.
     """
-    from PIL import Image
-
     path = Path(path)
     lab = np.asarray(labels)
     if lab.ndim != 2 or not np.issubdtype(lab.dtype, np.integer):

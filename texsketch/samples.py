@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import lru_cache
 
+import cv2
 import numpy as np
 
 from .errors import InputError
@@ -282,8 +283,6 @@ def _freehand(shape: _Shape, rng) -> tuple[np.ndarray, np.ndarray, list]:
 
 
 def _render(drawing: _Drawing, *, seed: int | None) -> np.ndarray:
-    import cv2
-
     S = SIZE * _SS
     canvas = np.full((S, S), 255, np.uint8)
     rng = np.random.default_rng(seed) if seed is not None else None

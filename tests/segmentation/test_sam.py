@@ -475,7 +475,8 @@ def test_missing_and_unreadable_files(tmp_path, model_files):
 
 def test_missing_onnxruntime(monkeypatch, model_files):
     monkeypatch.setitem(sys.modules, "onnxruntime", None)
-    with pytest.raises(InputError, match=r"pip install texsketch\[sam\]"):
+    one_line = r"^method: the 'sam' segmenter needs onnxruntime: pip install 'texsketch\[sam\]'$"
+    with pytest.raises(InputError, match=one_line):
         candidate_labels(
             np.ones((8, 8), np.float32), encoder=model_files[0], decoder=model_files[1]
         )

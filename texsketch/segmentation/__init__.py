@@ -7,7 +7,6 @@ back end → area and image-border filters → smoothing → :class:`Regions`.
 
 from __future__ import annotations
 
-import importlib
 import warnings
 
 import numpy as np
@@ -20,6 +19,8 @@ from ._lineart import candidate_labels as _lineart_candidates
 from ._postprocess import finalize_labels
 from ._preprocess import preprocess
 from ._regions import Region, Regions
+from ._sam import candidate_labels as _sam_candidates
+from ._sam_amg import SamConfig
 from ._settings import LineartSettings, PreprocessSettings, SegmentSettings
 
 _D = SegmentSettings
@@ -37,10 +38,11 @@ __all__ = [
     "PreprocessSettings",
 ]
 
-#: Back ends: name -> (module, function returning a candidate label map).
+#: Back ends: name -> the function returning a candidate label map. The SAM back end
+#: imports onnxruntime only when it loads a model.
 METHODS = {
-    "lineart": ("._lineart", "candidate_labels"),
-    "sam": ("._sam", "candidate_labels"),
+    "lineart": _lineart_candidates,
+    "sam": _sam_candidates,
 }
 
 
@@ -93,14 +95,10 @@ def segment(
     margin = cfg.margin
     pre_options = dict(preprocess_options or {})
     check_options(pre_options, PreprocessSettings.names(), where="preprocess")
+    backend = METHODS[method]
     if method == "lineart":
         LineartSettings.from_options(**options)  # checked before the work starts
-        backend = _lineart_candidates
-    else:  # the SAM back end imports onnxruntime: only when asked for
-        modname, fname = METHODS[method]
-        backend = getattr(importlib.import_module(modname, __name__), fname)
-        from ._sam_amg import SamConfig
-
+    else:
         check_options(options, keyword_names(backend) + tuple(SamConfig.__dataclass_fields__),
                       where=f"the {method!r} segmenter")
     img = load_sketch(sketch)

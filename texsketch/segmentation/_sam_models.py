@@ -16,7 +16,8 @@ Supported exports (detected from the graph's input/output names and shapes):
   (normalised, padded) or ``[H,W,3]`` float 0–255 (``--use-preprocess``: resized only),
   output ``image_embeddings [1,256,64,64]``.
 
-onnxruntime is imported only here, when the ``sam`` segmenter is used.
+onnxruntime is imported only here (:func:`texsketch._optional.require`), when a model is
+loaded.
 """
 
 from __future__ import annotations
@@ -27,7 +28,9 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from PIL import Image
 
+from .._optional import require
 from ..errors import InputError
 
 __all__ = [
@@ -48,8 +51,6 @@ PIXEL_STD = (58.395, 57.12, 57.375)
 #: Shapes of the prompt-encoder side of the decoder (embedding 64², low-res masks 256²).
 EMBED_SHAPE = (1, 256, 64, 64)
 LOW_RES = 256
-
-_INSTALL_HINT = "pip install texsketch[sam]"
 
 _DECODER_INPUTS = {
     "image_embeddings": EMBED_SHAPE,
@@ -75,17 +76,6 @@ _ORT_TYPES = {
     "tensor(int64)": np.int64,
     "tensor(int32)": np.int32,
 }
-
-
-def _import_ort():
-    try:
-        import onnxruntime
-    except ImportError as e:  # pragma: no cover - exercised with a monkeypatched import
-        raise InputError(
-            f"method: the 'sam' segmenter needs onnxruntime, which is not installed "
-            f"({e}); install it with `{_INSTALL_HINT}`"
-        ) from None
-    return onnxruntime
 
 
 def resized_shape(h: int, w: int, long_side: int = IMG_SIZE) -> tuple[int, int]:
@@ -133,8 +123,6 @@ def encoder_input(image: np.ndarray, layout: str = "nchw") -> np.ndarray:
     >>> x.shape, round(float(x[0, 0, 0, 0]), 4), float(x[0, 0, -1, -1])
     ((1, 3, 1024, 1024), 2.2489, 0.0)
     """
-    from PIL import Image
-
     rgb = _to_rgb_uint8(image)
     h, w = rgb.shape[:2]
     nh, nw = resized_shape(h, w)
@@ -217,7 +205,7 @@ _CACHE_SIZE = 4
 
 def _session(model, what: str, threads: int | None):
     """An onnxruntime session from a path, bytes, onnx.ModelProto or a session."""
-    ort = _import_ort()
+    ort = require("onnxruntime", purpose="method: the 'sam' segmenter")
     if isinstance(model, ort.InferenceSession):
         return model, "the given session"
     if hasattr(model, "SerializeToString"):  # onnx.ModelProto
