@@ -49,14 +49,6 @@ PENDING_IMPORTS = {
     "texsketch/segmentation/__init__.py",
     "texsketch/segmentation/_sam_models.py",
 
-    # color
-    "texsketch/color/_contrast.py",
-    "texsketch/color/_convert.py",
-    "texsketch/color/_heuristic.py",
-    "texsketch/color/_image.py",
-    "texsketch/color/_user.py",
-    "texsketch/color/_vlm.py",
-
     # geometry, stylization, compositing, styles, render
     "texsketch/geometry/_boundary.py",
     "texsketch/geometry/_nearest.py",
@@ -123,15 +115,6 @@ PENDING_DOCS = {
     "texsketch/segmentation/_regions.py",
     "texsketch/segmentation/_settings.py",
     "texsketch/settings.py",
-
-    # color
-    "texsketch/color/_api.py",
-    "texsketch/color/_convert.py",
-    "texsketch/color/_hint.py",
-    "texsketch/color/_lexicon.py",
-    "texsketch/color/_plan.py",
-    "texsketch/color/_settings.py",
-    "texsketch/color/_table.py",
 
     # geometry, stylization, compositing, styles, render
     "texsketch/compositing.py",

@@ -18,12 +18,13 @@ from __future__ import annotations
 
 import dataclasses
 
-from .color._settings import HeuristicSettings, VlmSettings
+from .color._settings import HeuristicSettings, PaletteSettings, VlmSettings
 from .geometry._settings import DescribeSettings
 from .segmentation._settings import LineartSettings, PreprocessSettings, SegmentSettings
 
 __all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings",
-           "LineartSettings", "DescribeSettings", "HeuristicSettings", "VlmSettings"]
+           "LineartSettings", "DescribeSettings", "HeuristicSettings", "VlmSettings",
+           "PaletteSettings"]
 
 #: Stage (function) name -> its settings class, in pipeline order.
 SETTINGS = {
@@ -32,6 +33,7 @@ SETTINGS = {
     "segment (lineart)": LineartSettings,
     "plan_colors (heuristic)": HeuristicSettings,
     "plan_colors (vlm)": VlmSettings,
+    "plan_colors (palette)": PaletteSettings,
     "describe": DescribeSettings,
 }
 

@@ -1,4 +1,6 @@
+import inspect
 import json
+import math
 
 import numpy as np
 import pytest
@@ -7,9 +9,17 @@ from PIL import Image
 
 from texsketch.color import ColorPlan, parse_colors_option, plan_colors
 from texsketch.color._heuristic import DELTA_E_MIN
-from texsketch.color._user import parse_color, read_palette, reference_palette
+from texsketch.color._settings import PaletteSettings
+from texsketch.color._user import (
+    parse_color,
+    plan_palette,
+    plan_user,
+    read_palette,
+    reference_palette,
+)
 from texsketch.errors import InputError
 from texsketch.segmentation import Regions
+from texsketch.settings import SETTINGS
 
 
 def stripes(widths, height=10, line=1):
@@ -131,6 +141,56 @@ def plan_rgb(hsl):
 def test_palette_needs_one_source():
     with pytest.raises(InputError, match="exactly one of palette= and reference="):
         plan_colors(None, face(), method="palette")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"k": 0}, r"^k: must be in \[1, 256\], got 0$"),
+        ({"k": 257}, r"^k: must be in \[1, 256\], got 257$"),
+        ({"k": math.nan}, r"^k: expected a finite number, got nan$"),
+        ({"k": 2.5}, r"^k: expected an integer, got 2.5$"),
+        ({"k": "3"}, r"^k: expected an integer, got '3'$"),
+        ({"order": "bogus"}, r"^order: unknown 'bogus'; valid: area, lightness$"),
+        ({"contrast": -1}, r"^contrast: must be in \[0, 100\], got -1$"),
+        ({"contrast": math.inf}, r"^contrast: expected a finite number, got inf$"),
+        ({"gap": 0}, r"^gap: must be in \[1, 64\], got 0$"),
+        ({"seed": -1}, r"^seed: expected a non-negative integer, got -1$"),
+    ],
+)
+@pytest.mark.parametrize("source", ["palette", "reference"])
+def test_palette_settings_are_refused_by_name_in_one_line(kwargs, match, source):
+    given = {"palette": ["#123456"]} if source == "palette" else {
+        "reference": np.full((4, 4, 3), 200, np.uint8)}
+    with pytest.raises(InputError, match=match) as e:
+        plan_colors(None, face(), method="palette", **given, **kwargs)
+    assert "\n" not in str(e.value)
+
+
+def test_palette_settings_are_the_planners_defaults_and_registered():
+    sig = inspect.signature(plan_palette).parameters
+    for name in PaletteSettings.names():
+        assert sig[name].default == getattr(PaletteSettings(), name), name
+    assert SETTINGS["plan_colors (palette)"] is PaletteSettings
+    s = PaletteSettings(k=4.0)
+    assert s.k == 4 and type(s.k) is int
+
+
+def test_reference_k_limits_the_colors(tmp_path):
+    ref = _flat_image(tmp_path, [(500, "#3a86ff"), (300, "#ff006e"), (200, "#ffbe0b")])
+    regions = stripes([5, 30, 12])  # area order: 2, 3, 1
+    plan = plan_colors(None, regions, method="palette", reference=ref, k=2)
+    assert plan.params["k"] == 2 and len(plan.params["palette"]) == 2
+    assert plan[2].hex == "#3a86ff"  # the most frequent color on the largest region
+    assert {c.hex for c in plan} <= {"#3a86ff", "#ff006e", "#ffbe0b"}
+
+
+def test_user_refuses_bad_fill_options_before_reading_anything(tmp_path):
+    missing = tmp_path / "nowhere.png"  # never read: the option is refused first
+    with pytest.raises(InputError, match=r"^gap: must be in \[1, 64\], got 0$"):
+        plan_colors(None, face(), method="user", scribble=missing, gap=0)
+    with pytest.raises(InputError, match=r"^bogus: not an option of the 'heuristic' planner"):
+        plan_user(face(), colors={1: "#ffffff"}, bogus=1)
 
 
 # user colors -------------------------------------------------------------------------------

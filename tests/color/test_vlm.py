@@ -1,6 +1,7 @@
 import base64
 import io
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -347,6 +348,22 @@ def test_configuration_errors_stop_the_run(code, match, tmp_path):
         with pytest.raises(InputError, match=match):
             _run(srv, sketch, regions, tmp_path, model="m")
     assert len(srv.requests) == 1
+
+
+def test_fallback_options_are_refused_before_any_request(tmp_path):
+    sketch, regions = drawn_sketch()
+    with ChatServer(lambda b, n: ("content", answer())) as srv:
+        with pytest.raises(InputError, match=r"^contrast: must be in \[0, 100\], got 500$"):
+            _run(srv, sketch, regions, tmp_path, contrast=500)
+    assert srv.requests == []
+
+
+def test_missing_openai_is_one_line_naming_the_extra(monkeypatch):
+    sketch, regions = drawn_sketch()
+    monkeypatch.setitem(sys.modules, "openai", None)  # import openai raises ImportError
+    with pytest.raises(InputError) as e:
+        plan_colors(sketch, regions, method="vlm", base_url="http://127.0.0.1:9", model="m")
+    assert str(e.value) == "method 'vlm' needs openai: pip install 'texsketch[vlm]'"
 
 
 def test_region_image_unit():

@@ -2,19 +2,27 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
 from .._checks import check_choice, check_options, check_seed, keyword_names
 from ..errors import InputError
 from ..memory import check_memory
 from ._heuristic import plan_heuristic
-from ._image import as_sketch
+from ._image import SketchSource, as_sketch
 from ._plan import ColorPlan
 from ._user import plan_palette, plan_user
 from ._vlm import plan_vlm
 
+if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
+    from ..segmentation import Regions
+
 __all__ = ["plan_colors", "parse_colors_option", "METHODS", "METHOD_OPTIONS"]
 
 #: Planner back ends: name -> function.
-_PLANNERS = {
+_PLANNERS: dict[str, Callable[..., ColorPlan]] = {
     "heuristic": plan_heuristic,
     "vlm": plan_vlm,
     "palette": plan_palette,
@@ -34,7 +42,9 @@ METHOD_OPTIONS = {
 }
 
 
-def _check_inputs(sketch, regions, *, need_sketch: bool):
+def _check_inputs(
+    sketch: SketchSource | None, regions: Regions, *, need_sketch: bool
+) -> np.ndarray | None:
     if not (hasattr(regions, "labels") and hasattr(regions, "adjacency")):
         raise InputError(f"regions: expected a texsketch Regions, got {type(regions).__name__}")
     if sketch is None:
@@ -51,13 +61,23 @@ def _check_inputs(sketch, regions, *, need_sketch: bool):
 
 
 def plan_colors(
-    sketch, regions, *, method: str = "heuristic", seed: int = 0, **options
+    sketch: SketchSource | None,
+    regions: Regions,
+    *,
+    method: str = "heuristic",
+    seed: int = 0,
+    **options: Any,
 ) -> ColorPlan:
     """Choose a base color for every region (§3.2).
 
+    Every planner colors the regions in processing order (largest first) and explains
+    each choice (:class:`RegionColor`). The paper's planner is the vision-language model,
+    conditioned on the sketch with the region highlighted and on the history of earlier
+    choices, with the prompts of its Appendix A; the others run offline.
+
     Parameters
     ----------
-    sketch : (H, W) ndarray of float32 or None
+    sketch : (H, W) ndarray of float32, str, path-like or None
         The sketch in [0, 1], 1 = paper white (a path is loaded as a sketch). Only the
         ``"vlm"`` planner looks at it; the others accept None.
     regions : Regions
@@ -88,12 +108,35 @@ def plan_colors(
     ColorPlan
         One :class:`RegionColor` per region, in processing order (largest first).
 
+    Raises
+    ------
+    InputError
+        One line naming the input: an unknown method or option, an option value out of
+        its range, a sketch whose shape differs from the label map, no sketch for
+        ``"vlm"``, an unreachable or rejecting VLM server.
+
+    See Also
+    --------
+    format_plan : The plan as a table.
+    ColorPlan.flat_image : The regions filled with their colors.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.2 "Semantic Color Assignment".
+    .. [2] TexSketch, Appendix A "Prompts": the system and user prompts of the ``"vlm"``
+       planner, verbatim (``texsketch/data/prompts/``).
+
+    Examples
+    --------
     >>> import numpy as np
     >>> from texsketch.segmentation import Regions
     >>> lab = np.zeros((8, 8), np.int32); lab[:, :4] = 1; lab[:, 4:] = 2
     >>> plan = plan_colors(None, Regions.from_labels(lab), seed=1)
     >>> [c.region_id for c in plan], plan[1].source
     ([1, 2], 'heuristic')
+    >>> plan_colors(None, Regions.from_labels(lab), method="palette",
+    ...             palette=["#e63946", "#457b9d"])[2].hex
+    '#457b9d'
     """
     check_choice(method, "method", METHODS, "color planner")
     # None means "not given": pipelines can pass e.g. category=None to every planner
@@ -107,6 +150,7 @@ def plan_colors(
     img = _check_inputs(sketch, regions, need_sketch=(method == "vlm"))
     check_memory("plan_colors", regions.shape)
     if method == "vlm":
+        assert img is not None  # _check_inputs refused a missing sketch
         return plan_vlm(img, regions, seed=seed, **options)
     return _PLANNERS[method](regions, seed=seed, **options)
 
@@ -122,12 +166,29 @@ _SPECS = {
 }
 
 
-def parse_colors_option(spec: str) -> dict:
+def parse_colors_option(spec: str) -> dict[str, str]:
     """Turn a CLI ``--colors`` spec into :func:`plan_colors` keyword arguments.
 
-    ``heuristic | vlm | palette:FILE | reference:IMAGE | user:FILE | scribble:IMAGE``.
-    ``palette:`` also takes an inline comma-separated list (``palette:#e63946,#457b9d``).
+    Parameters
+    ----------
+    spec : str
+        ``heuristic | vlm | palette:FILE | reference:IMAGE | user:FILE | scribble:IMAGE``;
+        ``palette:`` also takes an inline comma-separated list
+        (``palette:#e63946,#457b9d``).
 
+    Returns
+    -------
+    dict
+        ``method`` and, for the specs with an argument, the keyword it goes to
+        (``palette``, ``reference``, ``colors`` or ``scribble``).
+
+    Raises
+    ------
+    InputError
+        An unknown planner, a missing argument or an argument where none is taken.
+
+    Examples
+    --------
     >>> parse_colors_option("heuristic")
     {'method': 'heuristic'}
     >>> parse_colors_option("reference:photo.jpg")

@@ -7,6 +7,7 @@ All functions take HSL with hue in degrees and S, L in [0, 1] and work in CIE La
 from __future__ import annotations
 
 import numpy as np
+from skimage.color import deltaE_ciede2000, rgb2lab
 
 from ._convert import hsl_to_rgb
 
@@ -19,8 +20,6 @@ def hsl_to_lab(hsl) -> np.ndarray:
     >>> [round(float(v), 1) + 0.0 for v in hsl_to_lab([0.0, 0.0, 1.0])]
     [100.0, 0.0, 0.0]
     """
-    from skimage.color import rgb2lab
-
     hsl = np.asarray(hsl, np.float64)
     rgb = hsl_to_rgb(hsl[..., 0], hsl[..., 1], hsl[..., 2]).astype(np.float64)
     flat = rgb.reshape(-1, 1, 3)
@@ -34,8 +33,6 @@ def delta_e(lab1, lab2) -> np.ndarray:
     >>> round(float(delta_e(lab[0], lab[1])), 1)
     86.6
     """
-    from skimage.color import deltaE_ciede2000
-
     a, b = np.broadcast_arrays(np.asarray(lab1, np.float64), np.asarray(lab2, np.float64))
     return deltaE_ciede2000(a, b, channel_axis=-1)
 

@@ -28,8 +28,9 @@ import numpy as np
 
 from .._checks import check_seed
 from ..errors import InputError
-from ._contrast import hsl_to_lab, min_delta_e
+from ._contrast import delta_e, hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
+from ._lexicon import lookup_category
 from ._plan import ColorPlan, RegionColor
 from ._settings import DELTA_E_MIN, LIGHTNESS_RANGE, SATURATION_RANGE, HeuristicSettings
 
@@ -271,8 +272,6 @@ def _hue_distance(a, b):
 
 
 def _category_color(category, rng, saturation, lightness):
-    from ._lexicon import lookup_category
-
     found = lookup_category(category)
     if not found:
         return None
@@ -396,8 +395,6 @@ def plan_heuristic(
                     pool = np.flatnonzero(feasible)
                     tag = "grid color outside the palette's hues"
                 if pool.size:
-                    from ._contrast import delta_e
-
                     k = int(pool[np.argmin(delta_e(grid_lab[pool], target[None]))])
                 else:
                     k = int(np.argmax(dgrid))

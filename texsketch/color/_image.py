@@ -6,25 +6,44 @@ scribble) are read with Pillow (EXIF orientation applied, palette/LA/RGBA conver
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from PIL import Image, ImageOps, UnidentifiedImageError
 
 from ..errors import InputError
+from ..io import load_sketch
 
-__all__ = ["as_sketch", "read_rgb"]
+__all__ = ["SketchSource", "ImageSource", "as_sketch", "read_rgb"]
+
+#: What :func:`texsketch.io.load_sketch` reads: an image file or an array.
+SketchSource: TypeAlias = str | os.PathLike[str] | ArrayLike
+#: A color image: a file or an ``(H, W, 3|4)`` array.
+ImageSource: TypeAlias = str | os.PathLike[str] | ArrayLike
 
 
-def as_sketch(sketch) -> np.ndarray:
-    """A ``(H, W) float32`` sketch in [0, 1] from an array or a path
-    (:func:`texsketch.io.load_sketch`).
+def as_sketch(sketch: SketchSource) -> NDArray[np.float32]:
+    """A ``(H, W) float32`` sketch in [0, 1] from an array or a path.
+
+    Parameters
+    ----------
+    sketch : str, path-like or array_like
+        Anything :func:`texsketch.io.load_sketch` reads.
+
+    Returns
+    -------
+    (H, W) ndarray of float32
+        The sketch, 1 = paper white.
     """
-    from ..io import load_sketch
-
     return load_sketch(sketch)
 
 
-def read_rgb(source, *, name: str = "image") -> tuple[np.ndarray, np.ndarray | None]:
+def read_rgb(
+    source: ImageSource, *, name: str = "image"
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
     """Read a color image.
 
     Parameters
@@ -36,18 +55,18 @@ def read_rgb(source, *, name: str = "image") -> tuple[np.ndarray, np.ndarray | N
 
     Returns
     -------
-    rgb : (H, W, 3) ndarray of float64 in [0, 1]
-    alpha : (H, W) ndarray of float64 in [0, 1], or None when the image has no alpha
+    rgb : (H, W, 3) ndarray of float64
+        RGB in [0, 1].
+    alpha : (H, W) ndarray of float64 or None
+        Opacity in [0, 1]; None when the image has no alpha channel.
     """
-    if isinstance(source, (str, Path)):
-        from PIL import Image, ImageOps, UnidentifiedImageError
-
+    if isinstance(source, str | os.PathLike):
         path = Path(source)
         if not path.is_file():
             raise InputError(f"{name}: no such file {str(path)!r}")
         try:
-            with Image.open(path) as im:
-                im = ImageOps.exif_transpose(im)
+            with Image.open(path) as raw:
+                im = ImageOps.exif_transpose(raw)
                 has_alpha = im.mode in ("RGBA", "LA", "PA") or (
                     im.mode == "P" and "transparency" in im.info
                 )

@@ -85,14 +85,26 @@ def _exact(word: str) -> str | None:
 def category_hint(key: str) -> tuple[str | None, str]:
     """A category word from an input's name: its file stem first, then its folder.
 
-    ``key`` is ``"folder/stem"`` (:func:`texsketch.seeds.input_key` of a path). The stem's
-    and then the folder's words (split at ``_``, ``-``, spaces and digits), longest
-    phrase first and, among equally long ones, the last first (the head noun of an English
-    compound), are looked up as whole color names of the lexicon, so
-    ``strawberry_simple`` gives ``strawberry``, ``ice_cream_cone`` ``cream`` (not ``ice``)
-    and ``soft_drink`` nothing (``soft`` is only part of ``soft blue``). Returns
-    ``(category, where it came from)``, or ``(None, "")`` when no word is a color name.
+    The stem's and then the folder's words (split at ``_``, ``-``, spaces and digits),
+    longest phrase first and, among equally long ones, the last first (the head noun of
+    an English compound), are looked up as whole color names of the lexicon, so
+    ``strawberry_simple`` gives ``strawberry``, ``ice_cream_cone`` ``cream`` (not
+    ``ice``) and ``soft_drink`` nothing (``soft`` is only part of ``soft blue``).
 
+    Parameters
+    ----------
+    key : str
+        ``"folder/stem"``, the :func:`texsketch.seeds.input_key` of a path.
+
+    Returns
+    -------
+    category : str or None
+        The first word (or phrase) that is a color name, None when there is none.
+    where : str
+        Where it came from (``"file name 'strawberry_simple'"``), ``""`` for None.
+
+    Examples
+    --------
     >>> category_hint("fruit/strawberry_simple")
     ('strawberry', "file name 'strawberry_simple'")
     >>> category_hint("lemon/12")

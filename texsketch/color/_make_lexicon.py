@@ -14,18 +14,30 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
+
+from .._optional import require
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "color_lexicon.json"
 
 
-def build() -> dict:
-    """The lexicon as a dict (needs matplotlib)."""
-    try:
-        import matplotlib
-        from matplotlib import _color_data as cd
-    except ImportError as e:  # pragma: no cover - only when regenerating
-        raise SystemExit("regenerating the lexicon needs matplotlib: pip install matplotlib") from e
-    colors = {}
+def build() -> dict[str, Any]:
+    """The lexicon as a dict (needs matplotlib).
+
+    Returns
+    -------
+    dict
+        ``{"source": str, "colors": {name: "#rrggbb"}}``, names lower case and sorted.
+
+    Raises
+    ------
+    texsketch._optional.MissingDependency
+        When matplotlib is not installed.
+    """
+    purpose = "regenerating the color lexicon"
+    matplotlib = require("matplotlib", purpose=purpose)
+    cd = require("matplotlib._color_data", purpose=purpose)
+    colors: dict[str, str] = {}
     for name, code in cd.CSS4_COLORS.items():
         colors[name.lower()] = code.lower()
     for name, code in cd.XKCD_COLORS.items():
@@ -37,6 +49,7 @@ def build() -> dict:
 
 
 def main() -> None:  # pragma: no cover - a maintenance script
+    """Write :data:`OUT` and say how many names it holds."""
     OUT.write_text(json.dumps(build(), indent=1) + "\n", encoding="utf-8")
     print(f"wrote {OUT} ({len(build()['colors'])} names)")
 

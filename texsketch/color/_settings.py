@@ -1,18 +1,25 @@
-"""Frozen, validated settings of the §3.2 planners (offline heuristic and VLM client).
+"""Frozen, validated settings of the §3.2 planners (heuristic, VLM client, palette).
 
 Each numeric field carries a finite valid range in its metadata, checked in one place
 (:class:`texsketch._checks.Settings`); NaN and ±inf are refused by name.
+
+>>> PaletteSettings(order="bogus")
+Traceback (most recent call last):
+...
+texsketch.errors.InputError: order: unknown 'bogus'; valid: area, lightness
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .._checks import Settings, check_number, setting
 from ..errors import InputError
 
-__all__ = ["HeuristicSettings", "VlmSettings", "DELTA_E_MIN", "SATURATION_RANGE",
-           "LIGHTNESS_RANGE", "RESPONSE_FORMATS"]
+__all__ = ["HeuristicSettings", "VlmSettings", "PaletteSettings", "DELTA_E_MIN",
+           "SATURATION_RANGE", "LIGHTNESS_RANGE", "RESPONSE_FORMATS", "PALETTE_ORDERS",
+           "REFERENCE_COLORS"]
 
 #: Default minimum CIEDE2000 difference between the colors of adjacent regions.
 DELTA_E_MIN = 20.0
@@ -21,9 +28,14 @@ SATURATION_RANGE = (0.30, 0.68)
 LIGHTNESS_RANGE = (0.40, 0.80)
 #: Structured-output modes of the VLM request, tried in this order by ``"auto"``.
 RESPONSE_FORMATS = ("json_schema", "json_object", "none")
+#: How the palette planner orders a palette before matching it to the regions' areas.
+PALETTE_ORDERS = ("area", "lightness")
+#: Colors taken from a reference image when ``k`` is not given (fewer for fewer regions).
+REFERENCE_COLORS = 8
 
 
-def _pair(name: str, rng, lo: float = 0.0, hi: float = 1.0) -> tuple[float, float]:
+def _pair(name: str, rng: Sequence[float], lo: float = 0.0,
+          hi: float = 1.0) -> tuple[float, float]:
     if isinstance(rng, str) or not hasattr(rng, "__len__") or len(rng) != 2:
         raise InputError(f"{name}: expected a (min, max) pair, got {rng!r}")
     a, b = (check_number(v, name, lo=lo, hi=hi) for v in rng)
@@ -43,8 +55,10 @@ class HeuristicSettings(Settings):
     category: str | None = setting(None, doc="class name hint (lexicon)", optional=True)
     contrast: float = setting(DELTA_E_MIN, 0.0, 100.0,
                               "minimum CIEDE2000 between adjacent regions")
-    saturation: tuple = setting(SATURATION_RANGE, 0.0, 1.0, "allowed HSL saturation range")
-    lightness: tuple = setting(LIGHTNESS_RANGE, 0.0, 1.0, "allowed HSL lightness range")
+    saturation: tuple[float, float] = setting(SATURATION_RANGE, 0.0, 1.0,
+                                              "allowed HSL saturation range")
+    lightness: tuple[float, float] = setting(LIGHTNESS_RANGE, 0.0, 1.0,
+                                             "allowed HSL lightness range")
     tones: int = setting(4, 1, 16, "variants per anchor hue")
     share_similar: bool = setting(True, doc="similar non-adjacent regions share a color")
     gap: int = setting(3, 1, 64, "adjacency gap of Regions.adjacency, px")
@@ -76,3 +90,25 @@ class VlmSettings(Settings):
     backoff: float = setting(1.0, 0.0, 600.0, "seconds before the first retry")
     run_timeout: float = setting(1800.0, 0.0, 86400.0, "seconds for the model calls of a "
                                  "whole plan; regions left then fall back", lo_open=True)
+
+
+@dataclass(frozen=True)
+class PaletteSettings(Settings):
+    """Settings of the palette planner (``texsketch.color._user.plan_palette``).
+
+    The palette itself (``palette=`` or ``reference=``) is the planner's input, not a
+    setting.
+    """
+
+    where = "the 'palette' planner"
+
+    k: int | None = setting(None, 1, 256, "dominant colors taken from a reference image; "
+                            f"None = the number of regions, at most {REFERENCE_COLORS}",
+                            integer=True, optional=True)
+    order: str = setting("area", choices=PALETTE_ORDERS,
+                         doc="palette order matched to the regions' area order: as given "
+                         "(a reference's most frequent color first) or lightest first")
+    contrast: float = setting(DELTA_E_MIN, 0.0, 100.0, "CIEDE2000 to the neighbours that "
+                              "each rationale reports as met or not (the palette's colors "
+                              "are never altered)")
+    gap: int = setting(3, 1, 64, "adjacency gap of Regions.adjacency, px")

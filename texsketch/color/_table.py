@@ -2,27 +2,41 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from .._text import printable
+from ._plan import ColorPlan
 
 __all__ = ["format_plan"]
 
 
-def _swatch(rgb) -> str:
+def _swatch(rgb: Iterable[float]) -> str:
     r, g, b = (int(round(v * 255)) for v in rgb)
     return f"\x1b[48;2;{r};{g};{b}m    \x1b[0m"
 
 
-def format_plan(plan, *, swatch: bool = False, width: int | None = None) -> str:
+def format_plan(plan: ColorPlan, *, swatch: bool = False, width: int | None = None) -> str:
     """Render a :class:`ColorPlan` as an aligned table.
+
+    Model and file text is shown with escapes and control characters made printable.
 
     Parameters
     ----------
     plan : ColorPlan
+        The plan to show, one line per region in its order.
     swatch : bool
         Add a column of 24-bit ANSI color swatches (for terminals that support them).
     width : int, optional
         Truncate lines' rationale so each line fits in ``width`` characters.
 
+    Returns
+    -------
+    str
+        A header line and one line per region: id, object, H, S%, L%, hex, source and
+        rationale (with the error of a fallback), without a final newline.
+
+    Examples
+    --------
     >>> from texsketch.color import ColorPlan, RegionColor
     >>> p = ColorPlan((RegionColor(3, 210.0, 0.5, 0.4, "sky", "calm", "blue sky"),))
     >>> print(format_plan(p))
@@ -47,7 +61,7 @@ def format_plan(plan, *, swatch: bool = False, width: int | None = None) -> str:
     widths = [max([len(head[i])] + [len(r[i]) for r in rows]) for i in range(cols)]
     src_w = max([len(tail_head[0])] + [len(t[0]) for t in tails])
 
-    def line(cells, sw, tail):
+    def line(cells: list[str], sw: str, tail: list[str]) -> str:
         parts = [cells[i].ljust(widths[i]) for i in range(cols)]
         if swatch:
             parts.append(sw)

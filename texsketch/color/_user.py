@@ -26,16 +26,28 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 from collections import deque
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
+from scipy.cluster.vq import kmeans2
+from skimage.color import rgb2lab
 
+from .._checks import check_options, check_seed
 from ..errors import InputError
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
+from ._heuristic import plan_heuristic, processing_order
+from ._image import ImageSource, read_rgb
 from ._plan import ColorPlan, RegionColor
+from ._settings import REFERENCE_COLORS, HeuristicSettings, PaletteSettings
+
+if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
+    from ..segmentation import Regions
 
 __all__ = ["parse_color", "read_palette", "reference_palette", "plan_palette", "plan_user"]
 
@@ -44,9 +56,15 @@ _CSS_HSL = re.compile(
     r"\s*(?:[,/]\s*[\d.]+%?\s*)?\)$"
 )
 _HEX_LINE = re.compile(r"#[0-9a-fA-F]{3}(?:[0-9a-fA-F]{3})?\b.*")
+_P = PaletteSettings
+
+#: ``(h, s, l)``: hue in degrees, saturation and lightness in [0, 1].
+HSL: TypeAlias = tuple[float, float, float]
+#: A palette: colors (see :func:`parse_color`), a palette file or an inline list.
+PaletteSource: TypeAlias = str | os.PathLike[str] | Sequence[Any]
 
 
-def parse_color(value, *, name: str = "color") -> tuple[float, float, float]:
+def parse_color(value: Any, *, name: str = "color") -> HSL:
     """One color → ``(h, s, l)``, hue in degrees, S and L in [0, 1].
 
     Accepts ``"#rrggbb"``/``"#rgb"``, CSS ``"hsl(h, s%, l%)"``, a ``(h, s, l)`` sequence with
@@ -89,7 +107,7 @@ def parse_color(value, *, name: str = "color") -> tuple[float, float, float]:
     return (h, s, l)
 
 
-def _read_text_palette(text: str, name: str) -> list:
+def _read_text_palette(text: str, name: str) -> list[str]:
     lines = text.splitlines()
     gimp = bool(lines) and lines[0].strip().lower() == "gimp palette"
     out = []
@@ -115,10 +133,10 @@ def _read_text_palette(text: str, name: str) -> list:
     return out
 
 
-def read_palette(palette, *, name: str = "palette") -> list[tuple[float, float, float]]:
+def read_palette(palette: PaletteSource, *, name: str = "palette") -> list[HSL]:
     """A palette (list of colors, a file, or an inline comma-separated string) → HSL list."""
-    items = palette
-    if isinstance(palette, (str, Path)):
+    items: Any = palette
+    if isinstance(palette, str | os.PathLike):
         p = Path(palette)
         if p.is_file():
             text = p.read_text(encoding="utf-8")
@@ -139,18 +157,15 @@ def read_palette(palette, *, name: str = "palette") -> list[tuple[float, float, 
     return [parse_color(c, name=f"{name}[{i}]") for i, c in enumerate(items)]
 
 
-def reference_palette(reference, k: int, *, seed: int = 0, max_pixels: int = 40000):
+def reference_palette(
+    reference: ImageSource, k: int, *, seed: int = 0, max_pixels: int = 40000
+) -> list[tuple[HSL, float]]:
     """The ``k`` dominant colors of an image by k-means in CIE Lab.
 
     Returns a list of ``(hsl, share)``, most frequent first (ties: lighter first). Each
     color is the per-channel median of the pixels of its cluster, so a flat-colored image
     gives its colors exactly.
     """
-    from scipy.cluster.vq import kmeans2
-    from skimage.color import rgb2lab
-
-    from ._image import read_rgb
-
     rgb, alpha = read_rgb(reference, name="reference")
     px = rgb.reshape(-1, 3)
     if alpha is not None:
@@ -182,83 +197,85 @@ def reference_palette(reference, k: int, *, seed: int = 0, max_pixels: int = 400
     return out
 
 
-def _check_ids(regions, ids, name):
+def _check_ids(regions: Regions, ids: Mapping[int, Any], name: str) -> None:
     known = set(regions.ids)
     for i in ids:
         if i not in known:
             raise InputError(f"{name}: {i} is not a region id of this partition")
 
 
-def _fill_rest(regions, fixed, *, seed, method, params, heuristic_options):
+def _fill_rest(regions: Regions, fixed: dict[int, RegionColor], *, seed: int, method: str,
+               params: dict[str, Any], heuristic_options: Mapping[str, Any]) -> ColorPlan:
     """Heuristic colors for the regions not in ``fixed``; one plan in processing order."""
-    from ._heuristic import plan_heuristic
-
     if len(fixed) < len(regions):
         plan = plan_heuristic(regions, seed=seed, exclude=fixed, **heuristic_options)
         colors = plan.colors
         params = params | {"fill": plan.params}
     else:
-        from ._heuristic import processing_order
-
         colors = tuple(fixed[r] for r in processing_order(regions))
     return ColorPlan(colors=colors, method=method, params=params)
 
 
-def plan_palette(regions, *, seed=0, palette=None, reference=None, k=None, order="area",
-                 contrast=None, gap=3) -> ColorPlan:
+def plan_palette(
+    regions: Regions,
+    *,
+    seed: int = 0,
+    palette: PaletteSource | None = None,
+    reference: ImageSource | None = None,
+    k: int | None = _P.k,
+    order: str = _P.order,
+    contrast: float = _P.contrast,
+    gap: int = _P.gap,
+) -> ColorPlan:
     """Assign a user palette or a reference image's dominant colors (module docstring).
 
     Parameters
     ----------
     regions : Regions
+        The partition to color.
     seed : int
         Seeds the k-means initialisation of ``reference``.
     palette : list, str or path, optional
         Colors or a palette file; exactly one of ``palette`` and ``reference``.
     reference : str, path or (H, W, 3) array, optional
         A color image whose dominant colors form the palette.
-    k : int, optional
-        Number of reference colors; default ``min(number of regions, 8)``.
-    order : {"area", "lightness"}
-        Palette order matched to the regions' area order.
-    contrast : float, optional
-        Reported in the rationale: whether each region meets this ΔE00 to its neighbours
-        (default the heuristic's bound). The palette's colors are never altered.
-    gap : int
-        Adjacency gap passed to :meth:`Regions.adjacency`.
-    """
-    from ._heuristic import DELTA_E_MIN, processing_order
+    k, order, contrast, gap
+        The :class:`~texsketch.color._settings.PaletteSettings`.
 
-    if (palette is None) == (reference is None):
-        raise InputError("palette: give exactly one of palette= and reference=")
-    if order not in ("area", "lightness"):
-        raise InputError(f"order: expected 'area' or 'lightness', got {order!r}")
-    contrast = DELTA_E_MIN if contrast is None else float(contrast)
+    Returns
+    -------
+    ColorPlan
+        ``method="palette"``, every color ``source="palette"``.
+    """
+    cfg = PaletteSettings(k=k, order=order, contrast=contrast, gap=gap)
+    seed = check_seed(seed)
     ids = processing_order(regions)
-    if palette is not None:
+    # 1. the palette: the user's colors, or the k dominant colors of the reference
+    shares: list[float | None]
+    if palette is not None and reference is None:
         cols = read_palette(palette)
         shares = [None] * len(cols)
         concept = f"user palette of {len(cols)} colors"
-        src = str(palette) if isinstance(palette, (str, Path)) else None
-    else:
-        if k is None:
-            k = max(1, min(len(ids), 8))
-        try:
-            k = int(k)
-        except (TypeError, ValueError):
-            raise InputError(f"k: expected an integer, got {k!r}") from None
-        if k < 1:
-            raise InputError(f"k: must be >= 1, got {k}")
-        found = reference_palette(reference, k, seed=seed)
+        src = str(palette) if isinstance(palette, str | os.PathLike) else None
+        extra = {}
+    elif reference is not None and palette is None:
+        n_colors = max(1, min(len(ids), REFERENCE_COLORS)) if cfg.k is None else cfg.k
+        found = reference_palette(reference, n_colors, seed=seed)
         cols = [c for c, _ in found]
         shares = [s for _, s in found]
         concept = f"{len(cols)} dominant colors of the reference image"
-        src = str(reference) if isinstance(reference, (str, Path)) else "<array>"
+        src = str(reference) if isinstance(reference, str | os.PathLike) else "<array>"
+        extra = {"k": n_colors, "shares": shares}
+    else:
+        raise InputError("palette: give exactly one of palette= and reference=")
+    # 2. its order, matched to the regions' area order
     rank = list(range(len(cols)))
-    if order == "lightness":
+    if cfg.order == "lightness":
         rank.sort(key=lambda i: (-cols[i][2], i))
+    # 3. regions largest first take the colors in that order; the rest, the color that
+    # contrasts most with their colored neighbours (the least used among equals)
     labs = hsl_to_lab(np.array(cols))
-    graph = regions.adjacency(gap=gap)
+    graph = regions.adjacency(gap=cfg.gap)
     usage = np.zeros(len(cols), int)
     assigned: dict[int, int] = {}
     out = {}
@@ -268,7 +285,7 @@ def plan_palette(regions, *, seed=0, palette=None, reference=None, k=None, order
         if n < len(cols):
             i = rank[n]
             why = f"region {n + 1} by area takes palette color {i + 1}"
-            if order == "lightness":
+            if cfg.order == "lightness":
                 why += " (lightest first)"
         else:
             d = np.minimum(min_delta_e(labs, nlab), 1e6)
@@ -277,30 +294,37 @@ def plan_palette(regions, *, seed=0, palette=None, reference=None, k=None, order
             why = f"more regions than colors: palette color {i + 1} contrasts most with neighbours"
         usage[i] += 1
         assigned[rid] = i
+        # 4. the rationale reports the contrast reached (the colors are never altered)
         if neigh:
             dmin = float(min_delta_e(labs[i][None], nlab)[0])
-            ok = "meets" if dmin >= contrast else "below"
-            why += f"; ΔE00 {dmin:.1f} to neighbour(s) {neigh} ({ok} {contrast:g})"
-        if shares[i] is not None:
-            why += f"; {100 * shares[i]:.1f}% of the reference"
+            ok = "meets" if dmin >= cfg.contrast else "below"
+            why += f"; ΔE00 {dmin:.1f} to neighbour(s) {neigh} ({ok} {cfg.contrast:g})"
+        share = shares[i]
+        if share is not None:
+            why += f"; {100 * share:.1f}% of the reference"
         h, s, l = cols[i]
         out[rid] = RegionColor(
             region_id=rid, h=h, s=s, l=l, identified_object=f"region {rid}",
             palette_concept=concept, rationale=why, source="palette",
         )
     params = {
-        "seed": int(seed), "order": order, "contrast": contrast,
-        "palette": [list(c) for c in cols], "source": src,
-        **({"k": k, "shares": shares} if reference is not None else {}),
+        "seed": seed, "order": cfg.order, "contrast": cfg.contrast,
+        "palette": [list(c) for c in cols], "source": src, **extra,
     }
     colors = tuple(out[r] for r in ids)
     return ColorPlan(colors=colors, method="palette", params=params)
 
 
-def _read_user_colors(colors) -> dict[int, tuple]:
-    data = colors
+#: The user's colors: ``{region_id: color}``, a JSON file of it or of a saved plan.
+UserColors: TypeAlias = Mapping[Any, Any] | str | os.PathLike[str]
+
+
+def _read_user_colors(
+    colors: UserColors,
+) -> tuple[dict[int, tuple[HSL, dict[str, Any] | None]], str | None]:
+    data: Any = colors
     src = None
-    if isinstance(colors, (str, Path)):
+    if isinstance(colors, str | os.PathLike):
         p = Path(colors)
         if not p.is_file():
             raise InputError(f"colors: no such file {str(p)!r}")
@@ -315,7 +339,7 @@ def _read_user_colors(colors) -> dict[int, tuple]:
         data = {c["region_id"]: c for c in data["colors"]}
     if not isinstance(data, dict):
         raise InputError("colors: expected a mapping {region_id: color}")
-    out = {}
+    out: dict[int, tuple[HSL, dict[str, Any] | None]] = {}
     for key, val in data.items():
         try:
             rid = int(key)
@@ -328,9 +352,9 @@ def _read_user_colors(colors) -> dict[int, tuple]:
     return out, src
 
 
-def _scribble_colors(regions, scribble):
-    from ._image import read_rgb
-
+def _scribble_colors(
+    regions: Regions, scribble: ImageSource
+) -> tuple[dict[int, tuple[HSL, int, float]], str]:
     rgb, alpha = read_rgb(scribble, name="scribble")
     if rgb.shape[:2] != tuple(regions.shape):
         raise InputError(
@@ -347,7 +371,7 @@ def _scribble_colors(regions, scribble):
     labels = np.asarray(regions.labels)
     q = np.rint(rgb * 31).astype(np.int32)
     code = (q[..., 0] << 10) | (q[..., 1] << 5) | q[..., 2]
-    found = {}
+    found: dict[int, tuple[HSL, int, float]] = {}
     for r in regions:
         sl = r.slices
         sel = (labels[sl] == r.id) & mark[sl]
@@ -364,12 +388,20 @@ def _scribble_colors(regions, scribble):
     return found, rule
 
 
-def plan_user(regions, *, seed=0, colors=None, scribble=None, **heuristic_options) -> ColorPlan:
+def plan_user(
+    regions: Regions,
+    *,
+    seed: int = 0,
+    colors: UserColors | None = None,
+    scribble: ImageSource | None = None,
+    **heuristic_options: Any,
+) -> ColorPlan:
     """Explicit per-region colors or a color scribble (module docstring).
 
     Parameters
     ----------
     regions : Regions
+        The partition to color.
     seed : int
         Seeds the heuristic colors of regions the user left out.
     colors : dict, str or path, optional
@@ -377,12 +409,21 @@ def plan_user(regions, *, seed=0, colors=None, scribble=None, **heuristic_option
     scribble : str, path or (H, W, 3|4) array, optional
         A color scribble image of the sketch's size.
     **heuristic_options
-        Options of the heuristic planner for the regions left out.
+        Options of the heuristic planner for the regions left out
+        (:class:`~texsketch.color._settings.HeuristicSettings`).
+
+    Returns
+    -------
+    ColorPlan
+        ``method="user"``: the given or scribbled colors ``source="user"``, the rest
+        ``source="heuristic"``.
     """
-    if (colors is None) == (scribble is None):
-        raise InputError("user: give exactly one of colors= and scribble=")
+    # the heuristic's options for the regions left out, refused before any work
+    check_options(heuristic_options, HeuristicSettings.names(), where=HeuristicSettings.where)
+    fill = HeuristicSettings(**heuristic_options)
+    seed = check_seed(seed)
     fixed: dict[int, RegionColor] = {}
-    if colors is not None:
+    if colors is not None and scribble is None:
         table, src = _read_user_colors(colors)
         _check_ids(regions, table, "colors")
         for rid, ((h, s, l), rec) in table.items():
@@ -393,8 +434,9 @@ def plan_user(regions, *, seed=0, colors=None, scribble=None, **heuristic_option
                 rationale=(rec or {}).get("rationale", "") or "color given by the user",
                 source="user",
             )
-        params = {"seed": int(seed), "colors": src or "<dict>", "given": sorted(fixed)}
-    else:
+        params: dict[str, Any] = {"seed": seed, "colors": src or "<dict>",
+                                  "given": sorted(fixed)}
+    elif scribble is not None and colors is None:
         found, rule = _scribble_colors(regions, scribble)
         for rid, ((h, s, l), n, frac) in found.items():
             fixed[rid] = RegionColor(
@@ -403,7 +445,7 @@ def plan_user(regions, *, seed=0, colors=None, scribble=None, **heuristic_option
                 rationale=f"scribble inside the region ({n} px, {100 * frac:.0f}% this color)",
                 source="user",
             )
-        inherited = _inherit(regions, found, heuristic_options.get("gap", 3))
+        inherited = _inherit(regions, found, fill.gap)
         for rid, (donor, hops) in inherited.items():
             d = fixed[donor]
             fixed[rid] = RegionColor(
@@ -414,15 +456,18 @@ def plan_user(regions, *, seed=0, colors=None, scribble=None, **heuristic_option
                 source="user",
             )
         params = {
-            "seed": int(seed),
-            "scribble": str(scribble) if isinstance(scribble, (str, Path)) else "<array>",
+            "seed": seed,
+            "scribble": str(scribble) if isinstance(scribble, str | os.PathLike) else "<array>",
             "scribble_pixels": rule, "scribbled": sorted(found), "inherited": sorted(inherited),
         }
+    else:
+        raise InputError("user: give exactly one of colors= and scribble=")
     return _fill_rest(regions, fixed, seed=seed, method="user", params=params,
                       heuristic_options=heuristic_options)
 
 
-def _inherit(regions, found, gap):
+def _inherit(regions: Regions, found: Mapping[int, Any],
+             gap: int) -> dict[int, tuple[int, int]]:
     """Nearest scribbled region over the adjacency graph for every unscribbled one."""
     graph = regions.adjacency(gap=gap)
     cent = {r.id: np.array(r.centroid) for r in regions}
@@ -439,7 +484,7 @@ def _inherit(regions, found, gap):
         if rid in found or rid not in hops:
             continue
         # donors: scribbled regions at the minimal hop distance, reached via neighbours
-        best = None
+        best: tuple[float, int] | None = None
         level = {rid}
         seen = {rid}
         for _ in range(hops[rid]):
@@ -449,5 +494,6 @@ def _inherit(regions, found, gap):
             key = (float(np.linalg.norm(cent[donor] - cent[rid])), donor)
             if best is None or key < best:
                 best = key
+        assert best is not None  # a region at hop distance h has a donor h hops away
         out[rid] = (best[1], hops[rid])
     return out

@@ -49,15 +49,31 @@ import os
 import re
 import tempfile
 import time
+from collections.abc import Iterator, Mapping, Sequence
+from email.utils import parsedate_to_datetime
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Literal
 
+import cv2
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from PIL import Image
+from scipy import ndimage as ndi
 
+from .._checks import check_options, check_seed
+from .._optional import require
+from .._text import printable
 from ..errors import InputError
+from ._contrast import hsl_to_lab, min_delta_e
+from ._heuristic import plan_heuristic, processing_order
 from ._plan import ColorPlan, RegionColor
-from ._settings import RESPONSE_FORMATS, VlmSettings
+from ._settings import RESPONSE_FORMATS, HeuristicSettings, VlmSettings
+
+if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
+    from ..segmentation import Regions
 
 _D = VlmSettings
 
@@ -83,7 +99,7 @@ BORDER_RGB = (0.5, 0.0, 0.0)
 OVERLAY_ALPHA = 0.65
 
 #: JSON Schema of the answer (the appendix's output format).
-RESPONSE_SCHEMA = {
+RESPONSE_SCHEMA: dict[str, Any] = {
     "type": "object",
     "properties": {
         "identified_object": {"type": "string"},
@@ -116,15 +132,37 @@ def _prompt(name: str) -> str:
 
 
 def system_prompt() -> str:
-    """The paper's system prompt (appendix A), verbatim."""
+    """The paper's system prompt (Appendix A), verbatim.
+
+    Returns
+    -------
+    str
+        The text of ``texsketch/data/prompts/system.txt``.
+
+    Examples
+    --------
+    >>> system_prompt().startswith("You are an expert anime, illustration")
+    True
+    """
     return _prompt("system")
 
 
-def history_block(history) -> str:
+def history_block(history: Sequence[RegionColor]) -> str:
     """The history block: one line per earlier choice, in processing order.
 
-    ``history`` is a sequence of :class:`RegionColor`.
+    Parameters
+    ----------
+    history : sequence of RegionColor
+        The regions colored so far, in processing order.
 
+    Returns
+    -------
+    str
+        One numbered line per choice with the answer's JSON fields (S and L on the
+        prompt's 0–100 scale), or :data:`EMPTY_HISTORY`.
+
+    Examples
+    --------
     >>> from texsketch.color import RegionColor
     >>> c = RegionColor(4, 30.0, 0.5, 0.6, "hair", "earth tones", "warm brown")
     >>> print(history_block([c]))
@@ -146,31 +184,47 @@ def history_block(history) -> str:
     return "\n".join(lines)
 
 
-def _pct(v: float):
+def _pct(v: float) -> float | int:
     p = round(100.0 * v, 1)
     return int(p) if p == int(p) else p
 
 
-def user_prompt(history=()) -> str:
-    """The paper's user prompt with the history block filled in."""
+def user_prompt(history: Sequence[RegionColor] = ()) -> str:
+    """The paper's user prompt (Appendix A) with the history block filled in.
+
+    Parameters
+    ----------
+    history : sequence of RegionColor
+        The regions colored so far (:func:`history_block`).
+
+    Returns
+    -------
+    str
+        The prompt, :data:`HISTORY_PLACEHOLDER` replaced.
+
+    Examples
+    --------
+    >>> EMPTY_HISTORY in user_prompt()
+    True
+    """
     return _prompt("user").replace(HISTORY_PLACEHOLDER, history_block(history))
 
 
 # the picture ------------------------------------------------------------------------------
 def _resize(arr: np.ndarray, shape: tuple[int, int], *, nearest: bool) -> np.ndarray:
-    import cv2
-
     interp = cv2.INTER_NEAREST if nearest else cv2.INTER_AREA
-    return cv2.resize(arr, (shape[1], shape[0]), interpolation=interp)
+    return np.asarray(cv2.resize(arr, (shape[1], shape[0]), interpolation=interp))
 
 
-def region_image(sketch, mask, *, max_side: int = 768, border: int | None = None) -> np.ndarray:
+def region_image(sketch: ArrayLike, mask: ArrayLike, *, max_side: int = _D.max_side,
+                 border: int | None = None) -> NDArray[np.uint8]:
     """The sketch with one region shown as the appendix says.
 
     Parameters
     ----------
-    sketch : (H, W) ndarray of float32 in [0, 1]
-    mask : (H, W) ndarray of bool
+    sketch : (H, W) array_like of float32
+        The sketch in [0, 1].
+    mask : (H, W) array_like of bool
         The region.
     max_side : int
         The longer side of the picture is scaled down to at most this many pixels.
@@ -183,9 +237,15 @@ def region_image(sketch, mask, *, max_side: int = 768, border: int | None = None
         Outside the region: the sketch in gray. Inside: the sketch blended with bright red
         (:data:`OVERLAY_RGB`, opacity :data:`OVERLAY_ALPHA`), its inner ``border`` pixels
         dark red (:data:`BORDER_RGB`).
-    """
-    from scipy import ndimage as ndi
 
+    Examples
+    --------
+    >>> import numpy as np
+    >>> mask = np.zeros((8, 8), bool); mask[2:7, 2:7] = True
+    >>> img = region_image(np.ones((8, 8), np.float32), mask, border=1)
+    >>> img[0, 0].tolist(), img[2, 2].tolist(), img[4, 4].tolist()
+    ([255, 255, 255], [128, 0, 0], [255, 89, 89])
+    """
     sk = np.asarray(sketch, np.float32)
     m = np.asarray(mask, bool)
     h, w = sk.shape
@@ -206,8 +266,6 @@ def region_image(sketch, mask, *, max_side: int = 768, border: int | None = None
 
 
 def _png_data_url(rgb: np.ndarray) -> tuple[str, bytes]:
-    from PIL import Image
-
     buf = io.BytesIO()
     Image.fromarray(rgb).save(buf, format="PNG", optimize=False, compress_level=6)
     png = buf.getvalue()
@@ -218,13 +276,13 @@ def _png_data_url(rgb: np.ndarray) -> tuple[str, bytes]:
 _FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.S)
 
 
-def _candidates(text: str):
+def _candidates(text: str) -> Iterator[str]:
     for m in _FENCE.finditer(text):
         yield m.group(1)
     yield text
 
 
-def _first_object(text: str):
+def _first_object(text: str) -> dict[str, Any] | None:
     dec = json.JSONDecoder()
     for chunk in _candidates(text):
         for i, ch in enumerate(chunk):
@@ -238,7 +296,7 @@ def _first_object(text: str):
     return None
 
 
-def _number(v, key):
+def _number(v: object, key: str) -> float:
     if isinstance(v, bool):
         raise ValueError(f"{key} must be a number, got {v!r}")
     if isinstance(v, str):
@@ -252,12 +310,17 @@ def _number(v, key):
     raise ValueError(f"{key} must be a number, got {v!r}")
 
 
-def parse_answer(text) -> dict:
-    """Parse and validate one model answer.
+def parse_answer(text: str | None) -> dict[str, Any]:
+    r"""Parse and validate one model answer.
 
     Tolerant parsing: the first JSON object in the text, inside a code fence or with prose
     around it; key case is ignored; numbers may be strings (``"40%"``). Strict
     validation: H in [0, 360], S and L in [0, 100], all six keys, text fields strings.
+
+    Parameters
+    ----------
+    text : str or None
+        The text of the model's reply (None when the reply had none).
 
     Returns
     -------
@@ -270,9 +333,15 @@ def parse_answer(text) -> dict:
     ValueError
         With a message fit to be sent back to the model.
 
-    >>> parse_answer('Sure! ```json\\n{"identified_object": "sky", "palette_concept": "calm",'
-    ...              ' "H": 210, "S": 60, "L": 70, "rationale": "blue sky"}\\n```')["l"]
+    Examples
+    --------
+    >>> parse_answer('Sure! ```json\n{"identified_object": "sky", "palette_concept": "calm",'
+    ...              ' "H": 210, "S": 60, "L": 70, "rationale": "blue sky"}\n```')["l"]
     0.7
+    >>> parse_answer('{"H": 400}')
+    Traceback (most recent call last):
+    ...
+    ValueError: the JSON object lacks the key(s) identified_object, palette_concept, S, L, rationale
     """
     if not isinstance(text, str) or not text.strip():
         raise ValueError("the answer was empty; reply with the JSON object")
@@ -286,7 +355,7 @@ def parse_answer(text) -> dict:
     missing = [k for k in RESPONSE_SCHEMA["required"] if k.lower() not in low]
     if missing:
         raise ValueError(f"the JSON object lacks the key(s) {', '.join(missing)}")
-    out = {}
+    out: dict[str, Any] = {}
     for k in _TEXT_KEYS:
         if not isinstance(low[k], str):
             raise ValueError(f"{k} must be a string, got {low[k]!r}")
@@ -302,7 +371,8 @@ def parse_answer(text) -> dict:
 
 
 # the client -------------------------------------------------------------------------------
-def _settings(base_url, model, api_key):
+def _settings(base_url: str | None, model: str | None,
+              api_key: str | None) -> tuple[str, str, str]:
     base_url = base_url or os.environ.get("TEXSKETCH_VLM_BASE_URL")
     model = model or os.environ.get("TEXSKETCH_VLM_MODEL")
     if not base_url:
@@ -319,14 +389,9 @@ def _settings(base_url, model, api_key):
     return str(base_url), str(model), str(api_key)
 
 
-def _openai():
-    try:
-        import openai
-    except ImportError:
-        raise InputError(
-            "method 'vlm' needs the openai package: pip install 'texsketch[vlm]'"
-        ) from None
-    return openai
+def _openai() -> ModuleType:
+    """The ``openai`` package (the ``vlm`` extra), or one line saying how to install it."""
+    return require("openai", purpose="method 'vlm'")
 
 
 def _default_cache_dir() -> Path:
@@ -338,13 +403,16 @@ def _default_cache_dir() -> Path:
 
 
 class _Cache:
-    def __init__(self, cache_dir):
+    """The answer cache: one JSON file per key under ``dir`` (None: no cache)."""
+
+    def __init__(self, cache_dir: str | os.PathLike[str] | Literal[False] | None) -> None:
+        self.dir: Path | None
         if cache_dir is False:
             self.dir = None
         else:
             self.dir = Path(cache_dir) if cache_dir is not None else _default_cache_dir()
 
-    def get(self, key):
+    def get(self, key: str) -> dict[str, Any] | None:
         """A validated cached answer, or None; a bad entry is deleted (and re-asked)."""
         if self.dir is None:
             return None
@@ -361,7 +429,7 @@ class _Cache:
             p.unlink(missing_ok=True)
             return None
 
-    def put(self, key, value):
+    def put(self, key: str, value: Mapping[str, Any]) -> None:
         if self.dir is None:
             return
         d = self.dir / key[:2]
@@ -375,12 +443,12 @@ class _Cache:
             pass
 
 
-def _cached_answer(entry) -> dict:
+def _cached_answer(entry: object) -> dict[str, Any]:
     """The answer of a cache entry, checked as strictly as a fresh one (ValueError)."""
     ans = entry.get("answer") if isinstance(entry, dict) else None
     if not isinstance(ans, dict):
         raise ValueError("no answer")
-    out = {}
+    out: dict[str, Any] = {}
     for k in _TEXT_KEYS:
         if not isinstance(ans.get(k), str):
             raise ValueError(f"{k} is not a string")
@@ -394,7 +462,8 @@ def _cached_answer(entry) -> dict:
     return out
 
 
-def _cache_key(png, mask, model, system, user, sampling) -> str:
+def _cache_key(png: bytes, mask: ArrayLike, model: str, system: str, user: str,
+               sampling: Mapping[str, Any]) -> str:
     h = hashlib.sha256()
     for part in (
         b"texsketch-vlm-1",
@@ -411,7 +480,7 @@ def _cache_key(png, mask, model, system, user, sampling) -> str:
     return h.hexdigest()
 
 
-def _response_format(kind):
+def _response_format(kind: str) -> dict[str, Any] | None:
     if kind == "json_schema":
         return {
             "type": "json_schema",
@@ -429,14 +498,15 @@ class _ReplyTooLarge(Exception):
 class _Clock:
     """The deadline of the request in flight (set per request, read by every socket op)."""
 
-    def __init__(self):
-        self.deadline = None
+    def __init__(self) -> None:
+        self.deadline: float | None = None
 
-    def left(self):
+    def left(self) -> float | None:
+        """Seconds left until the deadline; None when there is none."""
         return None if self.deadline is None else self.deadline - time.monotonic()
 
 
-def _bounded_http_client(timeout: float, clock: _Clock):
+def _bounded_http_client(timeout: float, clock: _Clock) -> Any:
     """An ``httpx.Client`` whose requests end by ``clock.deadline`` and read at most
     :data:`MAX_REPLY_BYTES`.
 
@@ -444,8 +514,10 @@ def _bounded_http_client(timeout: float, clock: _Clock):
     time never trips them; here every connect, read and write gets at most the time
     left until the deadline of the whole request (headers and body alike).
     """
-    import httpcore
-    import httpx
+    # the vlm extra's transport (installed with openai): modules loaded at run time whose
+    # classes are the bases below, so mypy takes them as Any
+    httpcore: Any = require("httpcore", purpose="method 'vlm'")
+    httpx: Any = require("httpx", purpose="method 'vlm'")
 
     class TooLarge(httpx.RemoteProtocolError, _ReplyTooLarge):
         """A transport error (so openai reports a connection error) caused by the size."""
@@ -519,12 +591,12 @@ def _bounded_http_client(timeout: float, clock: _Clock):
 
     transport = Transport()
     pool = getattr(transport, "_pool", None)
-    if hasattr(pool, "_network_backend"):
+    if pool is not None and hasattr(pool, "_network_backend"):
         pool._network_backend = Backend()
     return httpx.Client(transport=transport, timeout=timeout)
 
 
-def _retry_after(e) -> float | None:
+def _retry_after(e: BaseException) -> float | None:
     """Seconds from a ``Retry-After`` header (delta-seconds or an HTTP date), if any."""
     resp = getattr(e, "response", None)
     raw = resp.headers.get("retry-after") if resp is not None else None
@@ -534,8 +606,6 @@ def _retry_after(e) -> float | None:
     try:
         secs = float(raw)
     except ValueError:
-        from email.utils import parsedate_to_datetime
-
         try:
             when = parsedate_to_datetime(raw)
         except (TypeError, ValueError, IndexError):
@@ -544,7 +614,7 @@ def _retry_after(e) -> float | None:
     return max(0.0, secs) if secs == secs else None
 
 
-def _caused_by(e, kind) -> bool:
+def _caused_by(e: BaseException | None, kind: type[BaseException]) -> bool:
     while e is not None:
         if isinstance(e, kind):
             return True
@@ -555,8 +625,9 @@ def _caused_by(e, kind) -> bool:
 class _Session:
     """One planning run: the client, the negotiated response format, deadlines, counters."""
 
-    def __init__(self, client, model, *, fmt, max_retries, backoff, sampling, timeout=None,
-                 run_timeout=None, clock=None):
+    def __init__(self, client: Any, model: str, *, fmt: str, max_retries: int, backoff: float,
+                 sampling: dict[str, Any], timeout: float | None = None,
+                 run_timeout: float | None = None, clock: _Clock | None = None) -> None:
         self.client = client
         self.model = model
         self.formats = list(_FORMATS) if fmt == "auto" else [fmt]
@@ -572,9 +643,10 @@ class _Session:
         self.openai = _openai()
 
     def run_left(self) -> float:
+        """Seconds left of the run's deadline (inf without one)."""
         return float("inf") if self.run_deadline is None else self.run_deadline - time.monotonic()
 
-    def _create(self, messages):
+    def _create(self, messages: list[dict[str, Any]]) -> Any:
         kw = {k: v for k, v in self.sampling.items() if v is not None}
         while True:
             rf = _response_format(self.formats[0])
@@ -599,7 +671,7 @@ class _Session:
             finally:
                 self.clock.deadline = None
 
-    def ask(self, messages) -> tuple[dict, str, int]:
+    def ask(self, messages: list[dict[str, Any]]) -> tuple[dict[str, Any], str | None, int]:
         """Returns (parsed answer, raw text, attempts); raises _Failed."""
         oa = self.openai
         messages = list(messages)
@@ -673,70 +745,69 @@ def _clip(text: str, n: int) -> str:
 
 
 class _Failed(Exception):
-    def __init__(self, message, attempts, *, unreachable=False, expired=False):
+    def __init__(self, message: str, attempts: int, *, unreachable: bool = False,
+                 expired: bool = False) -> None:
         super().__init__(message)
         self.attempts = attempts
         self.unreachable = unreachable  # every attempt timed out or was refused
         self.expired = expired  # the run deadline passed
 
 
-def _status(e) -> str:
-    from .._text import printable
-
+def _status(e: BaseException) -> str:
     msg = getattr(e, "message", None) or str(e)
     return printable(" ".join(str(msg)[:2000].split())[:200])
 
 
-def _fallback_color(regions, rid, history, seed, heuristic_options, memo):
+def _fallback_color(regions: Regions, rid: int, history: Sequence[RegionColor], seed: int,
+                    fill: HeuristicSettings, memo: dict[str, Any]) -> RegionColor:
     """The offline planner's color for a region the model failed on.
 
     The whole-partition heuristic plan's color when it still meets the contrast bound
     against the neighbours colored so far (so a run where the model fails everywhere is
     the heuristic plan); otherwise a heuristic color planned around the colors so far.
     """
-    from ._contrast import hsl_to_lab, min_delta_e
-    from ._heuristic import DELTA_E_MIN, plan_heuristic
-
+    options = {name: getattr(fill, name) for name in fill.names()}
     if "plan" not in memo:
-        memo["plan"] = plan_heuristic(regions, seed=seed, **heuristic_options)
-        memo["graph"] = regions.adjacency(gap=heuristic_options.get("gap", 3))
-    c = memo["plan"][rid]
+        memo["plan"] = plan_heuristic(regions, seed=seed, **options)
+        memo["graph"] = regions.adjacency(gap=fill.gap)
+    c: RegionColor = memo["plan"][rid]
     done = {h.region_id: h for h in history}
     neigh = [done[n].hsl for n in memo["graph"][rid] if n in done]
-    bound = float(heuristic_options.get("contrast", DELTA_E_MIN))
     if not neigh:
         return c
-    if min_delta_e(hsl_to_lab(np.array([c.hsl])), hsl_to_lab(np.array(neigh)))[0] >= bound:
+    if min_delta_e(hsl_to_lab(np.array([c.hsl])), hsl_to_lab(np.array(neigh)))[0] >= fill.contrast:
         return c
-    return plan_heuristic(regions, seed=seed, exclude=done, **heuristic_options)[rid]
+    return plan_heuristic(regions, seed=seed, exclude=done, **options)[rid]
 
 
 def plan_vlm(
-    sketch,
-    regions,
+    sketch: ArrayLike,
+    regions: Regions,
     *,
-    seed=0,
-    base_url=None,
-    model=None,
-    api_key=None,
-    timeout=_D.timeout,
-    cache_dir=None,
-    max_side=_D.max_side,
-    max_retries=_D.max_retries,
-    max_tokens=_D.max_tokens,
-    temperature=_D.temperature,
-    response_format=_D.response_format,
-    backoff=_D.backoff,
-    run_timeout=_D.run_timeout,
-    client=None,
-    **heuristic_options,
+    seed: int = 0,
+    base_url: str | None = None,
+    model: str | None = None,
+    api_key: str | None = None,
+    timeout: float = _D.timeout,
+    cache_dir: str | os.PathLike[str] | Literal[False] | None = None,
+    max_side: int = _D.max_side,
+    max_retries: int = _D.max_retries,
+    max_tokens: int = _D.max_tokens,
+    temperature: float | None = _D.temperature,
+    response_format: str = _D.response_format,
+    backoff: float = _D.backoff,
+    run_timeout: float = _D.run_timeout,
+    client: Any = None,
+    **heuristic_options: Any,
 ) -> ColorPlan:
     """Plan colors with a vision-language model (module docstring).
 
     Parameters
     ----------
-    sketch : (H, W) ndarray of float32 in [0, 1]
+    sketch : (H, W) array_like of float32
+        The sketch in [0, 1].
     regions : Regions
+        The partition to color.
     seed : int
         Sent as the request ``seed`` (``seed + k`` for the k-th region) and used by the
         offline planner for fallbacks.
@@ -774,14 +845,27 @@ def plan_vlm(
         A ready ``openai.OpenAI``-compatible client (``base_url``/``api_key``/``timeout``
         are then ignored).
     **heuristic_options
-        Options of the offline planner, used for the fallback colors.
-    """
-    from ._heuristic import processing_order
+        Options of the offline planner, used for the fallback colors
+        (:class:`~texsketch.color._settings.HeuristicSettings`).
 
+    Returns
+    -------
+    ColorPlan
+        ``method="vlm"``; ``params`` holds the request settings and the counts of
+        requests, cache hits, retries and fallbacks.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.2 "Semantic Color Assignment".
+    .. [2] TexSketch, Appendix A "Prompts".
+    """
     cfg = VlmSettings(timeout=timeout, max_side=max_side, max_retries=max_retries,
                       max_tokens=max_tokens, temperature=temperature,
                       response_format=response_format, backoff=backoff,
                       run_timeout=run_timeout)
+    check_options(heuristic_options, HeuristicSettings.names(), where=HeuristicSettings.where)
+    fill = HeuristicSettings(**heuristic_options)  # the fallbacks' settings, checked up front
+    seed = check_seed(seed)
     timeout, max_side, max_retries = cfg.timeout, cfg.max_side, cfg.max_retries
     max_tokens, temperature, backoff = cfg.max_tokens, cfg.temperature, cfg.backoff
     openai = _openai()
@@ -824,7 +908,7 @@ def plan_vlm(
                 stats["cache_hits"] += 1
                 ans = hit
             else:
-                messages = [
+                messages: list[dict[str, Any]] = [
                     {"role": "system", "content": system},
                     {
                         "role": "user",
@@ -846,7 +930,7 @@ def plan_vlm(
                         unreachable = str(e)
                     stats["fallbacks"] += 1
                     stats["retries"] += max(e.attempts - 1, 0)
-                    c = _fallback_color(regions, rid, history, seed, heuristic_options, memo)
+                    c = _fallback_color(regions, rid, history, seed, fill, memo)
                     history.append(RegionColor(
                         region_id=rid, h=c.h, s=c.s, l=c.l,
                         identified_object=c.identified_object,
