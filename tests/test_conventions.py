@@ -45,14 +45,6 @@ OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "ma
 PENDING_IMPORTS = {
     # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
 
-    # color
-    "texsketch/color/_contrast.py",
-    "texsketch/color/_convert.py",
-    "texsketch/color/_heuristic.py",
-    "texsketch/color/_image.py",
-    "texsketch/color/_user.py",
-    "texsketch/color/_vlm.py",
-
     # geometry, stylization, compositing, styles, render
     "texsketch/geometry/_boundary.py",
     "texsketch/geometry/_nearest.py",
@@ -90,15 +82,6 @@ PENDING_DOCS = {
     "texsketch/segmentation/_regions.py",
     "texsketch/segmentation/_settings.py",
     "texsketch/settings.py",
-
-    # color
-    "texsketch/color/_api.py",
-    "texsketch/color/_convert.py",
-    "texsketch/color/_hint.py",
-    "texsketch/color/_lexicon.py",
-    "texsketch/color/_plan.py",
-    "texsketch/color/_settings.py",
-    "texsketch/color/_table.py",
 
     # geometry, stylization, compositing, styles, render
     "texsketch/compositing.py",
