@@ -26,13 +26,15 @@ STYLES = ("base", "cel", "watercolor")
 
 
 def make_contact_sheet(out: Path, *, seed: int = 0, tile: int = 200) -> Path:
+    """Write ``contact_sheet.png``: every bundled sample, input + base / cel / watercolor."""
     sketches = {n: samples.load(n) for n in samples.names()}
     rows = [[sk, *(r.image for r in res.values())]
             for _, sk, res in style_rows(sketches, STYLES, seed=seed)]
     return save_image(out, contact_sheet(rows, titles=["input", *STYLES], tile=tile))
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Parse the command line, write the figures, print their paths; 2 on bad input."""
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("-o", "--out", default=str(HERE), help="output folder")

@@ -68,14 +68,6 @@ PENDING_IMPORTS = {
     "texsketch/stylization/_primitives.py",
     "texsketch/stylization/_shader.py",
 
-    # tools: metrics, viz, widgets, ablation, figures, bench
-    "texsketch/ablation.py",
-    "texsketch/bench.py",
-    "texsketch/figures.py",
-    "texsketch/metrics.py",
-    "texsketch/viz.py",
-    "texsketch/widgets.py",
-
     # cli and dataset
     "texsketch/cli/__init__.py",
     "texsketch/cli/_bench.py",
@@ -147,14 +139,6 @@ PENDING_DOCS = {
     "texsketch/stylization/_noise.py",
     "texsketch/stylization/_primitives.py",
     "texsketch/stylization/_shader.py",
-
-    # tools: metrics, viz, widgets, ablation, figures, bench
-    "texsketch/ablation.py",
-    "texsketch/bench.py",
-    "texsketch/figures.py",
-    "texsketch/metrics.py",
-    "texsketch/viz.py",
-    "texsketch/widgets.py",
 
     # cli and dataset
     "texsketch/cli/__init__.py",

@@ -13,16 +13,30 @@ the changed stage and the ones after it are recomputed, and returns each image w
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError
+from .geometry import describe
+from .metrics import METRICS, evaluate
+from .pipeline import Result, colorize
+from .segmentation import Regions
+from .styles import Style, load_style
 
 __all__ = ["ABLATIONS", "available_ablations", "run_ablations", "ablation_table",
            "compare_nearest"]
+
+#: One variant: the first stage it changes and what it changes there.
+Variant = tuple[str, Mapping[str, Any]]
 
 #: name -> (stage, changes). ``stage`` is the first stage the variant changes:
 #: ``style`` (shader parameters), ``describe`` (descriptor options, over the style's own),
 #: ``preset`` (another style with its own field settings, e.g. ``paper``: the paper's
 #: equations only), ``colors`` or ``segment`` (back ends). Of the two shadow variants one
 #: equals ``full`` (the style's ``shadow_mode``); both are listed so any style is covered.
-ABLATIONS = {
+ABLATIONS: dict[str, Variant] = {
     "full": ("style", {}),
     "no shadow": ("style", {"shadow_range": (1.0, 1.0)}),
     "no curvature": ("style", {"curv_range": (1.0, 1.0)}),
@@ -43,10 +57,30 @@ ABLATIONS = {
 }
 
 
-def available_ablations(*, sam_models: dict | None = None, vlm: dict | None = None) -> dict:
-    """:data:`ABLATIONS` plus the optional back ends the caller can run: ``sam_models``
-    (``{"encoder": ..., "decoder": ...}`` ONNX paths) adds ``segmenter: sam``; ``vlm``
-    (``plan_colors`` options, e.g. ``base_url`` and ``model``) adds ``colors: vlm``."""
+def available_ablations(*, sam_models: Mapping[str, Any] | None = None,
+                        vlm: Mapping[str, Any] | None = None) -> dict[str, Variant]:
+    """:data:`ABLATIONS` plus the optional back ends the caller can run.
+
+    Parameters
+    ----------
+    sam_models : mapping, optional
+        ``{"encoder": ..., "decoder": ...}`` ONNX paths of a SAM model; adds
+        ``segmenter: sam`` (§3.1).
+    vlm : mapping, optional
+        :func:`texsketch.plan_colors` options of a VLM server, e.g. ``base_url`` and
+        ``model``; adds ``colors: vlm`` (§3.2).
+
+    Returns
+    -------
+    dict
+        ``{name: (stage, changes)}``, :data:`ABLATIONS` first.
+
+    Examples
+    --------
+    >>> v = available_ablations(sam_models={"encoder": "enc.onnx", "decoder": "dec.onnx"})
+    >>> len(v) - len(ABLATIONS), v["segmenter: sam"][0]
+    (1, 'segment')
+    """
     out = dict(ABLATIONS)
     if sam_models:
         out["segmenter: sam"] = ("segment", {"method": "sam", **sam_models})
@@ -55,15 +89,60 @@ def available_ablations(*, sam_models: dict | None = None, vlm: dict | None = No
     return out
 
 
-def run_ablations(sketch, *, style="base", seed: int = 0, variants=None, metrics: bool = True):
-    """Colorize ``sketch`` once per variant; returns a list of dicts with ``name``,
-    ``stage``, ``changes``, ``result`` (:class:`~texsketch.pipeline.Result`), ``seconds``
-    and (with ``metrics``) the per-image metrics measured on the full run's regions."""
-    from . import metrics as M
-    from .errors import InputError
-    from .pipeline import colorize
-    from .styles import load_style
+def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
+                  variants: Mapping[str, Variant] | None = None,
+                  metrics: bool = True) -> list[dict[str, Any]]:
+    """Colorize ``sketch`` once per variant, re-running only the stages a variant changes.
 
+    The full run comes first; a variant reuses every stage before the one it changes
+    (``colorize(regions=..., plan=..., fields=...)``), so its image differs from the
+    full run's only by that change.
+
+    Parameters
+    ----------
+    sketch : str, path-like or array_like
+        Anything :func:`texsketch.colorize` accepts.
+    style : str or Style, optional
+        The style of the full run.
+    seed : int, optional
+        The seed of every run.
+    variants : mapping of str to (str, mapping), optional
+        ``{name: (stage, changes)}``; default :data:`ABLATIONS` (see
+        :func:`available_ablations` for the optional back ends).
+    metrics : bool, optional
+        Measure every image with :func:`texsketch.metrics.evaluate` on the full run's
+        regions.
+
+    Returns
+    -------
+    list of dict
+        Per variant, in order: ``name``, ``stage``, ``changes``, ``result``
+        (:class:`~texsketch.pipeline.Result`), ``seconds`` (of the stages re-run) and,
+        with ``metrics``, every metric of :data:`texsketch.metrics.METRICS`.
+
+    Raises
+    ------
+    InputError
+        A variant with an unknown stage.
+
+    References
+    ----------
+    .. [1] TexSketch, Algorithm 1 (the stages a variant re-runs), §3.3 (descriptor
+       options) and §3.4 (the shader components removed one at a time).
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch, samples
+    >>> sk = load_sketch(samples.load("fish"), max_side=96)
+    >>> rows = run_ablations(sk, variants={k: ABLATIONS[k] for k in ("full", "no strokes")})
+    >>> for r in rows:
+    ...     print(r["name"], r["stage"], float(r["result"].layers.components["strokes"].max())
+    ...           > 0, r["ink_kept"])
+    full style True 1.0
+    no strokes style False 1.0
+    >>> rows[1]["result"].regions is rows[0]["result"].regions
+    True
+    """
     variants = ABLATIONS if variants is None else variants
     st = load_style(style)
     t0 = time.perf_counter()
@@ -72,6 +151,7 @@ def run_ablations(sketch, *, style="base", seed: int = 0, variants=None, metrics
     out = []
     for name, (stage, changes) in variants.items():
         t0 = time.perf_counter()
+        res: Result
         if stage == "style":
             res = full if not changes else colorize(
                 full.sketch, style=st.replace(**changes), seed=seed, regions=full.regions,
@@ -95,35 +175,86 @@ def run_ablations(sketch, *, style="base", seed: int = 0, variants=None, metrics
         row = {"name": name, "stage": stage, "changes": changes, "result": res,
                "seconds": secs}
         if metrics:
-            row.update(M.evaluate(full.sketch, res.image, full.regions))
+            row.update(evaluate(full.sketch, res.image, full.regions))
         out.append(row)
     return out
 
 
-def ablation_table(rows, *, metrics=None) -> list[dict]:
-    """The rows of :func:`run_ablations` without the images: name, stage, seconds and the
-    metrics (default: :data:`texsketch.metrics.METRICS`), ready for a table or a CSV."""
-    from .metrics import METRICS
+def ablation_table(rows: list[dict[str, Any]], *,
+                   metrics: list[str] | tuple[str, ...] | None = None) -> list[dict[str, Any]]:
+    """The rows of :func:`run_ablations` without the images, ready for a table or a CSV.
 
+    Parameters
+    ----------
+    rows : list of dict
+        The output of :func:`run_ablations`.
+    metrics : sequence of str, optional
+        The metric columns; default :data:`texsketch.metrics.METRICS` (None where a row
+        has no such metric, e.g. run with ``metrics=False``).
+
+    Returns
+    -------
+    list of dict
+        Per row: ``variant``, ``stage``, ``seconds`` (rounded to ms) and the metrics.
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch, samples
+    >>> sk = load_sketch(samples.load("fish"), max_side=96)
+    >>> rows = run_ablations(sk, variants={"no dots": ABLATIONS["no dots"]}, metrics=False)
+    >>> t = ablation_table(rows, metrics=["coverage"])
+    >>> t[0]["variant"], t[0]["stage"], t[0]["coverage"]
+    ('no dots', 'style', None)
+    """
     keys = list(METRICS if metrics is None else metrics)
     return [{"variant": r["name"], "stage": r["stage"], "seconds": round(r["seconds"], 3),
              **{k: r.get(k) for k in keys}} for r in rows]
 
 
-def compare_nearest(regions, *, repeats: int = 3, seed: int = 0, **options) -> dict:
-    """Jump flooding against the exact EDT for ``describe`` (§3.3): the fastest of
-    ``repeats`` runs of each, and how far JFA's distances are from the exact ones.
+def compare_nearest(regions: Regions, *, repeats: int = 3, seed: int = 0,
+                    **options: Any) -> dict[str, Any]:
+    """Jump flooding against the exact EDT for :func:`texsketch.describe` (§3.3).
 
-    Returns ``edt`` and ``jfa`` (:class:`~texsketch.geometry.Fields`), ``seconds``
-    (``{"edt": s, "jfa": s}``), ``error`` (``(H, W)`` float32, JFA distance − exact
-    distance in px, 0 outside regions), ``exact_fraction`` (region pixels whose JFA
-    distance is the exact one), ``max_error`` and ``mean_error`` (px), and
-    ``shadow_max_diff`` (largest M_shadow difference).
+    Both methods run ``repeats`` times; the fastest run of each is reported, with how
+    far JFA's distances d(p) are from the exact ones.
+
+    Parameters
+    ----------
+    regions : Regions
+        The §3.1 partition to describe.
+    repeats : int, optional
+        Runs per method (at least 1).
+    seed : int, optional
+        The seed of :func:`texsketch.describe`.
+    **options
+        More :func:`texsketch.describe` keywords (``method`` excepted), for both runs.
+
+    Returns
+    -------
+    dict
+        ``edt`` and ``jfa`` (:class:`~texsketch.geometry.Fields`), ``seconds``
+        (``{"edt": s, "jfa": s}``), ``error`` (``(H, W)`` float32, JFA distance − exact
+        distance in px, 0 outside regions), ``exact_fraction`` (region pixels whose JFA
+        distance is the exact one), ``max_error`` and ``mean_error`` (px), and
+        ``shadow_max_diff`` (largest M_shadow difference).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3.1 "Distance Field", Eq. (2) (d(p), the distance to the
+       nearest boundary pixel).
+    .. [2] G. Rong and T.-S. Tan, "Jump flooding in GPU with applications to Voronoi
+       diagram and distance transform", Proc. I3D 2006, 109–116.
+
+    Examples
+    --------
+    On a disk JFA finds every exact distance:
+
+    >>> yy, xx = np.mgrid[:48, :48]
+    >>> disk = Regions.from_labels((((yy - 24) ** 2 + (xx - 24) ** 2) < 18**2).astype(np.int32))
+    >>> r = compare_nearest(disk, repeats=1)
+    >>> r["exact_fraction"], r["max_error"], sorted(r["seconds"])
+    (1.0, 0.0, ['edt', 'jfa'])
     """
-    import numpy as np
-
-    from .geometry import describe
-
     out, secs = {}, {}
     for method in ("edt", "jfa"):
         best = float("inf")

@@ -20,11 +20,27 @@ file                       paper label
 from __future__ import annotations
 
 import json
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
+from study.analysis import analyze, load_responses
+from study.reference import PAPER_METHODS
+from study.report import bar_chart, table_latex
+from study.simulate import simulate_study
+
+from . import __version__, samples
+from .ablation import Variant, ablation_table, run_ablations
+from .color import ColorPlan
 from .errors import InputError
+from .io import load_sketch, save_image, write_text
+from .metrics import load_output, write_csv
+from .pipeline import Result, colorize
+from .segmentation import Regions
+from .viz import contact_sheet, panel_grid, pipeline_panels
 
 __all__ = ["make_figures", "fig_pipeline", "fig_style_variants", "fig_our_results",
            "fig_comparison", "fig_mean_rating_bars", "fig_ablations", "load_sketches",
@@ -38,10 +54,7 @@ STYLE_VARIANT_SAMPLES = ("cat_face", "house", "teapot", "fish", "person_bust")
 COMPARISON_METHODS = ("SketchDeco", "ColorizeDiffusionXL")
 
 
-def _caption(path: Path, text: str, **made_from) -> Path:
-    from . import __version__
-    from .io import write_text
-
+def _caption(path: Path, text: str, **made_from: Any) -> Path:
     lines = [text.strip(), "", "made from:"]
     made_from = {"texsketch": __version__, **made_from}
     lines += [f"  {k}: {v if isinstance(v, str) else json.dumps(v, default=str)}"
@@ -49,13 +62,43 @@ def _caption(path: Path, text: str, **made_from) -> Path:
     return write_text(path.with_suffix(".txt"), "\n".join(lines) + "\n")
 
 
-def load_sketches(source=None, *, limit: int | None = None) -> dict:
-    """``{name: sketch}`` from a folder of sketch images (e.g. TU-Berlin or ImageNet-Sketch;
-    sub-folders are searched, sorted, the first ``limit`` taken) or, by default, the
-    bundled samples."""
-    from . import samples
-    from .io import load_sketch
+def _sample(name: str, max_side: int | None) -> NDArray[np.float32]:
+    sk = samples.load(name)
+    return sk if max_side is None else load_sketch(sk, max_side=max_side)
 
+
+def load_sketches(source: str | Path | None = None, *,
+                  limit: int | None = None) -> dict[str, np.ndarray]:
+    """Sketches by name, from a folder of sketch images or the bundled samples.
+
+    Parameters
+    ----------
+    source : str or path-like, optional
+        A folder of sketch images (e.g. TU-Berlin or ImageNet-Sketch): sub-folders are
+        searched, files sorted, each loaded with ``max_side=512``; names are the relative
+        paths without suffix. Default: the bundled samples.
+    limit : int, optional
+        Take the first ``limit`` sketches only.
+
+    Returns
+    -------
+    dict of str to (H, W) ndarray
+        ``{name: sketch}`` in order.
+
+    Raises
+    ------
+    InputError
+        ``source`` is not a folder or holds no sketch images.
+
+    Examples
+    --------
+    >>> list(load_sketches(limit=3))
+    ['house', 'cat_face', 'flower']
+    >>> load_sketches("no/such/folder")
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: no/such/folder: not a folder of sketches
+    """
     if source is None:
         names = samples.names()[:limit] if limit else samples.names()
         return {n: samples.load(n) for n in names}
@@ -71,30 +114,90 @@ def load_sketches(source=None, *, limit: int | None = None) -> dict:
             for p in files}
 
 
-def fig_pipeline(out, *, sample: str = "cat_face", style: str = "base", seed: int = 0) -> Path:
-    """``fig:pipeline``: input → regions → colour plan → fields → shader components →
-    stylized layer → composite, as real intermediates of one run."""
-    from . import samples
-    from .io import save_image
-    from .pipeline import colorize
-    from .viz import panel_grid, pipeline_panels
+def fig_pipeline(out: str | Path, *, sample: str = "cat_face", style: str = "base",
+                 seed: int = 0, max_side: int | None = None) -> Path:
+    """``fig:pipeline``: every intermediate of one run of :func:`texsketch.colorize`.
 
+    Input → regions → colour plan → fields → shader components → stylized layer →
+    composite (:func:`texsketch.viz.pipeline_panels`), with a caption file
+    ``<out>.txt`` naming the sample, style, seed, back ends and light angle.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The PNG to write (parent folders are created).
+    sample : str, optional
+        A bundled sample (:func:`texsketch.samples.names`).
+    style : str, optional
+        The style.
+    seed : int, optional
+        The seed.
+    max_side : int, optional
+        Downsample the sample to this longer side first (default: its full size).
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    References
+    ----------
+    .. [1] TexSketch, Fig. ``fig:pipeline`` (overview of the pipeline); §3.1–§3.5.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = fig_pipeline(f"{tmp}/fig.png", sample="house", max_side=96)
+    ...     print(p.name, p.with_suffix(".txt").read_text().splitlines()[4:7])
+    fig.png ['  sample: house', '  max_side: 96', '  style: base']
+    """
     out = Path(out)
-    res = colorize(samples.load(sample), style=style, seed=seed)
+    res = colorize(_sample(sample, max_side), style=style, seed=seed)
     save_image(out, panel_grid(pipeline_panels(res), ncol=5, tile=220))
+    extra = {} if max_side is None else {"max_side": max_side}
     _caption(out, "TexSketch pipeline (fig:pipeline): every intermediate of one run of "
              "colorize(): regions (§3.1), colour plan (§3.2), descriptor fields (§3.3), shader "
              "components and stylized layer (§3.4), composite (§3.5).",
-             sample=sample, style=style, seed=seed, segmenter=res.provenance["segmenter"],
-             colors=res.plan.method, light_angle=round(res.fields.light_angle, 4))
+             sample=sample, **extra, style=style, seed=seed,
+             segmenter=res.provenance["segmenter"], colors=res.plan.method,
+             light_angle=round(res.fields.light_angle, 4))
     return out
 
 
-def style_variants(sketch, *, styles=STYLES, seed: int = 0) -> dict:
-    """One sketch in several styles with segmentation, colours and fields held fixed
-    (§5): ``{style: Result}``; the first style's run provides the shared stages."""
-    from .pipeline import colorize
+def style_variants(sketch: Any, *, styles: Sequence[str] = STYLES,
+                   seed: int = 0) -> dict[str, Result]:
+    """One sketch in several styles with segmentation, colours and fields held fixed.
 
+    The first style's run provides the shared stages; the others re-run only the
+    stylization and compositing.
+
+    Parameters
+    ----------
+    sketch : str, path-like or array_like
+        Anything :func:`texsketch.colorize` accepts.
+    styles : sequence of str, optional
+        The styles, the first one run in full.
+    seed : int, optional
+        The seed of every run.
+
+    Returns
+    -------
+    dict of str to Result
+        ``{style: Result}`` in the order of ``styles``.
+
+    References
+    ----------
+    .. [1] TexSketch, §5 "Style Controllability" and Fig. ``fig:style_variants``.
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch
+    >>> res = style_variants(load_sketch(samples.load("fish"), max_side=96),
+    ...                      styles=("base", "cel"))
+    >>> list(res), res["cel"].regions is res["base"].regions
+    (['base', 'cel'], True)
+    """
     first = colorize(sketch, style=styles[0], seed=seed)
     out = {styles[0]: first}
     for st in styles[1:]:
@@ -103,13 +206,43 @@ def style_variants(sketch, *, styles=STYLES, seed: int = 0) -> dict:
     return out
 
 
-def fig_style_variants(out, *, sketches=None, styles=STYLES, seed: int = 0) -> Path:
-    """``fig:style_variants``: input, base, cel, watercolor per row, segmentation and colour
-    plan held fixed across the row."""
-    from . import samples
-    from .io import save_image
-    from .viz import contact_sheet
+def fig_style_variants(out: str | Path, *, sketches: Mapping[str, Any] | None = None,
+                       styles: Sequence[str] = STYLES, seed: int = 0) -> Path:
+    """``fig:style_variants``: input, base, cel, watercolor per row.
 
+    Each row is :func:`style_variants` of one sketch (segmentation and colour plan held
+    fixed across the row); row ``k`` uses seed ``seed + k``.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The PNG to write.
+    sketches : mapping of str to sketch, optional
+        ``{name: sketch}``; default the bundled :data:`STYLE_VARIANT_SAMPLES`.
+    styles : sequence of str, optional
+        The columns after the input.
+    seed : int, optional
+        The seed of the first row.
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    References
+    ----------
+    .. [1] TexSketch, §5 "Style Controllability", Fig. ``fig:style_variants``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from texsketch import load_sketch
+    >>> sk = {"fish": load_sketch(samples.load("fish"), max_side=96)}
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = fig_style_variants(f"{tmp}/variants.png", sketches=sk, styles=("base", "cel"))
+    ...     load_sketch(p).shape
+    (276, 744)
+    """
     out = Path(out)
     sketches = sketches or {n: samples.load(n) for n in STYLE_VARIANT_SAMPLES}
     rows = []
@@ -124,20 +257,66 @@ def fig_style_variants(out, *, sketches=None, styles=STYLES, seed: int = 0) -> P
     return out
 
 
-def colorize_all(sketches, *, style: str = "base", seed: int = 0) -> list:
-    """``colorize`` every sketch of ``{name: sketch}``; sketch ``k`` uses seed ``seed + k``
-    (so a gallery does not repeat one palette, and a re-run reproduces every image)."""
-    from .pipeline import colorize
+def colorize_all(sketches: Mapping[str, Any], *, style: str = "base",
+                 seed: int = 0) -> list[Result]:
+    """:func:`texsketch.colorize` every sketch; sketch ``k`` uses seed ``seed + k``.
 
+    So a gallery does not repeat one palette, and a re-run reproduces every image.
+
+    Parameters
+    ----------
+    sketches : mapping of str to sketch
+        ``{name: sketch}``, anything :func:`texsketch.colorize` accepts.
+    style : str, optional
+        The style of every run.
+    seed : int, optional
+        The seed of the first sketch.
+
+    Returns
+    -------
+    list of Result
+        One :class:`~texsketch.pipeline.Result` per sketch, in order.
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch
+    >>> sk = {n: load_sketch(samples.load(n), max_side=64) for n in ("house", "fish")}
+    >>> [r.seed for r in colorize_all(sk, seed=3)]
+    [3, 4]
+    """
     return [colorize(sk, style=style, seed=seed + k) for k, sk in enumerate(sketches.values())]
 
 
-def gallery(results, *, pairs_per_row: int = 3, tile: int = 200) -> np.ndarray:
-    """The ``fig:our_results`` layout of :class:`~texsketch.pipeline.Result` objects:
-    input / colored pairs, ``pairs_per_row`` a row."""
-    from .viz import contact_sheet
+def gallery(results: Iterable[Result], *, pairs_per_row: int = 3,
+            tile: int = 200) -> NDArray[np.uint8]:
+    """The ``fig:our_results`` layout: input / colored pairs, ``pairs_per_row`` a row.
 
-    cells = []
+    Parameters
+    ----------
+    results : iterable of Result
+        Runs of :func:`texsketch.colorize`.
+    pairs_per_row : int, optional
+        Input / colored pairs per row.
+    tile : int, optional
+        The tile size in px.
+
+    Returns
+    -------
+    (H, W, 3) ndarray of uint8
+        The contact sheet, headed "input sketch", "color sketch" per pair.
+
+    References
+    ----------
+    .. [1] TexSketch, Fig. ``fig:our_results``.
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch
+    >>> sk = {n: load_sketch(samples.load(n), max_side=64) for n in ("house", "fish")}
+    >>> gallery(colorize_all(sk), pairs_per_row=1, tile=32).shape
+    (106, 82, 3)
+    """
+    cells: list[np.ndarray] = []
     for r in results:
         cells += [r.sketch, r.image]
     per = 2 * pairs_per_row
@@ -146,12 +325,44 @@ def gallery(results, *, pairs_per_row: int = 3, tile: int = 200) -> np.ndarray:
                          tile=tile)
 
 
-def fig_our_results(out, *, source=None, style: str = "base", seed: int = 0,
-                    pairs_per_row: int = 3, limit: int = 12) -> Path:
-    """``fig:our_results``: the gallery layout (input / colored pairs, three pairs a row) on
-    the bundled samples or on a folder of sketches (TU-Berlin, ImageNet-Sketch)."""
-    from .io import save_image
+def fig_our_results(out: str | Path, *, source: str | Path | None = None, style: str = "base",
+                    seed: int = 0, pairs_per_row: int = 3, limit: int = 12) -> Path:
+    """``fig:our_results``: the gallery layout of input / colored pairs.
 
+    Parameters
+    ----------
+    out : str or path-like
+        The PNG to write.
+    source : str or path-like, optional
+        A folder of sketches (TU-Berlin, ImageNet-Sketch; see :func:`load_sketches`);
+        default the bundled samples.
+    style : str, optional
+        The style.
+    seed : int, optional
+        The seed of the first sketch (sketch ``k`` uses ``seed + k``).
+    pairs_per_row : int, optional
+        Input / colored pairs per row.
+    limit : int, optional
+        At most this many sketches.
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Fig. ``fig:our_results``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = save_image(f"{tmp}/in/house.png", load_sketch(samples.load("house"), max_side=96))
+    ...     p = fig_our_results(f"{tmp}/results.png", source=f"{tmp}/in")
+    ...     load_sketch(p).shape, p.with_suffix(".txt").read_text().splitlines()[4]
+    ((236, 418), '  sketches: ["house"]')
+    """
     out = Path(out)
     sketches = load_sketches(source, limit=limit)
     save_image(out, gallery(colorize_all(sketches, style=style, seed=seed),
@@ -163,18 +374,84 @@ def fig_our_results(out, *, source=None, style: str = "base", seed: int = 0,
     return out
 
 
-def flat_fill(sketch, regions, plan) -> np.ndarray:
-    """The flat-fill baseline: each region its base colour, lines multiplied back."""
+def flat_fill(sketch: np.ndarray, regions: Regions, plan: ColorPlan) -> NDArray[np.uint8]:
+    """The flat-fill baseline: each region its base colour, lines multiplied back.
+
+    Parameters
+    ----------
+    sketch : (H, W) ndarray
+        The sketch, float in [0, 1] (1 = paper).
+    regions : Regions
+        The §3.1 partition.
+    plan : ColorPlan
+        The §3.2 colour plan (one base colour per region).
+
+    Returns
+    -------
+    (H, W, 3) ndarray of uint8
+        The flat-filled sketch.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.2 "Semantic Color Assignment" (the base albedo) and §3.5
+       (lines over the composite), without the §3.4 stylization.
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch
+    >>> res = colorize(load_sketch(samples.load("house"), max_side=96))
+    >>> img = flat_fill(res.sketch, res.regions, res.plan)
+    >>> [c.hex for c in res.plan][0], [c.region_id for c in res.plan][0]
+    ('#c066b8', 3)
+    >>> paper = (res.regions.labels == 3) & (res.sketch == 1)  # away from the lines
+    >>> np.unique(img[paper], axis=0).tolist()  # 0xc0, 0x66, 0xb8
+    [[192, 102, 184]]
+    """
     rgb = plan.flat_image(regions.labels) * np.asarray(sketch)[..., None]
     return np.clip(np.rint(rgb * 255), 0, 255).astype(np.uint8)
 
 
-def comparison_rows(sketches, *, others=None, style: str = "base", seed: int = 0):
-    """Rows of ``fig:comparison``: ``(titles, rows, note)``. ``others`` maps a method name
-    to a folder of its outputs named like the sketches (``<name>.png``, any image format);
-    without it the columns are a flat-fill baseline and our base and watercolor styles."""
-    from .metrics import load_output
+def comparison_rows(sketches: Mapping[str, Any], *, others: Mapping[str, str | Path] | None = None,
+                    style: str = "base",
+                    seed: int = 0) -> tuple[list[str], list[list[np.ndarray]], str]:
+    """Rows of ``fig:comparison``: the column titles, the image rows and a note.
 
+    Parameters
+    ----------
+    sketches : mapping of str to sketch
+        ``{name: sketch}``; row ``k`` uses seed ``seed + k``.
+    others : mapping of str to path, optional
+        ``{method: folder}`` of other methods' outputs named like the sketches
+        (``<name>.png``, any image format; resized to the sketch). Without it the
+        columns are a flat-fill baseline and our ``style`` and watercolor.
+    style : str, optional
+        Our style.
+    seed : int, optional
+        The seed of the first row.
+
+    Returns
+    -------
+    tuple
+        ``(titles, rows, note)``: the column titles, one list of images per sketch and
+        a sentence saying where the other columns came from.
+
+    Raises
+    ------
+    InputError
+        A method's folder is missing or has no output for a sketch.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Fig. ``fig:comparison``.
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch
+    >>> titles, rows, note = comparison_rows({"fish": load_sketch(samples.load("fish"),
+    ...                                                          max_side=64)})
+    >>> titles, len(rows[0])
+    (['input', 'flat fill (baseline)', 'ours (base)', 'ours (watercolor)'], 4)
+    """
     titles = ["input"]
     rows = []
     if others:
@@ -206,14 +483,49 @@ def comparison_rows(sketches, *, others=None, style: str = "base", seed: int = 0
     return titles, rows, note
 
 
-def fig_comparison(out, *, others=None, samples_=("house", "cat_face", "flower", "car"),
-                   source=None, style: str = "base", seed: int = 0) -> Path:
-    """``fig:comparison``: input / SketchDeco / ColorizeDiffusionXL / ours when ``others``
-    gives their output folders, else input / flat fill / ours (base, watercolor)."""
-    from . import samples
-    from .io import save_image
-    from .viz import contact_sheet
+def fig_comparison(out: str | Path, *, others: Mapping[str, str | Path] | None = None,
+                   samples_: Sequence[str] = ("house", "cat_face", "flower", "car"),
+                   source: str | Path | None = None, style: str = "base",
+                   seed: int = 0) -> Path:
+    """``fig:comparison``: input / SketchDeco / ColorizeDiffusionXL / ours.
 
+    With ``others`` giving the other methods' output folders the columns are theirs
+    and ours (:func:`comparison_rows`); without, input / flat fill / ours (base,
+    watercolor), and the caption says so.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The PNG to write.
+    others : mapping of str to path, optional
+        ``{method: folder}`` of other methods' outputs (e.g. :data:`COMPARISON_METHODS`).
+    samples_ : sequence of str, optional
+        The bundled samples of the rows (without ``source``).
+    source : str or path-like, optional
+        A folder of sketches for the rows instead (:func:`load_sketches`).
+    style : str, optional
+        Our style.
+    seed : int, optional
+        The seed of the first row.
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Fig. ``fig:comparison``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = save_image(f"{tmp}/in/fish.png", load_sketch(samples.load("fish"), max_side=96))
+    ...     p = fig_comparison(f"{tmp}/cmp.png", source=f"{tmp}/in")
+    ...     load_sketch(p).shape
+    (256, 910)
+    """
     out = Path(out)
     sketches = (load_sketches(source) if source
                 else {n: samples.load(n) for n in samples_})
@@ -225,60 +537,129 @@ def fig_comparison(out, *, others=None, samples_=("house", "cat_face", "flower",
     return out
 
 
-def fig_mean_rating_bars(out_pdf, out_tex, *, responses=None, seed: int = 0,
+def fig_mean_rating_bars(out_pdf: str | Path, out_tex: str | Path, *,
+                         responses: str | Path | None = None, seed: int = 0,
                          ci: str | None = None) -> tuple[Path, Path]:
-    """``fig:mean-rating-bars`` (PDF) and ``tab:comparison`` (LaTeX) from a responses CSV
-    (``study export``) or, by default, a like-paper simulated study (labelled SIMULATED)
-    — analysed and drawn by the ``study`` package."""
-    from study.analysis import analyze, load_responses
-    from study.reference import PAPER_METHODS
-    from study.report import bar_chart, table_latex
-    from study.simulate import simulate_study
+    """``fig:mean-rating-bars`` (PDF) and ``tab:comparison`` (LaTeX) of a user study.
 
-    from .io import write_text
+    The responses CSV (``study export``) or, by default, a like-paper simulated study
+    (labelled SIMULATED in the table and both captions) is analysed and drawn by the
+    ``study`` package (bars need matplotlib, the analysis pandas and statsmodels: the
+    ``study`` extra).
 
+    Parameters
+    ----------
+    out_pdf : str or path-like
+        The bar chart to write (PDF).
+    out_tex : str or path-like
+        The LaTeX table to write.
+    responses : str or path-like, optional
+        Tidy ratings (``participant, sample, method, criterion, rating``).
+    seed : int, optional
+        The seed of the simulation and of the bootstrap intervals.
+    ci : str, optional
+        The interval method of :func:`study.analysis.analyze` (its default otherwise).
+
+    Returns
+    -------
+    tuple of Path
+        ``(out_pdf, out_tex)``.
+
+    Raises
+    ------
+    InputError
+        A missing or malformed responses file.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison": Table ``tab:comparison`` and Fig.
+       ``fig:mean-rating-bars`` (40 participants, 15 samples, five criteria).
+
+    Examples
+    --------
+    The simulated study takes seconds; a missing responses file fails at once:
+
+    >>> fig_mean_rating_bars("bars.pdf", "table.tex", responses="no/such.csv")
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: responses: no/such.csv not found
+    """
     df = load_responses(responses) if responses else simulate_study(seed=seed)
     present = list(dict.fromkeys(df["method"]))
     methods = [m for m in PAPER_METHODS if m in present] + [m for m in present
                                                             if m not in PAPER_METHODS]
     results = analyze(df, methods=methods, seed=seed, **({"default_ci": ci} if ci else {}))
-    out_pdf, out_tex = Path(out_pdf), Path(out_tex)
-    out_pdf.parent.mkdir(parents=True, exist_ok=True)
-    bar_chart(results, [out_pdf])
+    pdf, tex_path = Path(out_pdf), Path(out_tex)
+    pdf.parent.mkdir(parents=True, exist_ok=True)
+    bar_chart(results, [pdf])
     tex = table_latex(results)
     if results["simulated"]:
         tex = "% SIMULATED data (study.simulate), not a real user study\n" + tex
-    write_text(out_tex, tex)
+    write_text(tex_path, tex)
     src = str(responses) if responses else f"simulate_study(seed={seed}) (like-paper, SIMULATED)"
-    for p, what in ((out_pdf, "Mean opinion score per criterion and method "
-                     "(fig:mean-rating-bars)"), (out_tex, "MOS table (tab:comparison)")):
+    for p, what in ((pdf, "Mean opinion score per criterion and method "
+                     "(fig:mean-rating-bars)"), (tex_path, "MOS table (tab:comparison)")):
         _caption(p, f"{what}, with {results['default_ci']} 95 % intervals"
                  + (" — SIMULATED data, not a real study." if results["simulated"] else "."),
                  responses=src, participants=results["participants_analysed"],
                  samples=results["samples"], methods=methods, ci=results["default_ci"])
-    return out_pdf, out_tex
+    return pdf, tex_path
 
 
-def fig_ablations(out, *, sample: str = "teapot", style: str = "base", seed: int = 0,
-                  variants=None) -> Path:
-    """The ablation grid (one component removed per tile) and ``tab_ablations.csv`` with
-    every variant's metrics (:mod:`texsketch.ablation`)."""
-    from . import samples
-    from .ablation import ablation_table, run_ablations
-    from .cli._evaluate import write_csv
-    from .io import save_image
-    from .viz import panel_grid
+def fig_ablations(out: str | Path, *, sample: str = "teapot", style: str = "base",
+                  seed: int = 0, variants: Mapping[str, Variant] | None = None,
+                  max_side: int | None = None) -> Path:
+    """The ablation grid (one component removed per tile) and ``tab_ablations.csv``.
 
+    :func:`texsketch.ablation.run_ablations` on one sample; the CSV beside ``out``
+    holds every variant's metrics (the timings, which vary from run to run, are left
+    out).
+
+    Parameters
+    ----------
+    out : str or path-like
+        The PNG to write; ``tab_ablations.csv`` is written into the same folder.
+    sample : str, optional
+        A bundled sample.
+    style : str, optional
+        The style of the full run.
+    seed : int, optional
+        The seed.
+    variants : mapping of str to (str, mapping), optional
+        The variants; default :data:`texsketch.ablation.ABLATIONS`.
+    max_side : int, optional
+        Downsample the sample to this longer side first (default: its full size).
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3–§3.4 (the components removed) and Algorithm 1.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from texsketch.ablation import ABLATIONS
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = fig_ablations(f"{tmp}/abl.png", variants={"no dots": ABLATIONS["no dots"]},
+    ...                       max_side=96)
+    ...     print(p.with_name("tab_ablations.csv").read_text().split(",")[:3])
+    ['variant', 'stage', 'ink_kept']
+    """
     out = Path(out)
-    rows = run_ablations(samples.load(sample), style=style, seed=seed, variants=variants)
+    rows = run_ablations(_sample(sample, max_side), style=style, seed=seed, variants=variants)
     save_image(out, panel_grid([(r["name"], r["result"].image) for r in rows], ncol=4,
                                tile=240))
     # timings vary from run to run; they are in notebook 07, not in the regenerated table
     table = [{k: v for k, v in t.items() if k != "seconds"} for t in ablation_table(rows)]
     write_csv(out.with_name("tab_ablations.csv"), table, list(table[0]))
+    extra = {} if max_side is None else {"max_side": max_side}
     _caption(out, "Ablations: one component removed (or one stage's back end swapped) per "
              "tile, every other stage reused; metrics in tab_ablations.csv.",
-             sample=sample, style=style, seed=seed,
+             sample=sample, **extra, style=style, seed=seed,
              variants={r["name"]: r["changes"] for r in rows})
     return out
 
@@ -289,22 +670,62 @@ FIGURES = ("fig_pipeline.png", "fig_style_variants.png", "fig_our_results.png",
            "fig_ablations.png")
 
 
-def make_figures(out_dir, *, seed: int = 0, source=None, others=None, responses=None,
-                 only=None) -> dict:
-    """Write every figure of :data:`FIGURES` (or those named in ``only``) into ``out_dir``
-    with its caption file; returns ``{file name: path}``.
+def make_figures(out_dir: str | Path, *, seed: int = 0, source: str | Path | None = None,
+                 others: Mapping[str, str | Path] | None = None,
+                 responses: str | Path | None = None,
+                 only: Iterable[str] | None = None) -> dict[str, Path]:
+    """Write every figure of :data:`FIGURES` (or those named in ``only``) with its caption.
 
-    ``source``: a folder of sketches for ``fig:our_results`` (default: bundled samples);
-    ``others``: ``{method: folder}`` of other methods' outputs for ``fig:comparison``;
-    ``responses``: a study responses CSV (default: a like-paper simulation).
+    Parameters
+    ----------
+    out_dir : str or path-like
+        The folder (created).
+    seed : int, optional
+        The seed of every figure.
+    source : str or path-like, optional
+        A folder of sketches for ``fig:our_results`` (default: the bundled samples).
+    others : mapping of str to path, optional
+        ``{method: folder}`` of other methods' outputs for ``fig:comparison``.
+    responses : str or path-like, optional
+        A study responses CSV for ``fig:mean-rating-bars`` and ``tab:comparison``
+        (default: a like-paper simulation, labelled SIMULATED).
+    only : iterable of str, optional
+        File names of :data:`FIGURES` to write; the bar chart and the table are made
+        together.
+
+    Returns
+    -------
+    dict of str to Path
+        ``{file name: path}`` of what was written.
+
+    Raises
+    ------
+    InputError
+        A name in ``only`` that is not in :data:`FIGURES`.
+
+    References
+    ----------
+    .. [1] TexSketch: Fig. ``fig:pipeline``, ``fig:style_variants``, ``fig:our_results``,
+       ``fig:comparison``, ``fig:mean-rating-bars`` and Table ``tab:comparison``.
+
+    Examples
+    --------
+    Every figure takes seconds to minutes (``make figures``); a wrong name fails at once:
+
+    >>> make_figures("figures", only=["fig_nope.png"])  # doctest: +NORMALIZE_WHITESPACE
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: only: unknown figure 'fig_nope.png'; valid: fig_pipeline.png,
+    fig_style_variants.png, fig_our_results.png, fig_comparison.png, fig_mean_rating_bars.pdf,
+    tab_comparison.tex, fig_ablations.png
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     wanted = set(FIGURES if only is None else only)
     unknown = wanted - set(FIGURES)
     if unknown:
         raise InputError(f"only: unknown figure {sorted(unknown)[0]!r}; valid: "
                          f"{', '.join(FIGURES)}")
+    out.mkdir(parents=True, exist_ok=True)
     done = {}
     if "fig_pipeline.png" in wanted:
         done["fig_pipeline.png"] = fig_pipeline(out / "fig_pipeline.png", seed=seed)

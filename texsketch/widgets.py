@@ -6,24 +6,63 @@ end and ipywidgets installed the picture sits in an ``Output`` under sliders gro
 component and re-renders when a slider is released. Without them (plain Python, or
 ``TEXSKETCH_WIDGETS=static``) the same picture is displayed with a text line listing the
 parameters, and nothing interactive is built.
+
+The module imports without the ``notebooks`` extra on purpose (the static fallback is
+the point of it); ipywidgets and IPython are imported through
+:func:`texsketch._optional.require` where a live widget or a display needs them.
 """
 
 from __future__ import annotations
 
 import os
+import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
+import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ._optional import MissingDependency, require
 from .errors import InputError
+from .geometry import describe
+from .io import load_sketch, write_text
+from .pipeline import colorize
+from .segmentation import Regions
+from .settings import DescribeSettings
+from .styles import Style, load_style
+from .viz import direction_image, field_image, panel_grid, show
 
 __all__ = ["Param", "interactive", "frontend", "STYLE_GROUPS", "DESCRIBE_PARAMS",
            "style_explorer", "descriptor_explorer"]
 
+_PURPOSE = "live notebook widgets"
+
 
 @dataclass(frozen=True)
 class Param:
-    """One slider: ``name`` (a keyword of the render function), range, step, default."""
+    """One slider: a keyword of the render function, its range, step and default.
+
+    Parameters
+    ----------
+    name : str
+        The keyword the render function is called with.
+    lo, hi : float
+        The slider's range.
+    step : float
+        The slider's step.
+    default : float
+        The first value (and the static rendering's).
+    label : str, optional
+        The slider's label; default ``name``.
+
+    Examples
+    --------
+    >>> Param("levels", 0, 8, 1, 4).is_int, Param("gamma", 0.1, 2, 0.05, 0.5).is_int
+    (True, False)
+    """
 
     name: str
     lo: float
@@ -34,50 +73,67 @@ class Param:
 
     @property
     def is_int(self) -> bool:
+        """Whether range, step and default are all integers (an integer slider)."""
         return all(float(v).is_integer() for v in (self.lo, self.hi, self.step, self.default))
 
 
 def frontend() -> bool:
-    """True when live widgets can be shown: ipywidgets importable, running in a Jupyter
-    kernel, and ``TEXSKETCH_WIDGETS`` is not ``static``."""
+    """Whether live widgets can be shown.
+
+    True when ipywidgets is importable, the code runs in a Jupyter kernel, and the
+    environment variable ``TEXSKETCH_WIDGETS`` is not ``static``.
+
+    Returns
+    -------
+    bool
+        True for live widgets, False for the static fallback.
+
+    Examples
+    --------
+    Outside a Jupyter kernel (as here) there is no front end:
+
+    >>> frontend()
+    False
+    """
     if os.environ.get("TEXSKETCH_WIDGETS", "").lower() == "static":
         return False
     try:
-        import ipywidgets  # noqa: F401
-        from IPython import get_ipython
-    except ImportError:
+        require("ipywidgets", purpose=_PURPOSE)
+        shell = require("IPython", purpose=_PURPOSE).get_ipython()
+    except MissingDependency:
         return False
-    shell = get_ipython()
     return shell is not None and getattr(shell, "kernel", None) is not None
 
 
-def _display(obj):
+def _display(obj: object) -> None:
     try:
-        from IPython.display import display
-    except ImportError:  # pragma: no cover
+        display = require("IPython.display", purpose=_PURPOSE)
+    except MissingDependency:  # pragma: no cover - IPython comes with the notebooks extra
         return
-    display(obj)
+    display.display(obj)
 
 
-def _show_image(img):
-    from .viz import show
-
-    show(img)
-
-
-def interactive(render, groups: dict, *, title: str = "", extra=None, live=None):
+def interactive(render: Callable[..., ArrayLike], groups: Mapping[str, Sequence[Param]], *,
+                title: str = "", extra: Sequence[Any] | None = None,
+                live: bool | None = None) -> dict[str, Any]:
     """Sliders for ``render(**values) -> image`` and the rendered image below them.
+
+    The image is rendered once with the defaults and displayed. Live, every slider
+    re-renders on release (an :class:`~texsketch.errors.InputError` of ``render`` is
+    shown in a status line instead of the image); static, one text line lists the
+    parameters.
 
     Parameters
     ----------
     render : callable
         Called with every parameter as a keyword; returns an image
         (anything :func:`texsketch.viz.to_rgb8` accepts).
-    groups : dict of str -> list of Param
-        Sliders by component (one titled box per group).
-    title : str
-    extra : list of ipywidgets, optional
-        More controls under the sliders (e.g. a save button).
+    groups : mapping of str to sequence of Param
+        Sliders by component (one titled box per group); names must not repeat.
+    title : str, optional
+        A heading over the sliders (and the start of the static line).
+    extra : sequence of ipywidgets widgets, optional
+        More controls under the sliders (e.g. a save button); live only.
     live : bool, optional
         Force live widgets (True) or the static fallback (False); default :func:`frontend`.
 
@@ -85,24 +141,38 @@ def interactive(render, groups: dict, *, title: str = "", extra=None, live=None)
     -------
     dict
         ``values`` (the current parameters, updated live), ``image`` (the last render),
-        ``widget`` (the ipywidgets box, or None in the static fallback).
+        ``widget`` (the ipywidgets box, or None in the static fallback) and, live,
+        ``sliders`` (``{name: slider}``).
+
+    Raises
+    ------
+    InputError
+        Parameter names that repeat across the groups.
+
+    Examples
+    --------
+    >>> st = interactive(lambda *, a: np.full((4, 4), a), {"g": [Param("a", 0, 1, 0.1, 0.5)]},
+    ...                  title="gray", live=False)
+    <IPython.core.display.Image object>
+    gray — static rendering (no widget front end): g: a=0.5
+    >>> st["values"], float(st["image"][0, 0]), st["widget"]
+    ({'a': 0.5}, 0.5, None)
     """
     params = [p for ps in groups.values() for p in ps]
     names = [p.name for p in params]
     if len(set(names)) != len(names):
         raise InputError(f"groups: parameter names repeat: {names}")
-    state = {"values": {p.name: p.default for p in params}, "image": None, "widget": None}
-    state["image"] = render(**state["values"])
+    values: dict[str, float] = {p.name: p.default for p in params}
+    state: dict[str, Any] = {"values": values, "image": render(**values), "widget": None}
     if not (frontend() if live is None else live):
-        _show_image(state["image"])
+        show(state["image"])
         listing = "; ".join(f"{g}: " + ", ".join(f"{p.name}={p.default:g}" for p in ps)
                             for g, ps in groups.items())
         print(f"{title + ' — ' if title else ''}static rendering (no widget front end): "
               f"{listing}")
         return state
 
-    import ipywidgets as W
-
+    W = require("ipywidgets", purpose=_PURPOSE)
     out = W.Output()
     sliders = {}
     for p in params:
@@ -113,20 +183,18 @@ def interactive(render, groups: dict, *, title: str = "", extra=None, live=None)
                               layout=W.Layout(width="320px"))
     status = W.HTML()
 
-    def redraw(_=None):
-        import time
-
-        state["values"].update({k: s.value for k, s in sliders.items()})
+    def redraw(_: object = None) -> None:
+        values.update({k: s.value for k, s in sliders.items()})
         t0 = time.perf_counter()
         try:
-            state["image"] = render(**state["values"])
+            state["image"] = render(**values)
         except InputError as e:
             status.value = f"<span style='color:#b00'>{e}</span>"
             return
         status.value = f"rendered in {time.perf_counter() - t0:.2f} s"
         out.clear_output(wait=True)
         with out:
-            _show_image(state["image"])
+            show(state["image"])
 
     for s in sliders.values():
         s.observe(redraw, names="value")
@@ -137,7 +205,7 @@ def interactive(render, groups: dict, *, title: str = "", extra=None, live=None)
     box = W.VBox([*head, W.HBox(boxes, layout=W.Layout(flex_flow="row wrap")),
                   *(extra or []), status, out])
     with out:
-        _show_image(state["image"])
+        show(state["image"])
     state["widget"] = box
     state["sliders"] = sliders
     _display(box)
@@ -145,12 +213,13 @@ def interactive(render, groups: dict, *, title: str = "", extra=None, live=None)
 
 
 # §3.4 shader parameters, grouped by component (preview re-rendering) -------------------
-def _style_param(style, name, lo, hi, step, label=""):
+def _style_param(style: Style, name: str, lo: float, hi: float, step: float,
+                 label: str = "") -> Param:
     return Param(name, lo, hi, step, float(getattr(style, name)), label)
 
 
 #: Style parameters of :func:`style_explorer`: ``{group: [(name, lo, hi, step), ...]}``.
-STYLE_GROUPS = {
+STYLE_GROUPS: dict[str, list[tuple[str, float, float, float]]] = {
     "Gabor grain (§3.4.5)": [("warp_alpha", 0, 8, 0.25), ("tooth_strength", 0, 1, 0.05)],
     "shadow / curvature (§3.4.6)": [("shadow_levels", 0, 8, 1), ("curv_levels", 0, 8, 1),
                                     ("dither", 0, 2, 0.1), ("field_blur", 0, 12, 0.5)],
@@ -162,21 +231,56 @@ STYLE_GROUPS = {
 }
 
 
-def style_explorer(sketch, *, style="base", seed: int = 0, preview: int = 256,
-                   toml_path="my_style.toml", live=None):
-    """Sliders for the main shader parameters of ``style``, re-rendering live at preview
-    size with segmentation, colours and fields held fixed; a button writes the current
+def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
+                   preview: int = 256, toml_path: str | Path = "my_style.toml",
+                   live: bool | None = None) -> dict[str, Any]:
+    """Sliders for the main shader parameters of ``style``, re-rendering at preview size.
+
+    Segmentation, colours and fields are computed once and held fixed; only the §3.4
+    shader parameters of :data:`STYLE_GROUPS` change. Live, a button writes the current
     parameters as a style TOML (``toml_path``) that :func:`texsketch.load_style` reads.
 
-    Returns the :func:`interactive` state plus ``save()`` (writes the TOML, returns the
-    path) and ``style()`` (the current :class:`~texsketch.styles.Style`).
+    Parameters
+    ----------
+    sketch : str, path-like or array_like
+        Anything :func:`texsketch.load_sketch` accepts.
+    style : str or Style, optional
+        The style whose parameters start the sliders.
+    seed : int, optional
+        The seed of every render.
+    preview : int, optional
+        The longer side of the preview in px (the sketch is shrunk, never enlarged).
+    toml_path : str or path-like, optional
+        Where ``save()`` writes the style.
+    live : bool, optional
+        Force live widgets (True) or the static fallback (False); default :func:`frontend`.
+
+    Returns
+    -------
+    dict
+        The :func:`interactive` state plus ``save()`` (writes the TOML, returns the
+        path) and ``style()`` (the current :class:`~texsketch.styles.Style`).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4 "Procedural Stylization" (§3.4.3 primitives, §3.4.4
+       quantization, §3.4.5 Gabor noise) and §5 "Style Controllability".
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from texsketch import samples
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> ex = style_explorer(samples.load("house"), preview=96, live=False,
+    ...                     toml_path=f"{tmp.name}/mine.toml")  # doctest: +ELLIPSIS
+    <IPython.core.display.Image object>
+    style 'base' (preview 96 px) — static rendering (no widget front end): ... stroke_length=...
+    >>> ex["image"].shape, ex["style"]().name
+    ((96, 96, 3), 'base-custom')
+    >>> load_style(ex["save"]()).name
+    'base-custom'
+    >>> tmp.cleanup()
     """
-    import cv2
-
-    from .io import load_sketch, write_text
-    from .pipeline import colorize
-    from .styles import load_style
-
     base = load_style(style)
     img = load_sketch(sketch)
     s = preview / max(img.shape)
@@ -184,30 +288,29 @@ def style_explorer(sketch, *, style="base", seed: int = 0, preview: int = 256,
         img = cv2.resize(img, (max(1, round(img.shape[1] * s)), max(1, round(img.shape[0] * s))),
                          interpolation=cv2.INTER_AREA)
     first = colorize(img, style=base, seed=seed)
-    fixed = {"regions": first.regions, "plan": first.plan, "fields": first.fields}
     groups = {g: [_style_param(base, *spec) for spec in specs if hasattr(base, spec[0])]
               for g, specs in STYLE_GROUPS.items()}
 
-    def current(**values):
-        ints = {k: int(v) if isinstance(getattr(base, k), int) else float(v)
-                for k, v in values.items()}
-        return base.replace(name=f"{base.name}-custom", **ints)
+    def current(**values: float) -> Style:
+        typed = {k: int(v) if isinstance(getattr(base, k), int) else float(v)
+                 for k, v in values.items()}
+        return base.replace(name=f"{base.name}-custom", **typed)
 
-    def render(**values):
-        return colorize(img, style=current(**values), seed=seed, **fixed).image
+    def render(**values: float) -> np.ndarray:
+        return colorize(img, style=current(**values), seed=seed, regions=first.regions,
+                        plan=first.plan, fields=first.fields).image
 
-    extra, label = [], None
+    extra: list[Any] = []
+    label: Any = None
 
-    def save(_=None):
-        st = current(**state["values"])
-        path = write_text(toml_path, st.to_toml())
+    def save(_: object = None) -> Path:
+        path = write_text(toml_path, current(**state["values"]).to_toml())
         if label is not None:
             label.value = f"wrote {path}"
         return path
 
     if frontend() if live is None else live:
-        import ipywidgets as W
-
+        W = require("ipywidgets", purpose=_PURPOSE)
         button = W.Button(description="save style TOML", icon="save")
         label = W.HTML()
         button.on_click(save)
@@ -219,27 +322,62 @@ def style_explorer(sketch, *, style="base", seed: int = 0, preview: int = 256,
     return state
 
 
-#: Descriptor parameters of :func:`descriptor_explorer`.
+#: Descriptor parameters of :func:`descriptor_explorer`; the defaults are
+#: :func:`texsketch.describe`'s (:class:`~texsketch.settings.DescribeSettings`), the light
+#: angle a fixed one (``describe`` derives it from the seed by default).
 DESCRIBE_PARAMS = {
-    "falloff and contrast (§3.3)": [Param("sigma", 5, 200, 5, 60.0, "σ"),
-                                    Param("gamma", 0.1, 2, 0.05, 0.5, "γ")],
-    "curvature (§3.3.2)": [Param("ring_radius", 2, 16, 0.5, 6.0, "R"),
-                           Param("curv_smooth", 0, 8, 0.5, 2.0, "curv smooth")],
-    "distance span / light": [Param("span_radius", 0, 10, 0.5, 3.0, "span radius"),
+    "falloff and contrast (§3.3)": [Param("sigma", 5, 200, 5, DescribeSettings.sigma, "σ"),
+                                    Param("gamma", 0.1, 2, 0.05, DescribeSettings.gamma, "γ")],
+    "curvature (§3.3.2)": [Param("ring_radius", 2, 16, 0.5, DescribeSettings.ring_radius, "R"),
+                           Param("curv_smooth", 0, 8, 0.5, DescribeSettings.curv_smooth,
+                                 "curv smooth")],
+    "distance span / light": [Param("span_radius", 0, 10, 0.5, DescribeSettings.span_radius,
+                                    "span radius"),
                               Param("light_angle", 0, 6.28, 0.05, 0.8, "light α")],
 }
 
 
-def descriptor_explorer(regions, *, live=None, tile: int = 200):
-    """Sliders for σ, γ, R, span/curvature smoothing and the light angle; shows the
-    §3.3 fields (M_dist, M_curv, M_shadow, M_dir) of ``regions`` for the current values."""
-    from .geometry import describe
-    from .viz import direction_image, field_image, panel_grid
+def descriptor_explorer(regions: Regions, *, live: bool | None = None,
+                        tile: int = 200) -> dict[str, Any]:
+    """Sliders for the §3.3 descriptor parameters and the fields they give.
 
+    σ and γ of the falloff, the curvature ring radius R, span and curvature smoothing
+    and the light angle (:data:`DESCRIBE_PARAMS`); the picture shows M_dist, M_curv,
+    M_shadow and M_dir of ``regions`` for the current values.
+
+    Parameters
+    ----------
+    regions : Regions
+        The §3.1 partition to describe.
+    live : bool, optional
+        Force live widgets (True) or the static fallback (False); default :func:`frontend`.
+    tile : int, optional
+        The size of each field's tile in px.
+
+    Returns
+    -------
+    dict
+        The :func:`interactive` state.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3 "Geometric Feature Extraction", Eq. (1) (falloff σ, γ),
+       Eq. (6) (curvature), Eq. (8) (M_shadow), Eq. (9) (M_dir).
+
+    Examples
+    --------
+    >>> lab = np.zeros((32, 32), np.int32); lab[4:28, 4:28] = 1
+    >>> st = descriptor_explorer(Regions.from_labels(lab), live=False, tile=48)
+    ... # doctest: +ELLIPSIS
+    <IPython.core.display.Image object>
+    §3.3 descriptor fields — static rendering (no widget front end): ... light_angle=0.8
+    >>> st["image"].shape
+    (80, 222, 3)
+    """
     inside = np.asarray(regions.labels) > 0
 
-    def render(**kw):
-        f = describe(regions, **kw)
+    def render(**kw: float) -> np.ndarray:
+        f = describe(regions, **kw)  # type: ignore[arg-type]  # the keywords of DESCRIBE_PARAMS
         return panel_grid([("M_dist", field_image(f.dist, mask=inside)),
                            ("M_curv", field_image(f.curv, mask=inside)),
                            ("M_shadow", field_image(f.shadow, mask=inside)),
