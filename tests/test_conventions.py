@@ -55,14 +55,6 @@ PENDING_IMPORTS = {
     "texsketch/stylization/_noise.py",
     "texsketch/stylization/_primitives.py",
     "texsketch/stylization/_shader.py",
-
-    # tools: metrics, viz, widgets, ablation, figures, bench
-    "texsketch/ablation.py",
-    "texsketch/bench.py",
-    "texsketch/figures.py",
-    "texsketch/metrics.py",
-    "texsketch/viz.py",
-    "texsketch/widgets.py",
 }
 
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).
@@ -97,14 +89,6 @@ PENDING_DOCS = {
     "texsketch/stylization/_noise.py",
     "texsketch/stylization/_primitives.py",
     "texsketch/stylization/_shader.py",
-
-    # tools: metrics, viz, widgets, ablation, figures, bench
-    "texsketch/ablation.py",
-    "texsketch/bench.py",
-    "texsketch/figures.py",
-    "texsketch/metrics.py",
-    "texsketch/viz.py",
-    "texsketch/widgets.py",
 
     # cli and dataset
     "texsketch/cli/__init__.py",
