@@ -90,12 +90,6 @@ PENDING_DOCS = {
     "texsketch/stylization/_primitives.py",
     "texsketch/stylization/_shader.py",
 
-    # cli and dataset
-    "texsketch/cli/__init__.py",
-    "texsketch/dataset/_cluster.py",
-    "texsketch/dataset/_generate.py",
-    "texsketch/dataset/_inputs.py",
-    "texsketch/dataset/_jitter.py",
 
     # study
     "study/__init__.py",

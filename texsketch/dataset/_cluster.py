@@ -1,14 +1,21 @@
 """Where a run executes: a Dask ``LocalCluster``, an existing scheduler, or a batch
-cluster built with dask-jobqueue (SLURM, PBS)."""
+cluster built with dask-jobqueue (SLURM, PBS).
+"""
 
 from __future__ import annotations
 
 import contextlib
 import os
+from collections.abc import Iterable, Iterator
+from typing import TYPE_CHECKING
 
 from .._optional import require
 from ..errors import InputError
 from ._manifest import PURPOSE
+
+if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker
+    from dask_jobqueue import JobQueueCluster
+    from distributed import Client
 
 __all__ = ["CLUSTERS", "THREAD_ENV", "make_cluster", "open_client"]
 
@@ -22,23 +29,66 @@ THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THRE
 
 def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: int | None = None,
                  queue: str | None = None, account: str | None = None,
-                 walltime: str | None = None, job_directives=(), prologue=(),
-                 interface: str | None = None, local_directory: str | None = None,
-                 python: str | None = None):
+                 walltime: str | None = None, job_directives: Iterable[str] = (),
+                 prologue: Iterable[str] = (), interface: str | None = None,
+                 local_directory: str | None = None,
+                 python: str | None = None) -> JobQueueCluster:
     """A dask-jobqueue cluster object (no job is submitted until it is scaled).
+
+    One batch job runs ``processes`` workers; the job script
+    (``cluster.job_script()``) exports :data:`THREAD_ENV`, so the cores are shared by
+    the workers and not oversubscribed by BLAS or OpenMP threads.
 
     Parameters
     ----------
     kind : {"slurm", "pbs"}
-    cores, memory : per job (one batch job = ``processes`` workers of one thread each).
+        The batch system (:data:`CLUSTERS`).
+    cores : int
+        Cores per job.
+    memory : str
+        Memory per job, e.g. ``"16GB"``.
     processes : int, optional
         Workers per job; default ``cores`` (one single-threaded worker per core).
-    queue, account, walltime : the batch system's partition/queue, account, time limit.
-    job_directives : extra ``#SBATCH``/``#PBS`` lines, e.g. ``["--gres=tmp:10G"]``.
-    prologue : shell lines run before the worker starts (``module load``, venv activation).
-    interface : network interface of the workers (``ib0``), optional.
+    queue : str, optional
+        The partition (SLURM) or queue (PBS).
+    account : str, optional
+        The account or project charged.
+    walltime : str, optional
+        The time limit of a job, ``HH:MM:SS``.
+    job_directives : iterable of str
+        Extra ``#SBATCH``/``#PBS`` lines, e.g. ``["--gres=tmp:10G"]``.
+    prologue : iterable of str
+        Shell lines run before the worker starts (``module load``, venv activation).
+    interface : str, optional
+        Network interface of the workers, e.g. ``"ib0"``.
+    local_directory : str, optional
+        Workers' scratch folder.
+    python : str, optional
+        The Python the workers run (default: this one).
 
-    The job script (``cluster.job_script()``) exports :data:`THREAD_ENV`.
+    Returns
+    -------
+    dask_jobqueue.JobQueueCluster
+        A ``SLURMCluster`` or ``PBSCluster``; :func:`open_client` scales it and closes
+        it after.
+
+    Raises
+    ------
+    InputError
+        An unknown ``kind``, a count that is not a positive integer, more processes
+        than cores, or an option the batch system refuses; a missing ``dist`` extra
+        (:class:`~texsketch._optional.MissingDependency`).
+
+    Examples
+    --------
+    >>> cluster = make_cluster("slurm", cores=4, memory="8GB", queue="short",
+    ...                        walltime="00:30:00")
+    >>> script = cluster.job_script()
+    >>> cluster.close()
+    >>> [line for line in script.splitlines() if line.startswith(("#SBATCH -p", "#SBATCH -t"))]
+    ['#SBATCH -p short', '#SBATCH -t 00:30:00']
+    >>> "export OMP_NUM_THREADS=1" in script, "--nthreads 1 " in script  # 4 workers, 1 thread each
+    (True, True)
     """
     if kind not in CLUSTERS:
         raise InputError(f"--cluster: unknown {kind!r}; valid: {', '.join(CLUSTERS)}")
@@ -50,7 +100,7 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
         raise InputError(f"--cluster-processes {processes} exceeds --cluster-cores {cores}")
     jq = require("dask_jobqueue", purpose=PURPOSE)
     cls = getattr(jq, CLUSTERS[kind])
-    kw = {"cores": cores, "memory": memory, "processes": processes,
+    kw: dict[str, object] = {"cores": cores, "memory": memory, "processes": processes,
           "job_script_prologue": [f"export {k}={v}" for k, v in THREAD_ENV.items()]
           + list(prologue),
           "job_extra_directives": list(job_directives)}
@@ -66,12 +116,53 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
 
 
 @contextlib.contextmanager
-def open_client(*, client=None, workers: int | None = None, scheduler: str | None = None,
-                cluster=None, jobs: int = 1, dashboard: bool = False, threads: int = 1):
-    """Yield a ``distributed.Client``: the one given, one on ``scheduler``, on a
-    jobqueue ``cluster`` scaled to ``jobs`` jobs, or on a new ``LocalCluster`` of
-    ``workers`` processes with ``threads`` threads each (1 unless the work waits on a
-    server, as VLM planning does). Whatever is created here is closed after."""
+def open_client(*, client: Client | None = None, workers: int | None = None,
+                scheduler: str | None = None, cluster: JobQueueCluster | None = None,
+                jobs: int = 1, dashboard: bool = False, threads: int = 1) -> Iterator[Client]:
+    """Yield the ``distributed.Client`` a run works on; what is created here is closed after.
+
+    The first of these that is given decides: ``client``, ``scheduler``, ``cluster``;
+    otherwise a new ``LocalCluster`` of ``workers`` processes.
+
+    Parameters
+    ----------
+    client : distributed.Client, optional
+        Used as it is (and left open).
+    workers : int, optional
+        Processes of a new local cluster (default: one per core).
+    scheduler : str, optional
+        Address of a running scheduler, e.g. ``"tcp://host:8786"``.
+    cluster : dask_jobqueue.JobQueueCluster, optional
+        A batch cluster from :func:`make_cluster`, scaled to ``jobs`` jobs.
+    jobs : int
+        Batch jobs to submit with ``cluster``.
+    dashboard : bool
+        Accepted for symmetry with :func:`texsketch.dataset.generate`, which prints the
+        dashboard address; a local cluster always serves it on a free port.
+    threads : int
+        Threads per local worker: 1, unless the work waits on a server (VLM planning).
+
+    Yields
+    ------
+    distributed.Client
+        The client to submit the tasks to.
+
+    Raises
+    ------
+    InputError
+        A scheduler that cannot be reached, a worker count that is not a positive
+        integer, or a missing ``dist`` extra.
+
+    Examples
+    --------
+    An existing client passes through (a run on a cluster the caller manages):
+
+    >>> import distributed
+    >>> with distributed.Client(processes=False, n_workers=1, dashboard_address=":0") as own:
+    ...     with open_client(client=own) as c:
+    ...         c is own, c.submit(sum, [1, 2]).result()
+    (True, 3)
+    """
     distributed = require("distributed", purpose=PURPOSE)
     if client is not None:
         yield client
@@ -89,7 +180,7 @@ def open_client(*, client=None, workers: int | None = None, scheduler: str | Non
         with cluster, distributed.Client(cluster) as c:
             yield c
         return
-    n = workers or os.cpu_count() or 1
+    n = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"--workers: expected a positive integer, got {workers!r}")
     dask = require("dask", purpose=PURPOSE)

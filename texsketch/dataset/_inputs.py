@@ -10,7 +10,9 @@ from __future__ import annotations
 import dataclasses
 import glob
 import json
+import os
 import re
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,9 +41,9 @@ _WNID = re.compile(r"^n\d{8}$")
 
 @dataclass(frozen=True)
 class Input:
-    """One input sketch.
+    """One input sketch of a dataset run, as :func:`discover` finds it.
 
-    Attributes
+    Parameters
     ----------
     key : str
         Its identity for seeds (:func:`texsketch.seeds.input_key` of the path, or
@@ -53,6 +55,12 @@ class Input:
         colour planner's ``category`` hint.
     offset : int or None
         Byte offset of the drawing's line in an ``.ndjson`` file (QuickDraw).
+
+    Examples
+    --------
+    >>> inp = Input(key="cat/4503", source="cat.ndjson", category="cat", offset=120)
+    >>> inp.id, inp.display
+    ('cat/4503', 'cat.ndjson:120')
     """
 
     key: str
@@ -73,12 +81,34 @@ class Input:
         return self.source if self.offset is None else f"{self.source}:{self.offset}"
 
 
-def read_class_map(path) -> dict[str, str]:
-    """wnid → class name from a mapping file.
+def read_class_map(path: str | os.PathLike[str]) -> dict[str, str]:
+    r"""Class names by wnid (folder name) from a mapping file.
 
-    Accepts ``LOC_synset_mapping.txt``-style text (``n01440764 tench, Tinca tinca``: the
-    first comma-separated name is kept), a JSON object ``{"n01440764": "tench"}`` or
-    Keras' ``imagenet_class_index.json`` (``{"0": ["n01440764", "tench"]}``).
+    Parameters
+    ----------
+    path : str or path-like
+        ``LOC_synset_mapping.txt``-style text (``n01440764 tench, Tinca tinca``: the
+        first comma-separated name is kept), a JSON object ``{"n01440764": "tench"}`` or
+        Keras' ``imagenet_class_index.json`` (``{"0": ["n01440764", "tench"]}``).
+
+    Returns
+    -------
+    dict of str to str
+        Folder name (wnid) → class name, underscores replaced by spaces.
+
+    Raises
+    ------
+    InputError
+        A missing, malformed or empty file (one line naming it).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "LOC_synset_mapping.txt"
+    ...     _ = path.write_text("n01440764 tench, Tinca tinca\nn02102040 English_springer\n")
+    ...     read_class_map(path)
+    {'n01440764': 'tench', 'n02102040': 'English springer'}
     """
     p = Path(path)
     if not p.is_file():
@@ -208,8 +238,9 @@ def _expand(arg: str, layout: str, class_map, *, from_list: bool) -> list[Input]
     return [_file(p)]  # a missing or unreadable entry of a list file fails in its worker
 
 
-def discover(sources, *, layout: str = "auto", class_map=None, limit: int | None = None,
-             shuffle: bool = False, seed: int = 0) -> list[Input]:
+def discover(sources: Iterable[str | os.PathLike[str]], *, layout: str = "auto",
+             class_map: Mapping[str, str] | str | os.PathLike[str] | None = None,
+             limit: int | None = None, shuffle: bool = False, seed: int = 0) -> list[Input]:
     """Every input of a run, with unique keys, in a deterministic order.
 
     Parameters
@@ -223,8 +254,8 @@ def discover(sources, *, layout: str = "auto", class_map=None, limit: int | None
         (``png/<category>/``), ImageNet-Sketch (``sketch/<wnid>/``), folders holding
         ``.ndjson`` files, class-per-folder trees (only sub-folders at the top) and
         otherwise plain folders of images (no category).
-    class_map : dict or path, optional
-        Folder name (e.g. wnid) → class name, see :func:`read_class_map`.
+    class_map : dict or str or path-like, optional
+        Folder name (e.g. wnid) → class name, or a file :func:`read_class_map` reads.
     limit : int, optional
         Keep at most this many inputs (after shuffling).
     shuffle : bool
@@ -237,6 +268,19 @@ def discover(sources, *, layout: str = "auto", class_map=None, limit: int | None
     list of Input
         Keys that collide (``a/x/1.png`` and ``b/x/1.png`` both give ``x/1``) get a
         ``_dupN`` suffix in the sorted order, so they stay distinct and stable.
+
+    Examples
+    --------
+    A TU-Berlin tree, ``png/<category>/<n>.png`` (only names are read here; the
+    workers read the pixels):
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     for rel in ("png/cat/1.png", "png/cat/2.png", "png/dog/1.png"):
+    ...         (Path(tmp) / rel).parent.mkdir(parents=True, exist_ok=True)
+    ...         _ = (Path(tmp) / rel).write_bytes(b"")
+    ...     [(i.key, i.category) for i in discover([tmp])]
+    [('cat/1', 'cat'), ('cat/2', 'cat'), ('dog/1', 'dog')]
     """
     if layout not in LAYOUTS:
         raise InputError(f"layout: unknown {layout!r}; valid: {', '.join(LAYOUTS)}")
@@ -275,7 +319,8 @@ def discover(sources, *, layout: str = "auto", class_map=None, limit: int | None
 
 
 # --- reading one input (in the worker) -------------------------------------------------------
-def rasterize_strokes(strokes, *, size: int = QUICKDRAW_SIZE, width: float | None = None,
+def rasterize_strokes(strokes: Iterable[Sequence[Sequence[float]]], *,
+                      size: int = QUICKDRAW_SIZE, width: float | None = None,
                       margin: float = 0.06) -> np.ndarray:
     """Draw QuickDraw strokes as an anti-aliased sketch, ``(size, size) float32``.
 
@@ -287,7 +332,16 @@ def rasterize_strokes(strokes, *, size: int = QUICKDRAW_SIZE, width: float | Non
         Side of the square canvas, px; the drawing is scaled to fit inside ``margin``.
     width : float, optional
         Line width, px (default :data:`QUICKDRAW_WIDTH` scaled to ``size``).
+    margin : float
+        Paper around the drawing, as a fraction of ``size`` on each side.
 
+    Returns
+    -------
+    (size, size) ndarray of float32
+        The sketch in [0, 1], 1 = paper white.
+
+    Examples
+    --------
     >>> img = rasterize_strokes([[[0, 100], [0, 100]]], size=64)
     >>> img.shape, float(img.min()) < 0.1, float(img[0, -1])
     ((64, 64), True, 1.0)
@@ -324,9 +378,9 @@ def rasterize_strokes(strokes, *, size: int = QUICKDRAW_SIZE, width: float | Non
     return small.astype(np.float32) / 255.0
 
 
-def _read_drawing(inp: Input):
+def _read_drawing(inp: Input) -> list:
     with open(inp.source, "rb") as f:
-        f.seek(inp.offset)
+        f.seek(inp.offset or 0)
         line = f.readline()
     try:
         rec = json.loads(line)
@@ -336,8 +390,37 @@ def _read_drawing(inp: Input):
                          "'drawing' list)") from None
 
 
-def load_input(inp: Input, *, size: int | None = None, line_width: float | None = None):
-    """The input's pixels as a sketch; ``size`` is the long side (down- or upsampled)."""
+def load_input(inp: Input, *, size: int | None = None,
+               line_width: float | None = None) -> np.ndarray:
+    r"""The pixels of one input as a sketch (what a worker does first).
+
+    Parameters
+    ----------
+    inp : Input
+        An image file, or a drawing of a QuickDraw ``.ndjson`` file (rasterised by
+        :func:`rasterize_strokes`).
+    size : int, optional
+        Long side of the result, px: images are down- or upsampled to it; drawings
+        are drawn on a canvas this size (default :data:`QUICKDRAW_SIZE`).
+    line_width : float, optional
+        Line width of a drawing, px (see :func:`rasterize_strokes`).
+
+    Returns
+    -------
+    (H, W) ndarray of float32
+        The sketch in [0, 1], 1 = paper white.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> record = '{"word": "cat", "key_id": "7", "drawing": [[[0, 90], [0, 60]]]}'
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = (Path(tmp) / "cat.ndjson").write_text(record + "\n")
+    ...     (inp,) = discover([Path(tmp) / "cat.ndjson"])
+    ...     sketch = load_input(inp, size=48)
+    >>> inp.key, sketch.shape, sketch.dtype
+    ('cat/7', (48, 48), dtype('float32'))
+    """
     if inp.offset is not None:
         try:
             return rasterize_strokes(_read_drawing(inp), size=size or QUICKDRAW_SIZE,

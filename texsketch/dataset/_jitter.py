@@ -12,6 +12,7 @@ off, so a jittered ``cel`` is still cel shading.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
@@ -40,33 +41,59 @@ JITTER = (
 )
 
 
-def _fields():
+def _fields() -> dict[str, dataclasses.Field]:
     return {f.name: f for f in dataclasses.fields(Style)}
 
 
-def jitter_table() -> list[dict]:
-    """The jittered parameters with their spreads (for docs and the dataset card)."""
+def jitter_table() -> list[dict[str, Any]]:
+    """The jittered parameters with their spreads (for docs and the dataset card).
+
+    Returns
+    -------
+    list of dict
+        One ``{"parameter", "kind", "spread", "changes"}`` per entry of :data:`JITTER`.
+
+    Examples
+    --------
+    >>> row = jitter_table()[0]
+    >>> row["parameter"], row["kind"], row["spread"], row["changes"]
+    ('warp_alpha', 'scale', 0.4, 'warp strength of the texture coordinates')
+    """
     return [{"parameter": n, "kind": k, "spread": s, "changes": d} for n, k, s, d in JITTER]
 
 
-def jitter_style(style, seed: int, amount: float = 1.0):
+def jitter_style(style: Style, seed: int, amount: float = 1.0) -> Style:
     """A copy of ``style`` with the :data:`JITTER` parameters sampled around it.
 
     Parameters
     ----------
     style : Style
+        The preset (or any style) to sample around.
     seed : int
         Seed of the draw (derive it from the output's seed).
     amount : float
         Multiplies every spread; 0 returns ``style`` unchanged. At most 2.
 
+    Returns
+    -------
+    Style
+        The sampled style (validated: every value inside its declared range); the
+        same seed gives the same style.
+
+    Raises
+    ------
+    InputError
+        ``amount`` outside [0, 2].
+
+    Examples
+    --------
     >>> from texsketch.styles import load_style
     >>> base = load_style("base")
-    >>> a, b = jitter_style(base, 1), jitter_style(base, 2)
-    >>> a.stroke_length != b.stroke_length, a == jitter_style(base, 1)
-    (True, True)
-    >>> jitter_style(base, 1, 0.0) is base
-    True
+    >>> a = jitter_style(base, 1)
+    >>> base.stroke_length, round(a.stroke_length, 2), base.dot_spacing, round(a.dot_spacing, 2)
+    (18.0, 17.02, 8.0, 7.25)
+    >>> a == jitter_style(base, 1), a == jitter_style(base, 2), jitter_style(base, 1, 0.0) is base
+    (True, False, True)
     """
     if isinstance(amount, bool) or not isinstance(amount, int | float) or not 0 <= amount <= 2:
         raise InputError(f"style jitter: expected an amount in [0, 2], got {amount!r}")
@@ -74,7 +101,7 @@ def jitter_style(style, seed: int, amount: float = 1.0):
         return style
     fields = _fields()
     rng = np.random.default_rng(int(seed))
-    changes = {}
+    changes: dict[str, Any] = {}
     for name, kind, spread, _ in JITTER:
         f = fields[name]
         lo, hi = f.metadata.get("min"), f.metadata.get("max")

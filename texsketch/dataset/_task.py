@@ -99,7 +99,8 @@ def _finished(out: Path, inp: Input, config: str) -> list[dict] | None:
 
 def run_task(task: dict) -> dict:
     """Process one input; returns ``{"status": "done"|"skipped"|"failed", ...}``: the
-    input's id and output count (its rows are in its part), or the error."""
+    input's id and output count (its rows are in its part), or the error.
+    """
     inp = Input(**task["input"])
     out = Path(task["out"])
     try:

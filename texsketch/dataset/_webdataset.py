@@ -36,7 +36,8 @@ def _add(tar: tarfile.TarFile, name: str, data: bytes) -> None:
 class ShardWriter:
     """Write ``out/shards/shard-NNNNNN.tar`` of ``shard_size`` samples from manifest rows,
     one shard open at a time (each written atomically); stale shards of an earlier,
-    larger run are removed on success."""
+    larger run are removed on success.
+    """
 
     def __init__(self, out, shard_size: int):
         self.out = Path(out)
