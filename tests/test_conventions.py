@@ -105,20 +105,6 @@ PENDING_IMPORTS = {
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).
 PENDING_DOCS = {
     # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
-    "texsketch/constants.py",
-    "texsketch/testing.py",
-    "texsketch/io.py",
-    "texsketch/masks.py",
-    "texsketch/memory.py",
-    "texsketch/pipeline.py",
-    "texsketch/samples.py",
-    "texsketch/seeds.py",
-    "texsketch/segmentation/__init__.py",
-    "texsketch/segmentation/_postprocess.py",
-    "texsketch/segmentation/_preprocess.py",
-    "texsketch/segmentation/_regions.py",
-    "texsketch/segmentation/_settings.py",
-    "texsketch/settings.py",
 
     # color
     "texsketch/color/_api.py",

@@ -87,7 +87,7 @@ def check_seed(seed: Any, name: str = "seed") -> int:
     texsketch.errors.InputError: seed: expected a non-negative integer, got -1
     """
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not (
-        0 <= seed <= MAX_SEED
+        0 <= int(seed) <= MAX_SEED
     ):
         raise InputError(f"{name}: expected a non-negative integer, got {seed!r}")
     return int(seed)
@@ -139,7 +139,8 @@ def check_number(
     if integer:
         if x != math.floor(x):
             raise InputError(f"{name}: expected an integer, got {value!r}")
-        x = int(value)
+        # an int as given (its float may round), else the integral float
+        x = int(value) if isinstance(value, numbers.Integral) else int(x)
     below = lo is not None and (x <= lo if lo_open else x < lo)
     above = hi is not None and x > hi
     if below or above:

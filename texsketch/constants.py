@@ -8,6 +8,11 @@ from __future__ import annotations
 
 import math
 
+__all__ = ["GAMMA", "SIGMA", "ALPHA_RANGE", "KMEANS_K", "TAU_P", "DIR_SAMPLE_OFFSET",
+           "STUDY_PARTICIPANTS", "STUDY_SAMPLES", "STUDY_SCALE", "RING_RADIUS",
+           "CURV_FALLBACK", "CURV_SMOOTH", "SPAN_RADIUS", "BOX_BLUR", "SHADOW_MODES",
+           "HOLE_FRACTION"]
+
 # §3.3 Geometric feature extraction ------------------------------------------------
 #: Power-law contrast of the distance fields M_global and M_interior (§3.3.1).
 GAMMA = 0.5

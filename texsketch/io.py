@@ -10,18 +10,25 @@ import contextvars
 import os
 import tempfile
 import warnings
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import Any, TypeAlias
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 from PIL import Image, UnidentifiedImageError
 from scipy import sparse
 
 from .errors import InputError
 from .memory import check_memory
 
-__all__ = ["load_sketch", "save_image", "save_labels", "atomic_path", "output_set",
+__all__ = ["load_sketch", "SketchSource", "save_image", "save_labels", "atomic_path", "output_set",
            "protect", "prepare_folder", "write_text", "MAX_PIXELS", "MAX_DECODE_BYTES"]
+
+#: What :func:`load_sketch` (and every stage that takes a sketch) accepts: an image
+#: file's path or the image as an array.
+SketchSource: TypeAlias = str | os.PathLike[str] | ArrayLike
 
 #: Largest image (in pixels) :func:`load_sketch` decodes without ``max_side``:
 #: 64 megapixels (8192 × 8192). Larger files are refused as possible decompression
@@ -81,6 +88,7 @@ def _flatten_channels(img: np.ndarray) -> np.ndarray:
     c = img.shape[2]
     if c == 1:
         return img[..., 0]
+    alpha: np.ndarray | None
     if c == 2:  # LA
         gray, alpha = img[..., 0], img[..., 1]
     else:
@@ -260,7 +268,7 @@ def _pil_to_unit(im, top: float | None = None) -> np.ndarray:
     return np.asarray(im.convert("RGBA"), np.float32) / 255.0
 
 
-def load_sketch(source, *, max_side: int | None = None) -> np.ndarray:
+def load_sketch(source: SketchSource, *, max_side: int | None = None) -> np.ndarray:
     """Load a sketch as a ``(H, W) float32`` array in [0, 1], 1 = paper white.
 
     Parameters
@@ -292,10 +300,19 @@ def load_sketch(source, *, max_side: int | None = None) -> np.ndarray:
         One line naming the input: missing file, not an image, truncated file,
         zero size, too many pixels, NaN/inf or wrong dimensions.
 
+    Examples
+    --------
     >>> load_sketch(np.zeros((2, 3), np.uint8)).tolist()
     [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
     >>> load_sketch(np.array([[[0, 0, 0, 0]]], np.uint8)).tolist()  # transparent → white
     [[1.0]]
+    >>> from texsketch import samples
+    >>> load_sketch(samples.load("house"), max_side=96).shape
+    (96, 96)
+    >>> load_sketch("no/such/sketch.png")
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: no/such/sketch.png: no such file
     """
     if max_side is not None and (not isinstance(max_side, (int, np.integer)) or max_side < 1):
         raise InputError(f"max_side: expected a positive integer, got {max_side!r}")
@@ -321,7 +338,7 @@ def load_sketch(source, *, max_side: int | None = None) -> np.ndarray:
     return out
 
 
-def _as_uint(array: np.ndarray, name: str):
+def _as_uint(array: ArrayLike, name: str) -> tuple[np.ndarray, str]:
     """Array → (uint8 or uint16 array, PIL mode)."""
     arr = np.asarray(array)
     if arr.ndim == 3 and arr.shape[2] == 1:
@@ -343,16 +360,16 @@ def _as_uint(array: np.ndarray, name: str):
             if arr.size and arr.max() > 65535:
                 raise InputError(f"{name}: values above 65535 do not fit a 16-bit image")
             if arr.ndim != 2:
-                arr = np.clip(arr, 0, 255).astype(np.uint8) if arr.max() <= 255 else None
-                if arr is None:
+                if arr.max() > 255:
                     raise InputError(f"{name}: 16-bit images must be single-channel")
+                arr = np.clip(arr, 0, 255).astype(np.uint8)
             else:
                 arr = arr.astype(np.uint16)
     else:
         raise InputError(f"{name}: unsupported dtype {arr.dtype}")
     if arr.dtype == np.uint16:
         return arr, "I;16"
-    return arr, {2: "L", 3: {3: "RGB", 4: "RGBA"}.get(arr.shape[-1])}[arr.ndim]
+    return arr, "L" if arr.ndim == 2 else "RGB" if arr.shape[2] == 3 else "RGBA"
 
 
 def _read_umask() -> int:
@@ -391,8 +408,37 @@ def _output_error(path: Path, e: OSError) -> InputError:
     return InputError(f"{path}: cannot write the output ({why})")
 
 
-def prepare_folder(folder) -> Path:
-    """Create an output folder (and parents) or raise one line naming the obstacle."""
+def prepare_folder(folder: str | os.PathLike[str]) -> Path:
+    """Create an output folder (and parents) or raise one line naming the obstacle.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The folder; it may exist already.
+
+    Returns
+    -------
+    Path
+        ``folder``, existing and writable.
+
+    Raises
+    ------
+    InputError
+        A file is in the way, the folder cannot be created, or it is not writable.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     out = prepare_folder(Path(d) / "out" / "png")
+    ...     out.is_dir(), out.name
+    (True, 'png')
+    >>> with tempfile.NamedTemporaryFile() as f:
+    ...     prepare_folder(f.name)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: ...: exists and is not a folder
+    """
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise InputError(f"{folder}: exists and is not a folder")
@@ -406,8 +452,30 @@ def prepare_folder(folder) -> Path:
 
 
 @contextlib.contextmanager
-def protect(paths):
-    """No :func:`atomic_path` write in the block may replace any of ``paths`` (inputs)."""
+def protect(paths: Iterable[str | os.PathLike[str]]) -> Iterator[None]:
+    """No :func:`atomic_path` write in the block may replace any of ``paths`` (inputs).
+
+    Parameters
+    ----------
+    paths : iterable of str or path-like
+        The files to protect (compared after resolving links); blocks nest.
+
+    Yields
+    ------
+    None
+        Inside the block, writes to ``paths`` raise :class:`InputError`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     sketch = write_text(Path(d) / "in.txt", "ink")
+    ...     with protect([sketch]):
+    ...         write_text(sketch, "overwritten")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: .../in.txt: refusing to overwrite an input
+    """
     token = _PROTECTED.set(_PROTECTED.get() | {_resolved(p) for p in paths})
     try:
         yield
@@ -416,13 +484,37 @@ def protect(paths):
 
 
 @contextlib.contextmanager
-def output_set():
+def output_set() -> Iterator[None]:
     """Write a set of outputs all or nothing.
 
     Every :func:`atomic_path` (so every :func:`save_image` / :func:`write_text`) inside
     the block writes its temporary file as usual, but the renames onto the final names
     wait until the block ends without an error; a failure anywhere (a full disk, a bad
     array, an interrupt) removes all of them, so a reader never finds half a set.
+
+    Yields
+    ------
+    None
+        The renames wait for the end of the block.
+
+    Raises
+    ------
+    InputError
+        A rename fails (the renames not yet done are undone).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     try:
+    ...         with output_set():
+    ...             _ = write_text(Path(d) / "a.txt", "first")
+    ...             save_image(Path(d) / "b.png", np.full((2, 2), np.nan))
+    ...     except InputError as e:
+    ...         print(Path(str(e)).name)
+    ...     sorted(p.name for p in Path(d).iterdir())
+    b.png: the array contains NaN or infinite values
+    []
     """
     pending: list[tuple[Path, Path]] = []
     token = _PENDING.set(pending)
@@ -446,18 +538,43 @@ def output_set():
 
 
 @contextlib.contextmanager
-def atomic_path(path):
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """A temporary path beside ``path`` that replaces it only if the block succeeds.
 
-    Readers never see a half-written file, and a failure leaves no file behind::
+    Readers never see a half-written file, and a failure leaves no file behind. Parent
+    folders are created; the file gets the usual mode (``0o666`` less the umask).
 
-        with atomic_path("out/table.csv") as tmp:
-            frame.to_csv(tmp)
+    Parameters
+    ----------
+    path : str or path-like
+        The final file. Inside :func:`output_set` the rename waits for the set.
 
-    OS errors (a read-only folder, a file where a folder should be, a full disk)
-    become one :class:`InputError` naming the path; an existing folder at ``path``
-    and a path protected by :func:`protect` (an input) are refused before anything
-    is written.
+    Yields
+    ------
+    Path
+        The temporary file (created empty) to write to.
+
+    Raises
+    ------
+    InputError
+        OS errors (a read-only folder, a file where a folder should be, a full disk),
+        naming the path; an existing folder at ``path`` and a path protected by
+        :func:`protect` (an input) are refused before anything is written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     with atomic_path(Path(d) / "table.csv") as tmp:
+    ...         _ = tmp.write_text("a,b")
+    ...     try:
+    ...         with atomic_path(Path(d) / "table.csv") as tmp:
+    ...             _ = tmp.write_text("half a ta")
+    ...             raise KeyboardInterrupt
+    ...     except KeyboardInterrupt:
+    ...         pass
+    ...     [(p.name, p.read_text()) for p in Path(d).iterdir()]
+    [('table.csv', 'a,b')]
     """
     path = Path(path)
     if path.is_dir():
@@ -466,14 +583,14 @@ def atomic_path(path):
         raise InputError(f"{path}: refusing to overwrite an input")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
-                                   suffix=path.suffix)
+        fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                                        suffix=path.suffix)
     except OSError as e:
         if path.parent.exists() and not path.parent.is_dir():
             raise InputError(f"{path.parent}: exists and is not a folder") from None
         raise _output_error(path, e) from None
     os.close(fd)
-    tmp = Path(tmp)
+    tmp = Path(tmp_name)
     pending = _PENDING.get()
     try:
         yield tmp
@@ -490,14 +607,35 @@ def atomic_path(path):
         raise
 
 
-def write_text(path, text: str) -> Path:
-    """Write a text file atomically (UTF-8); returns the path."""
+def write_text(path: str | os.PathLike[str], text: str) -> Path:
+    """Write a text file atomically (UTF-8), creating parent folders.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file (see :func:`atomic_path`).
+    text : str
+        Its content.
+
+    Returns
+    -------
+    Path
+        The written path.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = write_text(Path(d) / "notes" / "seed.txt", "seed 3")
+    ...     p.name, p.read_text(encoding="utf-8")
+    ('seed.txt', 'seed 3')
+    """
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
 
 
-def save_image(path, array, **save_options) -> Path:
+def save_image(path: str | os.PathLike[str], array: ArrayLike, **save_options: Any) -> Path:
     """Write an image atomically (temporary file + rename), creating parent folders.
 
     Parameters
@@ -508,11 +646,32 @@ def save_image(path, array, **save_options) -> Path:
         Float in [0, 1] (scaled to 8 bit), ``uint8``, or gray integer data up to
         65535 — e.g. a label map — which is written as a 16-bit grayscale PNG.
         ``(H, W)`` gray, ``(H, W, 3)`` RGB or ``(H, W, 4)`` RGBA.
+    **save_options
+        Passed to Pillow's ``Image.save`` (e.g. ``quality=90`` for JPEG).
 
     Returns
     -------
     Path
         The written path.
+
+    Raises
+    ------
+    InputError
+        An unsupported extension, shape or dtype, NaN/inf, negative or too large values,
+        or a write that fails (see :func:`atomic_path`).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from PIL import Image
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     with Image.open(save_image(Path(d) / "gray.png", np.array([[0.0, 0.5, 1.0]]))) as im:
+    ...         im.mode, np.asarray(im).tolist()
+    ('L', [[0, 128, 255]])
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     with Image.open(save_image(Path(d) / "labels.png", np.array([[0, 300]]))) as im:
+    ...         im.mode
+    'I;16'
     """
     path = Path(path)
     arr, mode = _as_uint(array, str(path))
@@ -527,12 +686,38 @@ def save_image(path, array, **save_options) -> Path:
     return path
 
 
-def save_labels(path, labels) -> Path:
-    """Write a label map losslessly; returns the path written.
+def save_labels(path: str | os.PathLike[str], labels: ArrayLike) -> Path:
+    """Write a label map losslessly.
 
-    Up to 65535 regions: a 16-bit grayscale PNG at ``path``. More regions do not fit
-    16 bits, so the map is written as a 32-bit integer TIFF beside it instead
-    (``path`` with the suffix ``.tif``), never wrapped around.
+    Parameters
+    ----------
+    path : str or path-like
+        The ``.png`` file to write.
+    labels : (H, W) array_like of int
+        Non-negative labels, 0 = no region.
+
+    Returns
+    -------
+    Path
+        The path written: ``path`` (a 16-bit grayscale PNG) for labels up to 65535. More
+        regions do not fit 16 bits, so the map is written as a 32-bit integer TIFF beside
+        it instead (``path`` with the suffix ``.tif``), never wrapped around.
+
+    Raises
+    ------
+    InputError
+        Not a 2-D integer map, negative labels, labels above 2^31 - 1, or a failed write.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from PIL import Image
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     small = save_labels(Path(d) / "labels.png", np.array([[0, 1], [2, 2]]))
+    ...     big = save_labels(Path(d) / "many.png", np.array([[0, 70000]]))
+    ...     with Image.open(small) as im:
+    ...         small.name, np.asarray(im).tolist(), big.name
+    ('labels.png', [[0, 1], [2, 2]], 'many.tif')
     """
     path = Path(path)
     lab = np.asarray(labels)

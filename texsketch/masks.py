@@ -8,8 +8,11 @@ masks), and compositing blends :func:`soft_masks`.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import ndimage as ndi
 
 from ._checks import check_number
@@ -22,9 +25,26 @@ __all__ = ["label_edges", "soft_masks", "smooth_labels", "MAX_SMOOTH_SIGMA"]
 MAX_SMOOTH_SIGMA = 16.0
 
 
-def label_edges(labels) -> np.ndarray:
+def label_edges(labels: ArrayLike) -> np.ndarray:
     """Pixels with a 4-neighbour of another label; the canvas edge counts as label 0.
 
+    Parameters
+    ----------
+    labels : (H, W) array_like of int
+        A label map, 0 = no region.
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+        True where the pixel above, below, left or right holds another label (or lies
+        outside the canvas while the pixel's label is not 0).
+
+    Examples
+    --------
+    >>> label_edges(np.array([[1, 1, 1], [1, 2, 1], [1, 1, 1]])).astype(int).tolist()
+    [[1, 1, 1], [1, 1, 1], [1, 1, 1]]
+    >>> bool(label_edges(np.array([[0, 0, 0], [0, 0, 0]])).any())
+    False
     >>> label_edges(np.array([[0, 1, 1], [0, 1, 1]])).astype(int).tolist()
     [[1, 1, 1], [1, 1, 1]]
     """
@@ -35,9 +55,35 @@ def label_edges(labels) -> np.ndarray:
     return edge
 
 
-def soft_masks(labels, *, sigma: float = 0.7):
-    """Yield ``(region_id, (ys, xs), mask)``: each region's anti-aliased mask in its
-    bounding box (padded by 3σ), a Gaussian-blurred indicator in [0, 1].
+def soft_masks(
+    labels: ArrayLike, *, sigma: float = 0.7
+) -> Iterator[tuple[int, tuple[slice, slice], np.ndarray]]:
+    """Each region's anti-aliased mask in its bounding box: a Gaussian-blurred indicator.
+
+    Parameters
+    ----------
+    labels : (H, W) array_like of int
+        A label map, 0 = no region.
+    sigma : float
+        σ (px) of the Gaussian, in [0, :data:`MAX_SMOOTH_SIGMA`]; 0 gives the hard masks.
+
+    Yields
+    ------
+    region_id : int
+        Each label present, in ascending order.
+    window : (slice, slice)
+        ``(ys, xs)``: the region's bounding box padded by 3σ + 1 px, clipped to the image.
+    mask : (h, w) ndarray of float32
+        The blurred indicator of the region in ``labels[ys, xs]``, in [0, 1].
+
+    Examples
+    --------
+    >>> lab = np.zeros((8, 8), np.int32); lab[3:5, 3:5] = 1; lab[0, 7] = 3
+    >>> [(i, ys, xs) for i, (ys, xs), _ in soft_masks(lab, sigma=0)]
+    [(1, slice(2, 6, None), slice(2, 6, None)), (3, slice(0, 2, None), slice(6, 8, None))]
+    >>> _, _, m = next(soft_masks(lab, sigma=0.7))
+    >>> m.shape, round(float(m.max()), 2), bool(m[0, 0] < 0.01)
+    ((8, 8), 0.6, True)
     """
     sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
     labels = np.asarray(labels)
@@ -60,8 +106,22 @@ def smooth_labels(labels: np.ndarray, *, sigma: float) -> np.ndarray:
     Every label (background 0 included) is blurred as an indicator image with a
     Gaussian of standard deviation ``sigma``; each pixel takes the label with the
     largest blurred indicator. This removes staircase aliasing and one-pixel spurs
-    without moving straight boundaries. ``sigma=0`` returns a copy.
+    without moving straight boundaries.
 
+    Parameters
+    ----------
+    labels : (H, W) ndarray of int
+        A label map, 0 = no region.
+    sigma : float
+        σ (px) of the Gaussian, in [0, :data:`MAX_SMOOTH_SIGMA`]; 0 returns a copy.
+
+    Returns
+    -------
+    (H, W) ndarray
+        The smoothed labels, of the dtype of ``labels``.
+
+    Examples
+    --------
     >>> lab = np.zeros((9, 9), np.int32); lab[2:7, 2:7] = 1; lab[1, 4] = 1  # a spur
     >>> int(smooth_labels(lab, sigma=1.0)[1, 4]), int(smooth_labels(lab, sigma=1.0)[4, 4])
     (0, 1)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Sequence
 
 from .errors import InputError
 
@@ -42,7 +43,28 @@ _UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30}
 
 
 def budget() -> int:
-    """The budget in bytes: ``$TEXSKETCH_MEMORY_BUDGET`` if set, else :data:`MEMORY_BUDGET`."""
+    """The memory budget of one process on one image, in bytes.
+
+    Returns
+    -------
+    int
+        ``$TEXSKETCH_MEMORY_BUDGET`` if set (bytes, or a number with a ``K``/``M``/``G``
+        suffix, optionally followed by ``iB``/``B``), else :data:`MEMORY_BUDGET`.
+
+    Raises
+    ------
+    InputError
+        ``$TEXSKETCH_MEMORY_BUDGET`` is set but is not a size.
+
+    Examples
+    --------
+    >>> from unittest import mock
+    >>> with mock.patch.dict("os.environ", {"TEXSKETCH_MEMORY_BUDGET": "1.5G"}):
+    ...     budget()
+    1610612736
+    >>> MEMORY_BUDGET
+    2147483648
+    """
     raw = os.environ.get("TEXSKETCH_MEMORY_BUDGET", "").strip()
     if not raw:
         return MEMORY_BUDGET
@@ -55,14 +77,59 @@ def budget() -> int:
 
 
 def max_pixels(stage: str) -> int:
-    """The largest image (in pixels) ``stage`` processes within the budget."""
+    """The largest image (in pixels) ``stage`` processes within the budget.
+
+    Parameters
+    ----------
+    stage : str
+        A stage of :data:`BYTES_PER_PIXEL` (``"load"``, ``"segment"``, ...).
+
+    Returns
+    -------
+    int
+        (:func:`budget` - :data:`BASELINE_BYTES`) / the stage's bytes per pixel.
+
+    Examples
+    --------
+    >>> max_pixels("describe") == (budget() - BASELINE_BYTES) // BYTES_PER_PIXEL["describe"]
+    True
+    """
     return max(0, budget() - BASELINE_BYTES) // BYTES_PER_PIXEL[stage]
 
 
-def check_memory(stage: str, shape, *, name: str | None = None, extra_bytes: int = 0) -> None:
-    """Refuse (InputError) an image of ``shape`` that ``stage`` cannot process in the budget.
+def check_memory(stage: str, shape: Sequence[int], *, name: str | None = None,
+                 extra_bytes: int = 0) -> None:
+    """Refuse an image of ``shape`` that ``stage`` cannot process within the budget.
 
-    ``extra_bytes`` adds a cost that does not scale with the pixel count.
+    Parameters
+    ----------
+    stage : str
+        A stage of :data:`BYTES_PER_PIXEL`.
+    shape : sequence of int
+        The image's ``(H, W, ...)``; only the first two are used.
+    name : str, optional
+        The input's name for the message (default ``"sketch"``).
+    extra_bytes : int
+        A cost that does not scale with the pixel count (e.g. a file's decoded pixels).
+
+    Returns
+    -------
+    None
+        When :data:`BASELINE_BYTES` + H·W·bytes per pixel + ``extra_bytes`` fits
+        :func:`budget`.
+
+    Raises
+    ------
+    InputError
+        Otherwise: one line with the estimate, the budget and a ``--max-side`` that fits.
+
+    Examples
+    --------
+    >>> check_memory("stylize", (1024, 1024))
+    >>> check_memory("stylize", (40000, 30000), name="big.png")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: big.png: stylize of a 30000x40000 image needs about 290.9 GiB, ...
     """
     h, w = int(shape[0]), int(shape[1])
     need = BASELINE_BYTES + h * w * BYTES_PER_PIXEL[stage] + int(extra_bytes)

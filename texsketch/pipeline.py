@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import platform
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,7 +25,7 @@ from .color import (
 from .compositing import composite
 from .errors import InputError
 from .geometry import Fields, describe
-from .io import load_sketch
+from .io import SketchSource, load_sketch
 from .render import blender_command, render_layers
 from .seeds import derive_seed, input_key
 from .segmentation import Regions, segment
@@ -46,23 +47,40 @@ RENDERERS = ("numpy", "blender")
 class Result:
     """The output of :func:`colorize` with every intermediate, for display and ablations.
 
-    Attributes
+    Frozen, and its arrays are read-only; pass ``regions``, ``plan`` or ``fields`` back to
+    :func:`colorize` to re-run the other stages.
+
+    Parameters
     ----------
-    image : (H, W, 3) uint8
+    image : (H, W, 3) ndarray of uint8
         The colored sketch.
-    sketch : (H, W) float32
-        The input as loaded.
+    sketch : (H, W) ndarray of float32
+        The input as loaded, in [0, 1], 1 = paper white.
     regions : Regions
+        The §3.1 partition.
     plan : ColorPlan
+        The §3.2 base colour of every region.
     fields : Fields
+        The §3.3 descriptor fields.
     layers : Layers
-        The shader's output before compositing (colour, used labels, components).
+        The §3.4 shader's output before compositing (colour, used labels, components).
     style : Style
+        The style the image was shaded with (overrides applied).
     seed : int
-    timings : dict
-        Seconds per stage.
+        The user seed.
+    timings : dict of str to float
+        Seconds per stage and in total.
     provenance : dict
-        Versions, seed, every parameter: enough to reproduce the image.
+        Versions, seeds, every parameter: enough to reproduce the image.
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch, samples
+    >>> r = colorize(load_sketch(samples.load("house"), max_side=64), seed=1)
+    >>> r.image.shape, r.flat.shape, r.provenance["stage_seeds"]["light"] > 0
+    ((64, 64, 3), (64, 64, 3), True)
+    >>> list(r.timings)
+    ['segment', 'colors', 'describe', 'stylize', 'composite', 'total']
     """
 
     image: np.ndarray
@@ -86,14 +104,19 @@ class Result:
         return np.clip(np.rint(rgb * 255), 0, 255).astype(np.uint8)
 
 
-def _split_overrides(overrides: dict):
+def _split_overrides(
+    overrides: Mapping[str, Any],
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]:
     """Route ``colorize(**overrides)`` to the stage whose function takes each name."""
     seg_keys = (set(keyword_names(segment, lineart_options, sam_options))
                 | set(SamConfig.__dataclass_fields__)) - {"method"}
     desc_keys = set(keyword_names(describe)) - {"seed", "method"}
     style_keys = set(Style.__dataclass_fields__)
     color_keys = set().union(*METHOD_OPTIONS.values())
-    seg, desc, sty, col = {}, {}, {}, {}
+    seg: dict[str, Any] = {}
+    desc: dict[str, Any] = {}
+    sty: dict[str, Any] = {}
+    col: dict[str, Any] = {}
     for k, v in overrides.items():
         if k in seg_keys:
             seg[k] = v
@@ -108,14 +131,28 @@ def _split_overrides(overrides: dict):
     return seg, desc, sty, col
 
 
-def plan_options(colors) -> dict:
-    """``plan_colors`` keyword arguments from ``colorize(colors=...)``: a method name, a
-    CLI spec such as ``"palette:colors.txt"``, or a dict of keyword arguments (copied).
+def plan_options(colors: str | Mapping[str, Any]) -> dict[str, Any]:
+    """``plan_colors`` keyword arguments from ``colorize(colors=...)``.
 
+    Parameters
+    ----------
+    colors : str or mapping
+        A method name, a CLI spec such as ``"palette:colors.txt"``, or a mapping of
+        ``plan_colors`` keyword arguments.
+
+    Returns
+    -------
+    dict
+        The keyword arguments (a new dict).
+
+    Examples
+    --------
     >>> plan_options("reference:photo.jpg")
     {'method': 'palette', 'reference': 'photo.jpg'}
+    >>> plan_options("vlm"), plan_options({"method": "user", "colors": {1: "red"}})
+    ({'method': 'vlm'}, {'method': 'user', 'colors': {1: 'red'}})
     """
-    if isinstance(colors, dict):
+    if isinstance(colors, Mapping):
         return dict(colors)
     if isinstance(colors, str) and ":" in colors:
         return parse_colors_option(colors)
@@ -123,19 +160,19 @@ def plan_options(colors) -> dict:
 
 
 def colorize(
-    sketch,
+    sketch: SketchSource,
     *,
-    style="base",
+    style: str | os.PathLike[str] | Style | Mapping[str, Any] = "base",
     seed: int = 0,
     segmenter: str = "lineart",
-    colors="heuristic",
+    colors: str | Mapping[str, Any] = "heuristic",
     renderer: str = "numpy",
-    regions=None,
-    plan=None,
-    fields=None,
+    regions: Regions | None = None,
+    plan: ColorPlan | None = None,
+    fields: Fields | None = None,
     input_id: str | None = None,
     per_input_seed: bool = True,
-    **overrides,
+    **overrides: Any,
 ) -> Result:
     """Colorize a line sketch: §3.1 segment → §3.2 colours → §3.3 fields → §3.4 shader → §3.5.
 
@@ -144,13 +181,15 @@ def colorize(
     sketch : path or array_like
         Anything :func:`texsketch.io.load_sketch` accepts.
     style : str, path, Style or dict
-        A preset (``base``, ``cel``, ``watercolor``, ...) or a TOML file.
+        A preset (``base``, ``cel``, ``watercolor``, ...), a TOML file, a :class:`Style`
+        or a dict of its parameters (:func:`texsketch.styles.load_style`).
     seed : int
         One seed for everything random: colours, light direction, primitives, noise.
         Same seed → byte-identical image. Each input gets its own seed
         ``derive_seed(seed, input_id)`` (:mod:`texsketch.seeds`), so one seed over a folder
         gives every sketch its own palette and light; the provenance records it.
     segmenter : {"lineart", "sam"}
+        The §3.1 back end (:func:`texsketch.segment`'s ``method``).
     colors : str or dict
         A ``plan_colors`` method (``"heuristic"``, ``"vlm"``, ``"palette"``, ``"user"``),
         a CLI spec such as ``"palette:colors.txt"``, or a dict of ``plan_colors``
@@ -158,8 +197,13 @@ def colorize(
     renderer : {"numpy", "blender"}
         Stylization back end: the NumPy mirror, or the OSL shader in Blender (needs
         ``make blender`` or ``TEXSKETCH_BLENDER``; see ``osl/README.md``).
-    regions, plan, fields : optional
-        Precomputed stage outputs to reuse (ablations: swap one stage, re-run the rest).
+    regions : Regions, optional
+        A precomputed §3.1 partition to reuse (ablations: swap one stage, re-run the
+        rest); its shape must be the sketch's.
+    plan : ColorPlan, optional
+        Precomputed §3.2 colours to reuse.
+    fields : Fields, optional
+        Precomputed §3.3 fields to reuse.
     input_id : str, optional
         The input's identity for its seed and its name hint: by default
         :func:`~texsketch.seeds.input_key` of ``sketch`` (``"folder/stem"`` for a path,
@@ -177,6 +221,42 @@ def colorize(
     Returns
     -------
     Result
+        The image and every intermediate, timings and provenance.
+
+    Raises
+    ------
+    InputError
+        An unknown style, segmenter, renderer, colour method or parameter, a value out of
+        range or an unreadable sketch: one line naming it, before the work starts where it
+        can be checked up front.
+
+    See Also
+    --------
+    segment, plan_colors, describe, stylize, composite : The stages, one by one.
+
+    References
+    ----------
+    .. [1] TexSketch, Algorithm 1 "Procedural Sketch Colorization Approach": §3.1
+       segmentation, §3.2 colours, §3.3 descriptors, §3.4 stylization, §3.5 compositing.
+
+    Examples
+    --------
+    >>> from texsketch import load_sketch, samples
+    >>> sketch = load_sketch(samples.load("house"), max_side=96)
+    >>> r = colorize(sketch, style="cel", seed=3)
+    >>> r.image.shape, r.image.dtype, len(r.regions), r.style.name
+    ((96, 96, 3), dtype('uint8'), 4, 'cel')
+    >>> again = colorize(sketch, style="cel", seed=3, regions=r.regions)
+    >>> bool((again.image == r.image).all())
+    True
+    >>> colorize(sketch, ring_radius=-1)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: ring_radius: must be in [1, 32], got -1
+    >>> colorize(sketch, ring_raduis=6)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: colorize: unknown parameter 'ring_raduis'
     """
     check_choice(renderer, "renderer", RENDERERS)
     seed = check_seed(seed)

@@ -292,7 +292,7 @@ def _render(drawing: _Drawing, *, seed: int | None) -> np.ndarray:
         if rng is None:
             pts = _resample(shape.points, shape.closed, step=1.0)
             width = np.full(len(pts), shape.width)
-            gaps = []
+            gaps: list[tuple[int, int]] = []
         else:
             pts, width, gaps = _freehand(shape, rng)
         ipts = np.rint(pts * k).astype(np.int32)
@@ -316,12 +316,46 @@ def _render(drawing: _Drawing, *, seed: int | None) -> np.ndarray:
 
 # --- public API ---------------------------------------------------------------------------
 def names() -> list[str]:
-    """Names of the bundled sketches: clean drawings first, then freehand variants."""
+    """Names of the bundled sketches: clean drawings first, then freehand variants.
+
+    Returns
+    -------
+    list of str
+        The eight clean drawings, then the four ``*_freehand`` variants.
+
+    Examples
+    --------
+    >>> len(names()), names()[-1]
+    (12, 'car_freehand')
+    """
     return list(_CLEAN) + list(_FREEHAND)
 
 
 def describe_sample(name: str) -> str:
-    """A one-line description of a bundled sketch."""
+    """A one-line description of a bundled sketch.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`names`.
+
+    Returns
+    -------
+    str
+        What the drawing shows (and, for a freehand variant, its defects).
+
+    Raises
+    ------
+    InputError
+        An unknown name; the message lists the available ones.
+
+    Examples
+    --------
+    >>> describe_sample("teapot")
+    'a teapot with lid, knob, spout, handle and dots'
+    >>> describe_sample("car_freehand")
+    'freehand a car with windows, wheels and lights (wobble, width, gaps, overshoots)'
+    """
     if name in _CLEAN:
         return _CLEAN[name][1]
     if name in _FREEHAND:
@@ -343,5 +377,33 @@ def _load_cached(name: str) -> np.ndarray:
 
 
 def load(name: str) -> np.ndarray:
-    """A bundled sketch as a ``(512, 512) float32`` array in [0, 1], 1 = paper white."""
+    """A bundled sketch as a ``(512, 512) float32`` array in [0, 1], 1 = paper white.
+
+    Drawn on first use and cached; every call returns a new, writable copy.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`names`.
+
+    Returns
+    -------
+    (512, 512) ndarray of float32
+        The sketch, anti-aliased black ink on white.
+
+    Raises
+    ------
+    InputError
+        An unknown name; the message lists the available ones.
+
+    Examples
+    --------
+    >>> img = load("house")
+    >>> img.shape, float(img.min()), float(img.max())
+    ((512, 512), 0.0, 1.0)
+    >>> load("boat")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: sample 'boat': unknown; available: house, cat_face, ...
+    """
     return _load_cached(name).copy()

@@ -20,6 +20,7 @@ import hashlib
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import InputError
 
@@ -29,7 +30,7 @@ __all__ = ["derive_seed", "input_key"]
 SEED_MASK = 0x7FFFFFFF
 
 
-def _key_words(key) -> list[int]:
+def _key_words(key: str | bytes | int | np.integer) -> list[int]:
     """A key (str, bytes, int) as 32-bit words for ``SeedSequence``'s entropy."""
     if isinstance(key, bool) or not isinstance(key, str | bytes | int | np.integer):
         raise InputError(f"derive_seed: key {key!r} is not a str, bytes or int")
@@ -43,7 +44,7 @@ def _key_words(key) -> list[int]:
     return [int.from_bytes(digest[i:i + 4], "little") for i in range(0, 16, 4)]
 
 
-def derive_seed(seed: int, *keys) -> int:
+def derive_seed(seed: int, *keys: str | bytes | int) -> int:
     """A seed for one output, derived from the user ``seed`` and the output's identity.
 
     Parameters
@@ -58,6 +59,21 @@ def derive_seed(seed: int, *keys) -> int:
     -------
     int
         A non-negative 31-bit seed. With no keys this is ``seed`` itself.
+
+    Raises
+    ------
+    InputError
+        A negative or non-integer ``seed``, or a key that is not a str, bytes or a
+        non-negative int.
+
+    Examples
+    --------
+    >>> derive_seed(7)
+    7
+    >>> derive_seed(7, "house/house", "cel") == derive_seed(7, "house/house", "cel")
+    True
+    >>> derive_seed(7, "a", "b") == derive_seed(7, "b", "a")
+    False
     """
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"seed: expected a non-negative integer, got {seed!r}")
@@ -70,12 +86,30 @@ def derive_seed(seed: int, *keys) -> int:
     return int(state[0]) & SEED_MASK
 
 
-def input_key(source) -> str:
+def input_key(source: str | Path | ArrayLike) -> str:
     """A stable identity for one input: the file's stem with its folder, or a content hash.
 
-    Paths give ``"<parent folder>/<stem>"`` (the folder keeps ``cat/1.png`` and
-    ``dog/1.png`` apart, as in TU-Berlin's class-per-folder layout); arrays give the
-    first 16 hex digits of the sha256 of their shape, dtype and bytes.
+    Parameters
+    ----------
+    source : str, Path or array_like
+        A sketch file's path, or the sketch itself as an array.
+
+    Returns
+    -------
+    str
+        For a path, ``"<parent folder>/<stem>"`` (the folder keeps ``cat/1.png`` and
+        ``dog/1.png`` apart, as in TU-Berlin's class-per-folder layout), or the stem alone
+        when there is no folder; for an array, the first 16 hex digits of the sha256 of its
+        shape, dtype and bytes.
+
+    Examples
+    --------
+    >>> input_key("tu-berlin/cat/1.png"), input_key("house.png")
+    ('cat/1', 'house')
+    >>> input_key(np.zeros((2, 2), np.uint8)) == input_key(np.zeros((2, 2), np.uint8))
+    True
+    >>> input_key(np.zeros((2, 2), np.uint8)) == input_key(np.zeros((2, 2), np.float32))
+    False
     """
     if isinstance(source, str | Path):
         p = Path(source)

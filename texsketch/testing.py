@@ -31,12 +31,21 @@ compute the exact expected masks.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .errors import InputError
 
+if TYPE_CHECKING:  # onnx is the optional ``sam`` extra, imported when a model is built
+    import onnx
+
+__all__ = ["Shade", "Scene", "make_encoder", "make_decoder", "scene", "reference_logits",
+           "reference_mask", "PAPER", "INK"]
+
+#: SAM's pixel normalisation (RGB, 0–255 scale) as the tiny encoder applies it.
 MEAN0, STD0 = 123.675, 58.395
 MEAN = np.array([123.675, 116.28, 103.53], np.float32)
 STD = np.array([58.395, 57.12, 57.375], np.float32)
@@ -45,11 +54,30 @@ OPSET = 17
 
 @dataclass(frozen=True)
 class Shade:
-    """Decoder behaviour for one gray level."""
+    """Decoder behaviour for one gray level ``v`` of the scene (see the module docstring).
+
+    Parameters
+    ----------
+    iou1 : float
+        Predicted IoU of mask 1 (the pixels of gray ``v``).
+    amp1 : float
+        Logit of mask 1 inside (−10 outside); a small value makes the mask unstable.
+    range2 : (int, int), optional
+        The grays ``[lo, hi]`` of mask 2; default: ``v`` itself.
+    iou2 : float
+        Predicted IoU of mask 2.
+    iou3 : float
+        Predicted IoU of mask 3 (the complement of mask 1).
+
+    Examples
+    --------
+    >>> Shade(iou1=0.95, range2=(150, 210)).iou2
+    0.3
+    """
 
     iou1: float = 0.3
     amp1: float = 10.0
-    range2: tuple[int, int] | None = None  # default: the gray itself
+    range2: tuple[int, int] | None = None
     iou2: float = 0.3
     iou3: float = 0.3
 
@@ -57,29 +85,31 @@ class Shade:
 class _G:
     """Minimal graph builder."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         from onnx import helper, numpy_helper
 
         self.helper, self.numpy_helper = helper, numpy_helper
-        self.nodes, self.inits, self.n = [], [], 0
+        self.nodes: list[Any] = []
+        self.inits: list[Any] = []
+        self.n = 0
 
-    def const(self, value, dtype=np.float32):
+    def const(self, value: Any, dtype: type = np.float32) -> str:
         self.n += 1
         name = f"c{self.n}"
         self.inits.append(self.numpy_helper.from_array(np.asarray(value, dtype), name))
         return name
 
-    def op(self, op, *inputs, **attrs):
+    def op(self, op: str, *inputs: str, **attrs: Any) -> str:
         self.n += 1
         out = f"t{self.n}"
         self.nodes.append(self.helper.make_node(op, list(inputs), [out], **attrs))
         return out
 
-    def out(self, op, name, *inputs, **attrs):
+    def out(self, op: str, name: str, *inputs: str, **attrs: Any) -> str:
         self.nodes.append(self.helper.make_node(op, list(inputs), [name], **attrs))
         return name
 
-    def model(self, name, inputs, outputs):
+    def model(self, name: str, inputs: list[Any], outputs: list[Any]) -> onnx.ModelProto:
         import onnx
 
         h = self.helper
@@ -90,13 +120,13 @@ class _G:
         return m
 
 
-def _vi(name, shape):
+def _vi(name: str, shape: list[int | str]) -> Any:
     from onnx import TensorProto, helper
 
     return helper.make_tensor_value_info(name, TensorProto.FLOAT, shape)
 
 
-def _tp():
+def _tp() -> Any:
     from onnx import TensorProto
 
     return TensorProto
@@ -116,8 +146,40 @@ def make_encoder(
     output_name: str = "image_embeddings",
     input_name: str = "input_image",
     embed_hw: int = 64,
-):
-    """Tiny encoder: ``"nchw"`` ([1,3,1024,1024] normalised) or ``"hwc"`` ([H,W,3] 0–255)."""
+) -> onnx.ModelProto:
+    """A tiny stand-in for an exported SAM image encoder (see the module docstring).
+
+    Parameters
+    ----------
+    layout : {"nchw", "hwc"}
+        The input of samexporter's two exports: ``"nchw"`` ``[1,3,1024,1024]``, normalised
+        and padded, or ``"hwc"`` ``[H,W,3]`` on the 0–255 scale (preprocessing inside).
+    output_name : str
+        Name of the embedding output; another name makes a wrong model for error tests.
+    input_name : str
+        Name of the image input; likewise.
+    embed_hw : int
+        Side of the embedding (64 in SAM); other values divide 64 and make a wrong model.
+
+    Returns
+    -------
+    onnx.ModelProto
+        A checked model; ``.SerializeToString()`` gives the bytes of an ``.onnx`` file.
+
+    Raises
+    ------
+    InputError
+        An unknown ``layout``.
+
+    Examples
+    --------
+    >>> enc = make_encoder()
+    >>> [i.name for i in enc.graph.input], [o.name for o in enc.graph.output]
+    (['input_image'], ['image_embeddings'])
+    >>> dims = make_encoder("hwc").graph.input[0].type.tensor_type.shape.dim
+    >>> [d.dim_param or d.dim_value for d in dims]
+    ['image_height', 'image_width', 3]
+    """
     g = _G()
     if layout == "nchw":
         x = input_name
@@ -131,7 +193,7 @@ def make_encoder(
         pads = g.op("Concat", g.const([0, 0, 0, 0, 0, 0], np.int64), pad_hw, axis=0)
         x = g.op("Pad", u, pads)
     else:
-        raise ValueError(layout)
+        raise InputError(f"layout: unknown encoder layout {layout!r}; valid: nchw, hwc")
     emb = _embed_from_nchw(g, x, "emb_full")
     if embed_hw != 64:  # a wrong model for the error tests
         emb = g.op(
@@ -149,18 +211,50 @@ def make_decoder(
     drop_output: str | None = None,
     embed_hw: int = 64,
     single_mask: bool = False,
-):
-    """Tiny decoder with the official export's names; see the module docstring."""
+) -> onnx.ModelProto:
+    """A tiny stand-in for an exported SAM mask decoder, with the official export's names.
+
+    Parameters
+    ----------
+    shades : dict of int to Shade
+        How the decoder answers a prompt on each gray level (e.g. :attr:`Scene.shades`);
+        grays not listed get IoU 0.3 everywhere.
+    batched : bool
+        A dynamic batch axis of ``point_coords`` (many prompts per call) instead of the
+        official export's fixed batch of 1.
+    drop_input : str, optional
+        Leave this input out of the graph (a wrong model for the error tests).
+    drop_output : str, optional
+        Leave this output out of the graph (likewise).
+    embed_hw : int
+        Side of the expected embedding (64 in SAM; other values make a wrong model).
+    single_mask : bool
+        Return only mask 1 (an export without multimask output).
+
+    Returns
+    -------
+    onnx.ModelProto
+        A checked model; ``.SerializeToString()`` gives the bytes of an ``.onnx`` file.
+
+    Examples
+    --------
+    >>> dec = make_decoder(scene().shades)
+    >>> [i.name for i in dec.graph.input]  # doctest: +NORMALIZE_WHITESPACE
+    ['image_embeddings', 'point_coords', 'point_labels', 'mask_input', 'has_mask_input',
+     'orig_im_size']
+    >>> [o.name for o in make_decoder({}, drop_output="masks").graph.output]
+    ['iou_predictions', 'low_res_masks']
+    """
     iou1 = np.full(256, 0.3, np.float32)
     iou2 = np.full(256, 0.3, np.float32)
     iou3 = np.full(256, 0.3, np.float32)
     amp = np.full(256, 10.0, np.float32)
     lo2 = np.arange(256, dtype=np.float32)
     hi2 = np.arange(256, dtype=np.float32)
-    for v, s in shades.items():
-        iou1[v], iou2[v], iou3[v], amp[v] = s.iou1, s.iou2, s.iou3, s.amp1
+    for level, s in shades.items():
+        iou1[level], iou2[level], iou3[level], amp[level] = s.iou1, s.iou2, s.iou3, s.amp1
         if s.range2 is not None:
-            lo2[v], hi2[v] = s.range2
+            lo2[level], hi2[level] = s.range2
     g = _G()
     B = "B" if batched else 1
     emb = "image_embeddings"
@@ -181,13 +275,13 @@ def make_decoder(
     v = g.op("Gather", g.op("Reshape", gray, g.const([-1], np.int64)), idx)  # [B]
     vi = g.op("Cast", g.op("Clip", g.op("Round", v), g.const(0.0), g.const(255.0)), to=_tp().INT64)
 
-    def table(values):
+    def table(values: np.ndarray) -> str:
         return g.op("Gather", g.const(values), vi)  # [B]
 
-    def b111(t):
+    def b111(t: str) -> str:
         return g.op("Reshape", t, g.const([-1, 1, 1, 1], np.int64))
 
-    def opened(m):
+    def opened(m: str) -> str:
         # 3×3 opening of a boolean cell mask: removes one-cell slivers (the blends along
         # strokes of a resized image), keeps the 4-aligned shapes of the scene unchanged
         f = g.op("Cast", m, to=_tp().FLOAT)
@@ -233,7 +327,7 @@ def make_decoder(
     )
     m0 = g.op("Add", m0, extra)
 
-    def col(t):
+    def col(t: str) -> str:
         return g.op("Unsqueeze", t, g.const([1], np.int64))
 
     ious = [
@@ -242,7 +336,6 @@ def make_decoder(
         col(table(iou2)),
         col(table(iou3)),
     ]
-    outputs = []
     if single_mask:
         g.out("Identity", "low_res_masks", m1)
         g.out("Identity", "iou_predictions", ious[1])
@@ -297,20 +390,36 @@ PAPER, INK = 255, 0
 
 @dataclass(frozen=True)
 class Scene:
-    """A test picture and the gray-level table its decoder answers from."""
+    """A test picture and the gray-level table its decoder answers from.
 
-    image: np.ndarray  # (H, W) float32 in [0, 1]
-    gray: np.ndarray  # (H, W) uint8
-    shades: dict
+    Parameters
+    ----------
+    image : (H, W) ndarray of float32
+        The picture in [0, 1], the input of the segmenter.
+    gray : (H, W) ndarray of uint8
+        The same picture on the 0–255 scale.
+    shades : dict of int to Shade
+        The decoder's behaviour per gray level (for :func:`make_decoder`).
+
+    Examples
+    --------
+    >>> sc = scene()
+    >>> sc.image.shape, int(sc.gray[100, 100]), sc.shades[200].iou1
+    ((768, 1024), 200, 0.95)
+    """
+
+    image: np.ndarray
+    gray: np.ndarray
+    shades: dict[int, Shade]
 
 
-def _rect(a, y0, y1, x0, x1, v, outline=4):
+def _rect(a: np.ndarray, y0: int, y1: int, x0: int, x1: int, v: int, outline: int = 4) -> None:
     a[y0 - outline : y1 + outline, x0 - outline : x1 + outline] = INK
     a[y0:y1, x0:x1] = v
 
 
 def scene(*, holes_and_islands: bool = False) -> Scene:
-    """1024 × 768 drawing, all edges on multiples of 4.
+    """The test picture: a 1024 × 768 drawing, all edges on multiples of 4.
 
     ====  ===============================  ==========================================
     gray  where                            decoder
@@ -327,6 +436,22 @@ def scene(*, holes_and_islands: bool = False) -> Scene:
     With ``holes_and_islands``: F (gray 180, y 560–704, x 416–608, IoU 0.94) with an 8×8 hole
     of gray 120, and G (gray 60, IoU 0.94): a 48×48 block at y 24–72, x 640–688 plus an 8×8
     island at y 732–740, x 40–48.
+
+    Parameters
+    ----------
+    holes_and_islands : bool
+        Add F and G, for ``min_mask_region_area``.
+
+    Returns
+    -------
+    Scene
+        The picture and its decoder table.
+
+    Examples
+    --------
+    >>> sc = scene(holes_and_islands=True)
+    >>> sorted(sc.shades), int(sc.gray[620, 500])
+    ([0, 40, 60, 80, 100, 160, 180, 200, 255], 120)
     """
     a = np.full((768, 1024), PAPER, np.uint8)
     _rect(a, 96, 480, 96, 608, 200)
@@ -371,7 +496,37 @@ def _interp_matrix(n_in: int, n_out: int) -> np.ndarray:
 
 
 def reference_logits(cells: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """SAM's post-processing of (256, 256) logits for an image of ``shape`` (longest = 1024)."""
+    """SAM's post-processing of (256, 256) logits for an image of ``shape`` (longest = 1024).
+
+    Bilinear upscaling to 1024² with half-pixel centres and edge clamping (PyTorch's
+    ``F.interpolate(..., align_corners=False)``), then the crop to ``shape``.
+
+    Parameters
+    ----------
+    cells : (256, 256) ndarray
+        Low-resolution mask logits.
+    shape : (int, int)
+        ``(h, w)`` of the image, its longer side 1024.
+
+    Returns
+    -------
+    (h, w) ndarray of float64
+        The logits at full resolution.
+
+    Raises
+    ------
+    InputError
+        The longer side of ``shape`` is not 1024.
+
+    Examples
+    --------
+    A step between cells 127 and 128 becomes a ramp across pixels 510–513:
+
+    >>> cells = np.zeros((256, 256)); cells[:, 128:] = 8.0
+    >>> up = reference_logits(cells, (768, 1024))
+    >>> up.shape, up[0, 508:516].tolist()
+    ((768, 1024), [0.0, 0.0, 1.0, 3.0, 5.0, 7.0, 8.0, 8.0])
+    """
     h, w = shape
     if max(h, w) != 1024:
         raise InputError(f"shape: the longer side must be 1024 (SAM's input), got {shape}")
@@ -379,9 +534,33 @@ def reference_logits(cells: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return up[:h, :w]
 
 
-def reference_mask(scene_gray: np.ndarray, grays, inside: float = 10.0) -> np.ndarray:
-    """Expected mask of the pixels whose gray is in ``grays`` (a 1024-long scene whose
-    regions are all at least 3 cells = 12 px wide).
+def reference_mask(scene_gray: np.ndarray, grays: Iterable[int],
+                   inside: float = 10.0) -> np.ndarray:
+    """The mask SAM's post-processing gives for the pixels whose gray is in ``grays``.
+
+    Parameters
+    ----------
+    scene_gray : (h, w) ndarray of uint8
+        A 4-aligned scene (:attr:`Scene.gray`), its longer side 1024, whose regions are
+        all at least 3 cells = 12 px wide.
+    grays : iterable of int
+        The gray levels inside the mask.
+    inside : float
+        The logit inside (−10 outside), as the decoder's ``amp1``.
+
+    Returns
+    -------
+    (h, w) ndarray of bool
+        Where the upscaled logits (:func:`reference_logits`) are positive.
+
+    Examples
+    --------
+    >>> sc = scene()
+    >>> m = reference_mask(sc.gray, [160])  # B: y 192–320, x 192–384
+    >>> bool(m[250, 300]), bool(m[100, 100])
+    (True, False)
+    >>> int(m.sum()), 128 * 192  # the bilinear upscaling rounds off the 4 corner pixels
+    (24572, 24576)
     """
     h, w = scene_gray.shape
     frame = np.full((1024, 1024), -1, np.int16)

@@ -8,11 +8,13 @@ back end → area and image-border filters → smoothing → :class:`Regions`.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from .._checks import check_choice, check_options, keyword_names
-from ..io import load_sketch
+from ..io import SketchSource, load_sketch
 from ..masks import smooth_labels
 from ..memory import check_memory
 from ._lineart import candidate_labels as _lineart_candidates
@@ -40,22 +42,22 @@ __all__ = [
 
 #: Back ends: name -> the function returning a candidate label map. The SAM back end
 #: imports onnxruntime only when it loads a model.
-METHODS = {
+METHODS: dict[str, Callable[..., np.ndarray]] = {
     "lineart": _lineart_candidates,
     "sam": _sam_candidates,
 }
 
 
 def segment(
-    sketch,
+    sketch: SketchSource,
     *,
     method: str = "lineart",
     min_area: int = _D.min_area,
     drop_border: bool = _D.drop_border,
     smooth_sigma: float = _D.smooth_sigma,
     margin: int = _D.margin,
-    preprocess_options: dict | None = None,
-    **options,
+    preprocess_options: dict[str, Any] | None = None,
+    **options: Any,
 ) -> Regions:
     """Partition a sketch into closed regions (§3.1).
 
@@ -88,6 +90,40 @@ def segment(
     -------
     Regions
         Possibly empty (with a :class:`UserWarning`) when the sketch has no closed region.
+
+    Raises
+    ------
+    InputError
+        An unknown method or option, a setting out of range, an unreadable sketch, or an
+        image too large for the memory budget; before any work is done.
+
+    See Also
+    --------
+    preprocess : The first step.
+    finalize_labels : The area and border filters and the smoothing.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.1 "Sketch Segmentation": preprocessing, SAM's automatic mask
+       generation, candidate masks filtered by pixel area and image-border adjacency, then
+       smoothed.
+
+    Examples
+    --------
+    A 48-pixel sketch of a ring: the inside is a region, the page around it touches the
+    border and is dropped.
+
+    >>> yy, xx = np.mgrid[:48, :48]
+    >>> ring = np.where(np.abs(np.hypot(yy - 24, xx - 24) - 14) < 1.5, 0.0, 1.0)
+    >>> regions = segment(ring)
+    >>> [(r.id, r.area, r.touches_border) for r in regions]
+    [(1, 611, False)]
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     len(segment(ring, min_area=1000))
+    0
+    >>> str(caught[0].message)
+    'segment: the sketch has no closed region'
     """
     check_choice(method, "method", METHODS, "segmenter")
     cfg = SegmentSettings(min_area=min_area, drop_border=drop_border,

@@ -163,13 +163,14 @@ def _merge_constrictions(
     np.maximum.at(width, labels.ravel(), dt.ravel())
     width *= 2.0
     for _ in range(rounds):
-        pairs, where = [], []
+        pair_parts, where_parts = [], []
         for a, b in ((labels[:, :-1], labels[:, 1:]), (labels[:-1, :], labels[1:, :])):
             sel = (a > 0) & (b > 0) & (a != b)
-            pairs.append(np.stack([np.minimum(a[sel], b[sel]), np.maximum(a[sel], b[sel])], 1))
+            pair_parts.append(
+                np.stack([np.minimum(a[sel], b[sel]), np.maximum(a[sel], b[sel])], 1))
             ys, xs = np.nonzero(sel)
-            where.append(ys * w + xs)
-        pairs, where = np.concatenate(pairs), np.concatenate(where)
+            where_parts.append(ys * w + xs)
+        pairs, where = np.concatenate(pair_parts), np.concatenate(where_parts)
         if not len(pairs):
             break
         codes = pairs[:, 0].astype(np.int64) * n + pairs[:, 1]
@@ -179,7 +180,7 @@ def _merge_constrictions(
         narrow = np.where(width[uniq[:, 0]] <= width[uniq[:, 1]], uniq[:, 0], uniq[:, 1])
         wide = np.where(narrow == uniq[:, 0], uniq[:, 1], uniq[:, 0])
         need = np.minimum(contact_ratio * width[narrow], open_width)
-        best = {}  # narrow label -> (contact, wide label)
+        best: dict[int, tuple[int, int]] = {}  # narrow label -> (contact, wide label)
         cand = np.nonzero(counts >= need)[0]
         if cand.size:
             # the longest connected stretch of each candidate interface (several gaps do

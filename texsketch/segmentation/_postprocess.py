@@ -42,6 +42,23 @@ def finalize_labels(
     -------
     (H, W) ndarray of int32
         Consecutive labels 1..N in order of first appearance in raster order.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.1 "Sketch Segmentation": "The resulting candidate masks are
+       filtered based on their pixel area and image-border adjacency, and are subsequently
+       smoothed to remove aliasing artifacts."
+
+    Examples
+    --------
+    The page (label 5, on the border) and a 2-pixel speck (label 9) go, the square stays
+    and becomes label 1:
+
+    >>> lab = np.full((8, 8), 5, np.int32); lab[2:6, 2:6] = 3; lab[0, 7] = lab[7, 7] = 9
+    >>> lab[1, 1:3] = 9
+    >>> out = finalize_labels(lab, min_area=4, smooth_sigma=0)
+    >>> np.unique(out).tolist(), int((out == 1).sum())
+    ([0, 1], 16)
     """
     cfg = SegmentSettings(min_area=min_area, drop_border=drop_border, smooth_sigma=smooth_sigma)
     min_area = cfg.min_area

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._settings import PreprocessSettings
 
@@ -18,15 +19,33 @@ __all__ = ["preprocess", "normalize_contrast"]
 
 
 def normalize_contrast(
-    sketch,
+    sketch: ArrayLike,
     *,
     low_percentile: float = _D.low_percentile,
     high_percentile: float = _D.high_percentile,
-):
+) -> np.ndarray:
     """Linear contrast stretch: the ``low_percentile`` gray maps to 0, ``high_percentile`` to 1.
 
-    A sketch whose percentiles coincide (a blank page) is returned unchanged.
+    Parameters
+    ----------
+    sketch : (H, W) array_like
+        Grayscale sketch in [0, 1], 1 = paper white.
+    low_percentile, high_percentile : float
+        The percentiles (of every other pixel in each direction, for sketches of 4096
+        pixels or more) mapped to 0 and 1.
 
+    Returns
+    -------
+    (H, W) ndarray of float32
+        The stretched sketch, clipped to [0, 1]; a sketch whose percentiles coincide (a
+        blank page) is returned unchanged (as a copy).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.1 "Sketch Segmentation": contrast normalization.
+
+    Examples
+    --------
     >>> s = np.array([[0.2, 0.2, 0.8, 0.8]], np.float32)
     >>> normalize_contrast(s, low_percentile=0, high_percentile=100).tolist()
     [[0.0, 0.0, 1.0, 1.0]]
@@ -43,7 +62,7 @@ def normalize_contrast(
 
 
 def preprocess(
-    sketch,
+    sketch: ArrayLike,
     *,
     low_percentile: float = _D.low_percentile,
     high_percentile: float = _D.high_percentile,
@@ -72,6 +91,26 @@ def preprocess(
     -------
     (H, W) ndarray of float32
         In [0, 1]; a new array.
+
+    Raises
+    ------
+    InputError
+        A setting out of range, or ``low_percentile >= high_percentile``.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.1 "Sketch Segmentation": "contrast normalization and bilateral
+       filtering [...] suppresses high-frequency noise and scanning artifacts without
+       degrading anti-aliased contours".
+
+    Examples
+    --------
+    A faint, gray sketch gets black ink and white paper:
+
+    >>> faint = np.full((32, 32), 0.8, np.float32); faint[10:22, 15:17] = 0.5
+    >>> out = preprocess(faint)
+    >>> out.dtype, round(float(out[16, 15]), 3), float(out[0, 0])
+    (dtype('float32'), 0.0, 1.0)
     """
     cfg = PreprocessSettings(low_percentile=low_percentile, high_percentile=high_percentile,
                              bilateral_diameter=bilateral_diameter, sigma_color=sigma_color,

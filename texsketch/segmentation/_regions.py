@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import ndimage as ndi
 
 from ..errors import InputError
@@ -17,7 +20,9 @@ __all__ = ["Region", "Regions"]
 class Region:
     """Metadata of one region of a :class:`Regions` partition.
 
-    Attributes
+    Built by :meth:`Regions.from_labels`; iterate a :class:`Regions` to get them.
+
+    Parameters
     ----------
     id : int
         Label value in :attr:`Regions.labels` (≥ 1).
@@ -29,6 +34,15 @@ class Region:
         Whether any pixel lies on the image border.
     centroid : tuple of float
         ``(y, x)`` mean pixel position.
+
+    Examples
+    --------
+    >>> lab = np.zeros((4, 6), np.int32); lab[1:3, 2:5] = 7
+    >>> r = Regions.from_labels(lab)[7]
+    >>> r.area, r.bbox, r.touches_border, r.centroid
+    (6, (1, 2, 3, 5), False, (1.5, 3.0))
+    >>> lab[r.slices].tolist()
+    [[7, 7, 7], [7, 7, 7]]
     """
 
     id: int
@@ -48,28 +62,72 @@ class Region:
 class Regions:
     """A partition of the sketch into regions (§3.1).
 
+    Use :meth:`from_labels` to build one; the metadata is derived from the labels. A
+    ``Regions`` is a read-only sequence of :class:`Region` records (``len``, iteration in
+    label order, ``regions[region_id]``).
+
     Parameters
     ----------
     labels : (H, W) ndarray of int32
         0 = no region (background, or line pixels not assigned to a region);
-        ``k ≥ 1`` = region ``k``. Labels need not be consecutive.
+        ``k ≥ 1`` = region ``k``. Labels need not be consecutive. Read-only.
+    regions : tuple of Region
+        The metadata of every label present, in ascending id order.
     method : str
         The segmentation back end that produced it.
+    params : dict
+        The settings it was produced with (for provenance; not compared by ``==``).
 
-    Use :meth:`from_labels` to build one; the metadata is derived from the labels.
+    See Also
+    --------
+    texsketch.segment : Builds one from a sketch.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.1 "Sketch Segmentation": the closed region proposals R_1 … R_N.
+
+    Examples
+    --------
+    >>> lab = np.array([[1, 1, 0], [0, 2, 2]], np.int32)
+    >>> regions = Regions.from_labels(lab, method="lineart")
+    >>> len(regions), regions.ids, regions.shape, regions.method
+    (2, [1, 2], (2, 3), 'lineart')
+    >>> regions.foreground.astype(int).tolist()
+    [[1, 1, 0], [0, 1, 1]]
     """
 
     labels: np.ndarray
     regions: tuple[Region, ...]
     method: str = "unknown"
-    params: dict = field(default_factory=dict, compare=False, repr=False)
+    params: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     # construction ---------------------------------------------------------------------
     @classmethod
-    def from_labels(cls, labels, *, method: str = "unknown", params: dict | None = None) -> Regions:
+    def from_labels(cls, labels: ArrayLike, *, method: str = "unknown",
+                    params: dict[str, Any] | None = None) -> Regions:
         """Build a partition from a label map, computing every region's metadata.
 
-        >>> import numpy as np
+        Parameters
+        ----------
+        labels : (H, W) array_like of int
+            Non-negative labels, 0 = no region; copied (as int32, read-only).
+        method : str
+            The back end that produced them, for provenance.
+        params : dict, optional
+            The settings they were produced with, for provenance (copied).
+
+        Returns
+        -------
+        Regions
+            One :class:`Region` per label present.
+
+        Raises
+        ------
+        InputError
+            Not a 2-D integer map, or negative labels.
+
+        Examples
+        --------
         >>> lab = np.zeros((4, 5), np.int32); lab[1:3, 1:3] = 1; lab[:, 4] = 2
         >>> r = Regions.from_labels(lab)
         >>> [(x.id, x.area, x.bbox, x.touches_border) for x in r]
@@ -108,7 +166,7 @@ class Regions:
     def __len__(self) -> int:
         return len(self.regions)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Region]:
         return iter(self.regions)
 
     def __getitem__(self, region_id: int) -> Region:
@@ -119,7 +177,9 @@ class Regions:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.labels.shape
+        """``(H, W)`` of the label map."""
+        h, w = self.labels.shape
+        return h, w
 
     @property
     def ids(self) -> list[int]:
@@ -127,7 +187,23 @@ class Regions:
         return [r.id for r in self.regions]
 
     def mask(self, region_id: int) -> np.ndarray:
-        """Boolean ``(H, W)`` mask of one region."""
+        """Boolean ``(H, W)`` mask of one region.
+
+        Parameters
+        ----------
+        region_id : int
+            One of :attr:`ids`.
+
+        Returns
+        -------
+        (H, W) ndarray of bool
+            ``labels == region_id``.
+
+        Raises
+        ------
+        KeyError
+            ``region_id`` is not a region of the partition.
+        """
         self[region_id]
         return self.labels == region_id
 
@@ -145,12 +221,25 @@ class Regions:
         so regions separated by an unassigned line of width < ``gap`` count as
         neighbours.
 
+        Parameters
+        ----------
+        connectivity : {1, 2}
+            2: Chebyshev distance (8-neighbourhood), 1: city-block (4-neighbourhood).
+        gap : int
+            Largest distance, in pixels (≥ 1), between pixels of adjacent regions.
+
         Returns
         -------
-        dict
+        dict of int to set of int
             ``{region_id: set of neighbouring ids}`` for every region.
 
-        >>> import numpy as np
+        Raises
+        ------
+        InputError
+            ``gap < 1`` or ``connectivity`` not 1 or 2.
+
+        Examples
+        --------
         >>> lab = np.array([[1, 1, 0, 2], [1, 1, 0, 2], [3, 3, 3, 3]], np.int32)
         >>> g = Regions.from_labels(lab).adjacency(gap=2)
         >>> sorted(g[1]), sorted(g[2]), sorted(g[3])
@@ -204,6 +293,18 @@ class Regions:
             of §3.3 for each region). ``"outer"``: pixels outside a region next to it.
             ``"thick"``: both.
 
+        Returns
+        -------
+        (H, W) ndarray of bool
+            The boundary pixels.
+
+        Raises
+        ------
+        InputError
+            An unknown ``mode``.
+
+        Examples
+        --------
         >>> lab = np.zeros((3, 4), np.int32); lab[:, 2:] = 1
         >>> Regions.from_labels(lab).boundaries().astype(int).tolist()
         [[0, 0, 1, 1], [0, 0, 1, 1], [0, 0, 1, 1]]

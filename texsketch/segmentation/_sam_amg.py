@@ -334,7 +334,7 @@ class SamMasks:
     masks: tuple[SamMask, ...]
     image_shape: tuple[int, int]
     config: SamConfig
-    stats: dict
+    stats: dict[str, float]
 
     def __len__(self) -> int:
         return len(self.masks)
@@ -404,7 +404,7 @@ def _morph(rec: SamMask, close_r: int, open_r: int) -> SamMask | None:
     """
     y0, x0, y1, x1 = rec.bbox
     ih, iw = rec.image_shape
-    m = rec.cropped.view(np.uint8)
+    m: np.ndarray = rec.cropped.view(np.uint8)
     for op, r, margin in (
         (cv2.MORPH_CLOSE, close_r, 2 * close_r + 1),
         (cv2.MORPH_OPEN, open_r, open_r + 1),
@@ -582,7 +582,8 @@ def _near_crop_edge(box, crop, image_wh, atol: float = 20.0) -> bool:
 def _postprocess_small_regions(masks: list[SamMask], min_area: int, nms_thresh: float):
     if not masks:
         return masks
-    new, scores, boxes = [], [], []
+    new: list[SamMask | None] = []
+    scores, boxes = [], []
     for m in masks:
         seg = m.segmentation
         seg, c1 = remove_small_regions(seg, min_area, "holes")
@@ -606,7 +607,7 @@ def _postprocess_small_regions(masks: list[SamMask], min_area: int, nms_thresh: 
         new.append(m)
         boxes.append(m._xyxy)
     keep = box_nms(np.array(boxes, np.float64), np.array(scores), nms_thresh)
-    return [new[i] for i in keep if new[i] is not None]
+    return [kept for i in keep if (kept := new[i]) is not None]
 
 
 def generate_masks(image: np.ndarray, models: SamModels, config: SamConfig | None = None):
@@ -634,7 +635,8 @@ def generate_masks(image: np.ndarray, models: SamModels, config: SamConfig | Non
     t0 = time.perf_counter()
     e0, d0 = models.encoder_seconds, models.decoder_seconds
     ec0, dc0 = models.encoder_calls, models.decoder_calls
-    stats = dict.fromkeys(("predicted", "after_iou", "after_stability", "after_crop_edge"), 0)
+    stats: dict[str, float] = dict.fromkeys(
+        ("predicted", "after_iou", "after_stability", "after_crop_edge"), 0)
     grids = cfg.grids()
     crops, layers = crop_boxes(shape, cfg.crop_n_layers, cfg.crop_overlap_ratio)
     stats["points"] = int(sum(len(grids[i]) for i in layers))

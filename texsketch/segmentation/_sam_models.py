@@ -26,6 +26,7 @@ import os
 import threading
 import time
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 from PIL import Image
@@ -128,12 +129,12 @@ def encoder_input(image: np.ndarray, layout: str = "nchw") -> np.ndarray:
     nh, nw = resized_shape(h, w)
     if (nh, nw) != (h, w):
         rgb = np.asarray(Image.fromarray(rgb).resize((nw, nh), resample=Image.Resampling.BILINEAR))
-    x = rgb.astype(np.float32)
+    x: np.ndarray = rgb.astype(np.float32)
     if layout == "hwc":
         return x
     if layout != "nchw":
         raise InputError(f"layout: unknown encoder layout {layout!r}; valid: nchw, hwc")
-    x = (x - np.float32(PIXEL_MEAN)) / np.float32(PIXEL_STD)
+    x = (x - np.asarray(PIXEL_MEAN, np.float32)) / np.asarray(PIXEL_STD, np.float32)
     out = np.zeros((1, 3, IMG_SIZE, IMG_SIZE), np.float32)
     out[0, :, :nh, :nw] = x.transpose(2, 0, 1)
     return out
@@ -251,6 +252,19 @@ def _make_session(ort, model, what, source, threads):
         raise InputError(f"{what}: onnxruntime cannot load {source}: {msg}") from None
 
 
+class OrtSession(Protocol):
+    """What is used of an ``onnxruntime.InferenceSession`` (onnxruntime is optional)."""
+
+    def get_inputs(self) -> list[Any]:
+        """The graph's inputs (``.name``, ``.shape``, ``.type``)."""
+
+    def get_outputs(self) -> list[Any]:
+        """The graph's outputs."""
+
+    def run(self, output_names: list[str], input_feed: dict[str, np.ndarray]) -> list[Any]:
+        """The named outputs for one feed of inputs."""
+
+
 @dataclass
 class SamModels:
     """A validated SAM encoder/decoder pair and counters of their use.
@@ -260,8 +274,8 @@ class SamModels:
     :meth:`reset_counters`), so the generator's own time is the total minus inference.
     """
 
-    encoder: object
-    decoder: object
+    encoder: OrtSession
+    decoder: OrtSession
     encoder_layout: str
     decoder_batched: bool
     encoder_source: str = ""
