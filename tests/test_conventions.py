@@ -45,14 +45,6 @@ OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "ma
 PENDING_IMPORTS = {
     # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
 
-    # color
-    "texsketch/color/_contrast.py",
-    "texsketch/color/_convert.py",
-    "texsketch/color/_heuristic.py",
-    "texsketch/color/_image.py",
-    "texsketch/color/_user.py",
-    "texsketch/color/_vlm.py",
-
     # geometry, stylization, compositing, styles, render
     "texsketch/geometry/_boundary.py",
     "texsketch/geometry/_nearest.py",
@@ -94,26 +86,11 @@ PENDING_IMPORTS = {
     "texsketch/dataset/_manifest.py",
     "texsketch/dataset/_task.py",
 
-    # study
-    "study/analysis.py",
-    "study/cli.py",
-    "study/collect.py",
-    "study/report.py",
-    "study/simulate.py",
 }
 
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).
 PENDING_DOCS = {
     # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
-
-    # color
-    "texsketch/color/_api.py",
-    "texsketch/color/_convert.py",
-    "texsketch/color/_hint.py",
-    "texsketch/color/_lexicon.py",
-    "texsketch/color/_plan.py",
-    "texsketch/color/_settings.py",
-    "texsketch/color/_table.py",
 
     # geometry, stylization, compositing, styles, render
     "texsketch/compositing.py",
