@@ -62,7 +62,7 @@ EPILOG = """examples:
 
 def _option_flags(parser: argparse.ArgumentParser) -> dict[str, str]:
     """``dest -> --flag`` of a parser's options (the long spelling when there is one)."""
-    flags = {}
+    flags: dict[str, str] = {}
     for action in parser._actions:  # argparse has no public listing of its actions
         if action.option_strings and action.dest not in ("help", argparse.SUPPRESS):
             longest = max(action.option_strings, key=len)

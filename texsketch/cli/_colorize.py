@@ -6,15 +6,17 @@ import argparse
 import json
 from pathlib import Path
 
+from ..dataset._options import check_run_options
 from ..io import load_sketch, save_image, save_labels, write_text
-from ..pipeline import colorize
+from ..pipeline import RENDERERS, colorize
+from ..render import blender_command
 from ..seeds import input_key
 from ..styles import load_style
 from . import COMMANDS
 from ._colors import add_color_options, plan_kwargs
-from ._common import for_each_input, user_options
+from ._common import default_help, for_each_input, library_default, user_options
 from ._describe import FIELD_PNGS
-from ._segment import SEGMENT_OPTIONS, add_segment_options
+from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS
 
@@ -29,11 +31,14 @@ def register(sub) -> None:
     )
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="sketch files or folders")
     p.add_argument("-o", "--out", required=True, help="output folder")
-    p.add_argument("--style", default=S, help="preset name or .toml file (default: base)")
-    p.add_argument("--seed", type=int, default=S, help="random seed (default: 0)")
-    p.add_argument("--renderer", choices=("numpy", "blender"), default=S,
-                   help="stylization back end: the NumPy mirror (default) or the OSL shader "
-                   "rendered by Blender (make blender, or TEXSKETCH_BLENDER=executable)")
+    p.add_argument("--style", default=S, help=default_help(
+        "preset name or .toml file", library_default(colorize, "style")))
+    p.add_argument("--seed", type=int, default=S,
+                   help=default_help("random seed", library_default(colorize, "seed")))
+    p.add_argument("--renderer", choices=RENDERERS, default=S, help=default_help(
+        "stylization back end: numpy, the NumPy mirror, or blender, the OSL shader "
+        "rendered by Blender (make blender, or TEXSKETCH_BLENDER=executable)",
+        library_default(colorize, "renderer")))
     p.add_argument("--save-intermediates", action="store_true",
                    help="also write labels, flat colours, fields and a JSON record")
     add_color_options(p)
@@ -60,14 +65,20 @@ def run(args: argparse.Namespace) -> int:
     colors = plan_kwargs(args)
     colors.pop("seed", None)  # colorize derives the colour seed from --seed
     opts["colors"] = colors
-    seg = user_options(args, SEGMENT_OPTIONS)
+    seg, load = checked_segment_options(args)
     if "method" in seg:
         opts["segmenter"] = seg.pop("method")
     opts.update(seg)
-    load = user_options(args, ("max_side",))
     out = Path(args.out)
-    if "style" in opts:  # a bad style file is one error for the run, naming the file
-        opts["style"] = load_style(opts["style"])
+    # every setting is checked once for the run, naming the option or the style file
+    style = load_style(opts.get("style", library_default(colorize, "style")))
+    if "style" in opts:
+        opts["style"] = style
+    check_run_options(segmenter=opts.get("segmenter", library_default(colorize, "segmenter")),
+                      colors=colors, styles=[style],
+                      seed=opts.get("seed", library_default(colorize, "seed")), overrides=seg)
+    if opts.get("renderer") == "blender":
+        blender_command()  # no Blender: one line saying how to get it
 
     def work(path, name):
         # the input's seed and name hint come from its path, also when it is loaded here

@@ -12,6 +12,7 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from ..color import (
+    AUTO,
     METHOD_OPTIONS,
     note_category_hint,
     parse_colors_option,
@@ -19,13 +20,17 @@ from ..color import (
     resolve_category,
 )
 from ..color._table import format_plan
+from ..color._vlm import _default_cache_dir
+from ..dataset._options import check_plan_options
 from ..errors import InputError
 from ..io import load_sketch, output_set, protect, save_image, write_text
+from ..pipeline import colorize
 from ..seeds import input_key
 from ..segmentation import Regions, segment
+from ..settings import HeuristicSettings, VlmSettings
 from . import COMMANDS
-from ._common import user_options
-from ._segment import SEGMENT_OPTIONS, add_segment_options
+from ._common import default_help, library_default, user_options
+from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS
 
@@ -38,30 +43,34 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
     """Color-planning options shared by the commands that plan colors (§3.2)."""
     g = p.add_argument_group("colors (§3.2)")
     g.add_argument(
-        "--colors", default="heuristic", metavar="SPEC",
-        help="heuristic (default) | vlm | palette:FILE | reference:IMAGE | user:FILE | "
-        "scribble:IMAGE",
+        "--colors", default=library_default(colorize, "colors"), metavar="SPEC",
+        help=default_help("heuristic | vlm | palette:FILE | reference:IMAGE | user:FILE | "
+                          "scribble:IMAGE", library_default(colorize, "colors")),
     )
     g.add_argument("--category", default=S, metavar="NAME",
-                   help="class name hint for the largest region, e.g. banana (heuristic); "
-                   "default auto: a color word of the file name or its folder "
-                   "(strawberry_simple.png -> strawberry), none if no word is a color")
+                   help=default_help("class name hint for the largest region, e.g. banana "
+                                     f"(heuristic); {AUTO}: a color word of the file name or "
+                                     "its folder (strawberry_simple.png -> strawberry), none "
+                                     "if no word is a color", AUTO))
     g.add_argument("--scheme", default=S, metavar="NAME",
                    help="force a palette (heuristic): analogous, complementary, "
                    "split-complementary, triadic, tetradic, curated or curated:NAME")
     g.add_argument("--contrast", type=float, default=S, metavar="DE00",
-                   help="minimum CIEDE2000 between adjacent regions (default 20)")
+                   help=HeuristicSettings.help("contrast",
+                                               "minimum CIEDE2000 between adjacent regions"))
     g.add_argument("--vlm-url", dest="base_url", default=S, metavar="URL",
-                   help="OpenAI-compatible endpoint (default $TEXSKETCH_VLM_BASE_URL)")
+                   help="OpenAI-compatible endpoint (default: $TEXSKETCH_VLM_BASE_URL)")
     g.add_argument("--vlm-model", dest="model", default=S, metavar="NAME",
-                   help="model name (default $TEXSKETCH_VLM_MODEL)")
+                   help="model name (default: $TEXSKETCH_VLM_MODEL)")
     g.add_argument("--vlm-timeout", dest="timeout", type=float, default=S, metavar="SEC",
-                   help="seconds per VLM request (default 60)")
+                   help=VlmSettings.help("timeout", "seconds per VLM request"))
     g.add_argument("--vlm-run-timeout", dest="run_timeout", type=float, default=S,
-                   metavar="SEC", help="seconds for all VLM calls of one sketch; the regions "
-                   "left then take offline colors (default 1800)")
+                   metavar="SEC", help=VlmSettings.help(
+                       "run_timeout", "seconds for all VLM calls of one sketch; the regions "
+                       "left then take offline colors"))
     g.add_argument("--vlm-cache", dest="cache_dir", default=S, metavar="DIR",
-                   help="VLM answer cache (default ~/.cache/texsketch/vlm)")
+                   help=default_help("VLM answer cache ($TEXSKETCH_CACHE_DIR/vlm when set)",
+                                     _default_cache_dir()))
 
 
 def plan_kwargs(args: argparse.Namespace) -> dict:
@@ -80,6 +89,7 @@ def plan_kwargs(args: argparse.Namespace) -> dict:
         kw[name] = value
     if "seed" in args:
         kw["seed"] = args.seed
+    check_plan_options(kw)  # once for the run, not once per input
     return kw
 
 
@@ -99,7 +109,8 @@ def register(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("input", metavar="INPUT", help="sketch image")
-    p.add_argument("--seed", type=int, default=S, help="random seed (default 0)")
+    p.add_argument("--seed", type=int, default=S,
+                   help=default_help("random seed", library_default(plan_colors, "seed")))
     p.add_argument("--labels", default=None, metavar="FILE",
                    help="use this label map (texsketch segment's NAME_labels.png, or .npy) "
                    "instead of segmenting")
@@ -146,10 +157,11 @@ def _use_swatch(mode: str, stream) -> bool:
 
 def run(args: argparse.Namespace) -> int:
     kw = plan_kwargs(args)
+    seg_opts, load_opts = checked_segment_options(args)
     for flag, target in (("--json", args.json_out), ("--flat", args.flat)):
         if target and target != "-" and (target.endswith(("/", os.sep)) or Path(target).is_dir()):
             raise InputError(f"{flag} {target}: is a folder; expected a file name")
-    sketch = load_sketch(args.input, **user_options(args, ("max_side",)))
+    sketch = load_sketch(args.input, **load_opts)
     if args.labels:
         labels = _load_labels(args.labels)
         if labels.shape != sketch.shape:
@@ -158,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
             )
         regions = Regions.from_labels(labels, method="file")
     else:
-        regions = segment(sketch, **user_options(args, SEGMENT_OPTIONS))
+        regions = segment(sketch, **seg_opts)
     if len(regions) == 0:
         print(f"texsketch colors: {args.input}: no closed region", file=sys.stderr)
         return 1

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import inspect
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +13,8 @@ from .._text import printable
 from ..errors import InputError
 from ..io import output_set, prepare_folder, protect
 
-__all__ = ["iter_inputs", "progress", "stem", "for_each_input", "user_options", "IMAGE_EXTS"]
+__all__ = ["iter_inputs", "progress", "stem", "for_each_input", "user_options", "shown",
+           "library_default", "default_help", "IMAGE_EXTS"]
 
 
 IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
@@ -127,3 +129,29 @@ def for_each_input(inputs, command: str, work, *, out=None, outputs=None) -> int
 def user_options(args: argparse.Namespace, names: Iterable[str]) -> dict[str, Any]:
     """The library keyword arguments the user actually set on the command line."""
     return {n: getattr(args, n) for n in names if hasattr(args, n)}
+
+
+def shown(value: Any) -> str:
+    """A default as ``--help`` shows it: ``0.5``, ``base``, ``512,1024``, ``None``."""
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, tuple | list):
+        return ",".join(shown(v) for v in value)
+    return str(value)
+
+
+def library_default(fn: Callable[..., Any], name: str) -> Any:
+    """The default of keyword ``name`` in the signature of the library function ``fn``."""
+    default = inspect.signature(fn).parameters[name].default
+    if default is inspect.Parameter.empty:
+        raise TypeError(f"{fn.__qualname__}({name}) has no default")
+    return default
+
+
+def default_help(text: str, value: Any) -> str:
+    """``text (default: VALUE)`` for ``--help`` (``%`` doubled for argparse).
+
+    ``value`` comes from the library (:func:`library_default`, a settings class or a
+    constant), never written by hand, so the help cannot drift from the code.
+    """
+    return f"{text} (default: {shown(value)})".replace("%", "%%")

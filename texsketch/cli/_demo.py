@@ -8,18 +8,24 @@ from .. import samples
 from ..io import save_image
 from ..viz import contact_sheet, style_rows
 from . import COMMANDS
-from ._common import progress
+from ._common import default_help, library_default, progress
 
+#: The styles and the output folder of ``texsketch demo`` (and ``make demo``).
 DEMO_STYLES = ("base", "cel", "watercolor")
+DEMO_OUT = "out/demo"
 
 
 def register(sub) -> None:
     p = sub.add_parser("demo", help=COMMANDS["demo"],
-                       description="Colorize every bundled sample sketch in the base, cel and "
-                       "watercolor styles and write a contact sheet (input + styles per row).")
-    p.add_argument("-o", "--out", default="out/demo", help="output folder (default: out/demo)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--styles", default=",".join(DEMO_STYLES), help="comma-separated styles")
+                       description="Colorize every bundled sample sketch in the "
+                       f"{', '.join(DEMO_STYLES)} styles and write a contact sheet (input + "
+                       "styles per row).")
+    p.add_argument("-o", "--out", default=DEMO_OUT,
+                   help=default_help("output folder", DEMO_OUT))
+    p.add_argument("--seed", type=int, default=library_default(style_rows, "seed"),
+                   help=default_help("random seed", library_default(style_rows, "seed")))
+    p.add_argument("--styles", default=",".join(DEMO_STYLES),
+                   help=default_help("comma-separated styles", DEMO_STYLES))
     p.add_argument("names", nargs="*", help="which samples (default: all)")
     p.set_defaults(func=run)
 

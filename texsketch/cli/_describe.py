@@ -8,14 +8,15 @@ from pathlib import Path
 
 import numpy as np
 
+from .._checks import check_seed
 from ..geometry import describe
 from ..geometry._nearest import JFA_PASSES, METHODS
 from ..geometry._settings import KMEANS, DescribeSettings
 from ..io import atomic_path, load_sketch, save_image
 from ..segmentation import segment
 from . import COMMANDS
-from ._common import for_each_input, user_options
-from ._segment import SEGMENT_OPTIONS, add_segment_options
+from ._common import default_help, for_each_input, library_default, user_options
+from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS
 _D = DescribeSettings
@@ -40,7 +41,8 @@ def register(sub) -> None:
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="sketch files or folders")
     p.add_argument("-o", "--out", required=True, help="output folder")
     g = p.add_argument_group("descriptor fields (§3.3)")
-    g.add_argument("--seed", type=int, default=S, help="seed of the light angle (default: 0)")
+    g.add_argument("--seed", type=int, default=S,
+                   help=default_help("seed of the light angle", library_default(describe, "seed")))
     g.add_argument("--light-angle", dest="light_angle", type=float, default=S,
                    help=_D.help("light_angle", "light angle α, radians; None = from the seed"))
     g.add_argument("--sigma", type=float, default=S, help=_D.help("sigma", "falloff σ, px"))
@@ -50,7 +52,7 @@ def register(sub) -> None:
     g.add_argument("--pca-radius", dest="pca_radius", type=float, default=S,
                    help=_D.help("pca_radius", "PCA radius, px; None = the ring radius"))
     g.add_argument("--nearest", dest="describe_method", default=S, choices=METHODS,
-                   help="nearest-boundary back end (default: edt, exact)")
+                   help=_D.help("method", "nearest-boundary back end (edt: exact)"))
     g.add_argument("--passes", default=S, choices=tuple(JFA_PASSES),
                    help=_D.help("passes", "JFA pass schedule"))
     g.add_argument("--blur", type=int, default=S, help=_D.help("blur", "box blur side, odd px"))
@@ -81,11 +83,14 @@ def save_fields(fields, labels, out, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    seg_opts = user_options(args, SEGMENT_OPTIONS)
-    load_opts = user_options(args, ("max_side",))
+    seg_opts, load_opts = checked_segment_options(args)
     desc_opts = user_options(args, DESCRIBE_OPTIONS)
     if hasattr(args, "describe_method"):
         desc_opts["method"] = args.describe_method
+    # checked once here, not once per input
+    DescribeSettings.from_options(**{k: v for k, v in desc_opts.items() if k != "seed"})
+    if "seed" in desc_opts:
+        check_seed(desc_opts["seed"])
     out = Path(args.out)
 
     def work(path, name):

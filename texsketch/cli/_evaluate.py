@@ -8,14 +8,16 @@ import io
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .. import metrics
 from ..errors import InputError
 from ..io import load_sketch, write_text
 from ..metrics import load_output
 from ..segmentation import segment
 from . import COMMANDS
-from ._common import for_each_input, user_options
-from ._segment import SEGMENT_OPTIONS, add_segment_options
+from ._common import default_help, for_each_input, library_default, user_options
+from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS
 
@@ -55,9 +57,12 @@ def register(sub) -> None:
     p.add_argument("--method", dest="methods", action="append", default=None, metavar="NAME",
                    help="name of each OUTPUTS folder, in order (default: the folder's name)")
     p.add_argument("-o", "--out", required=True, help="folder for the CSV files")
-    p.add_argument("--tolerance", type=float, default=S,
-                   help="edge-matching distance of the edge F-measure, px (default: 2)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default: 0)")
+    p.add_argument("--tolerance", type=float, default=S, help=default_help(
+        "edge-matching distance of the edge F-measure, px",
+        library_default(metrics.evaluate, "tolerance")))
+    p.add_argument("--seed", type=int, default=library_default(metrics.summarize, "seed"),
+                   help=default_help("seed of the bootstrap",
+                                     library_default(metrics.summarize, "seed")))
     add_segment_options(p)
     p.set_defaults(func=run)
 
@@ -107,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
     sets = {}
     for folder, name in zip(args.outputs, names, strict=True):
         sets.update(output_sets(folder, name))
-    seg_opts = user_options(args, SEGMENT_OPTIONS)
+    seg_opts, _ = checked_segment_options(args)
     eval_opts = user_options(args, ("tolerance",))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -122,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
             return
         sketch = load_sketch(path)
         regions = segment(sketch, **seg_opts)
-        per_method = {}
+        per_method: dict[str, dict[str, np.ndarray]] = {}
         for (method, style), p in mine.items():
             img = load_output(p, shape=sketch.shape)
             m = metrics.evaluate(sketch, img, regions, **eval_opts)

@@ -6,10 +6,12 @@ import argparse
 import sys
 
 from ..dataset import CLUSTERS, FORMATS, LAYOUTS, generate, make_cluster
+from ..dataset._inputs import QUICKDRAW_SIZE, QUICKDRAW_WIDTH
+from ..dataset._options import check_run_options
 from ..errors import InputError
 from . import COMMANDS
 from ._colors import add_color_options, plan_kwargs
-from ._common import user_options
+from ._common import default_help, library_default, shown, user_options
 from ._segment import SEGMENT_OPTIONS, add_segment_options
 
 S = argparse.SUPPRESS
@@ -37,6 +39,16 @@ def _positive(text: str) -> int:
     return v
 
 
+def _gen(name: str) -> object:
+    """The default of ``generate(name=...)``: the CLI passes every value on explicitly."""
+    return library_default(generate, name)
+
+
+def _job(name: str) -> object:
+    """The default of ``make_cluster(name=...)``."""
+    return library_default(make_cluster, name)
+
+
 def register(sub) -> None:
     p = sub.add_parser(
         "generate",
@@ -53,35 +65,45 @@ def register(sub) -> None:
                    "a line) or QuickDraw .ndjson files")
     p.add_argument("-o", "--out", required=True, metavar="DATASET", help="dataset folder")
     g = p.add_argument_group("inputs")
-    g.add_argument("--layout", choices=LAYOUTS, default="auto",
-                   help="how folders are read (default auto: TU-Berlin png/<category>/, "
-                   "ImageNet-Sketch sketch/<wnid>/, .ndjson, class-per-folder, plain)")
+    g.add_argument("--layout", choices=LAYOUTS, default=_gen("layout"),
+                   help=default_help("how folders are read (auto: TU-Berlin png/<category>/, "
+                                     "ImageNet-Sketch sketch/<wnid>/, .ndjson, "
+                                     "class-per-folder, plain)", _gen("layout")))
     g.add_argument("--class-map", default=None, metavar="FILE",
                    help="folder name (wnid) → class name: LOC_synset_mapping.txt or JSON")
     g.add_argument("--limit", type=_positive, default=None, metavar="N",
                    help="at most N inputs (after --shuffle)")
     g.add_argument("--shuffle", action="store_true", help="shuffle inputs (seeded by --seed)")
     g.add_argument("--size", type=_positive, default=None, metavar="PX",
-                   help="long side of the normalised sketches (QuickDraw canvas, default 256)")
+                   help=default_help("long side of the normalised sketches (images: as "
+                                     "they are); the canvas of QuickDraw drawings",
+                                     QUICKDRAW_SIZE))
     g.add_argument("--line-width", type=float, default=None, metavar="PX",
-                   help="QuickDraw line width (default 3 px at 256)")
+                   help=f"QuickDraw line width (default: {shown(QUICKDRAW_WIDTH)} px at "
+                   f"{QUICKDRAW_SIZE}, scaled with --size)")
     g = p.add_argument_group("outputs")
-    g.add_argument("--styles", default="base", metavar="LIST",
-                   help="comma-separated presets or .toml files (default base)")
-    g.add_argument("--variants", type=_positive, default=1, metavar="K",
-                   help="outputs per input and style (own seed: light, palette, jitter)")
-    g.add_argument("--style-jitter", type=float, nargs="?", const=1.0, default=0.0,
-                   metavar="AMOUNT", help="sample style parameters around each preset "
-                   "(AMOUNT × the documented spreads; 1 when given alone)")
-    g.add_argument("--seed", type=int, default=0, help="the run's seed (default 0)")
+    g.add_argument("--styles", default=shown(_gen("styles")), metavar="LIST",
+                   help=default_help("comma-separated presets or .toml files",
+                                     _gen("styles")))
+    g.add_argument("--variants", type=_positive, default=_gen("variants"), metavar="K",
+                   help=default_help("outputs per input and style (own seed: light, "
+                                     "palette, jitter)", _gen("variants")))
+    g.add_argument("--style-jitter", type=float, nargs="?", const=1.0,
+                   default=_gen("style_jitter"), metavar="AMOUNT",
+                   help=default_help("sample style parameters around each preset (AMOUNT × "
+                                     "the documented spreads; 1 when given alone)",
+                                     _gen("style_jitter")))
+    g.add_argument("--seed", type=int, default=_gen("seed"),
+                   help=default_help("the run's seed", _gen("seed")))
     g.add_argument("--save-fields", action="store_true",
                    help="also write the descriptor fields per output (.npz)")
-    g.add_argument("--format", choices=FORMATS, default="files",
-                   help="files (default) or webdataset (tar shards as well)")
-    g.add_argument("--shard-size", type=_positive, default=1000, metavar="N",
-                   help="samples per webdataset shard (default 1000)")
+    g.add_argument("--format", choices=FORMATS, default=_gen("format"),
+                   help=default_help("files, or webdataset (tar shards as well)",
+                                     _gen("format")))
+    g.add_argument("--shard-size", type=_positive, default=_gen("shard_size"), metavar="N",
+                   help=default_help("samples per webdataset shard", _gen("shard_size")))
     g.add_argument("--strict", action="store_true",
-                   help="exit code 2 if any input failed (default: only if all failed)")
+                   help="exit code 2 if any input failed (without it: only if all failed)")
     g = p.add_argument_group("execution (Dask)")
     g.add_argument("--workers", type=_positive, default=None, metavar="N",
                    help="local worker processes, one thread each (default: one per core)")
@@ -89,14 +111,14 @@ def register(sub) -> None:
                    help="run on an existing Dask cluster, e.g. tcp://host:8786")
     g.add_argument("--cluster", choices=tuple(CLUSTERS), default=None,
                    help="build a batch cluster with dask-jobqueue")
-    g.add_argument("--cluster-jobs", type=_positive, default=1, metavar="N",
-                   help="batch jobs to submit (default 1)")
-    g.add_argument("--cluster-cores", type=_positive, default=1, metavar="N",
-                   help="cores per job (default 1)")
+    g.add_argument("--cluster-jobs", type=_positive, default=_gen("jobs"), metavar="N",
+                   help=default_help("batch jobs to submit", _gen("jobs")))
+    g.add_argument("--cluster-cores", type=_positive, default=_job("cores"), metavar="N",
+                   help=default_help("cores per job", _job("cores")))
     g.add_argument("--cluster-processes", type=_positive, default=None, metavar="N",
                    help="worker processes per job (default: = cores)")
-    g.add_argument("--cluster-memory", default="4GB", metavar="SIZE",
-                   help="memory per job (default 4GB)")
+    g.add_argument("--cluster-memory", default=_job("memory"), metavar="SIZE",
+                   help=default_help("memory per job", _job("memory")))
     g.add_argument("--cluster-queue", default=None, metavar="NAME", help="partition / queue")
     g.add_argument("--cluster-account", default=None, metavar="NAME", help="account / project")
     g.add_argument("--cluster-walltime", default=None, metavar="HH:MM:SS", help="time limit")
@@ -112,9 +134,10 @@ def register(sub) -> None:
     g.add_argument("--dashboard", action="store_true",
                    help="print the Dask dashboard address for local runs too "
                    "(its pages need bokeh)")
-    g.add_argument("--vlm-concurrency", type=_positive, default=1, metavar="K",
-                   help="VLM requests in flight per worker with --colors vlm (default 1; "
-                   "local workers get as many threads)")
+    g.add_argument("--vlm-concurrency", type=_positive, default=_gen("vlm_concurrency"),
+                   metavar="K", help=default_help(
+                       "VLM requests in flight per worker with --colors vlm; local workers "
+                       "get as many threads", _gen("vlm_concurrency")))
     add_color_options(p)
     add_segment_options(p)
     p.set_defaults(func=run)
@@ -140,14 +163,19 @@ def run(args: argparse.Namespace) -> int:
     colors = plan_kwargs(args)
     colors.pop("seed", None)  # every output's colour seed derives from --seed
     seg = user_options(args, SEGMENT_OPTIONS)
-    segmenter = seg.pop("method", "lineart")
+    segmenter = seg.pop("method", _gen("segmenter"))
     if "max_side" in args:
         raise InputError("--max-side: use --size (the long side of the normalised sketches)")
-    cluster = cluster_from_args(args) if args.cluster else None
-    if args.print_job_script:
-        print(cluster.job_script())
-        cluster.close()
-        return 0
+    # generate() checks them too; here they fail before a batch cluster is built
+    check_run_options(segmenter=segmenter, colors=colors, seed=args.seed, overrides=seg)
+    if args.cluster:
+        cluster = cluster_from_args(args)
+        if args.print_job_script:
+            print(cluster.job_script())
+            cluster.close()
+            return 0
+    else:
+        cluster = None
     summary = generate(
         args.inputs, args.out, styles=args.styles, variants=args.variants, seed=args.seed,
         style_jitter=args.style_jitter, size=args.size, line_width=args.line_width,

@@ -4,22 +4,28 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
+from .._checks import check_number
+from ..dataset._options import check_segment_options
 from ..io import load_sketch, save_image, save_labels
 from ..segmentation import METHODS, SegmentSettings, segment
+from ..segmentation._sam_amg import PRESETS, SamConfig
 from ..viz import region_overlay
 from . import COMMANDS
-from ._common import for_each_input, user_options
+from ._common import default_help, for_each_input, library_default, user_options
 
 S = argparse.SUPPRESS
 _S = SegmentSettings
+#: The library's default back end.
+SEGMENTER = library_default(segment, "method")
 
 
 def add_segment_options(p: argparse.ArgumentParser) -> None:
     """Segmentation options shared by every command that segments."""
     g = p.add_argument_group("segmentation (§3.1)")
     g.add_argument("--segmenter", dest="method", default=S, choices=tuple(METHODS),
-                   help="back end (default: lineart)")
+                   help=default_help("back end", SEGMENTER))
     g.add_argument("--min-area", dest="min_area", type=int, default=S,
                    help=_S.help("min_area", "drop regions smaller than this many pixels"))
     g.add_argument("--keep-border", dest="drop_border", action="store_false", default=S,
@@ -30,15 +36,32 @@ def add_segment_options(p: argparse.ArgumentParser) -> None:
                    help="downsample inputs so the longer side is at most this")
     g.add_argument("--sam-encoder", dest="encoder", default=S, help="SAM encoder .onnx")
     g.add_argument("--sam-decoder", dest="decoder", default=S, help="SAM decoder .onnx")
-    g.add_argument("--sam-preset", dest="preset", default=S, help="SAM preset (sam, drawings)")
+    g.add_argument("--sam-preset", dest="preset", default=S, choices=tuple(PRESETS),
+                   help="SAM preset: SAM's settings or the line-art ones")
     g.add_argument("--sam-points-per-side", dest="points_per_side", type=int, default=S,
-                   help="SAM point grid (default 32; 16 = 4x fewer decoder calls)")
+                   help=default_help("SAM point grid per side; half of it = 4x fewer decoder "
+                                     "calls", SamConfig.points_per_side))
     g.add_argument("--sam-threads", dest="threads", type=int, default=S,
                    help="onnxruntime threads")
 
 
 SEGMENT_OPTIONS = ("method", "min_area", "drop_border", "smooth_sigma", "encoder", "decoder",
                    "preset", "points_per_side", "threads")
+
+
+def checked_segment_options(args: argparse.Namespace) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The segmentation and loading options the user set, checked once for the whole run.
+
+    Returns ``(segment keyword arguments, load_sketch keyword arguments)``; a bad value
+    raises before any input is read (and is reported once, not once per input).
+    """
+    seg = user_options(args, SEGMENT_OPTIONS)
+    check_segment_options(seg.get("method", SEGMENTER),
+                          {k: v for k, v in seg.items() if k != "method"})
+    load = user_options(args, ("max_side",))
+    if "max_side" in load:
+        check_number(load["max_side"], "max_side", lo=1, integer=True)
+    return seg, load
 
 
 def register(sub) -> None:
@@ -56,8 +79,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    opts = user_options(args, SEGMENT_OPTIONS)
-    load_opts = user_options(args, ("max_side",))
+    opts, load_opts = checked_segment_options(args)
     out = Path(args.out)
 
     def work(path, name):

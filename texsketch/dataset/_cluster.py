@@ -100,15 +100,16 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
         raise InputError(f"--cluster-processes {processes} exceeds --cluster-cores {cores}")
     jq = require("dask_jobqueue", purpose=PURPOSE)
     cls = getattr(jq, CLUSTERS[kind])
-    kw: dict[str, object] = {"cores": cores, "memory": memory, "processes": processes,
-          "job_script_prologue": [f"export {k}={v}" for k, v in THREAD_ENV.items()]
-          + list(prologue),
-          "job_extra_directives": list(job_directives)}
-    for name, v in (("queue", queue), ("account", account), ("walltime", walltime),
-                    ("interface", interface), ("local_directory", local_directory),
-                    ("python", python)):
-        if v is not None:
-            kw[name] = v
+    kw: dict[str, object] = {
+        "cores": cores, "memory": memory, "processes": processes,
+        "job_script_prologue": [f"export {k}={v}" for k, v in THREAD_ENV.items()]
+        + list(prologue),
+        "job_extra_directives": list(job_directives)}
+    for name, text in (("queue", queue), ("account", account), ("walltime", walltime),
+                       ("interface", interface), ("local_directory", local_directory),
+                       ("python", python)):
+        if text is not None:
+            kw[name] = text
     try:
         return cls(**kw)
     except (ValueError, TypeError) as e:

@@ -5,25 +5,35 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import os
 import sys
 import time
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
 
 from .. import __version__
 from .._optional import require
 from ..color import METHOD_OPTIONS
 from ..errors import InputError
 from ..io import write_text
-from ..pipeline import _split_overrides, plan_options
+from ..pipeline import plan_options
 from ..styles import load_style, preset_names
 from ._card import CardStats, write_card
 from ._cluster import open_client
 from ._inputs import Input, discover
 from ._jitter import jitter_style
 from ._manifest import PURPOSE, merge_parts
+from ._options import check_run_options
 from ._task import part_path, run_task
 from ._webdataset import ShardWriter
+
+if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker
+    from dask_jobqueue import JobQueueCluster
+    from distributed import Client
+
+    from ..styles import Style
 
 __all__ = ["generate", "Summary", "FORMATS", "MANAGED"]
 
@@ -36,7 +46,38 @@ MANAGED = ("sketches", "labels", "color", "flat", "fields", "parts", "shards")
 
 @dataclass
 class Summary:
-    """What a run did. ``exit_code`` is 2 when every input failed (or any, ``strict``)."""
+    """What a :func:`generate` run did.
+
+    Parameters
+    ----------
+    total : int
+        Inputs of the run.
+    done : int
+        Inputs colorized by this run.
+    skipped : int
+        Inputs already finished by an earlier run (their files checked by hash).
+    failed : int
+        Inputs that failed (recorded in ``failures.jsonl``, the run goes on).
+    outputs : int
+        Colored outputs in the dataset (done and skipped inputs).
+    seconds : float
+        Wall time of the run.
+    out : Path
+        The dataset folder.
+    failures : list of dict
+        One record per failed input: ``id``, ``key``, ``source`` and ``error``.
+    strict : bool
+        Whether any failure makes the exit code 2 (see :attr:`exit_code`).
+
+    Examples
+    --------
+    >>> s = Summary(total=3, done=2, skipped=0, failed=1, outputs=4, seconds=2.0,
+    ...             out=Path("data"))
+    >>> s.line()
+    '2 done, 0 skipped, 1 failed of 3 inputs; 4 outputs in data (2.0 s, 2.00 outputs/s)'
+    >>> s.exit_code, Summary(**{**vars(s), "strict": True}).exit_code
+    (0, 2)
+    """
 
     total: int
     done: int
@@ -45,16 +86,24 @@ class Summary:
     outputs: int
     seconds: float
     out: Path
-    failures: list = field(default_factory=list)
+    failures: list[dict[str, Any]] = field(default_factory=list)
     strict: bool = False
 
     @property
     def exit_code(self) -> int:
+        """2 when every input failed (or any, with ``strict``), else 0."""
         if self.failed and (self.strict or self.failed == self.total):
             return 2
         return 0
 
     def line(self) -> str:
+        """The run in one line, as ``texsketch generate`` prints it.
+
+        Returns
+        -------
+        str
+            Counts, the folder, the time and the rate.
+        """
         rate = self.outputs / self.seconds if self.seconds > 0 else 0.0
         return (f"{self.done} done, {self.skipped} skipped, {self.failed} failed of "
                 f"{self.total} inputs; {self.outputs} outputs in {self.out} "
@@ -64,7 +113,8 @@ class Summary:
 class _Progress:
     """done/total, rate and ETA on one terminal line (silent when not a terminal)."""
 
-    def __init__(self, total: int, per_input: int, stream=None, enabled=True):
+    def __init__(self, total: int, per_input: int, stream: TextIO | None = None,
+                 enabled: bool = True) -> None:
         self.total, self.per_input = total, per_input
         self.stream = stream or sys.stderr
         self.on = enabled and self.stream.isatty()
@@ -92,11 +142,12 @@ class _Progress:
             self.stream.flush()
 
 
-def _style_list(styles) -> list[tuple[str, object]]:
+def _style_list(styles: str | Iterable[str | os.PathLike[str] | Style]) -> list[tuple[str, Style]]:
     """(label, Style) per requested style; the label names the output folder and keys seeds."""
     if isinstance(styles, str):
         styles = [s for s in styles.split(",") if s.strip()]
-    out, labels = [], set()
+    out: list[tuple[str, Style]] = []
+    labels: set[str] = set()
     for s in styles:
         s = str(s).strip()
         label = s if s in preset_names() else Path(s).stem
@@ -127,92 +178,146 @@ def _fingerprint(payload: dict) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _check_int(name, v, lo=1):
+def _check_int(name: str, v: object, lo: int = 1) -> None:
     if isinstance(v, bool) or not isinstance(v, int) or v < lo:
         raise InputError(f"{name}: expected an integer >= {lo}, got {v!r}")
 
 
 def generate(
-    inputs,
-    out,
+    inputs: Iterable[str | os.PathLike[str] | Input],
+    out: str | os.PathLike[str],
     *,
-    styles=("base",),
+    styles: str | Iterable[str | os.PathLike[str] | Style] = ("base",),
     variants: int = 1,
     seed: int = 0,
     style_jitter: float = 0.0,
     size: int | None = None,
     line_width: float | None = None,
     layout: str = "auto",
-    class_map=None,
+    class_map: Mapping[str, str] | str | os.PathLike[str] | None = None,
     limit: int | None = None,
     shuffle: bool = False,
-    colors="heuristic",
+    colors: str | Mapping[str, Any] = "heuristic",
     segmenter: str = "lineart",
     save_fields: bool = False,
     format: str = "files",
     shard_size: int = 1000,
     strict: bool = False,
-    client=None,
+    client: Client | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
-    cluster=None,
+    cluster: JobQueueCluster | None = None,
     jobs: int = 1,
     dashboard: bool = False,
     vlm_concurrency: int = 1,
     progress: bool = True,
-    log=None,
-    **overrides,
+    log: Callable[[str], object] | None = None,
+    **overrides: Any,
 ) -> Summary:
-    """Generate a paired sketch→color dataset: every input × style × variant.
+    r"""Generate a paired sketch→color dataset: every input × style × variant.
+
+    Each output is :func:`texsketch.colorize` of one input in one style with its own
+    seed ``derive_seed(seed, input key, style, variant)``, so the bytes do not depend
+    on the workers or the order. The folder holds the normalised sketches, the label
+    maps, the colored and flat-colored images, ``manifest.parquet`` (one row per
+    output with every parameter and the sha256 of every file), ``failures.jsonl`` and
+    ``dataset_card.md``; see ``docs/generate.md``. Every setting is checked once,
+    before any input is read.
 
     Parameters
     ----------
-    inputs : iterable of str or path, or of Input
+    inputs : iterable of str, path-like or Input
         Files, folders, globs, list files, QuickDraw ``.ndjson`` (see
         :func:`texsketch.dataset.discover`), or inputs already discovered.
-    out : path
+    out : str or path-like
         The dataset folder. Re-running into it skips finished inputs.
-    styles : str or list
+    styles : str or iterable of str, path-like or Style
         Presets or TOML files (``"base,cel,watercolor"``).
     variants : int
-        Outputs per input and style. Each has its own seed
-        ``derive_seed(seed, input key, style, variant)``: light angle and palette differ.
+        Outputs per input and style. Each has its own seed: light angle and palette
+        differ.
     seed : int
+        The run's seed.
     style_jitter : float
         0 = the presets as they are; otherwise shader parameters are sampled around
         each preset per output (amount × the spreads of
         :data:`texsketch.dataset.JITTER`).
     size : int, optional
         Long side of the normalised sketches (down- or upsampled), and the canvas of
-        rasterised QuickDraw drawings (default 256 for those).
+        rasterised QuickDraw drawings (:data:`~texsketch.dataset._inputs.QUICKDRAW_SIZE`
+        when not given).
     line_width : float, optional
         QuickDraw line width, px.
-    layout, class_map, limit, shuffle
-        Input discovery, see :func:`texsketch.dataset.discover`.
-    colors : str or dict
+    layout : str
+        How folders are read, see :func:`texsketch.dataset.discover`.
+    class_map : mapping or str or path-like, optional
+        Folder name → class name, see :func:`texsketch.dataset.discover`.
+    limit : int, optional
+        At most this many inputs (after ``shuffle``).
+    shuffle : bool
+        Shuffle the inputs (seeded by ``seed``) before ``limit``.
+    colors : str or mapping
         As for :func:`texsketch.colorize`; categories from the layout are passed as
         the ``category`` hint to the planners that take it.
     segmenter : str
+        The §3.1 back end, as for :func:`texsketch.colorize`.
     save_fields : bool
         Also write the §3.3 descriptor fields per output (``.npz``).
     format : {"files", "webdataset"}
         ``webdataset`` also writes ``shards/shard-NNNNNN.tar`` of ``shard_size``
         samples each.
+    shard_size : int
+        Samples per WebDataset shard.
     strict : bool
         Exit code 2 on any failed input (otherwise only when all failed).
-    client, workers, scheduler, cluster, jobs, dashboard
-        Where to run: an existing ``distributed.Client``; a ``LocalCluster`` with
-        ``workers`` single-threaded processes (default: one per core); a scheduler
-        address; or a dask-jobqueue cluster (:func:`texsketch.dataset.make_cluster`)
-        scaled to ``jobs`` jobs.
+    client : distributed.Client, optional
+        Run on this client (left open).
+    workers : int, optional
+        Processes of a new local cluster, one thread each (default: one per core).
+    scheduler : str, optional
+        Address of a running Dask scheduler.
+    cluster : dask_jobqueue.JobQueueCluster, optional
+        A batch cluster (:func:`texsketch.dataset.make_cluster`), scaled to ``jobs``.
+    jobs : int
+        Batch jobs to submit with ``cluster``.
+    dashboard : bool
+        Log the Dask dashboard address for a local cluster too.
     vlm_concurrency : int
         With ``colors="vlm"``: VLM plans in flight per worker process.
+    progress : bool
+        Draw a progress line on stderr when it is a terminal.
+    log : callable, optional
+        Receives the run's messages (default: print to stderr).
     **overrides
         Any :func:`texsketch.colorize` stage parameter (``min_area=``, ``sigma=``, ...).
 
     Returns
     -------
     Summary
+        Counts, failures and the exit code the command line returns.
+
+    Raises
+    ------
+    InputError
+        A bad setting or no inputs, before any work; a missing ``dist`` extra. A bad
+        input is not an error: it is recorded in ``failures.jsonl`` and skipped.
+
+    Examples
+    --------
+    Two 32-pixel QuickDraw drawings, on a client in this process:
+
+    >>> import json, tempfile, distributed
+    >>> lines = [json.dumps({"word": "box", "key_id": str(i),
+    ...                      "drawing": [[[0, 90, 90, 0, 0], [0, 0, 90, 90, 0]]]})
+    ...          for i in (1, 2)]
+    >>> with tempfile.TemporaryDirectory() as tmp, distributed.Client(
+    ...         processes=False, n_workers=1, dashboard_address=":0") as client:
+    ...     _ = (Path(tmp) / "box.ndjson").write_text("\n".join(lines))
+    ...     summary = generate([Path(tmp) / "box.ndjson"], Path(tmp) / "data", size=32,
+    ...                        client=client, progress=False, log=lambda msg: None)
+    ...     made = sorted(p.name for p in (Path(tmp) / "data" / "color" / "base").rglob("*.png"))
+    >>> summary.done, summary.outputs, summary.exit_code, made
+    (2, 2, 0, ['1_v0.png', '2_v0.png'])
     """
     require("distributed", purpose=PURPOSE)
     require("pyarrow", purpose=PURPOSE)
@@ -233,18 +338,24 @@ def generate(
     method = ckw.get("method", "heuristic")
     if method not in METHOD_OPTIONS:
         raise InputError(f"colors: unknown planner {method!r}; valid: {', '.join(METHOD_OPTIONS)}")
+    # unknown names and bad values fail here, once, not in every task
+    check_run_options(segmenter=segmenter, colors=ckw, styles=[st for _, st in style_list],
+                      seed=seed, overrides=overrides)
     if method == "vlm" and "cache_dir" not in ckw:  # a resumed run does not pay twice
         ckw["cache_dir"] = str(Path(out) / "cache" / "vlm")
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise InputError(f"{out}: exists and is not a folder")
     items = list(inputs)
-    if items and all(isinstance(i, Input) for i in items):
-        found = items[:limit] if limit else items
+    given = [i for i in items if isinstance(i, Input)]
+    paths = [i for i in items if not isinstance(i, Input)]
+    if given and paths:
+        raise InputError("inputs: give paths or Input records, not both")
+    if given:
+        found = given[:limit] if limit else given
     else:
-        found = discover(items, layout=layout, class_map=class_map, limit=limit,
+        found = discover(paths, layout=layout, class_map=class_map, limit=limit,
                          shuffle=shuffle, seed=seed)
-    _split_overrides(overrides)  # unknown parameter names fail here, not in every task
     out.mkdir(parents=True, exist_ok=True)
     swept = _sweep(out)
     if swept:

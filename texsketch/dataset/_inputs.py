@@ -286,12 +286,12 @@ def discover(sources: Iterable[str | os.PathLike[str]], *, layout: str = "auto",
         raise InputError(f"layout: unknown {layout!r}; valid: {', '.join(LAYOUTS)}")
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
         raise InputError(f"limit: expected a positive integer, got {limit!r}")
-    if class_map is not None and not isinstance(class_map, dict):
-        class_map = read_class_map(class_map)
-    class_map = class_map or {}
+    names: Mapping[str, str] = (
+        {} if class_map is None else class_map if isinstance(class_map, Mapping)
+        else read_class_map(class_map))
     found: list[Input] = []
     for s in sources:
-        found.extend(_expand(str(s), layout, class_map, from_list=False))
+        found.extend(_expand(str(s), layout, names, from_list=False))
     if not found:
         raise InputError("no inputs given")
     # unique keys, assigned in a canonical order so they do not depend on argument order

@@ -140,7 +140,7 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
         colors = task["colors"]
         gate = _gate(task["vlm_concurrency"]) if task["vlm"] else None
         regions = None
-        hashes: dict[str, str] = {}
+        hashes: dict[str, str | None] = {}
         rows = []
         for style_name, style in task["styles"]:
             for v in range(task["variants"]):
@@ -163,6 +163,7 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                     hashes["labels"] = save(paths["labels"], regions.labels.astype(np.uint16))
                 hashes["color"] = save(paths["color"], res.image)
                 hashes["flat"] = save(paths["flat"], res.flat)
+                recorded: dict[str, str | None] = dict(paths)
                 if task["save_fields"]:
                     path = out / paths["fields"]
                     save_npz(path, {**{k: getattr(res.fields, k) for k in FIELD_ARRAYS},
@@ -171,9 +172,9 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                     written.append(path)
                     hashes["fields"] = sha256_file(path)
                 else:
-                    paths["fields"] = None
+                    recorded["fields"] = None
                     hashes["fields"] = None
-                rows.append(_row(inp, task, style_name, v, seed, res, paths, hashes,
+                rows.append(_row(inp, task, style_name, v, seed, res, recorded, hashes,
                                  __version__))
         write_table(rows, part_path(out, inp.id))
         return rows

@@ -45,18 +45,19 @@ class ShardWriter:
         self.size = shard_size
         self.paths: list[Path] = []
         self._stack: contextlib.ExitStack | None = None
-        self._tar = None
+        self._tar: tarfile.TarFile | None = None
         self._count = 0
 
-    def _next(self) -> None:
+    def _next(self) -> tarfile.TarFile:
         self._finish()
         path = self.folder / f"shard-{len(self.paths):06d}.tar"
         self._stack = contextlib.ExitStack()
         tmp = self._stack.enter_context(atomic_path(path))
-        self._tar = self._stack.enter_context(
+        self._tar = tar = self._stack.enter_context(
             tarfile.open(tmp, "w", format=tarfile.PAX_FORMAT))
         self._count = 0
         self.paths.append(path)
+        return tar
 
     def _finish(self) -> None:
         if self._stack is not None:
@@ -64,14 +65,15 @@ class ShardWriter:
             self._stack = self._tar = None
 
     def add(self, row: dict) -> None:
-        if self._tar is None or self._count == self.size:
-            self._next()
+        tar = self._tar
+        if tar is None or self._count == self.size:
+            tar = self._next()
         key = row["output_id"]
         for ext, kind in SAMPLE_MEMBERS.items():
-            _add(self._tar, f"{key}.{ext}", (self.out / row[f"{kind}_path"]).read_bytes())
+            _add(tar, f"{key}.{ext}", (self.out / row[f"{kind}_path"]).read_bytes())
         meta = {k: v for k, v in row.items() if not k.startswith("time_")}
         meta["plan"] = json.loads(row["plan"])
-        _add(self._tar, f"{key}.json", json.dumps(meta, sort_keys=True).encode())
+        _add(tar, f"{key}.json", json.dumps(meta, sort_keys=True).encode())
         self._count += 1
 
     def __enter__(self):
