@@ -58,15 +58,6 @@ PENDING_IMPORTS = {
     "texsketch/color/_vlm.py",
 
     # geometry, stylization, compositing, styles, render
-    "texsketch/geometry/_boundary.py",
-    "texsketch/geometry/_nearest.py",
-    "texsketch/render/__init__.py",
-    "texsketch/render/__main__.py",
-    "texsketch/render/_params.py",
-    "texsketch/render/_worker.py",
-    "texsketch/stylization/_noise.py",
-    "texsketch/stylization/_primitives.py",
-    "texsketch/stylization/_shader.py",
 
     # tools: metrics, viz, widgets, ablation, figures, bench
     "texsketch/ablation.py",
@@ -134,19 +125,6 @@ PENDING_DOCS = {
     "texsketch/color/_table.py",
 
     # geometry, stylization, compositing, styles, render
-    "texsketch/compositing.py",
-    "texsketch/geometry/_boundary.py",
-    "texsketch/geometry/_describe.py",
-    "texsketch/geometry/_fields.py",
-    "texsketch/geometry/_nearest.py",
-    "texsketch/geometry/_settings.py",
-    "texsketch/render/__init__.py",
-    "texsketch/render/_params.py",
-    "texsketch/styles/__init__.py",
-    "texsketch/stylization/_hash.py",
-    "texsketch/stylization/_noise.py",
-    "texsketch/stylization/_primitives.py",
-    "texsketch/stylization/_shader.py",
 
     # tools: metrics, viz, widgets, ablation, figures, bench
     "texsketch/ablation.py",

@@ -250,6 +250,8 @@ def _valid(meta: Mapping[str, Any], default: Any) -> str:
     lo = "-inf" if meta.get("min") is None else _bound(meta["min"])
     hi = "inf" if meta.get("max") is None else _bound(meta["max"])
     valid = f"{'(' if meta.get('lo_open') else '['}{lo}, {hi}]"
+    if meta.get("off") is not None:  # a value outside the range that switches a term off
+        valid += f" or {_bound(meta['off'])} (off)"
     return valid + (" or None" if meta.get("optional") else "")
 
 
@@ -284,6 +286,8 @@ def parameters_section(fields: Iterable[tuple[str, str, dataclasses.Field]]) -> 
         valid = _valid(f.metadata, d)
         text = doc + (f"; {valid}" if valid.startswith("one of") else
                       f"; valid {valid}" if valid else "")
+        if f.metadata.get("ref"):  # where the paper defines it (Style's fields)
+            text += f"; paper: {f.metadata['ref']}"
         out.append(f"    {text}{'' if text.endswith('.') else '.'}")
     return "\n".join(out) + "\n"
 

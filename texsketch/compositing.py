@@ -11,7 +11,10 @@ Algorithm 1 ends with::
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._checks import check_field
 from .errors import InputError
@@ -22,9 +25,25 @@ from .styles import Style
 __all__ = ["composite", "screen"]
 
 
-def screen(a, b):
+def screen(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray | float:
     """Screen blend 1 − (1 − a)(1 − b).
 
+    Parameters
+    ----------
+    a, b : ndarray or float
+        Values in [0, 1], broadcast together.
+
+    Returns
+    -------
+    ndarray or float
+        The blend: never darker than either input; screening with 0 changes nothing.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.5 "Compositing and Post-Processing", Algorithm 1 (ScreenBlend).
+
+    Examples
+    --------
     >>> float(screen(np.float32(0.5), np.float32(0.5)))
     0.75
     """
@@ -32,39 +51,72 @@ def screen(a, b):
 
 
 def composite(
-    sketch,
-    labels,
-    rgb,
+    sketch: ArrayLike,
+    labels: ArrayLike,
+    rgb: ArrayLike,
     *,
     mask_sigma: float = Style.mask_sigma,
     boundary_strength: float = Style.boundary_strength,
     line_blend: float = Style.line_blend,
-    paper=(1.0, 1.0, 1.0),
-) -> np.ndarray:
+    paper: Sequence[float] = (1.0, 1.0, 1.0),
+) -> NDArray[np.uint8]:
     """Composite the stylized colour into the final image (§3.5).
+
+    Each region's layer is multiplied by its anti-aliased mask, the layers are screened
+    together, paper replaces what no layer covers, the merged region boundary is
+    darkened and the original line art is multiplied back: the last lines of
+    Algorithm 1 (see the module docstring).
 
     Parameters
     ----------
-    sketch : (H, W) ndarray
+    sketch : (H, W) array_like
         The input line art in [0, 1], 1 = paper.
-    labels : (H, W) ndarray of int
+    labels : (H, W) array_like of int
         The region map the shader used (warped for watercolor).
-    rgb : (H, W, 3) ndarray
+    rgb : (H, W, 3) array_like
         The shader's colour for every pixel (:attr:`Layers.rgb`).
     mask_sigma : float
-        σ of the anti-aliased region masks.
+        σ of the anti-aliased region masks (``Style.mask_sigma``; the same valid range).
     boundary_strength : float
         How much the merged region boundary (the anti-aliased edges of all masks)
         is subtracted: outlines of the colour regions darken like pigment edges.
     line_blend : float
         Strength of the multiply blend of the original sketch over the result: 1 keeps
         every line exactly as dark as in the input.
-    paper : RGB triple
-        The paper colour that replaces black (uncovered) pixels.
+    paper : sequence of float
+        The paper colour (RGB in [0, 1]) that replaces black (uncovered) pixels.
 
     Returns
     -------
     (H, W, 3) ndarray of uint8
+        The final image.
+
+    Raises
+    ------
+    InputError
+        Shapes that differ, a setting out of its range, or an image too large for memory.
+
+    Notes
+    -----
+    §3.5's text speaks of "alpha-blended over-compositing" over a white canvas, while
+    Algorithm 1 screens the layers together (ScreenBlend) and then replaces black;
+    this follows Algorithm 1. MergedBoundary, which the paper does not define, is
+    4·m·(1 − m) of every anti-aliased mask m (1 on the mask's edge, 0 away from it),
+    subtracted with weight ``boundary_strength``; Composite(I_c, ForegroundMask ⊙ I)
+    is a multiply blend of the sketch with weight ``line_blend``.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.5 "Compositing and Post-Processing", Algorithm 1 (lines 9–14).
+
+    Examples
+    --------
+    >>> lab = np.zeros((16, 16), np.int32); lab[4:12, 4:12] = 1
+    >>> rgb = np.zeros((16, 16, 3), np.float32); rgb[..., 0] = 1.0     # red everywhere
+    >>> sketch = np.ones((16, 16), np.float32); sketch[3, :] = 0.0      # one black line
+    >>> out = composite(sketch, lab, rgb)
+    >>> out[8, 8].tolist(), out[0, 0].tolist(), out[3, 0].tolist()
+    ([255, 0, 0], [255, 255, 255], [0, 0, 0])
     """
     ranges = Style.__dataclass_fields__  # the same valid ranges as the style's
     mask_sigma = check_field(ranges["mask_sigma"], mask_sigma)

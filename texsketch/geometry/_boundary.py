@@ -7,7 +7,9 @@ import numbers
 from dataclasses import dataclass
 from functools import lru_cache
 
+import cv2
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..constants import CURV_FALLBACK, CURV_SMOOTH, KMEANS_K, RING_RADIUS
 from ._nearest import _as_bool_image, _zero_pad, inner_boundary
@@ -26,10 +28,12 @@ HIT_LEVEL = 0.25
 class BoundaryFeatures:
     """Descriptors of the boundary pixels E of one region (§3.3.2–3.3.4).
 
-    Vectors are ``(x, y)`` = (column, row) pairs, the paper's ``t = (t_x, t_y)``; the
-    y axis points down the image rows.
+    Returned by :func:`boundary_features`. Vectors are ``(x, y)`` = (column, row) pairs,
+    the paper's ``t = (t_x, t_y)``; the y axis points down the image rows. The
+    properties ``normal`` (n = (−t_y, t_x)) and ``phi`` (φ = atan2(t_y, t_x)) derive from
+    the tangent.
 
-    Attributes
+    Parameters
     ----------
     coords : (n, 2) ndarray of int32
         ``(y, x)`` of each boundary pixel e ∈ E, in raster order.
@@ -60,30 +64,52 @@ class BoundaryFeatures:
     arms: np.ndarray
 
     @property
-    def normal(self) -> np.ndarray:
+    def normal(self) -> NDArray[np.float32]:
         """Inward unit normal n = t rotated by 90°: ``(-t_y, t_x)``."""
         return np.stack([-self.tangent[:, 1], self.tangent[:, 0]], axis=1)
 
     @property
-    def phi(self) -> np.ndarray:
+    def phi(self) -> NDArray[np.float32]:
         """φ = atan2(t_y, t_x) in (-π, π] (§3.3.4)."""
         return _angle(self.tangent[:, 0], self.tangent[:, 1])
 
 
-def curvature_from_angle(theta):
+def curvature_from_angle(theta: ArrayLike) -> np.ndarray:
     """Map the ring-intersection angle θ to a curvature value: ``1 - θ/π``.
 
     A straight boundary (θ = π) gives 0, a cusp (θ → 0) gives 1, a right-angle corner
     0.5. On a circle of radius ρ the ring of radius R meets the boundary at
     θ = π − 2·arcsin(R / 2ρ), so the value is 2·arcsin(R / 2ρ) / π ≈ R / (πρ).
 
+    Parameters
+    ----------
+    theta : array_like
+        θ in [0, π] (Eq. 6).
+
+    Returns
+    -------
+    ndarray
+        The curvature value in [0, 1] (float64 for Python floats).
+
+    Notes
+    -----
+    The paper computes θ (Eq. (6)) and calls the propagated result the curvature mask
+    but gives no map from θ to it; ``1 − θ/π`` is this module's choice (linear, 0 on a
+    straight line, 1 at a cusp).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3.2 "Boundary Curvature", Eq. (6).
+
+    Examples
+    --------
     >>> float(curvature_from_angle(np.pi)), float(curvature_from_angle(np.pi / 2))
     (0.0, 0.5)
     """
     return 1.0 - np.asarray(theta) / math.pi
 
 
-def _angle(x, y):
+def _angle(x: np.ndarray, y: np.ndarray) -> NDArray[np.float32]:
     """atan2(y, x) mapped into (-π, π]."""
     a = np.arctan2(y, x).astype(np.float32)
     a[a <= -math.pi] = math.pi
@@ -91,7 +117,7 @@ def _angle(x, y):
 
 
 @lru_cache(maxsize=32)
-def _ring_samples(radius: float):
+def _ring_samples(radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Samples of the circle of radius R and their hit tables.
 
     ``ceil(4πR)`` equally spaced angles (two samples per pixel of arc), counter-clockwise in
@@ -112,14 +138,15 @@ def _ring_samples(radius: float):
 
 
 @lru_cache(maxsize=32)
-def _disk_offsets(radius: float):
+def _disk_offsets(radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Offsets (dy, dx) of the pixels of the disk of ``radius`` around 0."""
     r = int(math.floor(radius))
     dy, dx = np.mgrid[-r : r + 1, -r : r + 1]
     sel = dy * dy + dx * dx <= radius * radius
     return dy[sel].astype(np.int64), dx[sel].astype(np.int64)
 
 
-def _initial_partition(pts, hits, starts):
+def _initial_partition(pts: np.ndarray, hits: np.ndarray, starts: np.ndarray) -> np.ndarray:
     """Deterministic initial first cluster of each row for :func:`_two_means_batched`.
 
     The optimal 2-means split of points on a circle is cut by a straight line, so each
@@ -166,7 +193,8 @@ def _initial_partition(pts, hits, starts):
     return first
 
 
-def _two_means_batched(pts, hits, first, *, max_iter: int = 100):
+def _two_means_batched(pts: np.ndarray, hits: np.ndarray, first: np.ndarray, *,
+                       max_iter: int = 100) -> np.ndarray:
     """Lloyd 2-means of the hit points of many rings at once (one row per boundary pixel).
 
     pts : (M, 2) float64, the circle samples (x, y); hits : (n, M) bool, which samples of
@@ -210,10 +238,8 @@ def _two_means_batched(pts, hits, first, *, max_iter: int = 100):
     return centres
 
 
-def _two_means_opencv(pts, hits, *, seed: int):
+def _two_means_opencv(pts: np.ndarray, hits: np.ndarray, *, seed: int) -> np.ndarray:
     """Reference: one ``cv2.kmeans(k=2)`` per row (slow; for checking the batched one)."""
-    import cv2
-
     n = hits.shape[0]
     centres = np.zeros((n, 2, 2))
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-6)
@@ -228,7 +254,7 @@ def _two_means_opencv(pts, hits, *, seed: int):
 
 
 def boundary_features(
-    mask,
+    mask: ArrayLike,
     *,
     ring_radius: float = RING_RADIUS,
     pca_radius: float | None = None,
@@ -278,7 +304,32 @@ def boundary_features(
     Returns
     -------
     BoundaryFeatures
+        θ, curvature, arms and the oriented tangent of every pixel of E.
 
+    Raises
+    ------
+    InputError
+        A mask that is not 2-D, or a setting out of its range (the ranges of
+        :class:`~texsketch.geometry.DescribeSettings`).
+
+    Notes
+    -----
+    Where the paper leaves a choice: R (default :data:`~texsketch.constants.RING_RADIUS`),
+    what counts as an intersection (the bilinear band above), the size of the PCA
+    neighbourhood, and what a ring meeting the contour in fewer than two arcs gives
+    (``curv_fallback``). Deviation: the per-pixel curvature is averaged along the
+    contour within ``curv_smooth`` (0 = the paper). The normal n of Eq. (7) is the
+    tangent turned by +90° in the image frame (x right, y down), oriented toward the
+    local centroid of the region as §3.3.2 says; Eq. (7) itself, s_e = |n·L|, is taken
+    in :func:`~texsketch.geometry.describe`.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3.2 "Boundary Curvature", Eq. (5), Eq. (6); §3.3.3 "Shadow Proxy",
+       the normal n of Eq. (7).
+
+    Examples
+    --------
     >>> from skimage.draw import disk
     >>> m = np.zeros((61, 61), bool); m[disk((30, 30), 25)] = True
     >>> f = boundary_features(m, ring_radius=6)
@@ -301,20 +352,21 @@ def boundary_features(
     )
 
 
-def _is_real(x) -> bool:
+def _is_real(x: object) -> bool:
     return isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
 
 
-def _check_feature_params(ring_radius, pca_radius, curv_fallback, kmeans, curv_smooth=0.0):
+def _check_feature_params(ring_radius: float, pca_radius: float | None, curv_fallback: float,
+                          kmeans: str, curv_smooth: float = 0.0) -> None:
     DescribeSettings(ring_radius=ring_radius, pca_radius=pca_radius,
                      curv_fallback=curv_fallback, kmeans=kmeans, curv_smooth=curv_smooth)
 
 
 def _boundary_features(
-    m, e, *, ring_radius, pca_radius, curv_fallback, kmeans, seed, curv_smooth=0.0
-):
+    m: np.ndarray, e: np.ndarray, *, ring_radius: float, pca_radius: float,
+    curv_fallback: float, kmeans: str, seed: int, curv_smooth: float = 0.0
+) -> BoundaryFeatures:
     """:func:`boundary_features` on a validated mask ``m`` with its boundary ``e``."""
-
     pts, ry, rx, rw = _ring_samples(float(ring_radius))
     qy, qx = _disk_offsets(float(pca_radius))
     pad = int(max(np.abs(ry).max(), np.abs(qy).max(), math.ceil(curv_smooth))) + 2

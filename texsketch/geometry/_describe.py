@@ -6,6 +6,7 @@ import math
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._checks import check_seed
 from ..constants import ALPHA_RANGE, HOLE_FRACTION, SIGMA
@@ -22,9 +23,32 @@ _D = DescribeSettings
 __all__ = ["describe", "falloff", "light_angle_from_seed", "fill_small_holes"]
 
 
-def falloff(d, *, sigma: float = SIGMA):
+def falloff(d: ArrayLike, *, sigma: float = SIGMA) -> NDArray[np.float64]:
     """The radial distance falloff w(d) = exp(−d/σ) (§3.3, Eq. 1).
 
+    Parameters
+    ----------
+    d : array_like
+        Distances d(p) to the nearest boundary pixel, px.
+    sigma : float
+        σ, the structural decay, px; the paper's 60 (§3.3.3).
+
+    Returns
+    -------
+    ndarray of float64
+        w(d) in (0, 1].
+
+    Raises
+    ------
+    InputError
+        ``sigma`` is not a positive finite number.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3 "Geometric Feature Extraction", Eq. (1).
+
+    Examples
+    --------
     >>> [round(float(v), 4) for v in falloff(np.array([0.0, 60.0, 120.0]))]
     [1.0, 0.3679, 0.1353]
     """
@@ -33,12 +57,33 @@ def falloff(d, *, sigma: float = SIGMA):
     return np.exp(-np.asarray(d, dtype=np.float64) / sigma)
 
 
-def light_angle_from_seed(seed=0) -> float:
+def light_angle_from_seed(seed: int | np.random.SeedSequence = 0) -> float:
     """The light orientation α ~ U(0, 2π) of §3.3.3, drawn from ``seed``.
 
     α = ``numpy.random.default_rng(numpy.random.SeedSequence(seed)).uniform(0, 2π)``, so
     the same seed always gives the same light.
 
+    Parameters
+    ----------
+    seed : int or numpy.random.SeedSequence
+        The seed (a non-negative integer) or a seed sequence.
+
+    Returns
+    -------
+    float
+        α in radians, [0, 2π).
+
+    Raises
+    ------
+    InputError
+        ``seed`` is not a non-negative integer.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3.3 "Shadow Proxy" (α ~ U(0, 2π), L = (cos α, sin α)).
+
+    Examples
+    --------
     >>> light_angle_from_seed(3) == light_angle_from_seed(3)
     True
     >>> 0 <= light_angle_from_seed(0) < 2 * np.pi
@@ -52,7 +97,7 @@ def light_angle_from_seed(seed=0) -> float:
     return float(np.random.default_rng(ss).uniform(lo, hi))
 
 
-def _box_sum(values, size: int):
+def _box_sum(values: np.ndarray, size: int) -> np.ndarray:
     """Sum of ``values (h, w, c)`` over each size × size window (zero outside the array).
 
     With the values zero outside a region and a last channel equal to the region's mask,
@@ -62,7 +107,8 @@ def _box_sum(values, size: int):
     return cv2.boxFilter(values, -1, (size, size), normalize=False, borderType=cv2.BORDER_CONSTANT)
 
 
-def _pool_along_boundary(values, coords, shape, radius: float):
+def _pool_along_boundary(values: np.ndarray, coords: np.ndarray, shape: tuple[int, int],
+                         radius: float) -> np.ndarray:
     """Max of ``values`` (one per boundary pixel) over the boundary pixels within ``radius``."""
     img = np.zeros(shape, np.float32)
     img[coords[:, 0], coords[:, 1]] = values
@@ -72,7 +118,7 @@ def _pool_along_boundary(values, coords, shape, radius: float):
     return np.maximum(pooled[coords[:, 0], coords[:, 1]].astype(np.float64), values)
 
 
-def fill_small_holes(mask, fraction: float = HOLE_FRACTION):
+def fill_small_holes(mask: ArrayLike, fraction: float = HOLE_FRACTION) -> NDArray[np.bool_]:
     """The region with its enclosed holes smaller than ``fraction`` of its area filled in.
 
     A hole is a 4-connected component of the complement of ``mask`` that does not reach
@@ -81,6 +127,25 @@ def fill_small_holes(mask, fraction: float = HOLE_FRACTION):
     returned mask, so their outlines are no longer boundary pixels E of the region;
     ``fraction=0`` returns ``mask`` unchanged (the paper: every outline is a boundary).
 
+    Parameters
+    ----------
+    mask : (H, W) array_like of bool
+        The region.
+    fraction : float
+        Holes with an area below this fraction of the region's are filled.
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+        The region with its small holes filled.
+
+    Notes
+    -----
+    A deviation from the paper, where every outline of a region is part of its boundary
+    E (see ``docs/geometry.md``); ``describe(..., hole_fraction=0)`` is the paper.
+
+    Examples
+    --------
     >>> m = np.ones((9, 9), bool); m[4, 4] = False      # one-pixel hole
     >>> bool(fill_small_holes(m, 0.05)[4, 4]), bool(fill_small_holes(m, 0.0)[4, 4])
     (True, False)
@@ -101,7 +166,7 @@ def fill_small_holes(mask, fraction: float = HOLE_FRACTION):
     return m | small[lab[1:-1, 1:-1]]
 
 
-def _to_regions(regions):
+def _to_regions(regions: Regions | np.ndarray) -> Regions:
     if isinstance(regions, Regions):
         return regions
     if isinstance(regions, np.ndarray):
@@ -112,9 +177,9 @@ def _to_regions(regions):
 
 
 def describe(
-    regions,
+    regions: Regions | np.ndarray,
     *,
-    seed=0,
+    seed: int | np.random.SeedSequence = 0,
     light_angle: float | None = _D.light_angle,
     sigma: float = _D.sigma,
     gamma: float = _D.gamma,
@@ -222,8 +287,40 @@ def describe(
     Returns
     -------
     Fields
-        ``(H, W) float32`` maps; 0 outside every region (``nearest`` -1 there).
+        ``(H, W) float32`` maps; 0 outside every region (``nearest`` -1 there); the
+        8-bit encodings of §3.3.1 and Eq. (9) are :meth:`Fields.to_uint8`.
 
+    Raises
+    ------
+    InputError
+        Not a partition, a bad seed, a setting out of its range (all checked by
+        :class:`~texsketch.geometry.DescribeSettings`), or an image too large for memory.
+
+    Notes
+    -----
+    Where this deviates from the paper, and the setting that restores it:
+
+    - d(p) by the exact EDT rather than JFA (``method="jfa"``);
+    - L_e pooled over ``span_radius`` px (0), curvature averaged along the contour over
+      ``curv_smooth`` px (0), small holes not part of E (``hole_fraction=0``);
+    - the direction field is propagated as the vector t·w(d) and blurred as vectors,
+      then turned back into φ (the paper propagates the quantised M_dir of Eq. (9)
+      "with the same falloff", which is not defined for an angle and would blur across
+      the ±π seam); :meth:`Fields.to_uint8` gives M_dir;
+    - the shadow proxy may be the signed half-Lambert (``shadow="abs"`` is Eq. (7)).
+
+    The curvature value is 1 − θ/π of Eq. (6) (:func:`curvature_from_angle`).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3 "Geometric Feature Extraction", Eq. (1), Eq. (2);
+       §3.3.1 Eq. (3), Eq. (4) and M_dist; §3.3.2 Eq. (5), Eq. (6); §3.3.3 Eq. (7),
+       Eq. (8); §3.3.4 Eq. (9).
+    .. [2] G. Rong, T.-S. Tan, "Jump flooding in GPU with applications to Voronoi
+       diagram and distance transform", I3D 2006.
+
+    Examples
+    --------
     >>> from skimage.draw import disk
     >>> lab = np.zeros((64, 64), np.int32); lab[disk((32, 32), 20)] = 1
     >>> f = describe(lab, light_angle=0.0)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage as ndi
 
 from ..errors import InputError
@@ -23,25 +25,25 @@ JFA_PASSES = {
 }
 
 
-def _as_bool_image(a, name: str) -> np.ndarray:
-    a = np.asarray(a)
-    if a.ndim != 2:
-        raise InputError(f"{name}: expected a 2-D array, got shape {a.shape}")
-    if a.dtype != bool:
-        if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)):
-            raise InputError(f"{name}: expected a boolean mask, got dtype {a.dtype}")
-        a = a != 0
-    return a
+def _as_bool_image(a: ArrayLike, name: str) -> NDArray[np.bool_]:
+    arr = np.asarray(a)
+    if arr.ndim != 2:
+        raise InputError(f"{name}: expected a 2-D array, got shape {arr.shape}")
+    if arr.dtype != bool:
+        if not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+            raise InputError(f"{name}: expected a boolean mask, got dtype {arr.dtype}")
+        arr = arr != 0
+    return arr
 
 
-def _zero_pad(a, pad: int):
+def _zero_pad(a: np.ndarray, pad: int) -> np.ndarray:
     """``np.pad(a, pad)`` with zeros, without np.pad's per-call overhead."""
     out = np.zeros((a.shape[0] + 2 * pad, a.shape[1] + 2 * pad), a.dtype)
     out[pad : pad + a.shape[0], pad : pad + a.shape[1]] = a
     return out
 
 
-def inner_boundary(mask) -> np.ndarray:
+def inner_boundary(mask: ArrayLike) -> NDArray[np.bool_]:
     """The boundary set E of a region: its pixels with a 4-neighbour outside it.
 
     Pixels beyond the array edge count as outside, so a region touching the edge has
@@ -55,7 +57,19 @@ def inner_boundary(mask) -> np.ndarray:
     Returns
     -------
     (H, W) ndarray of bool
+        E.
 
+    Raises
+    ------
+    InputError
+        ``mask`` is not a 2-D boolean or numeric array.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3.1 "Distance to Edge" (E, the boundary contour of a region).
+
+    Examples
+    --------
     >>> m = np.zeros((5, 5), bool); m[1:4, 1:4] = True
     >>> inner_boundary(m).astype(int)
     array([[0, 0, 0, 0, 0],
@@ -70,7 +84,8 @@ def inner_boundary(mask) -> np.ndarray:
     return m & ~interior
 
 
-def jump_flood(seeds, *, passes: str = "jfa+2"):
+def jump_flood(seeds: ArrayLike, *,
+               passes: str = "jfa+2") -> tuple[NDArray[np.int32], NDArray[np.float32]]:
     """Nearest seed pixel of every pixel by the Jump Flooding Algorithm (Rong & Tan 2006).
 
     Vectorised NumPy JFA: for each step length k of N/2, N/4, ..., 1 (N the smallest power
@@ -96,6 +111,29 @@ def jump_flood(seeds, *, passes: str = "jfa+2"):
     distance : (H, W) ndarray of float32
         Euclidean distance to it (``inf`` if there is no seed).
 
+    Raises
+    ------
+    InputError
+        A mask that is not 2-D, an unknown schedule, or more than 8192 px a side.
+
+    See Also
+    --------
+    nearest_boundary : E and the exact (EDT) or JFA nearest boundary of a region.
+
+    Notes
+    -----
+    JFA is approximate: a pixel may keep a seed slightly farther than the nearest one
+    (Eq. (2) takes the true minimum). The separable 1-D passes are this module's
+    variant of the paper's JFA, with the same candidates per step.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3 "Geometric Feature Extraction" (nearest(p) by JFA), Eq. (2).
+    .. [2] G. Rong, T.-S. Tan, "Jump flooding in GPU with applications to Voronoi
+       diagram and distance transform", I3D 2006.
+
+    Examples
+    --------
     >>> s = np.zeros((4, 6), bool); s[1, 1] = s[2, 5] = True
     >>> nearest, d = jump_flood(s)
     >>> nearest[0, 0].tolist(), nearest[3, 4].tolist(), float(d[3, 0])
@@ -113,7 +151,7 @@ def jump_flood(seeds, *, passes: str = "jfa+2"):
     return np.stack([sy, sx], axis=-1), np.sqrt(best.astype(np.float32))
 
 
-def _jfa_planes(s, passes):
+def _jfa_planes(s: np.ndarray, passes: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """JFA on a validated, non-empty seed mask: seed rows, seed columns, squared distances."""
     h, w = s.shape
     n = max(h, w)
@@ -153,14 +191,12 @@ def _jfa_planes(s, passes):
 _EIGHT = tuple((dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx)
 
 
-def _relax(state, dy: int, dx: int) -> None:
+def _relax(state: tuple[np.ndarray, ...], dy: int, dx: int) -> None:
     """One JFA candidate offset, in place: p takes the seed of q = p − (dy, dx) if nearer.
 
     q's seed is at squared distance d2_q − 2·dy·(sy_q − y_q) − 2·dx·(sx_q − x_q) + dy² + dx²
     from p, a few integer array operations with no coordinate arithmetic per seed.
     """
-    import cv2
-
     best, sy, sx, yy, xx = state
     h, w = best.shape
     if abs(dy) >= h or abs(dx) >= w:
@@ -191,7 +227,9 @@ def _relax(state, dy: int, dx: int) -> None:
     cv2.copyTo(sx[fy, fx].copy(), better, sx[ty, tx])
 
 
-def nearest_boundary(mask, *, method: str = "edt", passes: str = "jfa+2"):
+def nearest_boundary(
+    mask: ArrayLike, *, method: str = "edt", passes: str = "jfa+2"
+) -> tuple[NDArray[np.bool_], NDArray[np.int32], NDArray[np.float32]]:
     """Boundary set E of a region, and nearest(p), d(p) for every pixel (§3.3, Eq. 2).
 
     Parameters
@@ -213,6 +251,23 @@ def nearest_boundary(mask, *, method: str = "edt", passes: str = "jfa+2"):
     distance : (H, W) ndarray of float32
         d(p) = ‖p − e_p‖₂ (``inf`` if E is empty).
 
+    Raises
+    ------
+    InputError
+        A mask that is not 2-D, an unknown method or schedule.
+
+    Notes
+    -----
+    The default ``"edt"`` deviates from the paper's JFA on purpose: it gives exactly
+    Eq. (2)'s minimum, and on a CPU it is 2–3× faster than vectorised jump flooding;
+    ``method="jfa"`` is the paper's algorithm.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.3 "Geometric Feature Extraction", Eq. (1), Eq. (2).
+
+    Examples
+    --------
     >>> m = np.zeros((5, 7), bool); m[:, 1:6] = True
     >>> E, nearest, d = nearest_boundary(m)
     >>> d[2].tolist(), nearest[2, 2].tolist()
@@ -233,7 +288,8 @@ def nearest_boundary(mask, *, method: str = "edt", passes: str = "jfa+2"):
     return e, np.stack([iy, ix], axis=-1).astype(np.int32), d.astype(np.float32)
 
 
-def _nearest_planes(e, method: str, passes: str):
+def _nearest_planes(e: np.ndarray, method: str,
+                    passes: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nearest seed rows, columns and distances for a validated, non-empty seed mask."""
     if method == "jfa":
         sy, sx, d2 = _jfa_planes(e, passes)

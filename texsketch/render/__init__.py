@@ -21,11 +21,19 @@ import subprocess
 import tempfile
 import threading
 import time
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any, BinaryIO
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..color import ColorPlan, rgb_to_hsl
 from ..errors import InputError
+from ..geometry import Fields
+from ..segmentation import Regions
+from ..styles import StyleLike, load_style
+from ..stylization import Layers, ShaderInputs, prepare
 from ._params import GABOR_MAX, OSL_DIR, param_block, style_params
 
 __all__ = ["PARITY", "compare_images", "shader_textures", "export_blend", "BlenderError",
@@ -51,12 +59,41 @@ RENDER_TIMEOUT = float(os.environ.get("TEXSKETCH_BLENDER_TIMEOUT", "600"))
 PARITY = {"failthresh": 2 / 255, "failpercent": 1.0, "hardfail": 16 / 255}
 
 
-def compare_images(a, b, *, failthresh=PARITY["failthresh"],
-                   failpercent=PARITY["failpercent"], hardfail=PARITY["hardfail"]) -> dict:
+def compare_images(a: ArrayLike, b: ArrayLike, *, failthresh: float = PARITY["failthresh"],
+                   failpercent: float = PARITY["failpercent"],
+                   hardfail: float = PARITY["hardfail"]) -> dict[str, Any]:
     """Per-pixel comparison of two (H, W, 3) float images: max and share over threshold.
 
-    Returns ``{"ok", "max", "percent", "diff"}`` with ``diff`` the per-pixel maximum
-    absolute channel difference.
+    The vocabulary of OSL's test suite (:data:`PARITY` holds the defaults): the images
+    match unless more than ``failpercent`` % of the pixels differ by more than
+    ``failthresh`` or any pixel by more than ``hardfail``.
+
+    Parameters
+    ----------
+    a, b : (H, W, 3) array_like
+        The images, 0–1 scale.
+    failthresh : float
+        A pixel differs when a channel differs by more than this.
+    failpercent : float
+        Largest share of differing pixels, in %.
+    hardfail : float
+        Largest difference allowed anywhere.
+
+    Returns
+    -------
+    dict
+        ``ok`` (bool), ``max`` (the largest difference), ``percent`` (share of pixels
+        over ``failthresh``) and ``diff``, the (H, W) per-pixel maximum absolute channel
+        difference.
+
+    Examples
+    --------
+    >>> a = np.zeros((4, 4, 3)); b = a.copy(); b[0, 0, 0] = 0.5
+    >>> r = compare_images(a, b)
+    >>> r["ok"], r["max"], r["percent"]
+    (False, 0.5, 6.25)
+    >>> compare_images(a, b, failpercent=10, hardfail=1.0)["ok"]
+    True
     """
     d = np.abs(np.asarray(a, np.float32) - np.asarray(b, np.float32)).max(-1)
     percent = float((d > failthresh).mean() * 100)
@@ -66,12 +103,45 @@ def compare_images(a, b, *, failthresh=PARITY["failthresh"],
 
 
 class BlenderError(InputError):
-    """The Blender worker is missing, crashed, hung or refused a request (one line)."""
+    """The Blender worker is missing, crashed, hung or refused a request (one line).
+
+    An :class:`~texsketch.errors.InputError`, so the CLI reports it in one line (exit 2)
+    and a batch carries on with the next image.
+    """
 
 
 def blender_command() -> list[str]:
-    """The command that starts the worker: ``TEXSKETCH_BLENDER`` (a Blender executable)
-    or ``.venv-blender``'s Python (``TEXSKETCH_BLENDER_PYTHON`` overrides its path)."""
+    """The command that starts the worker.
+
+    ``TEXSKETCH_BLENDER`` (a Blender executable, run headless with the worker script)
+    or ``.venv-blender``'s Python (``TEXSKETCH_BLENDER_PYTHON`` overrides its path).
+
+    Returns
+    -------
+    list of str
+        The argument vector.
+
+    Raises
+    ------
+    BlenderError
+        Neither names an existing file (the message says how to create the environment).
+
+    Examples
+    --------
+    >>> import os, sys
+    >>> saved = dict(os.environ)
+    >>> _ = os.environ.pop("TEXSKETCH_BLENDER", None)
+    >>> os.environ["TEXSKETCH_BLENDER_PYTHON"] = sys.executable
+    >>> cmd = blender_command()
+    >>> cmd[0] == sys.executable, Path(cmd[1]).name
+    (True, '_worker.py')
+    >>> os.environ["TEXSKETCH_BLENDER_PYTHON"] = "/nonexistent/python"
+    >>> blender_command()
+    Traceback (most recent call last):
+    ...
+    texsketch.render.BlenderError: renderer 'blender': no Blender environment; ...
+    >>> os.environ.clear(); os.environ.update(saved)
+    """
     exe = os.environ.get("TEXSKETCH_BLENDER")
     if exe:
         path = shutil.which(exe) or exe
@@ -89,29 +159,53 @@ def blender_command() -> list[str]:
 class BlenderWorker:
     """One Blender worker process, started on first use and restarted after a failure.
 
+    Requests are serialised (threads may share a worker); a crash or a hang becomes a
+    :class:`BlenderError` and the next request starts a new process. Use it as a context
+    manager, or :func:`default_worker` for the process-wide one.
+
     Parameters
     ----------
     threads : int
         Cycles render threads (0 = all cores).
     timeout : float
         Seconds one request may take.
+
+    Attributes
+    ----------
+    proc : subprocess.Popen or None
+        The running worker, if any.
+    startup : float or None
+        Seconds the last start took.
+    version : str or None
+        Blender's version string, once started.
+
+    See Also
+    --------
+    render_layers : Renders an image with it.
     """
 
-    def __init__(self, threads: int = 0, timeout: float = RENDER_TIMEOUT):
+    def __init__(self, threads: int = 0, timeout: float = RENDER_TIMEOUT) -> None:
         self.threads = int(threads)
         self.timeout = float(timeout)
-        self.proc = None
-        self.startup = None
-        self.version = None
-        self._answers: queue.Queue = queue.Queue()
+        self.proc: subprocess.Popen[str] | None = None
+        self.startup: float | None = None
+        self.version: str | None = None
+        self._answers: queue.Queue[dict[str, Any] | None] = queue.Queue()
         self._tmp = Path(tempfile.mkdtemp(prefix="texsketch-blender-"))
-        self._compiled: dict = {}
+        self._compiled: dict[tuple[str, tuple[int, ...]], Path] = {}
         self._count = 0
-        self._log = None
+        self._log: BinaryIO | None = None
         self._lock = threading.RLock()  # one request at a time (threads may share a worker)
 
     # process management -------------------------------------------------------------------
     def start(self) -> None:
+        """Start the worker unless it is running, and wait until Blender is ready.
+
+        Raises
+        ------
+        BlenderError
+            No Blender environment, or Blender failed to start.
+        """
         if self.proc is not None and self.proc.poll() is None:
             return
         cmd = blender_command()
@@ -132,8 +226,8 @@ class BlenderWorker:
         self._compiled = {}
 
     @staticmethod
-    def _read(proc, answers):
-        for line in proc.stdout:
+    def _read(proc: subprocess.Popen[str], answers: queue.Queue[dict[str, Any] | None]) -> None:
+        for line in proc.stdout or ():
             if line.startswith("@texsketch "):
                 try:
                     answers.put(json.loads(line[len("@texsketch "):]))
@@ -149,7 +243,7 @@ class BlenderWorker:
         lines = [x.strip() for x in text.splitlines() if "rror" in x]
         return lines[-1][:300] if lines else ""
 
-    def _wait(self, what: str, timeout: float) -> dict:
+    def _wait(self, what: str, timeout: float) -> dict[str, Any]:
         try:
             msg = self._answers.get(timeout=timeout)
         except queue.Empty:
@@ -165,16 +259,39 @@ class BlenderWorker:
                                + "; it restarts on the next image")
         return msg
 
-    def request(self, what: str, timeout: float | None = None, **msg) -> dict:
-        """Send one request; the answer dict (``ok`` true) or a :class:`BlenderError`."""
+    def request(self, what: str, timeout: float | None = None, **msg: Any) -> dict[str, Any]:
+        """Send one request to the worker (starting it if needed) and wait for the answer.
+
+        Parameters
+        ----------
+        what : str
+            What the request is for (an image name), for error messages.
+        timeout : float, optional
+            Seconds to wait; the worker's ``timeout`` by default.
+        **msg
+            The request: ``op`` and its fields (see :mod:`texsketch.render._worker`).
+
+        Returns
+        -------
+        dict
+            The answer, with ``ok`` true.
+
+        Raises
+        ------
+        BlenderError
+            The worker refused the request, crashed or did not answer in time.
+        """
         with self._lock:
             return self._request(what, timeout, msg)
 
-    def _request(self, what, timeout, msg) -> dict:
+    def _request(self, what: str, timeout: float | None, msg: dict[str, Any]) -> dict[str, Any]:
         self.start()
+        proc = self.proc
+        if proc is None or proc.stdin is None:
+            raise BlenderError(f"{what}: the Blender worker is not running")
         try:
-            self.proc.stdin.write(json.dumps(msg) + "\n")
-            self.proc.stdin.flush()
+            proc.stdin.write(json.dumps(msg) + "\n")
+            proc.stdin.flush()
         except (BrokenPipeError, OSError):
             self._wait(what, 5.0)  # reports the exit
             raise BlenderError(f"{what}: the Blender worker is gone") from None
@@ -184,39 +301,63 @@ class BlenderWorker:
         return ans
 
     def close(self) -> None:
+        """Stop the worker (asked to quit, killed after 10 s); the next request restarts it."""
         proc, self.proc = self.proc, None
         if proc is not None:
             if proc.poll() is None:
                 try:
-                    proc.stdin.write(json.dumps({"op": "quit"}) + "\n")
-                    proc.stdin.flush()
+                    if proc.stdin is not None:
+                        proc.stdin.write(json.dumps({"op": "quit"}) + "\n")
+                        proc.stdin.flush()
                     proc.wait(timeout=10)
                 except (OSError, subprocess.TimeoutExpired, ValueError):
                     proc.kill()
                     proc.wait()
             for f in (proc.stdin, proc.stdout):
                 try:
-                    f.close()
+                    if f is not None:
+                        f.close()
                 except OSError:
                     pass
         if self._log is not None:
             self._log.close()
             self._log = None
 
-    def __enter__(self):
+    def __enter__(self) -> BlenderWorker:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
         shutil.rmtree(self._tmp, ignore_errors=True)
 
     # shaders and images -------------------------------------------------------------------
-    def compile(self, source, what: str | None = None) -> Path:
-        """Compile an ``.osl`` file (with Blender's OSL compiler) to a cached ``.oso``."""
+    def compile(self, source: Path | str, what: str | None = None) -> Path:
+        """Compile an ``.osl`` file (with Blender's OSL compiler) to a cached ``.oso``.
+
+        The cache key is the file and the modification times of it and of ``lib/*.h``
+        beside it, so an edited shader is compiled again.
+
+        Parameters
+        ----------
+        source : path-like
+            The ``.osl`` file.
+        what : str, optional
+            For error messages; the file name by default.
+
+        Returns
+        -------
+        Path
+            The compiled ``.oso`` (in the worker's temporary folder).
+
+        Raises
+        ------
+        BlenderError
+            The compiler's message, when compilation fails.
+        """
         with self._lock:
             return self._compile(source, what)
 
-    def _compile(self, source, what):
+    def _compile(self, source: Path | str, what: str | None) -> Path:
         source = Path(source).resolve()
         stamp = (source.stat().st_mtime_ns, *(p.stat().st_mtime_ns
                                                for p in sorted(source.parent.glob("lib/*.h"))))
@@ -229,16 +370,39 @@ class BlenderWorker:
         self._compiled[key] = oso
         return oso
 
-    def render(self, shader, width: int, height: int, params: dict, textures: dict,
-               name: str = "image") -> np.ndarray:
-        """Render ``shader`` on a ``width`` × ``height`` plane; (H, W, 3) float32 RGB.
+    def render(self, shader: Path | str, width: int, height: int, params: Mapping[str, Any],
+               textures: Mapping[str, ArrayLike], name: str = "image") -> np.ndarray:
+        """Render ``shader`` on a ``width`` × ``height`` plane, one sample per pixel.
 
-        ``textures`` maps string parameters to arrays ((H, W) or (H, W, C) float).
+        Parameters
+        ----------
+        shader : path-like
+            An ``.osl`` file (compiled on first use) or an ``.oso``.
+        width, height : int
+            Image size, px.
+        params : dict of str to int or float
+            Shader parameters (:func:`style_params` and the seeds).
+        textures : dict of str to array_like
+            String parameters of the shader → (H, W) or (H, W, C) float arrays, passed
+            as float EXR textures.
+        name : str
+            The image's name, for error messages.
+
+        Returns
+        -------
+        (H, W, 3) ndarray of float32
+            The rendered RGB, row 0 on top.
+
+        Raises
+        ------
+        BlenderError
+            The worker failed (the message names ``name``).
         """
         with self._lock:
             return self._render(shader, width, height, params, textures, name)
 
-    def _render(self, shader, width, height, params, textures, name):
+    def _render(self, shader: Path | str, width: int, height: int, params: Mapping[str, Any],
+                textures: Mapping[str, ArrayLike], name: str) -> np.ndarray:
         oso = (self.compile(shader, f"{name} ({Path(shader).name})")
                if str(shader).endswith(".osl") else Path(shader))
         self._count += 1
@@ -262,7 +426,18 @@ _DEFAULT: BlenderWorker | None = None
 
 
 def default_worker() -> BlenderWorker:
-    """The process-wide worker (started on first use, stopped at exit)."""
+    """The process-wide worker (started on first use, stopped at exit).
+
+    Returns
+    -------
+    BlenderWorker
+        The same object on every call; no process runs until its first request.
+
+    Examples
+    --------
+    >>> default_worker() is default_worker()
+    True
+    """
     global _DEFAULT
     if _DEFAULT is None:
         _DEFAULT = BlenderWorker()
@@ -270,8 +445,34 @@ def default_worker() -> BlenderWorker:
     return _DEFAULT
 
 
-def shader_textures(inputs) -> dict:
-    """The four float textures of ``osl/texsketch.osl`` from baked :class:`ShaderInputs`."""
+def shader_textures(inputs: ShaderInputs) -> dict[str, np.ndarray]:
+    """The four float textures of ``osl/texsketch.osl`` from baked :class:`ShaderInputs`.
+
+    Parameters
+    ----------
+    inputs : ShaderInputs
+        From :func:`texsketch.stylization.prepare`.
+
+    Returns
+    -------
+    dict of str to (H, W, 3) ndarray of float32
+        ``base_tex`` (H, S, L), ``fields_tex`` (label, a(p), M_dist), ``maps_tex``
+        (M_shadow, M_curv, edge distance) and ``baked_tex`` (warp noise s, wash, 0).
+
+    Examples
+    --------
+    >>> from skimage.draw import disk
+    >>> from texsketch.color import plan_colors
+    >>> from texsketch.geometry import describe
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((32, 32), np.int32); lab[disk((16, 16), 12)] = 1
+    >>> regions = Regions.from_labels(lab)
+    >>> plan = plan_colors(None, regions, method="user", colors={1: "#cc4444"})
+    >>> fields = describe(regions, light_angle=0.0)
+    >>> tex = shader_textures(prepare(regions, plan, fields))
+    >>> sorted(tex), tex["fields_tex"].shape, float(tex["fields_tex"][16, 16, 0])
+    (['baked_tex', 'base_tex', 'fields_tex', 'maps_tex'], (32, 32, 3), 1.0)
+    """
     st = np.stack
     return {
         "base_tex": st([inputs.hue, inputs.sat, inputs.light], -1),
@@ -281,15 +482,75 @@ def shader_textures(inputs) -> dict:
     }
 
 
-def render_layers(regions, plan, fields, style="base", *, seed: int = 0, worker=None,
-                  name: str = "image"):
-    """§3.4 with the OSL shader in Blender: the :class:`~texsketch.stylization.Layers`
-    that :func:`texsketch.stylization.stylize` returns, ``rgb`` rendered by Cycles
-    (``hsl`` converted back from it; ``components`` stay empty: the shader returns only
-    the colour)."""
-    from ..styles import load_style
-    from ..stylization import Layers, prepare
+def render_layers(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike = "base",
+                  *, seed: int = 0, worker: BlenderWorker | None = None,
+                  name: str = "image") -> Layers:
+    """§3.4 with the OSL shader of ``osl/`` rendered by Blender's Cycles.
 
+    The inputs are baked by :func:`texsketch.stylization.prepare`, the function the NumPy
+    renderer uses, so the two renderers agree within :data:`PARITY`.
+
+    Parameters
+    ----------
+    regions : Regions
+        The partition (§3.1).
+    plan : ColorPlan
+        A base colour for every region (§3.2).
+    fields : Fields
+        Descriptor fields of the same shape (§3.3).
+    style : str, path, Style or dict
+        Anything :func:`texsketch.styles.load_style` accepts.
+    seed : int
+        The shader seed, as for :func:`texsketch.stylization.stylize`.
+    worker : BlenderWorker, optional
+        The worker to use; :func:`default_worker` by default.
+    name : str
+        The image's name, for error messages.
+
+    Returns
+    -------
+    Layers
+        As :func:`texsketch.stylization.stylize` returns, ``rgb`` rendered by Cycles
+        (``hsl`` converted back from it; ``components`` stay empty: the shader returns
+        only the colour).
+
+    Raises
+    ------
+    BlenderError
+        No Blender environment or a failed render.
+    InputError
+        A style the shader cannot take (refused before any work).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4 "Procedural Stylization" (the OSL shader), Eq. (17).
+
+    Examples
+    --------
+    >>> from skimage.draw import disk
+    >>> from texsketch.color import plan_colors
+    >>> from texsketch.geometry import describe
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((32, 32), np.int32); lab[disk((16, 16), 12)] = 1
+    >>> regions = Regions.from_labels(lab)
+    >>> plan = plan_colors(None, regions, method="user", colors={1: "#cc4444"})
+    >>> fields = describe(regions, light_angle=0.0)
+    >>> from texsketch.styles import load_style
+    >>> five = load_style("base", gabor_frequencies=(0.3,) * 5, gabor_weights=(0.2,) * 5,
+    ...                   gabor_orientations=(0.0,) * 5, gabor_follow=(0.0,) * 5)
+    >>> render_layers(regions, plan, fields, five)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: style 'base': the OSL shader takes at most 4 Gabor components, ...
+
+    With ``make blender`` done, the same call renders (a few seconds per image) what
+    the NumPy renderer draws:
+
+    >>> from texsketch.stylization import stylize
+    >>> layers = render_layers(regions, plan, fields, "base")  # doctest: +SKIP
+    >>> compare_images(layers.rgb, stylize(regions, plan, fields).rgb)["ok"]  # doctest: +SKIP
+    True
+    """
     st = load_style(style)
     params = style_params(st)  # before any work: refuses what the shader cannot take
     inputs = prepare(regions, plan, fields, st, seed=seed)
@@ -303,22 +564,64 @@ def render_layers(regions, plan, fields, style="base", *, seed: int = 0, worker=
     if rgb.shape != (h, w, 3) or not np.isfinite(rgb).all():
         raise BlenderError(f"{name}: Blender returned an image of shape {rgb.shape} "
                            "or with non-finite values")
-    from ..color import rgb_to_hsl
-
     rgb = np.clip(rgb, 0.0, 1.0).astype(np.float32)
-    hsl = tuple(np.asarray(c, np.float32) for c in rgb_to_hsl(rgb))
+    h_, s_, l_ = rgb_to_hsl(rgb)
+    hsl = (np.asarray(h_, np.float32), np.asarray(s_, np.float32), np.asarray(l_, np.float32))
     return Layers(rgb=rgb, labels=inputs.labels, hsl=hsl, components={}, seeds=inputs.seeds)
 
 
-def export_blend(regions, plan, fields, folder, style="base", *, seed: int = 0, worker=None):
+def export_blend(regions: Regions, plan: ColorPlan, fields: Fields, folder: Path | str,
+                 style: StyleLike = "base", *, seed: int = 0,
+                 worker: BlenderWorker | None = None) -> Path:
     """Write a ``.blend`` that renders this image with the OSL shader (open it, press F12).
 
-    ``folder`` receives ``texsketch.blend``, the compiled ``texsketch.oso`` and the four
-    input textures as float EXR (referenced by absolute path, so keep them there).
-    """
-    from ..styles import load_style
-    from ..stylization import prepare
+    Parameters
+    ----------
+    regions : Regions
+        The partition (§3.1).
+    plan : ColorPlan
+        A base colour for every region (§3.2).
+    fields : Fields
+        Descriptor fields of the same shape (§3.3).
+    folder : path-like
+        Receives ``texsketch.blend``, the compiled ``texsketch.oso`` and the four input
+        textures as float EXR (referenced by absolute path, so keep them there);
+        created if needed.
+    style : str, path, Style or dict
+        Anything :func:`texsketch.styles.load_style` accepts.
+    seed : int
+        The shader seed.
+    worker : BlenderWorker, optional
+        The worker to use; :func:`default_worker` by default.
 
+    Returns
+    -------
+    Path
+        The ``.blend`` file.
+
+    Raises
+    ------
+    BlenderError
+        No Blender environment or a failed save.
+
+    Examples
+    --------
+    With ``make blender`` done (``python -m texsketch.render SKETCH FOLDER`` does the
+    same from the command line):
+
+    >>> from skimage.draw import disk
+    >>> from texsketch.color import plan_colors
+    >>> from texsketch.geometry import describe
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((32, 32), np.int32); lab[disk((16, 16), 12)] = 1
+    >>> regions = Regions.from_labels(lab)
+    >>> plan = plan_colors(None, regions, method="user", colors={1: "#cc4444"})
+    >>> fields = describe(regions, light_angle=0.0)
+    >>> import tempfile
+    >>> out = Path(tempfile.mkdtemp())
+    >>> export_blend(regions, plan, fields, out).name  # doctest: +SKIP
+    'texsketch.blend'
+    """
     st = load_style(style)
     folder = Path(folder).resolve()
     folder.mkdir(parents=True, exist_ok=True)
@@ -340,6 +643,6 @@ def export_blend(regions, plan, fields, folder, style="base", *, seed: int = 0, 
         wk.request(str(blend), op="save", shader=str(oso), width=w, height=h, params=params,
                    textures=tex, blend=str(blend))
     finally:
-        for p in tex.values():
-            Path(p).unlink(missing_ok=True)
+        for texture in tex.values():
+            Path(texture).unlink(missing_ok=True)
     return blend

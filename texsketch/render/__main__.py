@@ -12,17 +12,29 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
+
+from ..errors import InputError
+from ..pipeline import colorize
+from . import export_blend
+from ._params import write_param_block
 
 
-def main(argv=None) -> int:
-    from ..errors import InputError
-    from ..pipeline import colorize
-    from . import export_blend
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line.
 
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments; ``sys.argv[1:]`` by default.
+
+    Returns
+    -------
+    int
+        The exit code: 0, or 2 after a one-line error.
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv == ["--write-params"]:
-        from ._params import write_param_block
-
         print(f"wrote {write_param_block()}")
         return 0
     ap = argparse.ArgumentParser(prog="python -m texsketch.render", description=__doc__)

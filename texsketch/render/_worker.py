@@ -35,8 +35,11 @@ import tempfile
 import time
 import traceback
 import warnings
+from typing import TextIO
 
-PROTO = None  # the real stdout, for answers only
+import numpy as np
+
+PROTO: TextIO = sys.stdout  # main() makes it the real stdout, for answers only
 
 
 def reply(**msg):
@@ -140,8 +143,6 @@ class Scene:
 
     def setup(self, req):
         """Resolution, plane, camera, shader, textures and parameters of one image."""
-        import numpy as np
-
         w, h = int(req["width"]), int(req["height"])
         self.use_shader(req["shader"])
         sc = self.scene
@@ -174,7 +175,6 @@ class Scene:
         self.bpy.ops.wm.save_as_mainfile(filepath=req["blend"], copy=True)
 
     def render(self, req):
-        import numpy as np
         import OpenImageIO as oiio
 
         self.setup(req)
@@ -194,7 +194,6 @@ class Scene:
 
 def write_exr(arr, path):
     """(H, W) or (H, W, C) float array -> float EXR (row 0 = scanline 0, no compression)."""
-    import numpy as np
     import OpenImageIO as oiio
 
     a = np.asarray(arr, np.float32)

@@ -10,12 +10,17 @@ TOML sections flatten into parameter prefixes: ``[gabor] frequencies = [...]`` s
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
+import os
 import tomllib
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import Any, TypeAlias
 
+from .._checks import parameters_section
 from ..constants import (
     CURV_SMOOTH,
     DIR_SAMPLE_OFFSET,
@@ -26,7 +31,7 @@ from ..constants import (
 )
 from ..errors import InputError
 
-__all__ = ["Style", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
+__all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
            "DESCRIBE_PARAMS", "parameter_table", "parameter_source", "preset_notes"]
 
 #: How Q(v, L) maps v ∈ [0, 1] to L levels: ``"paper"`` is ⌊v/δ⌋·δ with δ = 1/(L − 1)
@@ -48,8 +53,9 @@ DESCRIBE_PARAMS = {
 NO_PAPER = None
 
 
-def _p(default, lo=None, hi=None, doc="", *, paper=NO_PAPER, ref="", why="", choices=None,
-       off=None):
+def _p(default: Any, lo: float | None = None, hi: float | None = None, doc: str = "", *,
+       paper: Any = NO_PAPER, ref: str = "", why: str = "",
+       choices: tuple[str, ...] | None = None, off: float | None = None) -> Any:
     """A Style field with its range and provenance.
 
     ``off`` is a value outside ``[lo, hi]`` that is also valid and switches the term off
@@ -68,13 +74,17 @@ def _p(default, lo=None, hi=None, doc="", *, paper=NO_PAPER, ref="", why="", cho
 class Style:
     """Every parameter of the procedural shader (§3.4) and of compositing (§3.5).
 
-    Ranges ``[a, b]`` are the targets of ``remap(field, 0, 1, a, b)`` (a lightness
-    multiplier at field value 0 and at 1). ``*_levels`` are the L of Q(v, L); below 2
-    means no quantisation.
+    A frozen dataclass that validates every value on construction; build one with
+    :func:`load_style` (a preset, a TOML file or a dict) or change one with
+    :meth:`replace`. Ranges ``[a, b]`` are the targets of ``remap(field, 0, 1, a, b)``
+    (a lightness multiplier at field value 0 and at 1). ``*_levels`` are the L of
+    Q(v, L); below 2 means no quantisation. Tuples are checked element by element
+    against the valid range. Why each default is what it is: :func:`parameter_table`
+    (``docs/styles.md``).
     """
 
-    name: str = "custom"
-    description: str = ""
+    name: str = _p("custom", doc="name of the style (a preset's file name)")
+    description: str = _p("", doc="one line describing the look")
 
     # §3.3 descriptor fields the style is shaded from (passed to describe())
     shadow_mode: str = _p("abs", doc="shadow proxy: 'abs' |n·L| (Eq. 7) or 'signed' "
@@ -107,12 +117,12 @@ class Style:
                                  off=0.0)
 
     # §3.4.5 multi-frequency Gabor noise (paper grain / charcoal tooth)
-    gabor_frequencies: tuple = _p((0.32, 0.16, 0.06), 0.01, 0.5, "F_k = 1/λ_k, cycles/px",
+    gabor_frequencies: tuple = _p((0.32, 0.16, 0.06), 0.01, 0.5, "F_k = 1/λ_k of Eq. 16, cycles/px",
         why="§3.4.5 gives no λ_k; 3–16 px periods read as paper tooth at 512²")
-    gabor_weights: tuple = _p((0.5, 0.3, 0.2), -10.0, 10.0, "w_k")
-    gabor_orientations: tuple = _p((0.0, 1.1, 2.3), -2 * math.pi, 2 * math.pi, "θ_k, rad")
+    gabor_weights: tuple = _p((0.5, 0.3, 0.2), -10.0, 10.0, "w_k of Eq. 16")
+    gabor_orientations: tuple = _p((0.0, 1.1, 2.3), -2 * math.pi, 2 * math.pi, "θ_k of Eq. 16, rad")
     gabor_bandwidth: float = _p(0.7, 0.05, 4.0, "Gaussian width a relative to F")
-    gabor_impulses: int = _p(6, 1, 64, "impulses per cell")
+    gabor_impulses: int = _p(6, 1, 64, "Gabor impulses per lattice cell")
     gabor_follow: tuple = _p((1.0, 0.0, 0.0), 0.0, 1.0,
                              "per component: 1 = θ_k relative to the direction field")
     gabor_orientation_bins: int = _p(6, 2, 32, "orientations interpolated when following")
@@ -128,17 +138,17 @@ class Style:
     # shading from the descriptor fields (§3.4.6), quantised (§3.4.4)
     shadow_range: tuple = _p((1.0, 0.62), 0.0, 2.0, "multiplier at M_shadow = 0 and 1",
         why="§3.4.6 gives no range; the lit side slightly brighter, the dark side ~⅓ darker")
-    shadow_levels: int = _p(4, 0, 64,
+    shadow_levels: int = _p(4, 0, 64, "L of Q(v, L) for M_shadow; < 2 = not quantised",
         why="§3.4.4 quantises with no L given; 3–4 levels read as hand-inked tones")
     curv_range: tuple = _p((1.0, 0.78), 0.0, 2.0, "multiplier at M_curv = 0 and 1",
         why="§3.4.6 gives no range; crevices up to ~20 % darker (ink accumulates there, §3.3.2)")
-    curv_levels: int = _p(4, 0, 64,
+    curv_levels: int = _p(4, 0, 64, "L of Q(v, L) for M_curv; < 2 = not quantised",
         why="as shadow_levels")
     rim_range: tuple = _p((0.82, 1.0), 0.0, 2.0, "multiplier at M_dist = 0 (edge) and 1",
                            paper=(1.0, 1.0), ref="§3.4.6 (no M_dist term in L)",
         why=("contour emphasis from M_dist (Algorithm 1 passes M_dist to Color); not a factor of "
              "Eq. L"))
-    dist_levels: int = _p(5, 0, 64,
+    dist_levels: int = _p(5, 0, 64, "L of Q(v, L) for M_dist; < 2 = not quantised",
         why="as shadow_levels")
     dither: float = _p(0.6, 0.0, 4.0, "dither amplitude before Q, in quantisation steps",
         why=("the paper's 'quantized dithered shading' gives no amplitude; 0.6 steps breaks the "
@@ -155,32 +165,33 @@ class Style:
 
     # §3.4.3 stochastic dots
     dot_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the dot lattice", paper=TAU_P, ref="§3.4.3")
-    dot_spacing: float = _p(8.0, 2.0, 256.0, "Δ, px",
+    dot_spacing: float = _p(8.0, 2.0, 256.0, "Δ, the dot lattice step, px",
         why="§3.4.3 gives no lattice step; 8 px stipples are visible but do not fill the region")
-    dot_eta: float = _p(3.0, 0.0, 64.0, "η, px")
-    dot_r0: float = _p(1.2, 0.0, 32.0, "r_0, px")
-    dot_noise_scale: float = _p(40.0, 0.1, 4096.0, "s, px")
-    dot_strength: float = _p(0.22, 0.0, 1.0, "darkening at full coverage")
+    dot_eta: float = _p(3.0, 0.0, 64.0, "η, the displacement of the dot centre q (Eq. 12), px")
+    dot_r0: float = _p(1.2, 0.0, 32.0, "r_0, the base dot radius (Eq. 12), px")
+    dot_noise_scale: float = _p(40.0, 0.1, 4096.0, "s, the scale of the radius noise (Eq. 12), px")
+    dot_strength: float = _p(0.22, 0.0, 1.0, "lightness lost under a dot at full coverage")
 
     # §3.4.3 contour-aligned strokes
     stroke_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the stroke lattice", paper=TAU_P,
                            ref="§3.4.3")
-    stroke_spacing: tuple = _p((11.0, 11.0), 2.0, 512.0, "(Δx, Δy), px")
-    stroke_length: float = _p(18.0, 0.0, 512.0, "ℓ, px",
+    stroke_spacing: tuple = _p((11.0, 11.0), 2.0, 512.0,
+                               "(Δx, Δy), the stroke lattice steps (Eq. 13), px")
+    stroke_length: float = _p(18.0, 0.0, 512.0, "ℓ, the stroke length (Eq. 13), px",
         why="§3.4.3 gives no ℓ; short strokes of ~1.5 lattice steps")
-    stroke_width: float = _p(1.6, 0.0, 32.0, "px")
+    stroke_width: float = _p(1.6, 0.0, 32.0, "stroke width, px")
     stroke_eta: float = _p(4.0, 0.0, 64.0, "jitter of x_0, px")
     stroke_min_length: float = _p(0.45, 0.0, 1.0, "N(x_0, ξ) remapped to [this, 1]")
     stroke_taper: float = _p(0.6, 0.0, 1.0, "pressure falloff toward the ends")
-    stroke_strength: float = _p(0.3, 0.0, 1.0, "darkening at full coverage")
+    stroke_strength: float = _p(0.3, 0.0, 1.0, "lightness lost under a stroke at full coverage")
     stroke_edge_bias: float = _p(0.5, 0.0, 1.0, "strokes fade toward the interior (M_dist)")
 
     # saturation and lightness
     sat_range: tuple = _p((1.0, 1.25), 0.0, 4.0, "S multiplier at primitive density 0, 1")
-    sat_scale: float = _p(1.0, 0.0, 4.0)
-    lightness_scale: float = _p(1.0, 0.0, 4.0,
+    sat_scale: float = _p(1.0, 0.0, 4.0, "multiplier of the base saturation S")
+    lightness_scale: float = _p(1.0, 0.0, 4.0, "multiplier of the final lightness",
                            paper=1.0, ref="§3.4.6")
-    lightness_clip: tuple = _p((0.04, 0.97), 0.0, 1.0)
+    lightness_clip: tuple = _p((0.04, 0.97), 0.0, 1.0, "(min, max) of the final lightness")
 
     # watercolor: warped masks, washes, pigment pooling at edges
     mask_warp: float = _p(0.0, 0.0, 64.0, "amplitude of the region-mask warp, px",
@@ -190,12 +201,12 @@ class Style:
     wash_octaves: int = _p(0, 0, 8, "fBm octaves of the low-frequency wash; 0 = off",
                            paper=0, ref="§3.4.6 (no such term)",
         why="watercolor pooling (§5 'low-frequency, multi-scale noise'); not a term of Eq. L")
-    wash_scale: float = _p(90.0, 1.0, 4096.0, "px")
+    wash_scale: float = _p(90.0, 1.0, 4096.0, "feature size of the wash noise, px")
     wash_range: tuple = _p((0.85, 1.12), 0.0, 2.0, "remap of the wash from [−1, 1]")
     edge_darkening: float = _p(0.0, 0.0, 1.0, "pigment pooling along the warped edge",
                            paper=0.0, ref="§3.4.6 (no such term)",
         why="watercolor pigment pooling at the bled edge; not a term of Eq. L")
-    edge_width: float = _p(3.0, 0.1, 64.0, "px")
+    edge_width: float = _p(3.0, 0.1, 64.0, "width of the pigment pooling at the edge, px")
 
     # §3.5 compositing
     mask_sigma: float = _p(0.7, 0.0, 8.0, "anti-aliasing σ of the region masks, px",
@@ -206,7 +217,7 @@ class Style:
                            ref="Algorithm 1 (Composite with ForegroundMask ⊙ I)",
         why="Algorithm 1 composites the original lines back in full")
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if f.name in ("name", "description"):
@@ -215,23 +226,53 @@ class Style:
                 continue
             _check(f, v)
 
-    def describe_options(self) -> dict:
-        """The §3.3 ``describe()`` keywords this style fixes (see :data:`DESCRIBE_PARAMS`)."""
+    def describe_options(self) -> dict[str, Any]:
+        """The §3.3 ``describe()`` keywords this style fixes (see :data:`DESCRIBE_PARAMS`).
+
+        Returns
+        -------
+        dict of str to object
+            ``describe()`` keyword → value, e.g. ``{"shadow": "abs", "method": "edt", ...}``.
+        """
         return {kw: getattr(self, name) for name, kw in DESCRIBE_PARAMS.items()}
 
     @property
-    def params(self) -> dict:
+    def params(self) -> dict[str, Any]:
         """All parameters as a plain dict (for provenance and TOML)."""
         return dataclasses.asdict(self)
 
-    def replace(self, **changes) -> Style:
-        """A copy with some parameters changed (validated); unknown names raise."""
+    def replace(self, **changes: Any) -> Style:
+        """A copy with some parameters changed (validated); unknown names raise.
+
+        Parameters
+        ----------
+        **changes
+            Parameter name → new value (a list for a tuple parameter, an int for a
+            float one are converted).
+
+        Returns
+        -------
+        Style
+            The new, validated style.
+
+        Raises
+        ------
+        InputError
+            An unknown parameter or an invalid value, naming it.
+        """
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
         if unknown:
             raise InputError(f"style parameter {unknown[0]!r}: unknown; see `texsketch styles`")
         return dataclasses.replace(self, **{k: _coerce(self, k, v) for k, v in changes.items()})
 
     def to_toml(self) -> str:
+        """The style as a TOML document that :func:`load_style` reads back.
+
+        Returns
+        -------
+        str
+            One ``key = value`` line per parameter.
+        """
         lines = []
         for k, v in self.params.items():
             if isinstance(v, str):
@@ -243,6 +284,19 @@ class Style:
             else:
                 lines.append(f"{k} = {v!r}")
         return "\n".join(lines) + "\n"
+
+
+def _style_doc() -> str:
+    """Style's docstring with a Parameters section generated from the field metadata."""
+    fields = [(f.name, str(f.type).replace("tuple", "tuple of float"), f)
+              for f in dataclasses.fields(Style)]
+    return inspect.cleandoc(Style.__doc__ or "") + "\n\n" + parameters_section(fields)
+
+
+Style.__doc__ = _style_doc()
+
+#: Anything :func:`load_style` accepts: a preset name, a ``.toml`` path, a Style or a dict.
+StyleLike: TypeAlias = Style | str | os.PathLike[str] | Mapping[str, Any]
 
 
 def _toml_string(v: str) -> str:
@@ -260,7 +314,7 @@ def _check(f: dataclasses.Field, v) -> None:
     kind = type(f.default)
     name = f.name
     if kind is str:
-        choices = f.metadata.get("choices")
+        choices = f.metadata.get("choices") or ()
         if not isinstance(v, str) or v not in choices:
             raise InputError(f"style parameter {name!r}: expected one of "
                              f"{', '.join(map(repr, choices))}, got {v!r}")
@@ -273,7 +327,8 @@ def _check(f: dataclasses.Field, v) -> None:
     if kind is tuple:
         if not isinstance(v, tuple) or not v:
             raise InputError(f"style parameter {name!r}: expected a list of numbers, got {v!r}")
-        fixed = len(f.default) if name.endswith(("_range", "_spacing", "_clip")) else None
+        fixed = (len(f.default) if isinstance(f.default, tuple)
+                 and name.endswith(("_range", "_spacing", "_clip")) else None)
         if fixed and len(v) != fixed:
             raise InputError(f"style parameter {name!r}: expected {fixed} numbers, got {len(v)}")
     for x in values:
@@ -310,7 +365,18 @@ def _flatten(d: dict, prefix: str = "") -> dict:
 
 
 def preset_names() -> list[str]:
-    """Names of the bundled presets."""
+    """Names of the bundled presets.
+
+    Returns
+    -------
+    list of str
+        The ``*.toml`` files next to this module, sorted, without the suffix.
+
+    Examples
+    --------
+    >>> preset_names()
+    ['base', 'cel', 'paper', 'watercolor']
+    """
     root = resources.files(__name__)
     return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
 
@@ -322,7 +388,7 @@ def _read_toml(text: str, origin: str) -> dict:
         raise InputError(f"{origin}: invalid TOML ({e})") from None
 
 
-def load_style(style="base", **overrides) -> Style:
+def load_style(style: StyleLike = "base", **overrides: Any) -> Style:
     """A :class:`Style` from a preset name, a TOML path, a ``Style`` or a dict.
 
     Parameters
@@ -333,11 +399,18 @@ def load_style(style="base", **overrides) -> Style:
     **overrides
         Parameters to change (validated like the file's).
 
+    Returns
+    -------
+    Style
+        The validated style; a preset's or a file's ``name`` defaults to its stem.
+
     Raises
     ------
     InputError
         Unknown preset or parameter, or an out-of-range value, naming it.
 
+    Examples
+    --------
     >>> load_style("cel").name
     'cel'
     >>> load_style("base", stroke_length=30.0).stroke_length
@@ -426,8 +499,29 @@ def preset_notes(name: str) -> dict[str, str]:
 
     A reason is inherited through ``extends`` only while the child keeps the value; a
     reason starting with ``"paper:"`` marks a value the paper prescribes.
+
+    Parameters
+    ----------
+    name : str
+        A preset name (:func:`preset_names`).
+
+    Returns
+    -------
+    dict of str to str
+        Parameter name → reason.
+
+    Raises
+    ------
+    InputError
+        A ``[why]`` entry names a parameter that does not exist.
+
+    Examples
+    --------
+    >>> preset_notes("cel")["dot_tau"]
+    "§5 keeps 'sparse ... stochastic drawing primitives': 4 % of the cells"
     """
-    chain, cur = [], name
+    chain: list[dict[str, Any]] = []
+    cur: str | None = name
     while cur:
         data = _preset_data(cur)
         chain.append(data)
@@ -454,12 +548,36 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def parameter_source(style: Style, name: str, notes: dict | None = None) -> tuple[str, str]:
+def parameter_source(style: Style, name: str,
+                     notes: Mapping[str, str] | None = None) -> tuple[str, str]:
     """``("paper" | "chosen", why)`` for one parameter of a style, from the field metadata.
 
     "paper" when the value is the one the paper gives (or switches off a term the paper's
     equations do not have), or the preset's reason says ``paper: ...``; otherwise
     "chosen", with the preset's reason or the parameter's own.
+
+    Parameters
+    ----------
+    style : Style
+        The style.
+    name : str
+        One of its parameters.
+    notes : dict of str to str, optional
+        The preset's reasons (:func:`preset_notes`).
+
+    Returns
+    -------
+    source : {"paper", "chosen"}
+        Whether the value is the paper's.
+    why : str
+        Where the paper says it, or the reason for the choice.
+
+    Examples
+    --------
+    >>> parameter_source(load_style("base"), "dot_tau")
+    ('paper', '§3.4.3')
+    >>> parameter_source(load_style("base"), "fields_method")[0]
+    'chosen'
     """
     f = {x.name: x for x in dataclasses.fields(Style)}[name]
     md, v = f.metadata, getattr(style, name)
@@ -469,16 +587,36 @@ def parameter_source(style: Style, name: str, notes: dict | None = None) -> tupl
     paper = md.get("paper")
     if paper is not None and v == paper:
         return "paper", md.get("ref") or "the paper's value"
-    why = note or md.get("why") or "the paper gives no value; set by eye on the bundled samples"
+    why = (note or str(md.get("why") or "")
+           or "the paper gives no value; set by eye on the bundled samples")
     if paper is not None:
         why += f" (paper: {_fmt(paper)}, {md.get('ref')})"
     return "chosen", why
 
 
-def parameter_table(names=None) -> str:
-    """Markdown: for every parameter of every preset, its value and whether it is the
-    paper's or chosen, and why (generated from the ``Style`` metadata and the presets'
-    ``[why]`` tables; ``docs/styles.md`` is this output)."""
+def parameter_table(names: Iterable[str] | None = None) -> str:
+    """Markdown: every parameter of every preset, its value, the paper's or chosen, and why.
+
+    Generated from the ``Style`` metadata and the presets' ``[why]`` tables;
+    ``docs/styles.md`` is this output.
+
+    Parameters
+    ----------
+    names : iterable of str, optional
+        The presets to list; all of them by default.
+
+    Returns
+    -------
+    str
+        A Markdown document, one table per preset.
+
+    Examples
+    --------
+    >>> for line in parameter_table(["paper"]).splitlines()[16:18]:
+    ...     print(line)
+    | `shadow_mode` | abs | paper | §3.3.3 Eq. 7 |
+    | `fields_method` | jfa | paper | §3.3 (JFA) |
+    """
     names = list(names or preset_names())
     out = [
         "# Style parameters: the paper's value or a choice",
@@ -507,5 +645,16 @@ def parameter_table(names=None) -> str:
 
 
 def list_styles() -> list[tuple[str, str]]:
-    """``(name, one-line description)`` of every preset."""
+    """``(name, one-line description)`` of every preset.
+
+    Returns
+    -------
+    list of tuple of str
+        In :func:`preset_names` order.
+
+    Examples
+    --------
+    >>> [name for name, _ in list_styles()]
+    ['base', 'cel', 'paper', 'watercolor']
+    """
     return [(n, load_style(n).description) for n in preset_names()]

@@ -8,9 +8,14 @@ the same impulses summed per pixel.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import TypedDict
 
+import cv2
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
+from ..errors import InputError
 from ._hash import hash2, lowbias32, to_unit
 
 __all__ = ["simplex2", "fbm", "gabor_geometry", "gabor_kernel", "gabor_noise", "multi_gabor"]
@@ -23,11 +28,12 @@ _GRAD = np.array(
 )
 
 
-def simplex2(x, y, seed=0) -> np.ndarray:
+def simplex2(x: ArrayLike, y: ArrayLike, seed: int = 0) -> NDArray[np.float32]:
     """2-D simplex noise (Perlin 2001, Gustavson's formulation) in about [-1, 1].
 
     N(x, y; ξ): smooth, zero at lattice vertices, gradients chosen by
-    ``hash2(vertex, ξ) & 7`` among eight unit directions.
+    ``hash2(vertex, ξ) & 7`` among eight unit directions. The simplex noise 𝒩 that
+    perturbs the primitives of §3.4.3 (Eqs. 12–13).
 
     Parameters
     ----------
@@ -39,6 +45,18 @@ def simplex2(x, y, seed=0) -> np.ndarray:
     Returns
     -------
     ndarray of float32
+        Noise values, shape of ``x`` and ``y`` broadcast.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.3 "Stochastic Primitives" (𝒩 of Eq. (12)).
+    .. [2] S. Gustavson, "Simplex noise demystified", 2005.
+
+    Examples
+    --------
+    >>> v = simplex2(np.linspace(0, 8, 200), 0.5, seed=1)
+    >>> v.dtype.name, bool(np.abs(v).max() <= 1.0), float(simplex2(0.0, 0.0))
+    ('float32', True, 0.0)
     """
     x = np.asarray(x, np.float32)
     y = np.asarray(y, np.float32)
@@ -67,8 +85,38 @@ def simplex2(x, y, seed=0) -> np.ndarray:
     return np.float32(99.204) * total  # scales the extreme values to about ±1
 
 
-def fbm(x, y, seed=0, *, octaves=3, lacunarity=2.0, gain=0.5) -> np.ndarray:
-    """Fractal sum of simplex octaves, normalised to about [-1, 1]."""
+def fbm(x: ArrayLike, y: ArrayLike, seed: int = 0, *, octaves: int = 3,
+        lacunarity: float = 2.0, gain: float = 0.5) -> NDArray[np.float32]:
+    """Fractal sum of simplex octaves, normalised to about [-1, 1].
+
+    Σ_k gain^k · N(lacunarity^k · (x, y); seed + 7919·k) / Σ_k gain^k: the
+    low-frequency noise of the watercolor wash and mask warp (§5), not a term of the
+    paper's §3.4 equations.
+
+    Parameters
+    ----------
+    x, y : array_like
+        Sample coordinates (broadcast together).
+    seed : int
+        Seed of the first octave.
+    octaves : int
+        Number of simplex octaves summed.
+    lacunarity : float
+        Frequency ratio of successive octaves.
+    gain : float
+        Amplitude ratio of successive octaves.
+
+    Returns
+    -------
+    ndarray of float32
+        The normalised sum.
+
+    Examples
+    --------
+    >>> v = fbm(np.linspace(0, 4, 50), 0.3, seed=2, octaves=2)
+    >>> v.shape, bool(np.abs(v).max() <= 1.0)
+    ((50,), True)
+    """
     x = np.asarray(x, np.float32)
     y = np.asarray(y, np.float32)
     total = np.zeros(np.broadcast(x, y).shape, np.float32)
@@ -79,6 +127,15 @@ def fbm(x, y, seed=0, *, octaves=3, lacunarity=2.0, gain=0.5) -> np.ndarray:
         amp *= gain
         freq *= lacunarity
     return total / np.float32(max(norm, 1e-6))
+
+
+class GaborGeometry(TypedDict):
+    """The derived constants of one Gabor component (:func:`gabor_geometry`)."""
+
+    a: float
+    cell: int
+    r2max: int
+    scale: float
 
 
 # --- Gabor noise --------------------------------------------------------------------------
@@ -92,12 +149,31 @@ def _gabor_radius(a: float) -> float:
     return math.sqrt(-math.log(0.05) / math.pi) / a
 
 
-def gabor_geometry(frequency: float, bandwidth: float, impulses_per_cell: int) -> dict:
+def gabor_geometry(frequency: float, bandwidth: float,
+                   impulses_per_cell: int) -> GaborGeometry:
     """The derived constants of one Gabor component, shared by both renderers.
 
-    ``a`` (Gaussian width), ``cell`` (lattice cell = ⌈radius⌉ px), ``r2max`` (⌊r²⌋: an
-    integer offset d lies inside the kernel iff d·d ≤ r2max) and ``scale`` (three
-    analytic standard deviations of G, by which it is divided).
+    Parameters
+    ----------
+    frequency : float
+        F = 1/λ in cycles per pixel.
+    bandwidth : float
+        Gaussian width relative to the frequency (a = bandwidth · F).
+    impulses_per_cell : int
+        Impulses per lattice cell.
+
+    Returns
+    -------
+    dict
+        ``a`` (Gaussian width), ``cell`` (lattice cell = ⌈radius⌉ px), ``r2max`` (⌊r²⌋:
+        an integer offset d lies inside the kernel iff d·d ≤ r2max) and ``scale`` (three
+        analytic standard deviations of G, by which it is divided).
+
+    Examples
+    --------
+    >>> g = gabor_geometry(0.25, 0.8, 8)
+    >>> round(g["a"], 3), g["cell"], g["r2max"], round(g["scale"], 4)
+    (0.2, 5, 23, 4.2428)
     """
     a = _gabor_a(frequency, bandwidth)
     radius = _gabor_radius(a)
@@ -108,11 +184,37 @@ def gabor_geometry(frequency: float, bandwidth: float, impulses_per_cell: int) -
     return {"a": a, "cell": cell, "r2max": int(math.floor(radius * radius)), "scale": 3 * std}
 
 
-def gabor_kernel(frequency: float, orientation: float, bandwidth: float = 0.8) -> np.ndarray:
+def gabor_kernel(frequency: float, orientation: float,
+                 bandwidth: float = 0.8) -> NDArray[np.float32]:
     """The truncated Gabor kernel K(x) = exp(-π a² |x|²) cos(2π F (x·ω)) on the pixel grid.
 
     ``a = bandwidth · F``, ``ω = (cos θ, sin θ)`` in (x, y) = (column, row) order;
     zero beyond the radius where the envelope drops below 5 %.
+
+    Parameters
+    ----------
+    frequency : float
+        F in cycles per pixel.
+    orientation : float
+        θ in radians.
+    bandwidth : float
+        Gaussian width relative to the frequency.
+
+    Returns
+    -------
+    (2n + 1, 2n + 1) ndarray of float32
+        The kernel, centred, n = ⌈radius⌉.
+
+    References
+    ----------
+    .. [1] A. Lagae, S. Lefebvre, G. Drettakis, P. Dutré, "Procedural noise using
+       sparse Gabor convolution", ACM TOG 28(3), 2009.
+
+    Examples
+    --------
+    >>> k = gabor_kernel(0.25, 0.0)
+    >>> k.shape, float(k[5, 5]), round(float(k[5, 7]), 3)
+    ((11, 11), 1.0, -0.605)
     """
     a = _gabor_a(frequency, bandwidth)
     r = _gabor_radius(a)
@@ -126,8 +228,11 @@ def gabor_kernel(frequency: float, orientation: float, bandwidth: float = 0.8) -
 
 
 def _impulse_image(shape, cell: int, n_impulses: int, seed: int, pad: int) -> np.ndarray:
-    """Sparse impulses: each lattice cell holds ``n_impulses`` at integer positions
-    ``cell·(i, j) + floor(cell · hash)`` with weights ±1 (the hash's top bit)."""
+    """Sparse impulses at integer positions, ``n_impulses`` per lattice cell.
+
+    Impulse k of cell (i, j) lies at ``cell·(i, j) + floor(cell · hash)`` with weight ±1
+    (the hash's top bit).
+    """
     h, w = shape
     c0 = -((pad + cell - 1) // cell)
     ci = np.arange(c0, (w + pad) // cell + 1)
@@ -148,15 +253,15 @@ def _impulse_image(shape, cell: int, n_impulses: int, seed: int, pad: int) -> np
 
 
 def gabor_noise(
-    shape,
+    shape: tuple[int, int],
     *,
     frequency: float = 0.25,
-    orientation=0.0,
+    orientation: float | ArrayLike = 0.0,
     bandwidth: float = 0.8,
     impulses_per_cell: int = 8,
     seed: int = 0,
     n_orientations: int = 8,
-) -> np.ndarray:
+) -> NDArray[np.float32]:
     """Sparse-convolution Gabor noise (Lagae et al. 2009), normalised to about [-1, 1].
 
     G(p) = Σ_i w_i K(p − x_i) over impulses x_i with random weights w_i = ±1, placed
@@ -167,7 +272,8 @@ def gabor_noise(
 
     Parameters
     ----------
-    shape : (H, W)
+    shape : tuple of int
+        (H, W) of the noise image.
     frequency : float
         F in cycles per pixel (F = 1/λ for wavelength λ).
     orientation : float or (H, W) ndarray
@@ -181,17 +287,32 @@ def gabor_noise(
         Impulse density.
     seed : int
         Seed of the impulse hash.
+    n_orientations : int
+        Orientations evaluated (and interpolated) when ``orientation`` is an array.
 
     Returns
     -------
     (H, W) ndarray of float32
         Divided by three analytic standard deviations and clipped to [-1, 1].
+
+    Raises
+    ------
+    InputError
+        A non-positive frequency or bandwidth, no impulses, or an orientation field of
+        another shape.
+
+    References
+    ----------
+    .. [1] A. Lagae, S. Lefebvre, G. Drettakis, P. Dutré, "Procedural noise using
+       sparse Gabor convolution", ACM TOG 28(3), 2009.
+
+    Examples
+    --------
+    >>> g = gabor_noise((32, 32), frequency=0.25, seed=3)
+    >>> g.shape, g.dtype.name, bool(np.abs(g).max() <= 1), round(float(g.std()), 2)
+    ((32, 32), 'float32', True, 0.32)
     """
-    import cv2
-
     if frequency <= 0 or bandwidth <= 0 or impulses_per_cell < 1:
-        from ..errors import InputError
-
         raise InputError("gabor_noise: frequency and bandwidth must be > 0, impulses ≥ 1")
     h, w = shape
     geo = gabor_geometry(frequency, bandwidth, impulses_per_cell)
@@ -209,8 +330,6 @@ def gabor_noise(
         g = conv(float(orient))
     else:
         if orient.shape != (h, w):
-            from ..errors import InputError
-
             raise InputError(f"orientation: shape {orient.shape} does not match {(h, w)}")
         n = int(n_orientations)
         pos = np.mod(orient, np.float32(np.pi)) / np.float32(np.pi / n)  # in [0, n]
@@ -223,20 +342,80 @@ def gabor_noise(
     return np.clip(g / np.float32(geo["scale"]), -1.0, 1.0).astype(np.float32)
 
 
-def multi_gabor(shape, *, frequencies, weights, orientations, bandwidth=0.8,
-                impulses_per_cell=8, seed=0, direction=None, follow=None,
-                n_orientations=8) -> np.ndarray:
+def multi_gabor(
+    shape: tuple[int, int],
+    *,
+    frequencies: Sequence[float],
+    weights: Sequence[float],
+    orientations: Sequence[float],
+    bandwidth: float = 0.8,
+    impulses_per_cell: int = 8,
+    seed: int = 0,
+    direction: ArrayLike | None = None,
+    follow: Sequence[float] | None = None,
+    n_orientations: int = 8,
+) -> NDArray[np.float32]:
     """Multi-frequency Gabor noise 𝒢(p) = Σ_k w_k G(p/λ_k, θ_k) (§3.4.5), in about [-1, 1].
 
-    ``orientations[k]`` is θ_k in radians. With ``direction`` (an (H, W) angle field),
-    components whose ``follow[k]`` is true are oriented by ``direction + θ_k`` instead,
-    so that grain follows the contours (all of them when ``follow`` is None). The sum
-    is divided by Σ|w_k|.
+    Component k is :func:`gabor_noise` at frequency F_k = 1/λ_k (evaluating G at p/λ_k
+    is the unit-frequency kernel scaled by λ_k) and orientation θ_k, with its own seed
+    ``seed + 104729·k``.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        (H, W) of the noise image.
+    frequencies : sequence of float
+        F_k = 1/λ_k, cycles per pixel.
+    weights : sequence of float
+        w_k; components with w_k = 0 are skipped.
+    orientations : sequence of float
+        θ_k in radians.
+    bandwidth : float
+        Gaussian width relative to each frequency.
+    impulses_per_cell : int
+        Impulse density of every component.
+    seed : int
+        Seed of the first component.
+    direction : (H, W) array_like, optional
+        An angle field (radians): components that follow it are oriented by
+        ``direction + θ_k``, so that grain follows the contours.
+    follow : sequence of float, optional
+        Per component, whether it follows ``direction`` (all of them when None).
+    n_orientations : int
+        Orientations interpolated for a following component.
+
+    Returns
+    -------
+    (H, W) ndarray of float32
+        Σ_k w_k G_k / Σ_k |w_k|.
+
+    Raises
+    ------
+    InputError
+        ``frequencies``, ``weights`` and ``orientations`` of different lengths.
+
+    Notes
+    -----
+    Deviations from Eq. (16): the sum is divided by Σ|w_k| so 𝒢 stays in [-1, 1]
+    whatever the weights (§3.4.6 then remaps it), and θ_k may be taken relative to the
+    direction field (``follow``), which the paper's fixed θ_k do not do.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.5 "Structured Variance via Gabor Noise", Eq. (16).
+    .. [2] A. Lagae, S. Lefebvre, G. Drettakis, P. Dutré, "Procedural noise using
+       sparse Gabor convolution", ACM TOG 28(3), 2009.
+
+    Examples
+    --------
+    >>> g = multi_gabor((32, 32), frequencies=(0.3, 0.1), weights=(0.7, 0.3),
+    ...                 orientations=(0.0, 1.0), seed=1)
+    >>> g.shape, bool(np.abs(g).max() <= 1), round(float(g.std()), 2)
+    ((32, 32), True, 0.25)
     """
     freqs, wts, thetas = list(frequencies), list(weights), list(orientations)
     if not (len(freqs) == len(wts) == len(thetas)):
-        from ..errors import InputError
-
         raise InputError("gabor: frequencies, weights and orientations need the same length")
     total = np.zeros(shape, np.float32)
     norm = sum(abs(x) for x in wts) or 1.0

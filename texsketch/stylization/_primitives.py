@@ -8,8 +8,11 @@ its integer index.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
+import cv2
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..constants import DIR_SAMPLE_OFFSET
 from ..styles import Style
@@ -29,13 +32,35 @@ __all__ = [
     "stroke_layer",
 ]
 
+F32 = NDArray[np.float32]
 
-def direction_angle(a):
-    """θ(p) = 2π·a(p) − π (§3.4.1), float32, from a = M_dir / 255 in [0, 1]."""
+
+def direction_angle(a: ArrayLike) -> F32:
+    """θ(p) = 2π·a(p) − π (§3.4.1), float32, from a = M_dir / 255 in [0, 1].
+
+    Parameters
+    ----------
+    a : array_like
+        a(p) = M_dir / 255 in [0, 1].
+
+    Returns
+    -------
+    ndarray of float32
+        θ(p) in radians, [−π, π].
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.1 "Direction-Field Sampling", Eq. (10).
+
+    Examples
+    --------
+    >>> [round(float(t), 4) for t in direction_angle([0.0, 0.5, 1.0])]
+    [-3.1416, 0.0, 3.1416]
+    """
     return np.float32(2 * math.pi) * np.asarray(a, np.float32) - np.float32(math.pi)
 
 
-def direction_vectors(a):
+def direction_vectors(a: ArrayLike) -> tuple[F32, F32]:
     """Decode the direction field (§3.4.1): θ(p) = 2π·a(p) − π, u(p) = (cos θ, sin θ).
 
     Parameters
@@ -48,6 +73,17 @@ def direction_vectors(a):
     ux, uy : ndarray of float32
         The unit tangent, x (column) and y (row) components.
 
+    Notes
+    -----
+    The frame is the image's: x along columns, y down the rows (the frame of
+    :func:`texsketch.geometry.describe`), so θ = π/2 points down the image.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.1 "Direction-Field Sampling", Eq. (10).
+
+    Examples
+    --------
     >>> ux, uy = direction_vectors(np.array([0.5, 0.75]))
     >>> np.round(ux, 6).tolist(), np.round(uy, 6).tolist()
     ([1.0, 0.0], [0.0, 1.0])
@@ -56,24 +92,110 @@ def direction_vectors(a):
     return np.cos(theta), np.sin(theta)
 
 
-def sample_position(x, y, ux, uy, offset: float = DIR_SAMPLE_OFFSET):
-    """The direction-biased sample position p' = p − ½·u(p) (§3.4.1; ``offset`` = ½)."""
+def sample_position(x: np.ndarray, y: np.ndarray, ux: np.ndarray, uy: np.ndarray,
+                    offset: float = DIR_SAMPLE_OFFSET) -> tuple[np.ndarray, np.ndarray]:
+    """The direction-biased sample position p' = p − ½·u(p) (§3.4.1; ``offset`` = ½).
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Pixel coordinates p (column, row).
+    ux, uy : ndarray
+        The unit tangent u(p) (:func:`direction_vectors`).
+    offset : float
+        The factor of u(p); the paper's ½.
+
+    Returns
+    -------
+    px, py : ndarray
+        p' = p − offset·u(p), float32 for float32 inputs.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.1 "Direction-Field Sampling" (p' = p − ½u(p)).
+
+    Examples
+    --------
+    >>> px, py = sample_position(np.array([4.0]), np.array([4.0]), np.array([1.0]),
+    ...                          np.array([0.0]))
+    >>> px.tolist(), py.tolist()
+    ([3.5], [4.0])
+    """
     return x - np.float32(offset) * ux, y - np.float32(offset) * uy
 
 
-def warp_coords(x, y, ux, uy, s, alpha: float):
-    """Coordinates of the direction-guided warp p + u(p)·s·α (§3.4.2)."""
+def warp_coords(x: np.ndarray, y: np.ndarray, ux: np.ndarray, uy: np.ndarray, s: ArrayLike,
+                alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """Coordinates of the direction-guided warp p + u(p)·s·α (§3.4.2).
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Pixel coordinates p (column, row).
+    ux, uy : ndarray
+        The unit tangent u(p).
+    s : float or array_like
+        A uniform scale or a per-pixel noise lookup.
+    alpha : float
+        α, the warp magnitude, px.
+
+    Returns
+    -------
+    mx, my : ndarray
+        Where :func:`warp` reads, float32 for float32 inputs.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.2 "Direction-Guided Warping", Eq. (11).
+
+    Examples
+    --------
+    >>> one, zero = np.ones(1, np.float32), np.zeros(1, np.float32)
+    >>> mx, my = warp_coords(one, one, zero, one, 1.0, 2.0)
+    >>> mx.tolist(), my.tolist()
+    ([1.0], [3.0])
+    """
     k = np.asarray(s, np.float32) * np.float32(alpha)
     return x + ux * k, y + uy * k
 
 
-def warp(image, s, ux, uy, alpha: float):
+def warp(image: ArrayLike, s: ArrayLike, ux: np.ndarray, uy: np.ndarray,
+         alpha: float) -> np.ndarray:
     """warp(I, s, u, α) = I(p + u(p)·s·α) (§3.4.2), bilinear lookup, edges clamped.
 
-    ``s`` is a scalar (uniform warp) or an (H, W) noise lookup.
-    """
-    import cv2
+    Parameters
+    ----------
+    image : (H, W) or (H, W, C) array_like
+        The texture channel I.
+    s : float or (H, W) array_like
+        A scalar (uniform warp) or a noise lookup.
+    ux, uy : (H, W) ndarray
+        The unit tangent u(p).
+    alpha : float
+        α, the global warp magnitude, px.
 
+    Returns
+    -------
+    ndarray of float32
+        The warped texture, shape of ``image``.
+
+    Notes
+    -----
+    ``cv2.remap`` interpolates with weights quantised to 1/32 px; the shader itself warps
+    its sample position (:func:`warp_coords`) and reads the grain with
+    :func:`~texsketch.stylization.bilinear_reflect`, the formula the OSL shader has.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.2 "Direction-Guided Warping", Eq. (11).
+
+    Examples
+    --------
+    >>> img = np.tile(np.arange(8, dtype=np.float32), (8, 1))   # I = x
+    >>> one, zero = np.ones((8, 8), np.float32), np.zeros((8, 8), np.float32)
+    >>> warp(img, 1.0, one, zero, 2.0)[0].tolist()          # I(p + 2·(1, 0))
+    [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 7.0, 7.0]
+    """
     img = np.asarray(image, np.float32)
     h, w = img.shape[:2]
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
@@ -82,13 +204,37 @@ def warp(image, s, ux, uy, alpha: float):
                      borderMode=cv2.BORDER_REPLICATE)
 
 
-def quantize(v, levels: int, *, mode: str = "paper"):
+def quantize(v: ArrayLike, levels: int, *, mode: str = "paper") -> F32:
     """Q(v, L) = ⌊v/δ⌋·δ with δ = 1/(L − 1) (§3.4.4); ``levels`` < 2 leaves v unchanged.
 
-    The paper's Q reaches its top level 1 only at v = 1 exactly. ``mode="all"`` uses L
-    equal bins of [0, 1] instead, min(⌊v·L⌋, L − 1)·δ, so every level is reached by a
-    fraction 1/L of the values (same output levels 0, δ, ..., 1).
+    Parameters
+    ----------
+    v : array_like
+        Values in [0, 1].
+    levels : int
+        L, the number of tonal levels.
+    mode : {"paper", "all"}
+        ``"paper"``: Q of Eq. (14). ``"all"``: L equal bins of [0, 1],
+        min(⌊v·L⌋, L − 1)·δ, so every level is reached by a fraction 1/L of the values
+        (same output levels 0, δ, ..., 1).
 
+    Returns
+    -------
+    ndarray of float32
+        The quantised values.
+
+    Notes
+    -----
+    The paper's Q reaches its top level 1 only at v = 1 exactly; ``mode="all"`` is the
+    deviation that reaches every level (``Style.quantize_mode``). A tolerance of 1e-5 δ
+    keeps exact multiples of δ on their own level despite float32 rounding of v/δ.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.4 "Quantization and Remapping", Eq. (14).
+
+    Examples
+    --------
     >>> [round(float(v), 4) for v in quantize(np.array([0.0, 0.32, 0.34, 0.99, 1.0]), 4)]
     [0.0, 0.0, 0.3333, 0.6667, 1.0]
     >>> [round(float(v), 4) for v in quantize(np.array([0.0, 0.3, 0.6, 0.9, 1.0]), 3, mode="all")]
@@ -100,12 +246,13 @@ def quantize(v, levels: int, *, mode: str = "paper"):
     delta = np.float32(1.0 / (levels - 1))
     if mode == "all":
         k = np.minimum(np.floor(v * np.float32(levels)), np.float32(levels - 1))
-        return np.maximum(k, 0) * delta
+        return np.maximum(k, np.float32(0)) * delta
     # a tiny epsilon keeps exact multiples of δ (such as 1.0) on their own level
     return np.floor(v / delta + np.float32(1e-5)) * delta
 
 
-def smooth_quantize(v, levels: int, width: float, *, mode: str = "paper"):
+def smooth_quantize(v: ArrayLike, levels: int, width: float, *,
+                    mode: str = "paper") -> F32:
     """Q(v, L) with each step between levels a smoothstep ``width`` pixels wide.
 
     The hard steps of Q alias into jagged band edges; here a pixel within ``width``/2 px
@@ -114,6 +261,28 @@ def smooth_quantize(v, levels: int, width: float, *, mode: str = "paper"):
     smoothstep. Far from a threshold the result equals :func:`quantize` exactly, so the
     levels and the band areas are those of Q. ``width`` < 0.001 px is :func:`quantize`.
 
+    Parameters
+    ----------
+    v : (H, W) array_like
+        A field in [0, 1] (2-D: its gradient sets the edge width).
+    levels : int
+        L, the number of tonal levels.
+    width : float
+        Width of each anti-aliased step, px.
+    mode : {"paper", "all"}
+        As for :func:`quantize`.
+
+    Returns
+    -------
+    (H, W) ndarray of float32
+        The quantised field.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.4 "Quantization and Remapping", Eq. (14).
+
+    Examples
+    --------
     >>> v = np.tile(np.linspace(0, 1, 11, dtype=np.float32), (3, 1))
     >>> bool(np.allclose(smooth_quantize(v, 3, 0.0), quantize(v, 3)))
     True
@@ -140,9 +309,29 @@ def smooth_quantize(v, levels: int, width: float, *, mode: str = "paper"):
     return (level / np.float32(levels - 1)).astype(np.float32)
 
 
-def remap(v, A: float, B: float, m: float, M: float):
+def remap(v: ArrayLike, A: float, B: float, m: float, M: float) -> F32:
     """remap(v, A, B, m, M) = m + (M − m)·(v − A)/(B − A) (§3.4.4).
 
+    Parameters
+    ----------
+    v : array_like
+        Values in the source domain [A, B].
+    A, B : float
+        The source domain.
+    m, M : float
+        The target range.
+
+    Returns
+    -------
+    ndarray of float32
+        The remapped values (not clipped).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.4 "Quantization and Remapping", Eq. (15).
+
+    Examples
+    --------
     >>> remap(np.array([0.0, 0.5, 1.0]), 0, 1, 2, 4).tolist()
     [2.0, 3.0, 4.0]
     """
@@ -170,7 +359,9 @@ def _label_at(labels, x, y):
     return out, np.clip(xi, 0, w - 1), np.clip(yi, 0, h - 1)
 
 
-def _splat_max(out, labels, owner, cx, cy, radius: int, coverage):
+def _splat_max(out: F32, labels: np.ndarray, owner: np.ndarray, cx: np.ndarray,
+               cy: np.ndarray, radius: int,
+               coverage: Callable[[F32, F32], np.ndarray]) -> F32:
     """Max-composite primitive coverage into ``out``, each clipped to its owner region.
 
     Evaluates ``coverage(px, py, k)`` for every pixel (px, py) of a (2R+1)² window
@@ -194,7 +385,7 @@ def _splat_max(out, labels, owner, cx, cy, radius: int, coverage):
 
 
 def dot_layer(
-    labels,
+    labels: ArrayLike,
     *,
     spacing: float = Style.dot_spacing,
     tau_p: float = Style.dot_tau,
@@ -203,7 +394,7 @@ def dot_layer(
     noise_scale: float = Style.dot_noise_scale,
     r_min: float = 0.35,
     seed: int = 0,
-):
+) -> F32:
     """Stochastic dot stippling (§3.4.3).
 
     A lattice cell x_ij = (Δ·(i + ½), Δ·(j + ½)) spawns a dot when h(x_ij) < τ_p; its
@@ -211,10 +402,49 @@ def dot_layer(
     simplex noise — for the radius remapped from [−1, 1] to [r_min, 1] so radii stay
     positive. Coverage is anti-aliased over one pixel, clipped to the region of q.
 
+    Parameters
+    ----------
+    labels : (H, W) array_like of int
+        Region map (0 = no region); a dot is clipped to the region of its centre q.
+    spacing : float
+        Δ, the lattice step, px.
+    tau_p : float
+        τ_p, the spawning threshold (share of cells with a dot).
+    eta : float
+        η, the displacement of q, px.
+    r0 : float
+        r_0, the base radius, px.
+    noise_scale : float
+        s, the spatial scale of the radius noise, px.
+    r_min : float
+        The smallest radius factor (𝒩 is remapped from [−1, 1] to [r_min, 1]).
+    seed : int
+        ξ; ``seed + 1 .. seed + 3`` seed the three noise fields.
+
     Returns
     -------
     (H, W) ndarray of float32
         Coverage in [0, 1].
+
+    Notes
+    -----
+    Deviations from Eq. (12): x_ij is the cell centre (the paper's "grid cell
+    coordinate" leaves it open), each coordinate of q has its own noise seed, and
+    r_0·𝒩 is remapped to [r_min·r_0, r_0] (𝒩 ∈ [−1, 1] would give negative radii).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.3 "Stochastic Primitives", Eq. (12).
+
+    Examples
+    --------
+    >>> from skimage.draw import disk
+    >>> lab = np.zeros((32, 32), np.int32); lab[disk((16, 16), 12)] = 1
+    >>> dots = dot_layer(lab, seed=1)
+    >>> dots.dtype.name, bool(dots.max() <= 1), bool((dots[lab == 0] == 0).all())
+    ('float32', True, True)
+    >>> round(float(dots.mean()), 3)
+    0.012
     """
     labels = np.asarray(labels)
     out = np.zeros(labels.shape, np.float32)
@@ -241,10 +471,10 @@ def dot_layer(
 
 
 def stroke_layer(
-    labels,
-    dir_unit,
+    labels: ArrayLike,
+    dir_unit: ArrayLike,
     *,
-    spacing=Style.stroke_spacing,
+    spacing: tuple[float, float] = Style.stroke_spacing,
     tau_p: float = Style.stroke_tau,
     length: float = Style.stroke_length,
     width: float = Style.stroke_width,
@@ -252,7 +482,7 @@ def stroke_layer(
     min_length: float = Style.stroke_min_length,
     taper: float = Style.stroke_taper,
     seed: int = 0,
-):
+) -> F32:
     """Contour-aligned strokes (§3.4.3).
 
     On a coarser lattice, a cell spawns a stroke when h(x_ij) < τ_p. It starts at
@@ -268,11 +498,47 @@ def stroke_layer(
         Region map; a stroke is clipped to the region of x_0.
     dir_unit : (H, W) ndarray of float
         a(p) = M_dir / 255 in [0, 1].
+    spacing : tuple of float
+        (Δx, Δy), the lattice steps, px.
+    tau_p : float
+        τ_p, the spawning threshold.
+    length : float
+        ℓ, the full stroke length, px.
+    width : float
+        Stroke width, px.
+    eta : float
+        Jitter of x_0, px.
+    min_length : float
+        𝒩(x_0, ξ) is remapped from [−1, 1] to [min_length, 1].
+    taper : float
+        Pressure falloff toward both ends (0 = none, 1 = zero at the ends).
+    seed : int
+        ξ; ``seed + 1 .. seed + 4`` seed the jitter, length and strength.
 
     Returns
     -------
     (H, W) ndarray of float32
         Coverage in [0, 1].
+
+    Notes
+    -----
+    Deviations from Eq. (13): x_0 is jittered like the dots, the length factor 𝒩 is
+    remapped to [min_length, 1] (a negative 𝒩 would reverse the stroke), the stroke
+    bends once at its midpoint to u there and its coverage tapers and varies in
+    strength; the paper's straight x_0 → x_1 is ``taper=0`` with a straight contour.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.3 "Stochastic Primitives", Eq. (13).
+
+    Examples
+    --------
+    >>> from skimage.draw import disk
+    >>> lab = np.zeros((32, 32), np.int32); lab[disk((16, 16), 14)] = 1
+    >>> a = np.full((32, 32), 0.5, np.float32)          # u = (1, 0) everywhere
+    >>> s = stroke_layer(lab, a, seed=2)
+    >>> s.dtype.name, bool(s.max() <= 1), bool((s[lab == 0] == 0).all())
+    ('float32', True, True)
     """
     labels = np.asarray(labels)
     out = np.zeros(labels.shape, np.float32)

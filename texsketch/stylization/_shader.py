@@ -8,15 +8,21 @@ OSL shader does per shading point.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._checks import check_seed, read_only
-from ..color import hsl_to_rgb
+from ..color import ColorPlan, hsl_to_rgb
 from ..errors import InputError
+from ..geometry import Fields
 from ..masks import label_edges, smooth_labels
 from ..memory import check_memory
+from ..segmentation import Regions
+from ..styles import StyleLike, load_style
 from ._hash import hash2, to_unit
 from ._noise import fbm, multi_gabor, simplex2
 from ._primitives import (
@@ -38,26 +44,35 @@ __all__ = ["stylize", "shade", "prepare", "ShaderInputs", "Layers", "shader_seed
 class Layers:
     """What the shader produced, for compositing and for ablations.
 
-    Attributes
+    Returned by :func:`stylize` and :func:`shade` (and by the Blender renderer,
+    :func:`texsketch.render.render_layers`); its arrays are read-only.
+
+    Parameters
     ----------
-    rgb : (H, W, 3) float32
-        The stylized colour of every pixel (before §3.5 compositing).
-    labels : (H, W) int32
+    rgb : (H, W, 3) ndarray of float32
+        The stylized colour of every pixel in [0, 1] (before §3.5 compositing).
+    labels : (H, W) ndarray of int32
         The region map the shader used (warped for watercolor).
-    hsl : tuple of (H, W) float32
+    hsl : tuple of (H, W) ndarray of float32
         Final hue (degrees), saturation and lightness.
-    components : dict of (H, W) float32
+    components : dict of str to (H, W) ndarray of float32
         Every factor of L(p) and every primitive layer, by name: ``grain``,
-        ``shadow``, ``curv``, ``rim``, ``wash``, ``edge``, ``strokes``, ``dots``.
-    seeds : dict
-        The per-component seeds derived from the user seed.
+        ``shadow``, ``curv``, ``rim``, ``wash``, ``edge``, ``tooth``, ``strokes``,
+        ``dots`` (those the style uses); empty from the Blender renderer.
+    seeds : dict of str to int
+        The per-component seeds derived from the user seed (:func:`shader_seeds`).
+
+    See Also
+    --------
+    stylize : Computes it.
+    texsketch.compositing.composite : Turns it into the final image (§3.5).
     """
 
     rgb: np.ndarray
     labels: np.ndarray
-    hsl: tuple
-    components: dict = field(default_factory=dict)
-    seeds: dict = field(default_factory=dict)
+    hsl: tuple[np.ndarray, np.ndarray, np.ndarray]
+    components: dict[str, np.ndarray] = field(default_factory=dict)
+    seeds: dict[str, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         read_only([self.rgb, self.labels, self.hsl, self.components])
@@ -69,6 +84,21 @@ _COMPONENTS = ("gabor", "warp", "dots", "strokes", "dither", "mask_warp", "wash"
 def shader_seeds(seed: int) -> dict[str, int]:
     """Per-component 31-bit seeds ξ from one user seed (numpy SeedSequence).
 
+    Parameters
+    ----------
+    seed : int
+        The user's shader seed.
+
+    Returns
+    -------
+    dict of str to int
+        One seed in [0, 2^31) per component: ``gabor``, ``warp``, ``dots``,
+        ``strokes``, ``dither``, ``mask_warp``, ``wash``.
+
+    Examples
+    --------
+    >>> sorted(shader_seeds(0))
+    ['dither', 'dots', 'gabor', 'mask_warp', 'strokes', 'warp', 'wash']
     >>> shader_seeds(0) == shader_seeds(0) and shader_seeds(0) != shader_seeds(1)
     True
     """
@@ -76,11 +106,13 @@ def shader_seeds(seed: int) -> dict[str, int]:
     return {k: int(w) & 0x7FFFFFFF for k, w in zip(_COMPONENTS, words, strict=True)}
 
 
-def _lowres_noise(shape, fn, scale: float):
-    """A low-frequency noise field evaluated on a grid 4× coarser than ``scale`` allows
-    and bilinearly upsampled — indistinguishable for features ≥ 16 px, and ~10× faster."""
-    import cv2
+def _lowres_noise(shape: tuple[int, int], fn: Callable[[np.ndarray, np.ndarray], np.ndarray],
+                  scale: float) -> np.ndarray:
+    """A low-frequency noise field evaluated on a coarse grid and bilinearly upsampled.
 
+    The grid is 4× coarser than ``scale`` allows: indistinguishable for features
+    ≥ 16 px, and ~10× faster.
+    """
     h, w = shape
     step = max(1, min(8, int(scale // 4)))
     gy, gx = np.mgrid[0 : h + step : step, 0 : w + step : step].astype(np.float32)
@@ -91,15 +123,43 @@ def _lowres_noise(shape, fn, scale: float):
     return np.ascontiguousarray(big[off : off + h, off : off + w])
 
 
-def warp_maps(labels, maps: dict, *, amplitude: float, scale: float, seed: int):
+def warp_maps(labels: np.ndarray, maps: Mapping[str, ArrayLike], *, amplitude: float,
+              scale: float, seed: int) -> tuple[NDArray[np.int32], dict[str, np.ndarray]]:
     """Warp the region map and the descriptor maps by a smooth noise displacement.
 
     The watercolor "segment mask is spatially warped to allow colors to diffuse both
     inward and outward from the original region boundaries" (§5): every input map is
     looked up at p + A·(fbm_x(p/scale), fbm_y(p/scale)) (nearest neighbour for labels).
-    """
-    import cv2
 
+    Parameters
+    ----------
+    labels : (H, W) ndarray of int
+        The region map.
+    maps : dict of str to (H, W) array_like
+        Float maps warped with the labels (bilinear, edges replicated).
+    amplitude : float
+        A, the largest displacement, px.
+    scale : float
+        Feature size of the displacement noise, px.
+    seed : int
+        Seed of the two fBm fields (``seed``, ``seed + 1``).
+
+    Returns
+    -------
+    labels : (H, W) ndarray of int32
+        The warped region map: regions bleed outward, never open holes inside a region,
+        and lone specks are removed by the soft-majority filter of §3.1.
+    maps : dict of str to (H, W) ndarray of float32
+        The warped maps, same keys.
+
+    Examples
+    --------
+    >>> lab = np.zeros((32, 32), np.int32); lab[8:24, 8:24] = 1
+    >>> w, m = warp_maps(lab, {"v": lab.astype(np.float32)}, amplitude=3.0, scale=8.0,
+    ...                  seed=1)
+    >>> w.dtype.name, sorted(m), int((lab == 1).sum()), int((w == 1).sum())
+    ('int32', ['v'], 256, 277)
+    """
     h, w = labels.shape
     dx = _lowres_noise((h, w), lambda x, y: fbm(x / scale, y / scale, seed, octaves=2), scale)
     dy = _lowres_noise((h, w), lambda x, y: fbm(x / scale, y / scale, seed + 1, octaves=2),
@@ -118,18 +178,14 @@ def warp_maps(labels, maps: dict, *, amplitude: float, scale: float, seed: int):
     return lab, out
 
 
-def _edge_distance(labels):
+def _edge_distance(labels: np.ndarray) -> np.ndarray:
     """Distance (px) from each pixel to the nearest edge of its own region."""
-    import cv2
-
     edge = label_edges(labels)
     return cv2.distanceTransform((~edge).astype(np.uint8), cv2.DIST_L2, 3)
 
 
-def _region_blur(values, labels, sigma: float):
+def _region_blur(values: ArrayLike, labels: np.ndarray, sigma: float) -> NDArray[np.float32]:
     """Gaussian blur that does not mix regions: blur(v·m) / blur(m) per label set."""
-    import cv2
-
     inside = (labels > 0).astype(np.float32)
     # neighbouring regions are separated by their shared boundary, where the fields are
     # ~equal anyway; normalising by the blurred mask keeps the paper from darkening edges
@@ -145,27 +201,87 @@ class ShaderInputs:
     All the work that is not per pixel is done here, once, in Python — the watercolor
     mask warp, region-restricted blurs, the edge distance transform, the low-resolution
     noise fields — so that the NumPy mirror (:func:`shade`) and the OSL shader rendered
-    by Blender (:mod:`texsketch.render`) read identical inputs. Maps are (H, W) float32.
+    by Blender (:mod:`texsketch.render`) read identical inputs. Built by :func:`prepare`.
+
+    Parameters
+    ----------
+    labels : (H, W) ndarray of int32
+        Region id per pixel (warped for watercolor).
+    hue, sat, light : (H, W) ndarray of float32
+        The base colour H (degrees), S and L = 𝓛_0 per pixel (§3.2).
+    dir_unit : (H, W) ndarray of float32
+        a(p) = M_dir / 255 in [0, 1] (§3.4.1).
+    dist : (H, W) ndarray of float32
+        M_dist in [0, 1] (§3.3.1).
+    shadow : (H, W) ndarray of float32
+        M_shadow, after the region-restricted blur of ``Style.field_blur``.
+    curv : (H, W) ndarray of float32
+        M_curv, after the same blur.
+    edge_dist : (H, W) ndarray of float32
+        Distance to the region's own edge, px (0 unless ``Style.edge_darkening``).
+    warp_noise : (H, W) ndarray of float32
+        s of warp(I, s, u, α) (Eq. 11; 1 where the warp is uniform).
+    wash : (H, W) ndarray of float32
+        The raw low-frequency fBm of the wash (0 unless ``Style.wash_octaves``).
+    seeds : dict of str to int
+        The per-component seeds (:func:`shader_seeds`).
     """
 
-    labels: np.ndarray  # region id per pixel (int32; warped for watercolor)
-    hue: np.ndarray  # base H (degrees), S and L per pixel
+    labels: np.ndarray
+    hue: np.ndarray
     sat: np.ndarray
     light: np.ndarray
-    dir_unit: np.ndarray  # a(p) = M_dir / 255 in [0, 1]
+    dir_unit: np.ndarray
     dist: np.ndarray
-    shadow: np.ndarray  # after the region-restricted blur of cel
+    shadow: np.ndarray
     curv: np.ndarray
-    edge_dist: np.ndarray  # distance to the region's own edge (0 unless edge pooling)
-    warp_noise: np.ndarray  # s of warp(I, s, u, α) (1 where uniform)
-    wash: np.ndarray  # raw low-frequency fBm (0 unless washes)
-    seeds: dict
+    edge_dist: np.ndarray
+    warp_noise: np.ndarray
+    wash: np.ndarray
+    seeds: dict[str, int]
 
 
-def prepare(regions, plan, fields, style="base", *, seed: int = 0) -> ShaderInputs:
-    """Bake the shader's input textures (everything of §3.4 that is not per pixel)."""
-    from ..styles import load_style
+def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike = "base", *,
+            seed: int = 0) -> ShaderInputs:
+    """Bake the shader's input textures (everything of §3.4 that is not per pixel).
 
+    Parameters
+    ----------
+    regions : Regions
+        The partition (§3.1).
+    plan : ColorPlan
+        A base colour for every region (§3.2).
+    fields : Fields
+        Descriptor fields of the same shape (§3.3).
+    style : str, path, Style or dict
+        Anything :func:`texsketch.styles.load_style` accepts.
+    seed : int
+        The shader seed (:func:`shader_seeds`).
+
+    Returns
+    -------
+    ShaderInputs
+        The textures both renderers read.
+
+    Raises
+    ------
+    InputError
+        A bad seed or style, fields of another shape, or an image too large for memory.
+
+    Examples
+    --------
+    >>> from skimage.draw import disk
+    >>> from texsketch.color import plan_colors
+    >>> from texsketch.geometry import describe
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((32, 32), np.int32); lab[disk((16, 16), 12)] = 1
+    >>> regions = Regions.from_labels(lab)
+    >>> plan = plan_colors(None, regions, method="user", colors={1: "#cc4444"})
+    >>> fields = describe(regions, light_angle=0.0)
+    >>> inp = prepare(regions, plan, fields, "watercolor")
+    >>> inp.labels.shape, float(inp.hue[16, 16]), bool((inp.labels != lab).any())
+    ((32, 32), 0.0, True)
+    """
     seed = check_seed(seed)
     st = load_style(style)
     labels = np.asarray(regions.labels)
@@ -214,11 +330,31 @@ def prepare(regions, plan, fields, style="base", *, seed: int = 0) -> ShaderInpu
     )
 
 
-def bilinear_reflect(image, x, y):
-    """Bilinear lookup of ``image`` at (x, y) (column, row), edges mirrored once as
-    ``cba|abc`` (OpenCV's BORDER_REFLECT) and clamped beyond, in plain float32
-    arithmetic: the same per-pixel formula as the OSL shader (``cv2.remap`` quantises the
-    weights to 1/32)."""
+def bilinear_reflect(image: ArrayLike, x: ArrayLike, y: ArrayLike) -> NDArray[np.float32]:
+    """Bilinear lookup of ``image`` at (x, y) (column, row), edges mirrored.
+
+    The edges are mirrored once as ``cba|abc`` (OpenCV's BORDER_REFLECT) and clamped
+    beyond, in plain float32 arithmetic: the same per-pixel formula as the OSL shader
+    (``cv2.remap`` quantises the weights to 1/32).
+
+    Parameters
+    ----------
+    image : (H, W) array_like
+        The texture.
+    x, y : array_like
+        Lookup positions (column, row), broadcast together.
+
+    Returns
+    -------
+    ndarray of float32
+        The interpolated values, shape of ``x``.
+
+    Examples
+    --------
+    >>> img = np.array([[0.0, 1.0, 2.0]])
+    >>> bilinear_reflect(img, np.array([0.5, 2.5, -1.0]), np.zeros(3)).tolist()  # cba|abc
+    [0.5, 2.0, 0.0]
+    """
     img = np.asarray(image, np.float32)
     h, w = img.shape
     x = np.asarray(x, np.float32)
@@ -244,19 +380,22 @@ def bilinear_reflect(image, x, y):
     return ((one - fy) * top + fy * bot).astype(np.float32)
 
 
-def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
+def stylize(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike = "base", *,
+            seed: int = 0) -> Layers:
     """Run the procedural shader over the whole image (§3.4).
 
-    L(p) = L_0 · 𝒢(p) · M_shadow(p) · M_curv(p) (§3.4.6), each factor a field remapped to
-    the range the style sets and quantised by Q(v, L) with dithering; the contour
-    emphasis of M_dist (Algorithm 1 passes M_dist to Color) and, for watercolor, a
-    low-frequency wash and edge pooling join the product. Stroke and dot layers
-    then darken L where they lie, and S is raised with the primitive density.
-    HSL → RGB once, at the end. This is :func:`shade` over :func:`prepare`'s inputs.
+    L(p) = L_0 · 𝒢(p) · M_shadow(p) · M_curv(p) (§3.4.6, Eq. 17), each factor a field
+    remapped (Eq. 15) to the range the style sets and quantised by Q(v, L) (Eq. 14) with
+    dithering; the contour emphasis of M_dist (Algorithm 1 passes M_dist to Color) and,
+    for watercolor, a low-frequency wash and edge pooling join the product. Stroke and
+    dot layers (Eqs. 12–13) then darken L where they lie, and S is raised with the
+    primitive density. HSL → RGB once, at the end. This is :func:`shade` over
+    :func:`prepare`'s inputs.
 
     Parameters
     ----------
     regions : Regions
+        The partition (§3.1).
     plan : ColorPlan
         A base colour for every region.
     fields : Fields
@@ -269,17 +408,86 @@ def stylize(regions, plan, fields, style="base", *, seed: int = 0) -> Layers:
     Returns
     -------
     Layers
-    """
-    from ..styles import load_style
+        The colour, the final HSL and every factor of L(p).
 
+    Raises
+    ------
+    InputError
+        A bad seed or style, fields of another shape, or an image too large for memory.
+
+    See Also
+    --------
+    texsketch.render.render_layers : The same shader in OSL, rendered by Blender.
+
+    Notes
+    -----
+    Deviations from Eq. (17), each switched off by the ``paper`` preset: the factor
+    ``rim`` = remap(Q(M_dist)) (Algorithm 1 hands M_dist to Color, Eq. (17) has no
+    M_dist term), the watercolor ``wash`` and ``edge`` factors, the crayon ``tooth``
+    (paper showing through where 𝒢 is high) and a global ``lightness_scale``. 𝒢 is
+    read at the direction-biased, warped position p' (§3.4.1–3.4.2), and the primitive
+    layers darken L multiplicatively, 𝓛 · (1 − strength · coverage) (the paper says
+    only that they are "composited onto the lightness channel").
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4 "Procedural Stylization", §3.4.6 "HSL Composition",
+       Eq. (17).
+
+    Examples
+    --------
+    >>> from skimage.draw import disk
+    >>> from texsketch.color import plan_colors
+    >>> from texsketch.geometry import describe
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((32, 32), np.int32); lab[disk((16, 16), 12)] = 1
+    >>> regions = Regions.from_labels(lab)
+    >>> plan = plan_colors(None, regions, method="user", colors={1: "#cc4444"})
+    >>> fields = describe(regions, light_angle=0.0)
+    >>> layers = stylize(regions, plan, fields, "base", seed=0)
+    >>> layers.rgb.shape, layers.rgb.dtype.name, sorted(layers.components)[:4]
+    ((32, 32, 3), 'float32', ['curv', 'dots', 'grain', 'rim'])
+    >>> bool((layers.rgb[lab == 0] == 1).all())   # outside every region: white
+    True
+    """
     st = load_style(style)
     return shade(prepare(regions, plan, fields, st, seed=seed), st)
 
 
-def shade(inputs: ShaderInputs, style="base") -> Layers:
-    """The per-pixel shader (the NumPy mirror of ``osl/texsketch.osl``) over baked inputs."""
-    from ..styles import load_style
+def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
+    """The per-pixel shader (the NumPy mirror of ``osl/texsketch.osl``) over baked inputs.
 
+    Parameters
+    ----------
+    inputs : ShaderInputs
+        From :func:`prepare` with the same style.
+    style : str, path, Style or dict
+        Anything :func:`texsketch.styles.load_style` accepts.
+
+    Returns
+    -------
+    Layers
+        As :func:`stylize` (which is ``shade(prepare(...))``).
+
+    References
+    ----------
+    .. [1] TexSketch, §3.4.6 "HSL Composition", Eq. (17).
+
+    Examples
+    --------
+    >>> from skimage.draw import disk
+    >>> from texsketch.color import plan_colors
+    >>> from texsketch.geometry import describe
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((32, 32), np.int32); lab[disk((16, 16), 12)] = 1
+    >>> regions = Regions.from_labels(lab)
+    >>> plan = plan_colors(None, regions, method="user", colors={1: "#cc4444"})
+    >>> fields = describe(regions, light_angle=0.0)
+    >>> a = shade(prepare(regions, plan, fields, "cel", seed=4), "cel")
+    >>> b = stylize(regions, plan, fields, "cel", seed=4)
+    >>> bool((a.rgb == b.rgb).all())
+    True
+    """
     st = load_style(style)
     inp = inputs
     lab = inp.labels
