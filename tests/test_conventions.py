@@ -42,11 +42,7 @@ SOURCES = sorted(
 OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "mathutils"}
 
 # Files whose function-level imports are not yet moved to the top (item 7).
-PENDING_IMPORTS = {
-    # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
-
-    # geometry, stylization, compositing, styles, render
-}
+PENDING_IMPORTS: set[str] = set()  # every file converted (an empty {} would be a dict)
 
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).
 PENDING_DOCS = {
