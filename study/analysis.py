@@ -22,16 +22,30 @@ what each assumes:
     sketches as random samples: the interval is for the mean over raters *and*
     sketches like these, and is the widest. This is the default shown in the
     table and chart (``DEFAULT_CI``).
+
+pandas and statsmodels (the ``study`` extra) are imported by the functions that use
+them, so the interval functions on arrays (:func:`t_interval`,
+:func:`cluster_bootstrap_ci`, :func:`balanced_mixed_ci`, :func:`rank_biserial`) and
+``study --help`` work without them.
+
+References
+----------
+.. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison) and
+   Fig. 4 (fig:mean-rating-bars): the mean opinion scores and their 95 % intervals
+   this module recomputes from ratings.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Sequence
 from itertools import combinations
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from scipy import stats
 
 from texsketch._optional import require
@@ -39,11 +53,15 @@ from texsketch.errors import InputError
 
 from .reference import criterion_keys
 
+if TYPE_CHECKING:  # pandas is an optional extra: annotations only
+    import pandas as pd
+
 __all__ = [
     "CI_METHODS",
     "DEFAULT_CI",
     "REQUIRED_COLUMNS",
     "load_responses",
+    "check_responses",
     "t_interval",
     "cluster_bootstrap_ci",
     "balanced_mixed_ci",
@@ -72,14 +90,37 @@ ASSUMPTIONS = {
 }
 
 
-def load_responses(path):
+def load_responses(path: Path | str) -> pd.DataFrame:
     """Read tidy long ratings from CSV and check them.
+
+    Parameters
+    ----------
+    path : path-like
+        A CSV with at least the columns of :data:`REQUIRED_COLUMNS`, one row per
+        rating (``study export`` and ``study simulate`` write it).
 
     Returns
     -------
     df : pandas.DataFrame
         With ``participant, sample, method, criterion`` as strings and ``rating``
         as int; extra columns are kept.
+
+    Raises
+    ------
+    InputError
+        A missing or unreadable file, or ratings :func:`check_responses` refuses.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from study.simulate import simulate_study
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = Path(tmp.name) / "responses.csv"
+    >>> simulate_study(participants=2, samples=2).to_csv(path, index=False)
+    >>> df = load_responses(path)
+    >>> len(df), df["rating"].dtype.kind, sorted(set(df["method"]))
+    (60, 'i', ['ColorizeDiffusionXL', 'Ours', 'SketchDeco'])
+    >>> tmp.cleanup()
     """
     pd = require("pandas", purpose=_NEEDS)
     path = Path(path)
@@ -92,8 +133,40 @@ def load_responses(path):
     return check_responses(df, what=str(path))
 
 
-def check_responses(df, *, what="responses"):
-    """Validate a ratings DataFrame (see :func:`load_responses`); returns a copy."""
+def check_responses(df: pd.DataFrame, *, what: str = "responses") -> pd.DataFrame:
+    """Validate a ratings DataFrame (see :func:`load_responses`).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Tidy ratings: the columns of :data:`REQUIRED_COLUMNS` (more are kept).
+    what : str, optional
+        Names the input in error messages.
+
+    Returns
+    -------
+    pandas.DataFrame
+        A copy with the id columns as strings and ``rating`` as int.
+
+    Raises
+    ------
+    InputError
+        A missing column, no rows, empty ids, a rating that is not an integer 1-5,
+        or a participant who rated one sample, method and criterion twice.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"participant": ["p1", "p1"], "sample": ["cat", "cat"],
+    ...                    "method": ["A", "B"], "criterion": ["artifact_level"] * 2,
+    ...                    "rating": [4.0, 6]})
+    >>> check_responses(df)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: responses: rating must be an integer 1..5 (row 1)
+    >>> check_responses(df.iloc[:1])["rating"].tolist()
+    [4]
+    """
     pd = require("pandas", purpose=_NEEDS)
     missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
     if missing:
@@ -115,21 +188,42 @@ def check_responses(df, *, what="responses"):
     return df
 
 
-def t_interval(x, *, level=0.95):
+def t_interval(x: ArrayLike, *, level: float = 0.95) -> tuple[float, float, float]:
     """Mean and Student-t interval of ratings taken as independent.
+
+    The ``naive`` interval: ``mean +- t_{(1 + level)/2, N-1} s / sqrt(N)``, the
+    paper's convention [1]_ (its 95 % error bars of about +-0.10 are this interval
+    over a cell's 600 ratings).
 
     Parameters
     ----------
     x : (N,) array_like
         Ratings, N >= 2.
     level : float, optional
-        Confidence level (0.95).
+        Confidence level.
 
     Returns
     -------
-    mean, lo, hi : float
+    mean : float
+        The mean of ``x``.
+    lo, hi : float
+        The interval's bounds.
 
-    >>> [round(v, 4) for v in t_interval([1, 2, 3, 4, 5])]  # 3 +- 2.7764 * 1.5811 / sqrt(5)
+    Raises
+    ------
+    InputError
+        Fewer than 2 ratings.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Fig. 4 (fig:mean-rating-bars).
+
+    Examples
+    --------
+    Hand check: mean 3, ``s = 1.5811``, ``t_{0.975, 4} = 2.7764``, half-width
+    ``2.7764 * 1.5811 / sqrt(5) = 1.9632``:
+
+    >>> [round(v, 4) for v in t_interval([1, 2, 3, 4, 5])]
     [3.0, 1.0368, 4.9632]
     """
     x = np.asarray(x, dtype=float)
@@ -140,8 +234,10 @@ def t_interval(x, *, level=0.95):
     return float(m), float(m - hw), float(m + hw)
 
 
-def cluster_bootstrap_ci(sums, counts, *, n_boot=2000, level=0.95, seed=0, expand=True,
-                         chunk=64):
+def cluster_bootstrap_ci(sums: ArrayLike, counts: ArrayLike, *, n_boot: int = 2000,
+                         level: float = 0.95, seed: int | np.random.SeedSequence = 0,
+                         expand: bool = True,
+                         chunk: int = 64) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Percentile bootstrap of a mean, resampling clusters (participants).
 
     Vectorised over leading axes: each row of ``sums`` is one data set whose
@@ -151,16 +247,18 @@ def cluster_bootstrap_ci(sums, counts, *, n_boot=2000, level=0.95, seed=0, expan
 
     Parameters
     ----------
-    sums, counts : (..., C) array_like
-        Per-cluster sum of ratings and number of ratings (counts > 0).
+    sums : (..., C) array_like
+        Per-cluster sum of ratings.
+    counts : (..., C) array_like
+        Per-cluster number of ratings (> 0), broadcast against ``sums``.
     n_boot : int, optional
-        Bootstrap replicates (2000).
+        Bootstrap replicates.
     level : float, optional
-        Confidence level (0.95).
+        Confidence level.
     seed : int or numpy.random.SeedSequence, optional
         Seed of the resampling.
     expand : bool, optional
-        Use Hesterberg's expanded percentile interval (True): the tail probability
+        Use Hesterberg's expanded percentile interval [2]_: the tail probability
         ``a = (1 - level) / 2`` is replaced by ``Phi(-sqrt(C / (C - 1)) t_{1-a, C-1})``,
         which corrects the plain percentile interval's known under-coverage with few
         clusters (narrowness bias of the bootstrap SD by ``sqrt((C-1)/C)`` and normal
@@ -171,6 +269,28 @@ def cluster_bootstrap_ci(sums, counts, *, n_boot=2000, level=0.95, seed=0, expan
     Returns
     -------
     lo, hi : (...) ndarray of float
+        The interval's bounds per data set (0-d arrays for one data set).
+
+    References
+    ----------
+    .. [1] A. C. Davison, D. V. Hinkley, "Bootstrap Methods and Their Application",
+       Cambridge University Press, 1997, §3.8 (resampling the top level of
+       hierarchical data).
+    .. [2] T. C. Hesterberg, "What teachers should know about the bootstrap:
+       resampling in the undergraduate statistics curriculum", The American
+       Statistician 69(4), 371-386, 2015.
+
+    Examples
+    --------
+    Six participants with four ratings each (overall mean 74 / 24 = 3.083); the
+    expanded interval is wider than the plain one, as it should be with six clusters:
+
+    >>> sums, counts = [12, 15, 9, 14, 11, 13], [4] * 6
+    >>> [round(float(v), 3) for v in cluster_bootstrap_ci(sums, counts, n_boot=1000)]
+    [2.518, 3.565]
+    >>> [round(float(v), 3)
+    ...  for v in cluster_bootstrap_ci(sums, counts, n_boot=1000, expand=False)]
+    [2.667, 3.458]
     """
     sums = np.asarray(sums, dtype=float)
     counts = np.broadcast_to(np.asarray(counts, dtype=float), sums.shape)
@@ -192,7 +312,8 @@ def cluster_bootstrap_ci(sums, counts, *, n_boot=2000, level=0.95, seed=0, expan
     return lo.reshape(lead), hi.reshape(lead)
 
 
-def _satterthwaite(vp, vs, ve, n_p, n_s, *, level):
+def _satterthwaite(vp: float, vs: float, ve: float, n_p: float, n_s: float, *,
+                   level: float) -> tuple[float, float, float]:
     """Variance of the grand mean and its Satterthwaite t quantile (balanced crossed design).
 
     ``Var = vp/P + vs/S + ve/(P S)``; in mean-square terms ``P S Var`` is the linear
@@ -215,7 +336,7 @@ def _satterthwaite(vp, vs, ve, n_p, n_s, *, level):
     return var, float(df), float(stats.t.ppf(0.5 + level / 2, df))
 
 
-def balanced_mixed_ci(y, *, level=0.95):
+def balanced_mixed_ci(y: ArrayLike, *, level: float = 0.95) -> dict[str, NDArray[np.float64]]:
     """Mixed-model interval for a balanced participants x samples table, in closed form.
 
     For a balanced crossed design with one rating per participant and sample, the
@@ -230,12 +351,37 @@ def balanced_mixed_ci(y, *, level=0.95):
     y : (..., P, S) array_like
         Ratings, P >= 2 participants by S >= 2 samples.
     level : float, optional
-        Confidence level (0.95).
+        Confidence level.
 
     Returns
     -------
     out : dict of (...) ndarrays
-        ``mean, lo, hi, se, df, var_participant, var_sample, var_residual``.
+        ``mean, lo, hi, se, df, var_participant, var_sample, var_residual``: the
+        grand mean, its interval ``mean +- t_df se`` with ``se**2 = vp/P + vs/S +
+        ve/(P S)`` and Satterthwaite's ``df`` [2]_, and the variance components.
+
+    Raises
+    ------
+    InputError
+        Fewer than 2 participants or 2 samples.
+
+    References
+    ----------
+    .. [1] S. R. Searle, G. Casella, C. E. McCulloch, "Variance Components", Wiley,
+       1992, §4 (balanced data: ANOVA and REML estimates).
+    .. [2] F. E. Satterthwaite, "An approximate distribution of estimates of variance
+       components", Biometrics Bulletin 2(6), 110-114, 1946.
+
+    Examples
+    --------
+    Four participants by three sketches; the participant means are 11/3, 8/3, 13/3
+    and 8/3, so most of the spread is rater leniency:
+
+    >>> y = [[3, 4, 4], [2, 3, 3], [4, 5, 4], [3, 3, 2]]
+    >>> out = balanced_mixed_ci(y)
+    >>> {k: round(float(v), 4) for k, v in out.items()}  # doctest: +NORMALIZE_WHITESPACE
+    {'mean': 3.3333, 'lo': 2.0529, 'hi': 4.6138, 'se': 0.441, 'df': 3.5963,
+     'var_participant': 0.5833, 'var_sample': 0.0833, 'var_residual': 0.25}
     """
     y = np.asarray(y, dtype=float)
     n_p, n_s = y.shape[-2:]
@@ -277,7 +423,7 @@ def balanced_mixed_ci(y, *, level=0.95):
     }
 
 
-def mixedlm_ci(df, *, level=0.95):
+def mixedlm_ci(df: pd.DataFrame, *, level: float = 0.95) -> dict[str, Any]:
     """Mixed-model MOS interval for one method x criterion cell with statsmodels MixedLM.
 
     Fits ``rating ~ 1`` with crossed variance components for participant and
@@ -290,13 +436,36 @@ def mixedlm_ci(df, *, level=0.95):
     df : pandas.DataFrame
         The cell's ratings (columns ``participant, sample, rating``).
     level : float, optional
-        Confidence level (0.95).
+        Confidence level.
 
     Returns
     -------
     out : dict
         ``mean, lo, hi, se, df, var_participant, var_sample, var_residual,
         converged, warnings`` (statsmodels' warnings, recorded not raised).
+
+    Raises
+    ------
+    InputError
+        Fewer than 2 participants or 2 samples in the cell.
+    MissingDependency
+        Without statsmodels (the ``study`` extra).
+
+    See Also
+    --------
+    balanced_mixed_ci : The same estimate in closed form for balanced tables.
+
+    Examples
+    --------
+    The table of :func:`balanced_mixed_ci`'s example gives the same interval:
+
+    >>> import pandas as pd
+    >>> y = [[3, 4, 4], [2, 3, 3], [4, 5, 4], [3, 3, 2]]
+    >>> cell = pd.DataFrame([{"participant": f"p{i}", "sample": f"s{j}", "rating": r}
+    ...                      for i, row in enumerate(y) for j, r in enumerate(row)])
+    >>> out = mixedlm_ci(cell)
+    >>> [round(float(out[k]), 4) for k in ("mean", "lo", "hi", "df")], out["converged"]
+    ([3.3333, 2.0529, 4.6138, 3.5963], True)
     """
     smf = require("statsmodels.formula.api", purpose=_NEEDS)
     d = df[["participant", "sample", "rating"]].copy()
@@ -333,14 +502,31 @@ def mixedlm_ci(df, *, level=0.95):
     }
 
 
-def screen_attention(df):
+def screen_attention(df: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Drop participants who failed an attention check (column ``attention_ok``).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Tidy ratings; without an ``attention_ok`` column nobody is dropped.
 
     Returns
     -------
     kept : pandas.DataFrame
+        The ratings of the participants whose every ``attention_ok`` is 1.
     report : dict
-        ``available, participants, failed, failed_ids``.
+        ``available`` (whether there was attention data), ``participants``,
+        ``failed`` and ``failed_ids``.
+
+    Examples
+    --------
+    >>> from study.simulate import simulate_study
+    >>> kept, report = screen_attention(simulate_study(participants=3, samples=2,
+    ...                                                inattentive=1))
+    >>> report
+    {'available': True, 'participants': 4, 'failed': 1, 'failed_ids': ['sim-x001']}
+    >>> sorted(set(kept["participant"]))
+    ['sim001', 'sim002', 'sim003']
     """
     parts = df["participant"].unique()
     if "attention_ok" not in df.columns:
@@ -353,7 +539,7 @@ def screen_attention(df):
                   "failed_ids": failed}
 
 
-def bt500_screen(df):
+def bt500_screen(df: pd.DataFrame) -> dict[str, Any]:
     """Observer screening of ITU-R BT.500 (Annex 2, §2.3.1), one presentation per rating.
 
     Presentations are the (sample, method, criterion) triples. For each, the mean,
@@ -365,11 +551,38 @@ def bt500_screen(df):
     ``(P + Q) / N > 0.05`` and ``|P - Q| / (P + Q) < 0.3`` (N = presentations the
     observer scored). Presentations with zero spread count no outliers.
 
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Tidy ratings (see :func:`load_responses`).
+
     Returns
     -------
     out : dict
         ``observers`` (list of ``{participant, P, Q, N, ratio, asymmetry, rejected}``),
-        ``rejected`` (ids), ``presentations``.
+        ``rejected`` (ids), ``presentations`` and ``normal_presentations`` (those
+        judged normal, with the ``2 S`` limits).
+
+    References
+    ----------
+    .. [1] Recommendation ITU-R BT.500-13, "Methodology for the subjective assessment
+       of the quality of television pictures", ITU, 2012, Annex 2, §2.3.1.
+
+    Examples
+    --------
+    Nineteen consistent observers and one who alternates between the scale's ends,
+    over four presentations: only the erratic one is rejected (P = Q = 2 of N = 4).
+
+    >>> import pandas as pd
+    >>> pattern = [2] * 5 + [3] * 9 + [4] * 5
+    >>> rows = [(f"o{i:02d}", f"s{j}", pattern[(i + j) % 19]) for i in range(19)
+    ...         for j in range(4)]
+    >>> rows += [("erratic", f"s{j}", (1, 5)[j % 2]) for j in range(4)]
+    >>> df = pd.DataFrame(rows, columns=["participant", "sample", "rating"])
+    >>> out = bt500_screen(df.assign(method="A", criterion="artifact_level"))
+    >>> out["rejected"], out["observers"][0]
+    (['erratic'], {'participant': 'erratic', 'P': 2, 'Q': 2, 'N': 4, 'ratio': 1.0, \
+'asymmetry': 0.0, 'rejected': True})
     """
     wide = df.pivot_table(index="participant", columns=["sample", "method", "criterion"],
                           values="rating", aggfunc="first", sort=True)
@@ -403,15 +616,38 @@ def bt500_screen(df):
             "normal_presentations": int(np.sum(k == 2.0))}
 
 
-def rank_biserial(x, y):
+def rank_biserial(x: ArrayLike, y: ArrayLike) -> float:
     """Matched-pairs rank-biserial correlation of ``x - y`` (zero differences dropped).
 
     ``r = (R+ - R-) / (R+ + R-)`` with R+/R- the rank sums of the positive and
-    negative differences (ranks of ``|d|``, ties averaged); in [-1, 1], positive
-    when ``x`` tends to exceed ``y``.
+    negative differences (ranks of ``|d|``, ties averaged): Kerby's simple difference
+    formula [1]_, the effect size of the Wilcoxon signed-rank test.
 
-    >>> rank_biserial([2, 3, 1, 5, 6], [1, 1, 4, 1, 1])  # d = 1, 2, -3, 4, 5: (12 - 3) / 15
+    Parameters
+    ----------
+    x, y : (N,) array_like
+        Paired scores (e.g. per-participant means of two methods).
+
+    Returns
+    -------
+    float
+        ``r`` in [-1, 1], positive when ``x`` tends to exceed ``y``; 0 when every
+        difference is 0.
+
+    References
+    ----------
+    .. [1] D. S. Kerby, "The simple difference formula: an approach to teaching
+       nonparametric correlation", Comprehensive Psychology 3, 11.IT.3.1, 2014.
+
+    Examples
+    --------
+    ``d = 1, 2, -3, 4, 5``: ranks 1, 2, 3, 4, 5, so ``R+ = 12``, ``R- = 3`` and
+    ``r = (12 - 3) / 15``:
+
+    >>> rank_biserial([2, 3, 1, 5, 6], [1, 1, 4, 1, 1])
     0.6
+    >>> rank_biserial([3, 3], [3, 3])
+    0.0
     """
     d = np.asarray(x, dtype=float) - np.asarray(y, dtype=float)
     d = d[d != 0]
@@ -422,7 +658,7 @@ def rank_biserial(x, y):
     return float((rp - rm) / (rp + rm))
 
 
-def _wilcoxon_method(d):
+def _wilcoxon_method(d: ArrayLike) -> str:
     """``"exact"`` for n <= 50 differences without zeros or ties, else ``"approx"``.
 
     The normal approximation (with tie correction) is what the exact null cannot
@@ -436,14 +672,25 @@ def _wilcoxon_method(d):
     return "approx"
 
 
-def compare_methods(df, methods, *, criteria=None):
+def compare_methods(df: pd.DataFrame, methods: Sequence[str], *,
+                    criteria: Sequence[str] | None = None) -> dict[str, dict[str, Any]]:
     """Friedman test with Kendall's W, pairwise Wilcoxon signed-rank with Holm correction.
 
     All on per-participant means (each participant's mean over samples), per
-    criterion; the Wilcoxon p value is exact for up to 50 pairs without zero or tied
-    differences and otherwise the tie-corrected normal approximation; Holm's
-    step-down correction (``multipletests(method="holm")``) over
-    the method pairs of one criterion.
+    criterion; Kendall's ``W = chi2 / (n (k - 1))``; the Wilcoxon p value is exact
+    for up to 50 pairs without zero or tied differences and otherwise the
+    tie-corrected normal approximation; Holm's step-down correction [1]_
+    (``multipletests(method="holm")``) over the method pairs of one criterion; the
+    effect size is :func:`rank_biserial`.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Tidy ratings (see :func:`load_responses`).
+    methods : sequence of str
+        The methods to compare (Friedman needs three or more).
+    criteria : sequence of str, optional
+        The criteria (default: those of the paper present in ``df``, in its order).
 
     Returns
     -------
@@ -451,22 +698,48 @@ def compare_methods(df, methods, *, criteria=None):
         ``{criterion: {"friedman": {statistic, p, kendall_w, n, k} | None,
         "pairwise": [{a, b, n, statistic, p, p_holm, reject, rank_biserial,
         mean_difference}]}}``.
+
+    Raises
+    ------
+    MissingDependency
+        Without statsmodels (the ``study`` extra).
+
+    References
+    ----------
+    .. [1] S. Holm, "A simple sequentially rejective multiple test procedure",
+       Scandinavian Journal of Statistics 6(2), 65-70, 1979.
+
+    Examples
+    --------
+    >>> from study.simulate import simulate_study
+    >>> df = simulate_study(participants=6, samples=4, seed=1)
+    >>> res = compare_methods(df, ["Ours", "SketchDeco", "ColorizeDiffusionXL"],
+    ...                       criteria=["sketch_fidelity"])["sketch_fidelity"]
+    >>> f = res["friedman"]
+    >>> round(f["statistic"], 3), round(f["p"], 3), round(f["kendall_w"], 3)
+    (4.105, 0.128, 0.342)
+    >>> [(p["a"], p["b"], round(p["p_holm"], 3), round(p["rank_biserial"], 2))
+    ...  for p in res["pairwise"]]  # doctest: +NORMALIZE_WHITESPACE
+    [('Ours', 'SketchDeco', 0.204, 1.0), ('Ours', 'ColorizeDiffusionXL', 0.496, 0.33),
+     ('SketchDeco', 'ColorizeDiffusionXL', 0.258, -0.73)]
     """
     multitest = require("statsmodels.stats.multitest", purpose=_NEEDS)
     criteria = list(criteria or [c for c in criterion_keys() if c in set(df["criterion"])])
-    out = {}
+    out: dict[str, dict[str, Any]] = {}
     for crit in criteria:
         cell = df[df["criterion"] == crit]
         pm = cell.pivot_table(index="participant", columns="method", values="rating",
                               aggfunc="mean")[list(methods)].dropna()
         n, k = pm.shape
-        res = {"friedman": None, "pairwise": []}
+        friedman = None
         if k >= 3 and n >= 2:
             chi2, p = stats.friedmanchisquare(*[pm[m].to_numpy() for m in methods])
-            res["friedman"] = {"statistic": float(chi2), "p": float(p),
-                               "kendall_w": float(chi2 / (n * (k - 1))), "n": int(n), "k": int(k)}
+            friedman = {"statistic": float(chi2), "p": float(p),
+                        "kendall_w": float(chi2 / (n * (k - 1))), "n": int(n), "k": int(k)}
+        pairwise: list[dict[str, Any]] = []
+        res = {"friedman": friedman, "pairwise": pairwise}
         pairs = list(combinations(methods, 2))
-        raw = []
+        raw: list[tuple[float | None, float]] = []
         for a, b in pairs:
             x, y = pm[a].to_numpy(), pm[b].to_numpy()
             if np.all(x == y):
@@ -474,11 +747,13 @@ def compare_methods(df, methods, *, criteria=None):
             else:
                 w = stats.wilcoxon(x, y, method=_wilcoxon_method(x - y))
                 raw.append((float(w.statistic), float(w.pvalue)))
-        if raw:
+        reject: list[bool] = []
+        p_holm: list[float] = []
+        if raw:  # one method: no pairs (this raised UnboundLocalError)
             reject, p_holm, _, _ = multitest.multipletests([p for _, p in raw], alpha=0.05,
                                                            method="holm")
         for (a, b), (st, p), ph, rj in zip(pairs, raw, p_holm, reject, strict=True):
-            res["pairwise"].append({
+            pairwise.append({
                 "a": a, "b": b, "n": int(n), "statistic": st, "p": p, "p_holm": float(ph),
                 "reject": bool(rj), "rank_biserial": rank_biserial(pm[a], pm[b]),
                 "mean_difference": float((pm[a] - pm[b]).mean()),
@@ -487,8 +762,29 @@ def compare_methods(df, methods, *, criteria=None):
     return out
 
 
-def mos_table(df, methods, *, criteria=None, level=0.95, n_boot=2000, seed=0):
+def mos_table(df: pd.DataFrame, methods: Sequence[str], *,
+              criteria: Sequence[str] | None = None, level: float = 0.95, n_boot: int = 2000,
+              seed: int = 0) -> list[dict[str, Any]]:
     """MOS per method x criterion with the naive, clustered-bootstrap and mixed intervals.
+
+    The numbers of the paper's Table 1 and Fig. 4 [1]_, each with the three intervals
+    of the module docstring (:func:`t_interval`, :func:`cluster_bootstrap_ci`,
+    :func:`mixedlm_ci`).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Tidy ratings (see :func:`load_responses`), already screened.
+    methods : sequence of str
+        The methods, in the table's row order.
+    criteria : sequence of str, optional
+        The criteria (default: those of the paper present in ``df``, in its order).
+    level : float, optional
+        Confidence level of all three intervals.
+    n_boot : int, optional
+        Bootstrap replicates.
+    seed : int, optional
+        Seed of the bootstrap (one independent stream per cell).
 
     Returns
     -------
@@ -496,6 +792,29 @@ def mos_table(df, methods, *, criteria=None, level=0.95, n_boot=2000, seed=0):
         One per cell: ``method, criterion, mean, sd, n, participants, samples`` and
         ``ci = {"naive": {lo, hi}, "bootstrap": {lo, hi, n_boot}, "mixed": {lo, hi, se,
         df, var_participant, var_sample, var_residual, converged, warnings}}``.
+
+    Raises
+    ------
+    InputError
+        A cell with fewer than 2 ratings.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison) and
+       Fig. 4 (fig:mean-rating-bars).
+
+    Examples
+    --------
+    Six participants by four sketches: the naive interval is the narrowest, the
+    mixed one (raters and sketches random) the widest.
+
+    >>> from study.simulate import simulate_study
+    >>> df = simulate_study(participants=6, samples=4, seed=1)
+    >>> (row,) = mos_table(df, ["Ours"], criteria=["sketch_fidelity"], n_boot=500)
+    >>> round(row["mean"], 3), row["n"], row["participants"], row["samples"]
+    (3.833, 24, 6, 4)
+    >>> {k: [round(ci["lo"], 3), round(ci["hi"], 3)] for k, ci in row["ci"].items()}
+    {'naive': [3.241, 4.426], 'bootstrap': [2.467, 4.741], 'mixed': [2.552, 5.115]}
     """
     criteria = list(criteria or [c for c in criterion_keys() if c in set(df["criterion"])])
     seeds = np.random.SeedSequence(int(seed)).spawn(len(methods) * len(criteria))
@@ -523,9 +842,15 @@ def mos_table(df, methods, *, criteria=None, level=0.95, n_boot=2000, seed=0):
     return rows
 
 
-def analyze(df, *, methods=None, level=0.95, n_boot=2000, seed=0, screen_observers=False,
-            default_ci=DEFAULT_CI):
+def analyze(df: pd.DataFrame, *, methods: Sequence[str] | None = None, level: float = 0.95,
+            n_boot: int = 2000, seed: int = 0, screen_observers: bool = False,
+            default_ci: str = DEFAULT_CI) -> dict[str, Any]:
     """The whole analysis of a ratings table; returns every number as a JSON-able dict.
+
+    Checks the ratings, drops participants who failed an attention check, screens
+    observers (:func:`bt500_screen`), and computes :func:`mos_table` and
+    :func:`compare_methods`: what ``study analyze`` reports, for the paper's Table 1
+    and Fig. 4 [1]_.
 
     Parameters
     ----------
@@ -534,15 +859,50 @@ def analyze(df, *, methods=None, level=0.95, n_boot=2000, seed=0, screen_observe
     methods : sequence of str, optional
         Report order of the methods (default: order of first appearance).
     level : float, optional
-        Confidence level (0.95).
+        Confidence level.
     n_boot : int, optional
-        Bootstrap replicates (2000).
+        Bootstrap replicates.
     seed : int, optional
         Seed of the bootstrap.
     screen_observers : bool, optional
-        Drop the observers that ITU-R BT.500 screening rejects (False: report only).
+        Drop the observers that ITU-R BT.500 screening rejects (otherwise they are
+        only reported).
     default_ci : {"naive", "bootstrap", "mixed"}, optional
-        The interval the table and chart show ("mixed").
+        The interval the table and chart show (:data:`DEFAULT_CI`).
+
+    Returns
+    -------
+    results : dict
+        ``simulated, level, methods, criteria, default_ci, ci_assumptions,
+        participants_in, participants_analysed, samples, ratings, attention``
+        (:func:`screen_attention`'s report), ``bt500`` (:func:`bt500_screen`'s, with
+        ``applied``), ``mos`` (:func:`mos_table`) and ``comparisons``
+        (:func:`compare_methods`); :func:`study.report.write_report` writes them.
+
+    Raises
+    ------
+    InputError
+        Invalid ratings or options, unknown methods or criteria, or no participant
+        left after the attention checks.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison) and
+       Fig. 4 (fig:mean-rating-bars).
+
+    Examples
+    --------
+    >>> from study.simulate import simulate_study
+    >>> df = simulate_study(participants=6, samples=4, seed=1)
+    >>> res = analyze(df[df["criterion"] == "sketch_fidelity"], methods=["Ours", "SketchDeco"],
+    ...               n_boot=500)
+    >>> res["simulated"], res["participants_analysed"], res["ratings"], res["bt500"]["rejected"]
+    (True, 6, 48, [])
+    >>> [(r["method"], round(r["mean"], 3), round(r["ci"]["mixed"]["lo"], 3))
+    ...  for r in res["mos"]]
+    [('Ours', 3.833, 2.552), ('SketchDeco', 3.125, 2.251)]
+    >>> round(res["comparisons"]["sketch_fidelity"]["pairwise"][0]["p_holm"], 4)
+    0.0679
     """
     if default_ci not in CI_METHODS:
         raise InputError(f"--ci: expected one of {', '.join(CI_METHODS)}, got {default_ci!r}")

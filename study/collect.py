@@ -21,6 +21,14 @@ connection lives at most :data:`CONNECTION_LIFETIME` seconds, and at most
 :data:`MAX_CONNECTIONS` are served at once (more wait in the listen backlog, and get a
 503 after :data:`ACCEPT_WAIT` seconds), so stalled clients cannot pin the server's
 threads.
+
+The collector runs the paper's kind of study [1]_ on a machine the experimenter
+controls; only the standard library is used.
+
+References
+----------
+.. [1] TexSketch, §4 "Results and Comparison": 40 participants, 15 sketches, three
+   methods, five criteria rated 1-5.
 """
 
 from __future__ import annotations
@@ -33,9 +41,11 @@ import sqlite3
 import threading
 import time
 import urllib.parse
+from collections.abc import Iterable, Sequence
 from datetime import UTC, datetime
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
+from typing import Any
 
 from texsketch.errors import InputError
 from texsketch.io import atomic_path
@@ -47,7 +57,9 @@ __all__ = [
     "EXPORT_COLUMNS",
     "MAX_BODY_BYTES",
     "ResponseStore",
+    "StudyServer",
     "SubmissionError",
+    "participant_id",
     "validate_submission",
     "make_server",
     "serve",
@@ -104,14 +116,23 @@ CREATE TABLE IF NOT EXISTS slots (
 
 
 class SubmissionError(ValueError):
-    """A submission the collector refuses; ``status`` is the HTTP status (4xx)."""
+    """A submission the collector refuses; ``status`` is the HTTP status (4xx).
 
-    def __init__(self, message: str, status: int = 422):
+    Parameters
+    ----------
+    message : str
+        The one-line reason, sent to the client as ``{"error": message}``.
+    status : int, optional
+        The HTTP status: 400 for a wrong shape, 422 for wrong content, 409 for a
+        slot other than the assigned one.
+    """
+
+    def __init__(self, message: str, status: int = 422) -> None:
         super().__init__(message)
         self.status = status
 
 
-def _short(v) -> str:
+def _short(v: object) -> str:
     """A short, safe repr for messages (no huge or deeply nested values)."""
     if isinstance(v, (list, dict)):
         return f"a JSON {'list' if isinstance(v, list) else 'object'}"
@@ -122,19 +143,20 @@ def _short(v) -> str:
     return r if len(r) <= 40 else r[:39] + "…"
 
 
-def _int(v, what, lo, hi):
+def _int(v: object, what: str, lo: int, hi: int) -> int:
     if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
         raise SubmissionError(f"{what}: expected an integer in {lo}..{hi}, got {_short(v)}")
     return v
 
 
-def _num(v, what, lo, hi):
+def _num(v: object, what: str, lo: float, hi: float) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float) or not lo <= v <= hi:
         raise SubmissionError(f"{what}: expected a number in {lo}..{hi}, got {_short(v)}")
     return float(v)
 
 
-def _str(v, what, *, pattern=None, max_len=128, optional=False):
+def _str(v: object, what: str, *, pattern: re.Pattern[str] | None = None, max_len: int = 128,
+         optional: bool = False) -> str:
     if v is None and optional:
         return ""
     if not isinstance(v, str) or len(v) > max_len:
@@ -145,18 +167,80 @@ def _str(v, what, *, pattern=None, max_len=128, optional=False):
     return v
 
 
-def participant_id(v) -> str | None:
-    """The participant id if ``v`` is a valid one (the whole string), else None."""
+def participant_id(v: object) -> str | None:
+    r"""The participant id if ``v`` is a valid one (the whole string), else None.
+
+    Parameters
+    ----------
+    v : object
+        A candidate id, e.g. the ``participant`` URL parameter.
+
+    Returns
+    -------
+    str or None
+        ``v`` if it is a string of 1-128 characters of ``[A-Za-z0-9_.:@-]``.
+
+    Examples
+    --------
+    >>> participant_id("p-1"), participant_id("p-1\n"), participant_id(7)
+    ('p-1', None, None)
+    """
     return v if isinstance(v, str) and _ID.fullmatch(v) else None
 
 
-def validate_submission(sub, design: dict) -> dict:
+def validate_submission(sub: object, design: dict[str, Any]) -> dict[str, Any]:
     """Check a decoded submission against the design; returns a normalised copy.
+
+    Parameters
+    ----------
+    sub : object
+        The decoded JSON body the form posts (or :func:`export_responses` rebuilds
+        from a downloaded CSV): ``study_id, participant, slot, ratings`` (one per
+        item of the slot and criterion: ``item, criterion, rating, rt_ms, position``,
+        optionally ``trial, timestamp``) and ``attention`` (one per check:
+        ``check, response``, optionally ``rt_ms, timestamp``); optional Prolific ids
+        and ``started``/``finished`` times.
+    design : dict
+        The study's design (:func:`study.design.load_design`).
+
+    Returns
+    -------
+    clean : dict
+        The submission with each rating's ``sample`` and ``method`` looked up
+        (unblinded), defaults filled in, and ``attention_ok`` (1 if every check was
+        answered as instructed).
 
     Raises
     ------
     SubmissionError
         With a one-line reason and an HTTP status (400 wrong shape, 422 wrong content).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from study.design import design_study, example_inputs
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> study_dir = Path(tmp.name) / "study"
+    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
+    ...                       participants=2, attention_checks=0)
+    >>> seq = design["participants"][0]["sequence"]  # slot 0: 2 samples x 2 methods
+    >>> sub = {"study_id": design["study_id"], "participant": "p1", "slot": 0,
+    ...        "attention": [], "ratings": [
+    ...            {"item": e["item"], "criterion": c["key"], "rating": 4, "rt_ms": 2500,
+    ...             "position": e["position"]} for e in seq for c in design["criteria"]]}
+    >>> clean = validate_submission(sub, design)
+    >>> len(clean["ratings"]), clean["ratings"][0]["method"], clean["attention_ok"]
+    (20, 'Ours', 1)
+    >>> for bad in ([], {**sub, "study_id": "st-x"}, {**sub, "ratings": sub["ratings"][1:]}):
+    ...     try:
+    ...         validate_submission(bad, design)
+    ...     except SubmissionError as e:
+    ...         print(e.status, e)  # doctest: +ELLIPSIS
+    400 body: expected a JSON object
+    422 study_id: expected 'st-...'
+    422 ratings: expected 20 ratings (4 items x 5 criteria), got 19
+    >>> tmp.cleanup()
     """
     if not isinstance(sub, dict):
         raise SubmissionError("body: expected a JSON object", 400)
@@ -241,9 +325,41 @@ def validate_submission(sub, design: dict) -> dict:
 
 
 class ResponseStore:
-    """The study's SQLite database (WAL mode), safe to share between threads."""
+    """The study's SQLite database (WAL mode), safe to share between threads.
 
-    def __init__(self, path):
+    Parameters
+    ----------
+    path : path-like
+        The database file (created with the schema if new; usually
+        ``STUDY_DIR/responses.sqlite``, :data:`DB_FILE`).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from study.design import design_study, example_inputs
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> study_dir = Path(tmp.name) / "study"
+    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
+    ...                       participants=2, attention_checks=0)
+    >>> seq = design["participants"][0]["sequence"]  # slot 0: 2 samples x 2 methods
+    >>> sub = {"study_id": design["study_id"], "participant": "p1", "slot": 0,
+    ...        "attention": [], "ratings": [
+    ...            {"item": e["item"], "criterion": c["key"], "rating": 4, "rt_ms": 2500,
+    ...             "position": e["position"]} for e in seq for c in design["criteria"]]}
+    >>> store = ResponseStore(Path(tmp.name) / "responses.sqlite")
+    >>> store.slot_for("p1", 2), store.slot_for("p2", 2), store.slot_for("p1", 2)
+    (0, 1, 0)
+    >>> clean = validate_submission(sub, design)
+    >>> store.store(clean), store.store(clean)
+    ('stored', 'duplicate')
+    >>> store.rows("SELECT method, COUNT(*) FROM ratings GROUP BY method")
+    [('Other', 10), ('Ours', 10)]
+    >>> store.close()
+    >>> tmp.cleanup()
+    """
+
+    def __init__(self, path: Path | str) -> None:
         self.path = Path(path)
         self._lock = threading.Lock()
         self._reserved: dict[str, int] = {}  # insertion-ordered: oldest first
@@ -253,15 +369,29 @@ class ResponseStore:
         self._con.executescript(SCHEMA)
         self._con.commit()
 
-    def close(self):
+    def close(self) -> None:
+        """Close the database connection."""
         with self._lock:
             self._con.close()
 
-    def store(self, sub: dict) -> str:
-        """Store a validated submission; ``"stored"`` or ``"duplicate"`` (nothing written).
+    def store(self, sub: dict[str, Any]) -> str:
+        """Store a validated submission in one transaction.
 
-        Raises :class:`SubmissionError` (409) when the slot differs from the one the
-        participant was assigned.
+        Parameters
+        ----------
+        sub : dict
+            A submission as :func:`validate_submission` returns it.
+
+        Returns
+        -------
+        str
+            ``"stored"``, or ``"duplicate"`` if the participant has submitted before
+            (nothing is written).
+
+        Raises
+        ------
+        SubmissionError
+            (409) When the slot differs from the one the participant was assigned.
         """
         now = datetime.now(UTC).isoformat(timespec="milliseconds")
         with self._lock, self._con:
@@ -307,6 +437,19 @@ class ResponseStore:
         Only a stored submission writes a row (its slot); until then the assignment is
         a reservation in memory (at most :data:`MAX_RESERVATIONS`, oldest dropped), so
         asking with made-up ids does not grow the database.
+
+        Parameters
+        ----------
+        participant : str
+            A valid participant id (:func:`participant_id`).
+        n_slots : int
+            The design's number of participant slots.
+
+        Returns
+        -------
+        int
+            The slot, ``0 <= slot < n_slots``: the one stored or reserved for the
+            participant, else the next after every stored and reserved one.
         """
         with self._lock:
             slot = self._assigned(participant)
@@ -319,21 +462,37 @@ class ResponseStore:
                 del self._reserved[next(iter(self._reserved))]
             return slot
 
-    def rows(self, sql, args=()):
+    def rows(self, sql: str, args: Sequence[object] = ()) -> list[tuple[Any, ...]]:
+        """Run one SQL query under the store's lock.
+
+        Parameters
+        ----------
+        sql : str
+            The query, with ``?`` placeholders.
+        args : sequence, optional
+            The placeholders' values.
+
+        Returns
+        -------
+        list of tuple
+            Every row of the result.
+        """
         with self._lock:
             return self._con.execute(sql, args).fetchall()
 
 
 class _Handler(BaseHTTPRequestHandler):
+    server: StudyServer  # the server that made this handler (more than a BaseServer)
     server_version = "texsketch-study/1"
     protocol_version = "HTTP/1.1"
     timeout = IDLE_TIMEOUT  # socket timeout of every read and write (slow clients)
 
-    def log_message(self, format, *args):  # noqa: A002 - quiet unless asked
+    def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - quiet unless asked
         if self.server.verbose:
             super().log_message(format, *args)
 
-    def _send(self, status, body: bytes, ctype="application/json", head=False):
+    def _send(self, status: int, body: bytes, ctype: str = "application/json",
+              head: bool = False) -> None:
         self.send_response(status)
         self.send_header("Content-Type", ctype)
         self.send_header("Content-Length", str(len(body)))
@@ -343,10 +502,10 @@ class _Handler(BaseHTTPRequestHandler):
         if not head:
             self.wfile.write(body)
 
-    def _json(self, status, obj, head=False):
+    def _json(self, status: int, obj: object, head: bool = False) -> None:
         self._send(status, json.dumps(obj).encode(), head=head)
 
-    def _static(self, head=False):
+    def _static(self, head: bool = False) -> None:
         raw = urllib.parse.urlsplit(self.path).path
         path = urllib.parse.unquote(raw)
         root = self.server.study_dir
@@ -369,10 +528,10 @@ class _Handler(BaseHTTPRequestHandler):
             return self._json(404, {"error": "not found"}, head)
         self._send(200, target.read_bytes(), ctype, head=head)
 
-    def do_HEAD(self):  # noqa: N802
+    def do_HEAD(self) -> None:  # noqa: N802
         self._static(head=True)
 
-    def do_GET(self):  # noqa: N802
+    def do_GET(self) -> None:  # noqa: N802
         url = urllib.parse.urlsplit(self.path)
         if url.path == "/api/ping":
             return self._json(200, {"collector": True, "study_id": self.server.design["study_id"]})
@@ -385,7 +544,7 @@ class _Handler(BaseHTTPRequestHandler):
             return self._json(200, {"slot": self.server.store.slot_for(pid, n)})
         return self._static()
 
-    def do_POST(self):  # noqa: N802
+    def do_POST(self) -> None:  # noqa: N802
         if urllib.parse.urlsplit(self.path).path != "/api/submit":
             self.close_connection = True
             return self._json(404, {"error": "not found"})
@@ -393,11 +552,11 @@ class _Handler(BaseHTTPRequestHandler):
         if length is None or not length.isdigit():
             self.close_connection = True
             return self._json(411, {"error": "Content-Length required"})
-        length = int(length)
-        if length > self.server.max_bytes:
+        size = int(length)
+        if size > self.server.max_bytes:
             self.close_connection = True  # do not read the oversized body
             return self._json(413, {"error": f"body larger than {self.server.max_bytes} bytes"})
-        body = self.rfile.read(length)
+        body = self.rfile.read(size)
         ctype = (self.headers.get("Content-Type") or "").split(";")[0].strip().lower()
         if ctype != "application/json":
             return self._json(415, {"error": "Content-Type must be application/json"})
@@ -420,28 +579,50 @@ class _Handler(BaseHTTPRequestHandler):
                          "completion_code": self.server.design["completion_code"]})
 
 
+def _connection(request: socket.socket | tuple[bytes, socket.socket]) -> socket.socket:
+    """The socket of a ``socketserver`` request (TCP: the request itself)."""
+    return request if isinstance(request, socket.socket) else request[1]
+
+
 class StudyServer(ThreadingHTTPServer):
-    """The collector; ``serve_forever()`` runs it, ``close()`` stops it and the database."""
+    """The collector; ``serve_forever()`` runs it, ``close()`` stops it and the database.
+
+    :func:`make_server` makes one (with a one-line error if the port is taken).
+
+    Parameters
+    ----------
+    study_dir : path-like
+        The study directory (:func:`study.design.design_study`); its
+        ``responses.sqlite`` is created or reused.
+    host : str, optional
+        Address to bind.
+    port : int, optional
+        Port to bind (0: any free port; :attr:`url` tells which).
+    max_bytes : int, optional
+        Largest request body accepted (larger ones get a 413 unread).
+    verbose : bool, optional
+        Log every request to stderr.
+    """
 
     daemon_threads = True
     request_queue_size = 1024
     max_connections = MAX_CONNECTIONS
     connection_lifetime = CONNECTION_LIFETIME
 
-    def __init__(self, study_dir, host="127.0.0.1", port=8000, *, max_bytes=MAX_BODY_BYTES,
-                 verbose=False):
+    def __init__(self, study_dir: Path | str, host: str = "127.0.0.1", port: int = 8000, *,
+                 max_bytes: int = MAX_BODY_BYTES, verbose: bool = False) -> None:
         self.study_dir = Path(study_dir).resolve()
         self.design = load_design(self.study_dir)
         self.max_bytes = int(max_bytes)
         self.verbose = verbose
         self.store = ResponseStore(self.study_dir / DB_FILE)
         self._slots = threading.BoundedSemaphore(self.max_connections)
-        self._open: dict = {}  # socket -> time it was accepted
+        self._open: dict[socket.socket, float] = {}  # socket -> time it was accepted
         self._open_lock = threading.Lock()
         super().__init__((host, int(port)), _Handler)
         threading.Thread(target=self._reap, daemon=True, name="collector-reaper").start()
 
-    def _reap(self):
+    def _reap(self) -> None:
         """One thread closes every connection older than :attr:`connection_lifetime`."""
         while True:
             time.sleep(min(0.5, self.connection_lifetime / 4))
@@ -454,17 +635,26 @@ class StudyServer(ThreadingHTTPServer):
                 except OSError:
                     pass
 
-    def process_request(self, request, client_address):
+    def process_request(self, request: socket.socket | tuple[bytes, socket.socket],
+                        client_address: Any) -> None:
         """One thread per connection, at most :attr:`max_connections` at once.
 
         At the cap, accepting pauses (new connections wait in the listen backlog, not
         in threads) until a connection ends or :data:`ACCEPT_WAIT` seconds pass; then
         the new one gets a 503.
+
+        Parameters
+        ----------
+        request : socket.socket
+            The accepted connection (``socketserver``'s type allows a UDP pair too).
+        client_address : tuple
+            The peer's address.
         """
         if not self._slots.acquire(timeout=ACCEPT_WAIT):
             try:  # still full: answer at once instead of starting a thread
-                request.sendall(b"HTTP/1.1 503 Service Unavailable\r\nContent-Length: 0\r\n"
-                                b"Retry-After: 5\r\nConnection: close\r\n\r\n")
+                _connection(request).sendall(
+                    b"HTTP/1.1 503 Service Unavailable\r\nContent-Length: 0\r\n"
+                    b"Retry-After: 5\r\nConnection: close\r\n\r\n")
             except OSError:
                 pass
             self.shutdown_request(request)
@@ -475,39 +665,143 @@ class StudyServer(ThreadingHTTPServer):
             self._slots.release()
             raise
 
-    def process_request_thread(self, request, client_address):
+    def process_request_thread(self, request: socket.socket | tuple[bytes, socket.socket],
+                               client_address: Any) -> None:
+        """Serve one connection in its own thread, for at most :attr:`connection_lifetime`.
+
+        Parameters
+        ----------
+        request : socket.socket
+            The accepted connection.
+        client_address : tuple
+            The peer's address.
+        """
         # a connection lives at most connection_lifetime seconds, however slowly it talks
+        conn = _connection(request)
         with self._open_lock:
-            self._open[request] = time.monotonic()
+            self._open[conn] = time.monotonic()
         try:
             super().process_request_thread(request, client_address)
         finally:
             with self._open_lock:
-                self._open.pop(request, None)
+                self._open.pop(conn, None)
             self._slots.release()
 
     @property
     def url(self) -> str:
+        """The address the form is served at, ``http://HOST:PORT/``."""
         host, port = self.server_address[:2]
+        if isinstance(host, bytes):  # AF_UNIX only; a TCP address is a str
+            host = host.decode()
         return f"http://{host}:{port}/"
 
-    def close(self):
+    def close(self) -> None:
+        """Stop :meth:`serve_forever` (it must be running), the socket and the database."""
         self.shutdown()
         self.server_close()
         self.store.close()
 
 
-def make_server(study_dir, *, host="127.0.0.1", port=8000, max_bytes=MAX_BODY_BYTES,
-                verbose=False) -> StudyServer:
-    """A collector bound to ``host:port`` (``port=0``: any free port), not yet running."""
+def make_server(study_dir: Path | str, *, host: str = "127.0.0.1", port: int = 8000,
+                max_bytes: int = MAX_BODY_BYTES, verbose: bool = False) -> StudyServer:
+    """A collector bound to ``host:port`` (``port=0``: any free port), not yet running.
+
+    Parameters
+    ----------
+    study_dir : path-like
+        The study directory (:func:`study.design.design_study`).
+    host : str, optional
+        Address to bind (the default serves this machine only).
+    port : int, optional
+        Port to bind; 0 picks a free one.
+    max_bytes : int, optional
+        Largest request body accepted.
+    verbose : bool, optional
+        Log every request to stderr.
+
+    Returns
+    -------
+    StudyServer
+        Bound, not serving: run ``serve_forever()`` (e.g. in a thread), stop with
+        ``close()``.
+
+    Raises
+    ------
+    InputError
+        No design in ``study_dir``, or the address cannot be bound.
+
+    Examples
+    --------
+    >>> import json, threading, urllib.request
+    >>> import tempfile
+    >>> from study.design import design_study, example_inputs
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> study_dir = Path(tmp.name) / "study"
+    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
+    ...                       participants=2, attention_checks=0)
+    >>> srv = make_server(study_dir, port=0)
+    >>> t = threading.Thread(target=srv.serve_forever, kwargs={"poll_interval": 0.05})
+    >>> t.start()
+    >>> with urllib.request.urlopen(srv.url + "api/ping") as r:
+    ...     json.load(r) == {"collector": True, "study_id": design["study_id"]}
+    True
+    >>> urllib.request.urlopen(srv.url + "design.json")  # the unblinding key stays private
+    Traceback (most recent call last):
+    ...
+    urllib.error.HTTPError: HTTP Error 404: Not Found
+    >>> srv.close(); t.join()
+    >>> tmp.cleanup()
+    """
     try:
         return StudyServer(study_dir, host, port, max_bytes=max_bytes, verbose=verbose)
     except OSError as e:
         raise InputError(f"--port {port}: cannot listen on {host}:{port} ({e.strerror})") from None
 
 
-def serve(study_dir, *, host="127.0.0.1", port=8000, max_bytes=MAX_BODY_BYTES, verbose=True):
-    """Run the collector until interrupted (blocking)."""
+def serve(study_dir: Path | str, *, host: str = "127.0.0.1", port: int = 8000,
+          max_bytes: int = MAX_BODY_BYTES, verbose: bool = True) -> None:
+    """Run the collector until interrupted (blocking): ``study serve``.
+
+    Parameters
+    ----------
+    study_dir : path-like
+        The study directory (:func:`study.design.design_study`).
+    host : str, optional
+        Address to bind.
+    port : int, optional
+        Port to bind; 0 picks a free one (printed).
+    max_bytes : int, optional
+        Largest request body accepted.
+    verbose : bool, optional
+        Log every request to stderr.
+
+    Raises
+    ------
+    InputError
+        No design in ``study_dir``, or the address cannot be bound.
+
+    Examples
+    --------
+    ``serve("study1", port=8000)`` prints ``serving .../study1 at
+    http://127.0.0.1:8000/ (Ctrl-C stops)`` and serves until Ctrl-C
+    (:func:`make_server` shows a collector at work). A port in use is a one-line error:
+
+    >>> import tempfile
+    >>> from study.design import design_study, example_inputs
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> study_dir = Path(tmp.name) / "study"
+    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
+    ...                       participants=2, attention_checks=0)
+    >>> busy = make_server(study_dir, port=0)
+    >>> serve(study_dir, port=busy.server_address[1])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: --port ...: cannot listen on 127.0.0.1:... (Address already in use)
+    >>> busy.server_close(); busy.store.close()
+    >>> tmp.cleanup()
+    """
     srv = make_server(study_dir, host=host, port=port, max_bytes=max_bytes, verbose=verbose)
     print(f"serving {srv.study_dir} at {srv.url} (Ctrl-C stops)", flush=True)
     try:
@@ -517,11 +811,11 @@ def serve(study_dir, *, host="127.0.0.1", port=8000, max_bytes=MAX_BODY_BYTES, v
         srv.store.close()
 
 
-def _ingest_csv(store: ResponseStore, design: dict, path: Path) -> int:
+def _ingest_csv(store: ResponseStore, design: dict[str, Any], path: Path) -> int:
     """Store the CSV a form downloaded when it had no collector; returns submissions stored."""
     with open(path, newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
-    by_pid: dict[str, list] = {}
+    by_pid: dict[str, list[dict[str, str]]] = {}
     for r in rows:
         by_pid.setdefault(r.get("participant", ""), []).append(r)
     n = 0
@@ -548,14 +842,61 @@ def _ingest_csv(store: ResponseStore, design: dict, path: Path) -> int:
     return n
 
 
-def export_responses(study_dir, out_csv, *, include=()) -> int:
-    """Write the stored ratings as tidy long CSV (one row per rating); returns the row count.
+def export_responses(study_dir: Path | str, out_csv: Path | str, *,
+                     include: Iterable[Path | str] = ()) -> int:
+    r"""Write the stored ratings as tidy long CSV (one row per rating): ``study export``.
 
-    Columns: ``participant, sample, method, criterion, rating, rt`` (seconds),
-    ``position`` (the output's place among the sample's outputs), ``timestamp``,
-    ``trial`` (page number), ``attention_ok`` (1 if the participant passed every
-    attention check) and ``source`` (``collected``). ``include`` lists CSV files
-    downloaded by the form without a collector; they are validated and stored first.
+    Columns (:data:`EXPORT_COLUMNS`): ``participant, sample, method, criterion,
+    rating, rt`` (seconds), ``position`` (the output's place among the sample's
+    outputs), ``timestamp``, ``trial`` (page number), ``attention_ok`` (1 if the
+    participant passed every attention check) and ``source`` (``collected``); rows
+    sorted by participant, then methods in design order.
+
+    Parameters
+    ----------
+    study_dir : path-like
+        The study directory (its ``responses.sqlite`` is created if missing).
+    out_csv : path-like
+        The CSV to write (atomically).
+    include : iterable of path-like, optional
+        CSV files downloaded by the form without a collector; they are validated and
+        stored first (a participant already stored is skipped).
+
+    Returns
+    -------
+    int
+        The number of rating rows written.
+
+    Raises
+    ------
+    InputError
+        No design, an ``include`` file that is missing or holds an invalid submission.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from study.design import design_study, example_inputs
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> study_dir = Path(tmp.name) / "study"
+    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
+    ...                       participants=2, attention_checks=0)
+    >>> seq = design["participants"][0]["sequence"]  # slot 0: 2 samples x 2 methods
+    >>> sub = {"study_id": design["study_id"], "participant": "p1", "slot": 0,
+    ...        "attention": [], "ratings": [
+    ...            {"item": e["item"], "criterion": c["key"], "rating": 4, "rt_ms": 2500,
+    ...             "position": e["position"]} for e in seq for c in design["criteria"]]}
+    >>> store = ResponseStore(study_dir / DB_FILE)
+    >>> store.store(validate_submission(sub, design))
+    'stored'
+    >>> store.close()
+    >>> export_responses(study_dir, Path(tmp.name) / "responses.csv")
+    20
+    >>> print(*(Path(tmp.name) / "responses.csv").read_text().splitlines()[:2], sep="\n")
+    ... # doctest: +ELLIPSIS
+    participant,sample,method,criterion,rating,rt,position,timestamp,trial,attention_ok,source
+    p1,dog,Ours,color_consistency,4,2.500,2,2...,0,1,collected
+    >>> tmp.cleanup()
     """
     study_dir = Path(study_dir)
     design = load_design(study_dir)

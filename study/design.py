@@ -7,29 +7,41 @@ and counterbalanced method positions (a Williams square: every method in every
 position and every method immediately after every other equally often), places
 instructed-response attention checks, and writes ``design.json`` (the whole
 design, including the unblinding key) and ``index.html`` (the self-contained
-form) into the study directory.
+form) into the study directory. :func:`example_inputs` writes a tiny set of inputs
+to try it on.
+
+References
+----------
+.. [1] TexSketch, §4 "Results and Comparison": 40 participants rate the outputs of
+   three methods on 15 sketches, five criteria, a 1-5 scale.
+.. [2] E. J. Williams, "Experimental designs balanced for the estimation of residual
+   effects of treatments", Australian Journal of Scientific Research, Series A 2(2),
+   149-168, 1949.
 """
 
 from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from texsketch._checks import Settings, check_seed, setting
 from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
-from texsketch.io import write_text
+from texsketch.io import save_image, write_text
 
 from .form import public_design, write_form
 from .reference import CRITERIA, SCALE_LABELS
 
 __all__ = ["williams_square", "pair_outputs", "design_study", "load_design", "public_design",
-           "StudySettings"]
+           "example_inputs", "StudySettings"]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".gif")
 DESIGN_FILE = "design.json"
@@ -56,13 +68,14 @@ INSTRUCTIONS = (
 )
 
 
-def williams_square(n):
+def williams_square(n: int) -> NDArray[np.int_]:
     """A Williams design for ``n`` treatments (rows = sequences, columns = positions).
 
     Every treatment occurs equally often in every position, and every ordered
     pair of distinct treatments occurs equally often in adjacent positions
     (first-order carry-over balance). For odd ``n`` this needs ``2 n`` rows
-    (the square and its mirror image), for even ``n`` it needs ``n``.
+    (the square and its mirror image), for even ``n`` it needs ``n``. The first
+    row is ``0, 1, n-1, 2, n-2, ...``; row ``i`` adds ``i`` modulo ``n`` [1]_.
 
     Parameters
     ----------
@@ -73,6 +86,30 @@ def williams_square(n):
     -------
     square : (n, n) or (2n, n) ndarray of int
         Treatment indices ``0..n-1``.
+
+    Raises
+    ------
+    InputError
+        If ``n < 1``.
+
+    References
+    ----------
+    .. [1] E. J. Williams, "Experimental designs balanced for the estimation of
+       residual effects of treatments", Australian Journal of Scientific Research,
+       Series A 2(2), 149-168, 1949.
+
+    Examples
+    --------
+    Four treatments: each in each column once, and each ordered pair (``0, 1``,
+    ``1, 0``, ``0, 3``, ...) side by side exactly once:
+
+    >>> williams_square(4)
+    array([[0, 1, 3, 2],
+           [1, 2, 0, 3],
+           [2, 3, 1, 0],
+           [3, 0, 2, 1]])
+
+    Three need the mirror image as well:
 
     >>> williams_square(3)
     array([[0, 1, 2],
@@ -85,16 +122,16 @@ def williams_square(n):
     n = int(n)
     if n < 1:
         raise InputError(f"williams_square: n must be >= 1, got {n}")
-    first = [0]
+    order = [0]
     lo, hi = 1, n - 1
     for k in range(1, n):
         if k % 2:
-            first.append(lo)
+            order.append(lo)
             lo += 1
         else:
-            first.append(hi)
+            order.append(hi)
             hi -= 1
-    first = np.array(first)
+    first = np.array(order)
     square = (first[None, :] + np.arange(n)[:, None]) % n
     if n % 2 and n > 1:
         square = np.vstack([square, square[:, ::-1]])
@@ -115,7 +152,8 @@ def _images(folder: Path, what: str) -> dict[str, Path]:
     return found
 
 
-def pair_outputs(sketches, methods):
+def pair_outputs(sketches: Path | str,
+                 methods: Mapping[str, Path | str]) -> dict[str, dict[str, Any]]:
     """Pair every method's output with its input sketch by file stem.
 
     Parameters
@@ -130,6 +168,23 @@ def pair_outputs(sketches, methods):
     pairs : dict of str -> dict
         ``{stem: {"sketch": Path, "outputs": {method: Path}}}`` for the stems present
         in the sketch directory and in every method directory, sorted by stem.
+
+    Raises
+    ------
+    InputError
+        Fewer than two methods, a directory that is missing or holds no images, or
+        two images with one stem in a directory.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> _ = shutil.copy(sketches / "cat.png", sketches / "extra.png")  # no output has it
+    >>> pairs = pair_outputs(sketches, methods)
+    >>> list(pairs), pairs["cat"]["outputs"]["Ours"].name
+    (['cat', 'dog', 'fish'], 'cat.png')
+    >>> tmp.cleanup()
     """
     if len(methods) < 2:
         raise InputError(f"--method: need at least two methods, got {len(methods)}")
@@ -139,7 +194,53 @@ def pair_outputs(sketches, methods):
     return {s: {"sketch": sk[s], "outputs": {m: outs[m][s] for m in methods}} for s in common}
 
 
-def _token(rng, n=12):
+def example_inputs(root: Path | str, *, stems: Sequence[str] = ("cat", "dog", "fish"),
+                   methods: Sequence[str] = ("Ours", "Other"),
+                   size: int = 8) -> tuple[Path, dict[str, Path]]:
+    """Write a tiny set of input sketches and method outputs to try the study tools on.
+
+    Flat-colour ``size`` x ``size`` PNGs, one per stem in ``root/sketches`` (white) and
+    in ``root/<method>`` (one grey level per method and stem), named by stem like real
+    outputs, so :func:`design_study` and ``study design`` can pair them.
+
+    Parameters
+    ----------
+    root : path-like
+        Directory to write into (created).
+    stems : sequence of str, optional
+        File stems of the sketches.
+    methods : sequence of str, optional
+        Method names; each gets a directory of the same name, lower-cased.
+    size : int, optional
+        Side of every image in pixels.
+
+    Returns
+    -------
+    sketches : Path
+        The sketch directory.
+    methods : dict of str -> Path
+        Method name -> its output directory, as :func:`design_study` takes it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> sorted(p.name for p in sketches.iterdir()), {m: d.name for m, d in methods.items()}
+    (['cat.png', 'dog.png', 'fish.png'], {'Ours': 'ours', 'Other': 'other'})
+    >>> tmp.cleanup()
+    """
+    root = Path(root)
+    folders = {"": root / "sketches", **{m: root / m.lower() for m in methods}}
+    for k, (m, folder) in enumerate(folders.items()):
+        folder.mkdir(parents=True, exist_ok=True)
+        for j, stem in enumerate(stems):
+            value = 255 if not m else 40 + (37 * k + 11 * j) % 180
+            save_image(folder / f"{stem}.png", np.full((size, size, 3), value, np.uint8))
+    return folders[""], {m: folders[m] for m in methods}
+
+
+def _token(rng: np.random.Generator, n: int = 12) -> str:
     return "".join(rng.choice(list("abcdefghijkmnpqrstuvwxyz23456789"), size=n))
 
 
@@ -166,17 +267,22 @@ _D = StudySettings
 
 
 def design_study(
-    methods,
+    methods: Mapping[str, Path | str],
     *,
-    sketches,
-    out_dir,
-    samples=_D.samples,
-    participants=_D.participants,
-    seed=0,
-    attention_checks=_D.attention_checks,
-    title=_D.title,
-):
+    sketches: Path | str,
+    out_dir: Path | str,
+    samples: int = _D.samples,
+    participants: int = _D.participants,
+    seed: int = 0,
+    attention_checks: int = _D.attention_checks,
+    title: str = _D.title,
+) -> dict[str, Any]:
     """Design a rating study and write ``design.json``, ``images/`` and ``index.html``.
+
+    The paper's study [1]_ in reproducible form: every participant slot rates every
+    method's output of every selected sketch on the five criteria; the sample order
+    is random per slot, the method positions within a sample follow the rows of a
+    Williams square [2]_ (slot ``p``, ``t``-th sample: row ``(p + t) mod rows``).
 
     Parameters
     ----------
@@ -188,21 +294,55 @@ def design_study(
     out_dir : path-like
         The study directory (created; must be empty or not exist).
     samples : int, optional
-        Number of sketches to use, drawn at random from those every method has (15).
+        Number of sketches to use, drawn at random from those every method has
+        (:class:`StudySettings`, like the paper's study).
     participants : int, optional
-        Number of participant slots with a fixed order each (40). Counterbalancing
-        is exact when it is a multiple of the Williams square's row count.
+        Number of participant slots with a fixed order each. Counterbalancing is
+        exact when it is a multiple of the Williams square's row count.
     seed : int, optional
         Seed of every random choice (sample selection, orders, blinding names).
     attention_checks : int, optional
-        Number of instructed-response items spread over the sequence (2).
+        Number of instructed-response items spread over the sequence.
     title : str, optional
         Title shown on the form.
 
     Returns
     -------
     design : dict
-        The design as written to ``design.json``.
+        The design as written to ``design.json``: ``study_id``, ``methods``,
+        ``samples``, ``items`` (the unblinding key: item id -> sample, method,
+        image), ``criteria``, ``counterbalancing``, ``attention_checks``,
+        ``participants`` (one page sequence per slot), ``consent``,
+        ``instructions``, ``completion_code``.
+
+    Raises
+    ------
+    InputError
+        Invalid settings, a non-empty ``out_dir``, or fewer paired sketches than
+        ``samples``.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison".
+    .. [2] E. J. Williams, "Experimental designs balanced for the estimation of
+       residual effects of treatments", Australian Journal of Scientific Research,
+       Series A 2(2), 149-168, 1949.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> design = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
+    ...                       samples=2, participants=4, attention_checks=1)
+    >>> sorted(p.name for p in (Path(tmp.name) / "study").iterdir())
+    ['design.json', 'images', 'index.html']
+    >>> design["counterbalancing"]["square"]
+    [[0, 1], [1, 0]]
+    >>> seq = design["participants"][0]["sequence"]  # slot 0: rows 0, 1 of the square
+    >>> [design["items"][e["item"]]["method"] if "item" in e else e["check"] for e in seq]
+    ['Ours', 'Other', 'ac1', 'Other', 'Ours']
+    >>> tmp.cleanup()
     """
     cfg = StudySettings(samples=samples, participants=participants,
                         attention_checks=attention_checks, title=title)
@@ -226,7 +366,7 @@ def design_study(
     name_rng = np.random.default_rng(name_ss)
 
     (out / IMAGE_DIR).mkdir(parents=True, exist_ok=True)
-    used = set()
+    used: set[str] = set()
 
     def place(src: Path) -> str:
         while True:
@@ -238,9 +378,10 @@ def design_study(
         shutil.copyfile(src, out / rel)
         return rel
 
-    sample_recs, items = [], {}
+    sample_recs: list[dict[str, Any]] = []
+    items: dict[str, dict[str, str]] = {}
     for stem in chosen:
-        rec = {"name": stem, "sketch": place(pairs[stem]["sketch"]), "items": {}}
+        rec: dict[str, Any] = {"name": stem, "sketch": place(pairs[stem]["sketch"]), "items": {}}
         for m in method_names:
             iid = "i" + _token(name_rng, 10)
             items[iid] = {"sample": stem, "method": m, "image": place(pairs[stem]["outputs"][m])}
@@ -311,8 +452,39 @@ def design_study(
     return design
 
 
-def load_design(study_dir) -> dict:
-    """Read ``design.json`` from a study directory."""
+def load_design(study_dir: Path | str) -> dict[str, Any]:
+    """Read ``design.json`` from a study directory.
+
+    Parameters
+    ----------
+    study_dir : path-like
+        A directory written by :func:`design_study`.
+
+    Returns
+    -------
+    design : dict
+        The design, as :func:`design_study` returned it.
+
+    Raises
+    ------
+    InputError
+        No ``design.json``, not JSON, or not a texsketch study design.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> made = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
+    ...                     samples=2, participants=2)
+    >>> load_design(Path(tmp.name) / "study") == made
+    True
+    >>> load_design(tmp.name)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: STUDY_DIR: .../design.json not found (run `study design` first)
+    >>> tmp.cleanup()
+    """
     path = Path(study_dir) / DESIGN_FILE
     if not path.is_file():
         raise InputError(f"STUDY_DIR: {path} not found (run `study design` first)")

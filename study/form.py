@@ -15,15 +15,43 @@ import json
 import re
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from texsketch.io import write_text
 
 __all__ = ["public_design", "render_form", "write_form"]
 
 
-def public_design(design: dict) -> dict:
+def public_design(design: dict[str, Any]) -> dict[str, Any]:
     """The part of a design the form needs, without method or sketch names (blinded)
     and without the completion code (``study.collect`` returns it on submission).
+
+    Parameters
+    ----------
+    design : dict
+        A design, as :func:`study.design.design_study` returns it.
+
+    Returns
+    -------
+    public : dict
+        ``study_id, title, consent, instructions, criteria, scale_labels``, ``items``
+        (item id -> image and sketch paths, no method or sample), ``attention_checks``
+        (without the expected answers) and ``slots`` (each slot's page sequence).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from study.design import design_study, example_inputs
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> design = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
+    ...                       samples=2, participants=2)
+    >>> public = public_design(design)
+    >>> sorted(public["items"][next(iter(public["items"]))])
+    ['image', 'sketch']
+    >>> "completion_code" in public, "Ours" in str(public)
+    (False, False)
+    >>> tmp.cleanup()
     """
     sketch_of = {}
     for rec in design["samples"]:
@@ -46,8 +74,33 @@ def public_design(design: dict) -> dict:
     }
 
 
-def render_form(design: dict) -> str:
-    """The form's HTML for a design (a ``design.json`` dict)."""
+def render_form(design: dict[str, Any]) -> str:
+    """The form's HTML for a design (a ``design.json`` dict).
+
+    Parameters
+    ----------
+    design : dict
+        A design, as :func:`study.design.design_study` returns it.
+
+    Returns
+    -------
+    str
+        One self-contained HTML page (inline CSS and JS) that embeds
+        :func:`public_design` as inert JSON; the title is HTML-escaped.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from study.design import design_study, example_inputs
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> design = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
+    ...                       samples=2, participants=2)
+    >>> page = render_form({**design, "title": "Sketches </script> & colors"})
+    >>> page.startswith("<!DOCTYPE html>"), "<title>Sketches &lt;/script&gt; &amp; colors" in page
+    (True, True)
+    >>> tmp.cleanup()
+    """
     template = resources.files("study").joinpath("templates/form.html").read_text("utf-8")
     payload = json.dumps(public_design(design), separators=(",", ":"))
     # keep the JSON inert inside <script>: no "</script>" or "<!--" can close it
@@ -57,8 +110,34 @@ def render_form(design: dict) -> str:
     return re.sub("__TITLE__|__DESIGN__", lambda m: values[m.group()], template)
 
 
-def write_form(design: dict, path) -> Path:
-    """Write :func:`render_form` to ``path``; returns the path."""
+def write_form(design: dict[str, Any], path: Path | str) -> Path:
+    """Write :func:`render_form` to ``path``.
+
+    Parameters
+    ----------
+    design : dict
+        A design, as :func:`study.design.design_study` returns it.
+    path : path-like
+        The HTML file to write (atomically; usually ``STUDY_DIR/index.html``).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from study.design import design_study, example_inputs
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> sketches, methods = example_inputs(tmp.name)
+    >>> design = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
+    ...                       samples=2, participants=2)
+    >>> out = write_form(design, Path(tmp.name) / "copy.html")
+    >>> out.read_text("utf-8") == (Path(tmp.name) / "study" / "index.html").read_text("utf-8")
+    True
+    >>> tmp.cleanup()
+    """
     path = Path(path)
     write_text(path, render_form(design))
     return path

@@ -6,6 +6,11 @@ bar chart live here, as does the loader of the paper's reference data
 and asymmetric 95 % CI bounds, both kept. The two cells on which they disagree
 (the proposed method's sketch fidelity, 3.70 vs 3.69, and artifact level,
 3.66 vs 3.61) are flagged; Table 1 is the reference.
+
+References
+----------
+.. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison) and
+   Fig. 4 (fig:mean-rating-bars).
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import json
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
+from typing import Any
 
 from texsketch.constants import STUDY_SCALE
 
@@ -31,13 +37,37 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Criterion:
-    """One rating criterion of the paper's user study (§4)."""
+    """One rating criterion of the paper's user study (§4).
+
+    Parameters
+    ----------
+    key : str
+        Identifier used in data files, e.g. ``"sketch_fidelity"``.
+    label : str
+        The column heading of Table 1.
+    short : str
+        The x tick label of the bar chart (Fig. 4).
+    question : str
+        The question shown to participants.
+    definition : str
+        The paper's definition, verbatim.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison) and
+       Fig. 4 (fig:mean-rating-bars).
+
+    Examples
+    --------
+    >>> CRITERIA[3].label, CRITERIA[3].short
+    ('Sketch fidelity', 'Sketch fid.')
+    """
 
     key: str
-    label: str  #: the column heading of Table 1
-    short: str  #: the x tick label of the bar chart
-    question: str  #: the question shown to participants
-    definition: str  #: the paper's definition, verbatim
+    label: str
+    short: str
+    question: str
+    definition: str
 
 
 CRITERIA = (
@@ -93,6 +123,18 @@ PAPER_METHODS = ("ColorizeDiffusionXL", "SketchDeco", "Ours")
 def criterion_keys() -> tuple[str, ...]:
     """The criterion keys in the paper's column order.
 
+    Returns
+    -------
+    tuple of str
+        The :attr:`Criterion.key` of every entry of :data:`CRITERIA`, in Table 1's
+        column order.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison).
+
+    Examples
+    --------
     >>> criterion_keys()[0], len(criterion_keys())
     ('color_consistency', 5)
     """
@@ -104,7 +146,7 @@ def _load() -> str:
     return resources.files("study").joinpath("data/paper_reference.json").read_text("utf-8")
 
 
-def load_reference() -> dict:
+def load_reference() -> dict[str, Any]:
     """The paper's reported user-study numbers with their citation.
 
     Returns
@@ -116,6 +158,13 @@ def load_reference() -> dict:
         Table 1 and the bar chart differ, each with ``use="table1"``) and
         ``reference_source`` (``"table1"``).
 
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison) and
+       Fig. 4 (fig:mean-rating-bars).
+
+    Examples
+    --------
     >>> ref = load_reference()
     >>> [(d["criterion"], d["table1"], d["bar_chart"]) for d in ref["disagreements"]]
     [('sketch_fidelity', 3.7, 3.69), ('artifact_level', 3.66, 3.61)]
@@ -126,8 +175,21 @@ def load_reference() -> dict:
 def reference_means() -> dict[str, dict[str, float]]:
     """Table 1's means, ``{method: {criterion: mean}}`` (the reference).
 
+    Returns
+    -------
+    dict of str -> dict of str -> float
+        Mean opinion score per method (Table 1's rows, :data:`PAPER_METHODS`) and
+        criterion (:func:`criterion_keys`).
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison).
+
+    Examples
+    --------
     >>> reference_means()["Ours"]["sketch_fidelity"]
     3.7
     """
     ref = load_reference()
-    return ref[ref["reference_source"]]["means"]
+    means: dict[str, dict[str, float]] = ref[ref["reference_source"]]["means"]
+    return means

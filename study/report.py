@@ -5,14 +5,22 @@ the paper's row and column layout, best mean per criterion in bold), ``bars.png`
 and ``bars.pdf`` (criteria in the paper's order with its short labels, one color
 per method, 95 % CI error bars of the default interval), ``results.json`` (every
 number) and ``report.md`` (screening, intervals and their assumptions, tests).
-Everything made from simulated data says so.
+Everything made from simulated data says so. matplotlib (the ``study`` extra) is
+needed by :func:`bar_chart` (and so :func:`write_report`) only.
+
+References
+----------
+.. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison) and
+   Fig. 4 (fig:mean-rating-bars): the layouts reproduced here.
 """
 
 from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -21,7 +29,8 @@ from texsketch.io import atomic_path, write_text
 
 from .reference import CRITERIA, load_reference
 
-__all__ = ["table_markdown", "table_latex", "bar_chart", "write_report", "PAPER_COLORS"]
+__all__ = ["table_markdown", "table_latex", "bar_chart", "report_markdown", "write_report",
+           "PAPER_COLORS"]
 
 #: The paper's bar colors (sblue, sorange, sgreen), then matplotlib's cycle.
 PAPER_COLORS = ("#4C72B0", "#DD8452", "#55A868", "#C44E52", "#8172B3", "#937860")
@@ -35,11 +44,11 @@ def _tex(s: str) -> str:
     return "".join(_LATEX_SPECIAL.get(ch, ch) for ch in s)
 
 
-def _means(results):
+def _means(results: dict[str, Any]) -> dict[tuple[str, str], float]:
     return {(r["method"], r["criterion"]): r["mean"] for r in results["mos"]}
 
 
-def _best(results):
+def _best(results: dict[str, Any]) -> dict[str, set[str]]:
     """Methods whose two-decimal mean is the maximum, per criterion (ties all bold)."""
     means = _means(results)
     best = {}
@@ -50,8 +59,37 @@ def _best(results):
     return best
 
 
-def table_markdown(results) -> str:
-    """Table 1 as Markdown: methods as rows, criteria as columns, best mean in bold."""
+def table_markdown(results: dict[str, Any]) -> str:
+    """Table 1 as Markdown: methods as rows, criteria as columns, best mean in bold.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`study.analysis.analyze`'s results (``methods``, ``criteria``, ``mos``).
+
+    Returns
+    -------
+    str
+        The table; every method whose two-decimal mean is a criterion's maximum is
+        bold (ties all bold), like the paper's Table 1 [1]_.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison).
+
+    Examples
+    --------
+    >>> results = {"methods": ["A", "B"], "criteria": ["sketch_fidelity", "artifact_level"],
+    ...            "mos": [{"method": m, "criterion": c, "mean": v} for m, c, v in [
+    ...                ("A", "sketch_fidelity", 3.701), ("A", "artifact_level", 3.1),
+    ...                ("B", "sketch_fidelity", 3.698), ("B", "artifact_level", 3.4)]]}
+    >>> print(table_markdown(results))
+    | Methods | Sketch fidelity | Artifact level |
+    |:--|--:|--:|
+    | A | **3.70** | 3.10 |
+    | B | **3.70** | **3.40** |
+    <BLANKLINE>
+    """
     means, best = _means(results), _best(results)
     crits = results["criteria"]
     lines = ["| Methods | " + " | ".join(_CRIT[c].label for c in crits) + " |",
@@ -63,8 +101,43 @@ def table_markdown(results) -> str:
     return "\n".join(lines) + "\n"
 
 
-def table_latex(results, *, label="tab:comparison") -> str:
-    """Table 1 as LaTeX (booktabs, ``makecell``, ``multirow``), the paper's layout."""
+def table_latex(results: dict[str, Any], *, label: str = "tab:comparison") -> str:
+    r"""Table 1 as LaTeX (booktabs, ``makecell``, ``multirow``), the paper's layout.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`study.analysis.analyze`'s results (``methods``, ``criteria``, ``mos``
+        and ``simulated``, which puts "SIMULATED data" in the caption).
+    label : str, optional
+        The table's ``\label``.
+
+    Returns
+    -------
+    str
+        A ``table`` environment laid out like the paper's Table 1 [1]_ (its caption,
+        ``l||c...`` columns, two-line ``\makecell`` headings, best mean in bold);
+        method names are escaped.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Table 1 (tab:comparison).
+
+    Examples
+    --------
+    >>> results = {"methods": ["A", "B"], "criteria": ["sketch_fidelity", "artifact_level"],
+    ...            "mos": [{"method": m, "criterion": c, "mean": v} for m, c, v in [
+    ...                ("A", "sketch_fidelity", 3.701), ("A", "artifact_level", 3.1),
+    ...                ("B", "sketch_fidelity", 3.698), ("B", "artifact_level", 3.4)]]}
+    >>> tex = table_latex(results)
+    >>> print(*tex.splitlines()[7:13], sep="\n")
+        \begin{tabular}{l||cc}
+            \toprule
+            \multirow{2}{*}{Methods} & \makecell{Sketch\\fidelity} & \makecell{Artifact\\level} \\
+            \midrule
+            A & \textbf{3.70} & 3.10 \\
+            B & \textbf{3.70} & \textbf{3.40} \\
+    """
     means, best = _means(results), _best(results)
     crits = results["criteria"]
     sim = results.get("simulated")
@@ -99,8 +172,46 @@ def table_latex(results, *, label="tab:comparison") -> str:
     ])
 
 
-def bar_chart(results, paths, *, ci=None):
-    """The bar chart (PNG/PDF by suffix): MOS per criterion and method with CI error bars."""
+def bar_chart(results: dict[str, Any], paths: Sequence[Path | str], *,
+              ci: str | None = None) -> None:
+    r"""The bar chart (PNG/PDF by suffix): MOS per criterion and method with CI error bars.
+
+    The paper's Fig. 4 [1]_: criteria in its order with its short labels, one bar per
+    method in :data:`PAPER_COLORS`, y from 1 to 5, the interval ``ci`` as error bars.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`study.analysis.analyze`'s results (``methods``, ``criteria``, ``mos``
+        with its ``ci``, ``level``, ``default_ci``, ``simulated``).
+    paths : sequence of path-like
+        Files to write; the suffix (``.png``, ``.pdf``, ...) picks the format.
+    ci : {"naive", "bootstrap", "mixed"}, optional
+        The interval to draw (default: ``results["default_ci"]``).
+
+    Raises
+    ------
+    MissingDependency
+        Without matplotlib.
+
+    References
+    ----------
+    .. [1] TexSketch, §4 "Results and Comparison", Fig. 4 (fig:mean-rating-bars).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> results = {"methods": ["A", "B"], "criteria": ["sketch_fidelity"], "level": 0.95,
+    ...            "default_ci": "naive", "mos": [
+    ...                {"method": m, "criterion": "sketch_fidelity", "mean": v,
+    ...                 "ci": {"naive": {"lo": v - 0.1, "hi": v + 0.1}}}
+    ...                for m, v in (("A", 3.7), ("B", 3.0))]}
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> bar_chart(results, [Path(tmp.name) / "bars.png"])
+    >>> (Path(tmp.name) / "bars.png").read_bytes()[:4]
+    b'\x89PNG'
+    >>> tmp.cleanup()
+    """
     matplotlib = require("matplotlib", purpose="the study bar chart")
     matplotlib.use("Agg", force=False)
     plt = require("matplotlib.pyplot", purpose="the study bar chart")
@@ -139,12 +250,39 @@ def bar_chart(results, paths, *, ci=None):
     plt.close(fig)
 
 
-def _fmt_p(p):
+def _fmt_p(p: float | None) -> str:
     return "n/a" if p is None or (isinstance(p, float) and math.isnan(p)) else f"{p:.3g}"
 
 
-def report_markdown(results) -> str:
-    """A human-readable summary of :func:`study.analysis.analyze`'s results."""
+def report_markdown(results: dict[str, Any]) -> str:
+    r"""A human-readable summary of :func:`study.analysis.analyze`'s results.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`study.analysis.analyze`'s results.
+
+    Returns
+    -------
+    str
+        Markdown: participants, screening, Table 1 (:func:`table_markdown`), the three
+        intervals per cell with their assumptions, the comparisons, and for simulated
+        data a SIMULATED banner and the paper's reference.
+
+    Examples
+    --------
+    >>> from study.analysis import analyze
+    >>> from study.simulate import simulate_study
+    >>> df = simulate_study(participants=6, samples=4, seed=1)
+    >>> results = analyze(df[df["criterion"] == "sketch_fidelity"], methods=["Ours"],
+    ...                   n_boot=200)
+    >>> print(*report_markdown(results).splitlines()[:5], sep="\n")
+    > **SIMULATED data** (`study simulate`), not responses of real participants.
+    <BLANKLINE>
+    # User-study report
+    <BLANKLINE>
+    Participants: 6 in, 6 analysed; 4 samples; 24 ratings.
+    """
     sim = results.get("simulated")
     out = []
     if sim:
@@ -192,8 +330,45 @@ def report_markdown(results) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_report(results, out_dir) -> dict:
-    """Write every report file into ``out_dir``; returns ``{name: path}``."""
+def write_report(results: dict[str, Any], out_dir: Path | str) -> dict[str, Path]:
+    """Write every report file into ``out_dir``.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`study.analysis.analyze`'s results.
+    out_dir : path-like
+        The report directory (created).
+
+    Returns
+    -------
+    dict of str -> Path
+        ``table_md, table_tex, bars_png, bars_pdf, results, report`` -> the files
+        ``table1.md``, ``table1.tex``, ``bars.png``, ``bars.pdf``, ``results.json``
+        and ``report.md``.
+
+    Raises
+    ------
+    MissingDependency
+        Without matplotlib (for the chart).
+
+    Examples
+    --------
+    >>> import json, tempfile
+    >>> from study.analysis import analyze
+    >>> from study.simulate import simulate_study
+    >>> df = simulate_study(participants=6, samples=4, seed=1)
+    >>> results = analyze(df[df["criterion"] == "sketch_fidelity"], methods=["Ours"],
+    ...                   n_boot=200)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> files = write_report(results, tmp.name)
+    >>> [p.name for p in files.values()]
+    ['table1.md', 'table1.tex', 'bars.png', 'bars.pdf', 'results.json', 'report.md']
+    >>> saved = json.loads(files["results"].read_text())
+    >>> saved["simulated"], saved["paper_reference"]["table1"]["Ours"]["sketch_fidelity"]
+    (True, 3.7)
+    >>> tmp.cleanup()
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results = dict(results)

@@ -153,16 +153,6 @@ PENDING_DOCS = {
     "texsketch/dataset/_inputs.py",
     "texsketch/dataset/_jitter.py",
 
-    # study
-    "study/__init__.py",
-    "study/analysis.py",
-    "study/cli.py",
-    "study/collect.py",
-    "study/design.py",
-    "study/form.py",
-    "study/reference.py",
-    "study/report.py",
-    "study/simulate.py",
 }
 
 #: Public function -> the paper's section and equations its References must cite.

@@ -346,3 +346,11 @@ def test_wilcoxon_exact_hand_two_methods():
     (pair,) = res["pairwise"]
     assert pair["statistic"] == 3 and pair["p"] == pytest.approx(0.3125)
     assert pair["p_holm"] == pytest.approx(0.3125) and pair["rank_biserial"] == pytest.approx(0.6)
+
+
+def test_one_method_has_no_comparisons():
+    # analyze --methods Ours: no pairs to test (this raised UnboundLocalError)
+    rows = [{"participant": f"p{i}", "sample": "s0", "method": "A", "criterion": "artifact_level",
+             "rating": 1 + i % 5} for i in range(5)]
+    assert compare_methods(pd.DataFrame(rows), ["A"]) == {
+        "artifact_level": {"friedman": None, "pairwise": []}}
