@@ -45,14 +45,6 @@ OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "ma
 PENDING_IMPORTS = {
     # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
 
-    # color
-    "texsketch/color/_contrast.py",
-    "texsketch/color/_convert.py",
-    "texsketch/color/_heuristic.py",
-    "texsketch/color/_image.py",
-    "texsketch/color/_user.py",
-    "texsketch/color/_vlm.py",
-
     # geometry, stylization, compositing, styles, render
     "texsketch/geometry/_boundary.py",
     "texsketch/geometry/_nearest.py",
@@ -63,37 +55,6 @@ PENDING_IMPORTS = {
     "texsketch/stylization/_noise.py",
     "texsketch/stylization/_primitives.py",
     "texsketch/stylization/_shader.py",
-
-    # tools: metrics, viz, widgets, ablation, figures, bench
-    "texsketch/ablation.py",
-    "texsketch/bench.py",
-    "texsketch/figures.py",
-    "texsketch/metrics.py",
-    "texsketch/viz.py",
-    "texsketch/widgets.py",
-
-    # cli and dataset
-    "texsketch/cli/__init__.py",
-    "texsketch/cli/_bench.py",
-    "texsketch/cli/_colorize.py",
-    "texsketch/cli/_colors.py",
-    "texsketch/cli/_common.py",
-    "texsketch/cli/_demo.py",
-    "texsketch/cli/_describe.py",
-    "texsketch/cli/_evaluate.py",
-    "texsketch/cli/_generate.py",
-    "texsketch/cli/_samples.py",
-    "texsketch/cli/_segment.py",
-    "texsketch/cli/_study.py",
-    "texsketch/cli/_styles.py",
-    "texsketch/dataset/_card.py",
-    "texsketch/dataset/_cluster.py",
-    "texsketch/dataset/_generate.py",
-    "texsketch/dataset/_inputs.py",
-    "texsketch/dataset/_jitter.py",
-    "texsketch/dataset/_manifest.py",
-    "texsketch/dataset/_task.py",
-
 }
 
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).
@@ -114,15 +75,6 @@ PENDING_DOCS = {
     "texsketch/segmentation/_settings.py",
     "texsketch/settings.py",
 
-    # color
-    "texsketch/color/_api.py",
-    "texsketch/color/_convert.py",
-    "texsketch/color/_hint.py",
-    "texsketch/color/_lexicon.py",
-    "texsketch/color/_plan.py",
-    "texsketch/color/_settings.py",
-    "texsketch/color/_table.py",
-
     # geometry, stylization, compositing, styles, render
     "texsketch/compositing.py",
     "texsketch/geometry/_boundary.py",
@@ -137,14 +89,6 @@ PENDING_DOCS = {
     "texsketch/stylization/_noise.py",
     "texsketch/stylization/_primitives.py",
     "texsketch/stylization/_shader.py",
-
-    # tools: metrics, viz, widgets, ablation, figures, bench
-    "texsketch/ablation.py",
-    "texsketch/bench.py",
-    "texsketch/figures.py",
-    "texsketch/metrics.py",
-    "texsketch/viz.py",
-    "texsketch/widgets.py",
 
     # cli and dataset
     "texsketch/cli/__init__.py",
