@@ -215,3 +215,25 @@ def test_evaluate_on_a_colorized_sample_and_a_blank_output():
     assert again["coverage"] == pytest.approx(good["coverage"], abs=0.01)
     with pytest.raises(InputError, match="image"):
         metrics.evaluate(sk, np.zeros((4, 4, 2)), res.regions)
+
+
+def test_load_output_reads_colour_composites_alpha_and_resizes(tmp_path):
+    from texsketch.io import save_image
+
+    red = fill((4, 6), RED)
+    assert np.array_equal(metrics.load_output(save_image(tmp_path / "red.png", red)), red)
+    rgba = np.zeros((4, 6, 4), np.uint8)
+    rgba[..., 2] = 255  # blue, alpha 0 on the left half, 255 on the right
+    rgba[:, 3:, 3] = 255
+    out = metrics.load_output(save_image(tmp_path / "rgba.png", rgba))
+    assert (out[:, :3] == 255).all() and (out[:, 3:] == BLUE).all()
+    assert metrics.load_output(tmp_path / "red.png", shape=(2, 3)).shape == (2, 3, 3)
+    gray = metrics.load_output(save_image(tmp_path / "gray.png", np.full((4, 6), 0.5)))
+    assert gray.shape == (4, 6, 3) and (gray == 128).all()
+    # a colourful output keeps its colourfulness (it was read as gray once: M3 = 0)
+    assert metrics.colorfulness(metrics.load_output(tmp_path / "red.png")) > 80
+    (tmp_path / "bad.png").write_bytes(b"not a png")
+    with pytest.raises(InputError, match="bad.png: not an image"):
+        metrics.load_output(tmp_path / "bad.png")
+    with pytest.raises(InputError, match="no such file"):
+        metrics.load_output(tmp_path / "missing.png")

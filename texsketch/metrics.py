@@ -40,6 +40,7 @@ from typing import Any
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from PIL import Image, ImageOps, UnidentifiedImageError
 from scipy import ndimage as ndi
 from scipy.stats import bootstrap
 from skimage.color import deltaE_ciede2000, rgb2lab
@@ -47,7 +48,7 @@ from skimage.feature import canny
 from skimage.filters import gabor_kernel
 
 from .errors import InputError
-from .io import _read_file, load_sketch, write_text
+from .io import MAX_PIXELS, _pil_to_unit, load_sketch, write_text
 from .segmentation import Regions, segment
 
 __all__ = [
@@ -1029,6 +1030,28 @@ def summarize(rows: Iterable[Mapping[str, Any]], *, by: Sequence[str] = ("method
     return out
 
 
+def _read_color(path: Path) -> NDArray[np.float32]:
+    """Decode an image file in colour: float32 in [0, 1], (H, W) or (H, W, C), C in 2–4.
+
+    EXIF orientation applied; more than :data:`texsketch.io.MAX_PIXELS` pixels refused.
+    """
+    name = str(path)
+    if not path.is_file():
+        raise InputError(f"{name}: " + ("not a file" if path.exists() else "no such file"))
+    try:
+        with Image.open(path) as im:
+            w, h = im.size
+            if w * h > MAX_PIXELS:
+                raise InputError(f"{name}: {w}x{h} = {w * h} pixels exceeds the limit of "
+                                 f"{MAX_PIXELS}")
+            return np.asarray(_pil_to_unit(ImageOps.exif_transpose(im)), np.float32)
+    except UnidentifiedImageError:
+        raise InputError(f"{name}: not an image (or an unsupported format)") from None
+    except (OSError, SyntaxError, ValueError) as e:
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise InputError(f"{name}: cannot decode the image (truncated or corrupt: {msg})") from None
+
+
 def load_output(path: str | Path, *, shape: tuple[int, int] | None = None
                 ) -> NDArray[np.uint8]:
     """An output image file as ``(H, W, 3) uint8`` RGB, transparency composited on white.
@@ -1036,8 +1059,8 @@ def load_output(path: str | Path, *, shape: tuple[int, int] | None = None
     Parameters
     ----------
     path : str or path-like
-        An image file of any format :func:`texsketch.load_sketch` reads (gray, gray +
-        alpha, RGB or RGBA; 8 or 16 bit).
+        An image file (PNG, JPEG, TIFF, BMP, WebP; gray, gray + alpha, palette, RGB or
+        RGBA; 8 or 16 bit; EXIF orientation applied), read in colour.
     shape : (int, int), optional
         ``(H, W)`` to resize to (area interpolation) when the image has another size.
 
@@ -1049,20 +1072,20 @@ def load_output(path: str | Path, *, shape: tuple[int, int] | None = None
     Raises
     ------
     InputError
-        A missing or unreadable file.
+        A missing, unreadable or too large file.
 
     Examples
     --------
-    A half-transparent black pixel comes out mid-gray:
+    Half-transparent red over white paper is pink:
 
     >>> import tempfile
     >>> from texsketch.io import save_image
     >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     p = save_image(f"{tmp}/out.png", np.array([[[0, 0, 0, 128]]] * 2, np.uint8))
+    ...     p = save_image(f"{tmp}/out.png", np.array([[[255, 0, 0, 128]]] * 2, np.uint8))
     ...     load_output(p).tolist(), load_output(p, shape=(4, 2)).shape
-    ([[[127, 127, 127]], [[127, 127, 127]]], (4, 2, 3))
+    ([[[255, 127, 127]], [[255, 127, 127]]], (4, 2, 3))
     """
-    a = np.asarray(_read_file(Path(path), None), np.float32)
+    a = _read_color(Path(path))
     if a.ndim == 2:
         a = np.repeat(a[..., None], 3, axis=2)
     if a.shape[2] == 2:  # gray + alpha
