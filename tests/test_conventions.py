@@ -47,20 +47,6 @@ PENDING_IMPORTS: set[str] = set()  # every file converted (an empty {} would be 
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).
 PENDING_DOCS = {
     # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
-    "texsketch/constants.py",
-    "texsketch/testing.py",
-    "texsketch/io.py",
-    "texsketch/masks.py",
-    "texsketch/memory.py",
-    "texsketch/pipeline.py",
-    "texsketch/samples.py",
-    "texsketch/seeds.py",
-    "texsketch/segmentation/__init__.py",
-    "texsketch/segmentation/_postprocess.py",
-    "texsketch/segmentation/_preprocess.py",
-    "texsketch/segmentation/_regions.py",
-    "texsketch/segmentation/_settings.py",
-    "texsketch/settings.py",
 
     # geometry, stylization, compositing, styles, render
 
@@ -71,16 +57,6 @@ PENDING_DOCS = {
     "texsketch/dataset/_inputs.py",
     "texsketch/dataset/_jitter.py",
 
-    # study
-    "study/__init__.py",
-    "study/analysis.py",
-    "study/cli.py",
-    "study/collect.py",
-    "study/design.py",
-    "study/form.py",
-    "study/reference.py",
-    "study/report.py",
-    "study/simulate.py",
 }
 
 #: Public function -> the paper's section and equations its References must cite.
