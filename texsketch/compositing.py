@@ -100,10 +100,12 @@ def composite(
     -----
     §3.5's text speaks of "alpha-blended over-compositing" over a white canvas, while
     Algorithm 1 screens the layers together (ScreenBlend) and then replaces black;
-    this follows Algorithm 1. MergedBoundary, which the paper does not define, is
-    4·m·(1 − m) of every anti-aliased mask m (1 on the mask's edge, 0 away from it),
-    subtracted with weight ``boundary_strength``; Composite(I_c, ForegroundMask ⊙ I)
-    is a multiply blend of the sketch with weight ``line_blend``.
+    this follows Algorithm 1. ReplaceBlack adds paper in proportion to what the masks
+    leave uncovered (a half-covered edge pixel is half paper). MergedBoundary, which
+    the paper does not define, is 4·m·(1 − m) of every anti-aliased mask m (1 on the
+    mask's edge, 0 away from it), subtracted with weight ``boundary_strength``;
+    Composite(I_c, ForegroundMask ⊙ I) is a multiply blend of the sketch with weight
+    ``line_blend``.
 
     References
     ----------

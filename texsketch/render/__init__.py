@@ -621,6 +621,8 @@ def export_blend(regions: Regions, plan: ColorPlan, fields: Fields, folder: Path
     >>> out = Path(tempfile.mkdtemp())
     >>> export_blend(regions, plan, fields, out).name  # doctest: +SKIP
     'texsketch.blend'
+    >>> sorted(p.name for p in out.iterdir())  # doctest: +SKIP
+    ['baked.exr', 'base.exr', 'fields.exr', 'maps.exr', 'texsketch.blend', 'texsketch.oso']
     """
     st = load_style(style)
     folder = Path(folder).resolve()

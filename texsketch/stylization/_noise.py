@@ -207,7 +207,9 @@ def gabor_kernel(frequency: float, orientation: float,
 
     References
     ----------
-    .. [1] A. Lagae, S. Lefebvre, G. Drettakis, P. Dutré, "Procedural noise using
+    .. [1] TexSketch, §3.4.5 "Structured Variance via Gabor Noise" (the kernel of G in
+       Eq. (16)).
+    .. [2] A. Lagae, S. Lefebvre, G. Drettakis, P. Dutré, "Procedural noise using
        sparse Gabor convolution", ACM TOG 28(3), 2009.
 
     Examples
@@ -303,7 +305,9 @@ def gabor_noise(
 
     References
     ----------
-    .. [1] A. Lagae, S. Lefebvre, G. Drettakis, P. Dutré, "Procedural noise using
+    .. [1] TexSketch, §3.4.5 "Structured Variance via Gabor Noise" (one term G of
+       Eq. (16)).
+    .. [2] A. Lagae, S. Lefebvre, G. Drettakis, P. Dutré, "Procedural noise using
        sparse Gabor convolution", ACM TOG 28(3), 2009.
 
     Examples

@@ -268,6 +268,11 @@ def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
     InputError
         A bad seed or style, fields of another shape, or an image too large for memory.
 
+    References
+    ----------
+    .. [1] TexSketch, §3.4.1 "Direction-Field Sampling" (a(p), Eq. (10)), §3.4.2 (s of
+       Eq. (11)) and §5 (the watercolor mask warp).
+
     Examples
     --------
     >>> from skimage.draw import disk
