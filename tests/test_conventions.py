@@ -42,51 +42,15 @@ SOURCES = sorted(
 OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "mathutils"}
 
 # Files whose function-level imports are not yet moved to the top (item 7).
-PENDING_IMPORTS = {
-    # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
-
-    # geometry, stylization, compositing, styles, render
-    "texsketch/geometry/_boundary.py",
-    "texsketch/geometry/_nearest.py",
-    "texsketch/render/__init__.py",
-    "texsketch/render/__main__.py",
-    "texsketch/render/_params.py",
-    "texsketch/render/_worker.py",
-    "texsketch/stylization/_noise.py",
-    "texsketch/stylization/_primitives.py",
-    "texsketch/stylization/_shader.py",
-}
+PENDING_IMPORTS: set[str] = set()  # every file converted (an empty {} would be a dict)
 
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).
 PENDING_DOCS = {
     # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
 
     # geometry, stylization, compositing, styles, render
-    "texsketch/compositing.py",
-    "texsketch/geometry/_boundary.py",
-    "texsketch/geometry/_describe.py",
-    "texsketch/geometry/_fields.py",
-    "texsketch/geometry/_nearest.py",
-    "texsketch/geometry/_settings.py",
-    "texsketch/render/__init__.py",
-    "texsketch/render/_params.py",
-    "texsketch/styles/__init__.py",
-    "texsketch/stylization/_hash.py",
-    "texsketch/stylization/_noise.py",
-    "texsketch/stylization/_primitives.py",
-    "texsketch/stylization/_shader.py",
 
 
-    # study
-    "study/__init__.py",
-    "study/analysis.py",
-    "study/cli.py",
-    "study/collect.py",
-    "study/design.py",
-    "study/form.py",
-    "study/reference.py",
-    "study/report.py",
-    "study/simulate.py",
 }
 
 #: Public function -> the paper's section and equations its References must cite.
