@@ -45,13 +45,7 @@ OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "ma
 PENDING_IMPORTS: set[str] = set()  # every file converted (an empty {} would be a dict)
 
 # Files whose public objects are not yet annotated and numpydoc-complete (item 8).
-PENDING_DOCS = {
-    # core: io, segmentation, masks, memory, seeds, samples, testing, pipeline, settings, ...
-
-    # geometry, stylization, compositing, styles, render
-
-
-}
+PENDING_DOCS: set[str] = set()  # every file converted
 
 #: Public function -> the paper's section and equations its References must cite.
 PAPER_REFERENCES = {
