@@ -319,9 +319,12 @@ def boundary_features(
     neighbourhood, and what a ring meeting the contour in fewer than two arcs gives
     (``curv_fallback``). Deviation: the per-pixel curvature is averaged along the
     contour within ``curv_smooth`` (0 = the paper). The normal n of Eq. (7) is the
-    tangent turned by +90° in the image frame (x right, y down), oriented toward the
-    local centroid of the region as §3.3.2 says; Eq. (7) itself, s_e = |n·L|, is taken
-    in :func:`~texsketch.geometry.describe`.
+    tangent turned by +90° in the image frame (x right, y down; clockwise on screen,
+    where §3.3.3 says counter-clockwise), and the tangent's sign is chosen so that n
+    points toward the local centroid of the region, as §3.3.2 says: n is the inward
+    normal whichever the sense of the turn, which only decides the sign of t (φ or
+    φ + π). Eq. (7) itself, s_e = |n·L|, is taken in
+    :func:`~texsketch.geometry.describe`.
 
     References
     ----------

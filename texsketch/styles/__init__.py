@@ -301,7 +301,7 @@ StyleLike: TypeAlias = Style | str | os.PathLike[str] | Mapping[str, Any]
 
 def _toml_string(v: str) -> str:
     """A TOML basic string: quotes, backslashes and unprintable characters escaped."""
-    def esc(c):
+    def esc(c: str) -> str:
         if c in '"\\':
             return "\\" + c
         return c if c.isprintable() else f"\\u{ord(c):04x}" if ord(c) < 0x10000 \
@@ -309,7 +309,7 @@ def _toml_string(v: str) -> str:
     return '"' + "".join(map(esc, v)) + '"'
 
 
-def _check(f: dataclasses.Field, v) -> None:
+def _check(f: dataclasses.Field[Any], v: Any) -> None:
     lo, hi = f.metadata.get("min"), f.metadata.get("max")
     kind = type(f.default)
     name = f.name
@@ -344,7 +344,7 @@ def _check(f: dataclasses.Field, v) -> None:
             raise InputError(f"style parameter {name!r}: {x!r} is outside [{lo}, {hi}]{alt}")
 
 
-def _coerce(style: Style, name: str, v):
+def _coerce(style: Style, name: str, v: Any) -> Any:
     f = {x.name: x for x in dataclasses.fields(style)}[name]
     if isinstance(f.default, tuple) and isinstance(v, list):
         return tuple(v)
@@ -353,7 +353,7 @@ def _coerce(style: Style, name: str, v):
     return v
 
 
-def _flatten(d: dict, prefix: str = "") -> dict:
+def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     out = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
@@ -381,7 +381,7 @@ def preset_names() -> list[str]:
     return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
 
 
-def _read_toml(text: str, origin: str) -> dict:
+def _read_toml(text: str, origin: str) -> dict[str, Any]:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -432,7 +432,8 @@ def _read_style_file(path: Path) -> str:
         raise InputError(f"{path}: not UTF-8 text (byte {e.start}); TOML files are UTF-8") from None
 
 
-def _load(style, overrides, depth, folder: Path | None = None) -> Style:
+def _load(style: StyleLike, overrides: dict[str, Any], depth: int,
+          folder: Path | None = None) -> Style:
     """``folder``: where a relative ``extends`` path of the including file is resolved."""
     if depth > 8:
         raise InputError("style: 'extends' chain is too deep (a cycle?)")
@@ -441,7 +442,7 @@ def _load(style, overrides, depth, folder: Path | None = None) -> Style:
     here = None
     if isinstance(style, dict):
         data, origin = dict(style), "style"
-    elif isinstance(style, str | Path) or hasattr(style, "__fspath__"):
+    elif isinstance(style, str | os.PathLike):  # PathLike: anything with __fspath__
         text_path = Path(style)
         if folder is not None and not text_path.is_absolute():
             text_path = folder / text_path
@@ -489,7 +490,7 @@ def _load(style, overrides, depth, folder: Path | None = None) -> Style:
         raise InputError(f"{origin}: {e}") from None
 
 
-def _preset_data(name: str) -> dict:
+def _preset_data(name: str) -> dict[str, Any]:
     text = resources.files(__name__).joinpath(f"{name}.toml").read_text("utf-8")
     return _read_toml(text, f"preset {name!r}")
 
@@ -540,7 +541,7 @@ def preset_notes(name: str) -> dict[str, str]:
     return notes
 
 
-def _fmt(v) -> str:
+def _fmt(v: Any) -> str:
     if isinstance(v, tuple):
         return "[" + ", ".join(f"{x:g}" for x in v) + "]"
     if isinstance(v, float):

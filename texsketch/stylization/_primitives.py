@@ -429,8 +429,9 @@ def dot_layer(
     Notes
     -----
     Deviations from Eq. (12): x_ij is the cell centre (the paper's "grid cell
-    coordinate" leaves it open), each coordinate of q has its own noise seed, and
-    r_0·𝒩 is remapped to [r_min·r_0, r_0] (𝒩 ∈ [−1, 1] would give negative radii).
+    coordinate" leaves it open); 𝒩(x_ij, ξ) is evaluated at the lattice coordinates
+    (i + ½, j + ½), with one seed per coordinate of q; and r_0·𝒩 is remapped to
+    [r_min·r_0, r_0] (𝒩 ∈ [−1, 1] would give negative radii).
 
     References
     ----------
