@@ -218,12 +218,9 @@ def validate_submission(sub: object, design: dict[str, Any]) -> dict[str, Any]:
     Examples
     --------
     >>> import tempfile
-    >>> from study.design import design_study, example_inputs
+    >>> from study.design import example_study
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> study_dir = Path(tmp.name) / "study"
-    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
-    ...                       participants=2, attention_checks=0)
+    >>> study_dir, design = example_study(tmp.name, attention_checks=0)
     >>> seq = design["participants"][0]["sequence"]  # slot 0: 2 samples x 2 methods
     >>> sub = {"study_id": design["study_id"], "participant": "p1", "slot": 0,
     ...        "attention": [], "ratings": [
@@ -336,12 +333,9 @@ class ResponseStore:
     Examples
     --------
     >>> import tempfile
-    >>> from study.design import design_study, example_inputs
+    >>> from study.design import example_study
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> study_dir = Path(tmp.name) / "study"
-    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
-    ...                       participants=2, attention_checks=0)
+    >>> study_dir, design = example_study(tmp.name, attention_checks=0)
     >>> seq = design["participants"][0]["sequence"]  # slot 0: 2 samples x 2 methods
     >>> sub = {"study_id": design["study_id"], "participant": "p1", "slot": 0,
     ...        "attention": [], "ratings": [
@@ -734,12 +728,9 @@ def make_server(study_dir: Path | str, *, host: str = "127.0.0.1", port: int = 8
     --------
     >>> import json, threading, urllib.request
     >>> import tempfile
-    >>> from study.design import design_study, example_inputs
+    >>> from study.design import example_study
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> study_dir = Path(tmp.name) / "study"
-    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
-    ...                       participants=2, attention_checks=0)
+    >>> study_dir, design = example_study(tmp.name, attention_checks=0)
     >>> srv = make_server(study_dir, port=0)
     >>> t = threading.Thread(target=srv.serve_forever, kwargs={"poll_interval": 0.05})
     >>> t.start()
@@ -788,12 +779,9 @@ def serve(study_dir: Path | str, *, host: str = "127.0.0.1", port: int = 8000,
     (:func:`make_server` shows a collector at work). A port in use is a one-line error:
 
     >>> import tempfile
-    >>> from study.design import design_study, example_inputs
+    >>> from study.design import example_study
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> study_dir = Path(tmp.name) / "study"
-    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
-    ...                       participants=2, attention_checks=0)
+    >>> study_dir, design = example_study(tmp.name, attention_checks=0)
     >>> busy = make_server(study_dir, port=0)
     >>> serve(study_dir, port=busy.server_address[1])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
@@ -875,12 +863,9 @@ def export_responses(study_dir: Path | str, out_csv: Path | str, *,
     Examples
     --------
     >>> import tempfile
-    >>> from study.design import design_study, example_inputs
+    >>> from study.design import example_study
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> study_dir = Path(tmp.name) / "study"
-    >>> design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=2,
-    ...                       participants=2, attention_checks=0)
+    >>> study_dir, design = example_study(tmp.name, attention_checks=0)
     >>> seq = design["participants"][0]["sequence"]  # slot 0: 2 samples x 2 methods
     >>> sub = {"study_id": design["study_id"], "participant": "p1", "slot": 0,
     ...        "attention": [], "ratings": [

@@ -8,7 +8,7 @@ position and every method immediately after every other equally often), places
 instructed-response attention checks, and writes ``design.json`` (the whole
 design, including the unblinding key) and ``index.html`` (the self-contained
 form) into the study directory. :func:`example_inputs` writes a tiny set of inputs
-to try it on.
+to try it on, :func:`example_study` a tiny study (for the form and the collector).
 
 References
 ----------
@@ -41,7 +41,7 @@ from .form import public_design, write_form
 from .reference import CRITERIA, SCALE_LABELS
 
 __all__ = ["williams_square", "pair_outputs", "design_study", "load_design", "public_design",
-           "example_inputs", "StudySettings"]
+           "example_inputs", "example_study", "StudySettings"]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".gif")
 DESIGN_FILE = "design.json"
@@ -452,6 +452,51 @@ def design_study(
     return design
 
 
+def example_study(root: Path | str, *, samples: int = 2, participants: int = 2,
+                  attention_checks: int = 1, seed: int = 0) -> tuple[Path, dict[str, Any]]:
+    """A tiny study to try the form and the collector on: ``root/study``.
+
+    :func:`design_study` over :func:`example_inputs` (two methods, three sketches,
+    written to ``root``).
+
+    Parameters
+    ----------
+    root : path-like
+        Directory for the inputs and the study (created; ``root/study`` must not
+        exist or be empty).
+    samples : int, optional
+        Sketches per participant (at most 3).
+    participants : int, optional
+        Participant slots.
+    attention_checks : int, optional
+        Instructed-response items per participant.
+    seed : int, optional
+        Seed of the design.
+
+    Returns
+    -------
+    study_dir : Path
+        ``root/study``, ready for ``study serve``.
+    design : dict
+        The design, as :func:`design_study` returns it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> study_dir, design = example_study(tmp.name)
+    >>> study_dir.name, design["methods"], len(design["participants"][0]["sequence"])
+    ('study', ['Ours', 'Other'], 5)
+    >>> tmp.cleanup()
+    """
+    sketches, methods = example_inputs(root)
+    study_dir = Path(root) / "study"
+    design = design_study(methods, sketches=sketches, out_dir=study_dir, samples=samples,
+                          participants=participants, attention_checks=attention_checks,
+                          seed=seed)
+    return study_dir, design
+
+
 def load_design(study_dir: Path | str) -> dict[str, Any]:
     """Read ``design.json`` from a study directory.
 
@@ -474,10 +519,8 @@ def load_design(study_dir: Path | str) -> dict[str, Any]:
     --------
     >>> import tempfile
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> made = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
-    ...                     samples=2, participants=2)
-    >>> load_design(Path(tmp.name) / "study") == made
+    >>> study_dir, made = example_study(tmp.name)
+    >>> load_design(study_dir) == made
     True
     >>> load_design(tmp.name)  # doctest: +ELLIPSIS
     Traceback (most recent call last):

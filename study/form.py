@@ -41,11 +41,9 @@ def public_design(design: dict[str, Any]) -> dict[str, Any]:
     Examples
     --------
     >>> import tempfile
-    >>> from study.design import design_study, example_inputs
+    >>> from study.design import example_study
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> design = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
-    ...                       samples=2, participants=2)
+    >>> study_dir, design = example_study(tmp.name)
     >>> public = public_design(design)
     >>> sorted(public["items"][next(iter(public["items"]))])
     ['image', 'sketch']
@@ -91,11 +89,9 @@ def render_form(design: dict[str, Any]) -> str:
     Examples
     --------
     >>> import tempfile
-    >>> from study.design import design_study, example_inputs
+    >>> from study.design import example_study
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> design = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
-    ...                       samples=2, participants=2)
+    >>> study_dir, design = example_study(tmp.name)
     >>> page = render_form({**design, "title": "Sketches </script> & colors"})
     >>> page.startswith("<!DOCTYPE html>"), "<title>Sketches &lt;/script&gt; &amp; colors" in page
     (True, True)
@@ -128,13 +124,11 @@ def write_form(design: dict[str, Any], path: Path | str) -> Path:
     Examples
     --------
     >>> import tempfile
-    >>> from study.design import design_study, example_inputs
+    >>> from study.design import example_study
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> sketches, methods = example_inputs(tmp.name)
-    >>> design = design_study(methods, sketches=sketches, out_dir=Path(tmp.name) / "study",
-    ...                       samples=2, participants=2)
+    >>> study_dir, design = example_study(tmp.name)
     >>> out = write_form(design, Path(tmp.name) / "copy.html")
-    >>> out.read_text("utf-8") == (Path(tmp.name) / "study" / "index.html").read_text("utf-8")
+    >>> out.read_text("utf-8") == (study_dir / "index.html").read_text("utf-8")
     True
     >>> tmp.cleanup()
     """
