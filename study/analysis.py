@@ -429,7 +429,8 @@ def mixedlm_ci(df: pd.DataFrame, *, level: float = 0.95) -> dict[str, Any]:
     Fits ``rating ~ 1`` with crossed variance components for participant and
     sample (one all-encompassing group, ``vc_formula``) by REML, optimised with
     Powell's method (then Nelder-Mead): the default gradient optimisers stop early
-    on this model and return visibly wrong variance components.
+    on this model and return visibly wrong variance components. The interval is
+    ``mean +- t_df se`` with Satterthwaite's ``df`` [1]_.
 
     Parameters
     ----------
@@ -454,6 +455,11 @@ def mixedlm_ci(df: pd.DataFrame, *, level: float = 0.95) -> dict[str, Any]:
     See Also
     --------
     balanced_mixed_ci : The same estimate in closed form for balanced tables.
+
+    References
+    ----------
+    .. [1] F. E. Satterthwaite, "An approximate distribution of estimates of variance
+       components", Biometrics Bulletin 2(6), 110-114, 1946.
 
     Examples
     --------
@@ -677,9 +683,10 @@ def compare_methods(df: pd.DataFrame, methods: Sequence[str], *,
     """Friedman test with Kendall's W, pairwise Wilcoxon signed-rank with Holm correction.
 
     All on per-participant means (each participant's mean over samples), per
-    criterion; Kendall's ``W = chi2 / (n (k - 1))``; the Wilcoxon p value is exact
-    for up to 50 pairs without zero or tied differences and otherwise the
-    tie-corrected normal approximation; Holm's step-down correction [1]_
+    criterion: Friedman's test [1]_ with Kendall's ``W = chi2 / (n (k - 1))`` [2]_; the
+    Wilcoxon [3]_ p value is exact for up to 50 pairs without zero or tied differences
+    and otherwise the tie-corrected normal approximation; Holm's step-down correction
+    [4]_
     (``multipletests(method="holm")``) over the method pairs of one criterion; the
     effect size is :func:`rank_biserial`.
 
@@ -706,7 +713,14 @@ def compare_methods(df: pd.DataFrame, methods: Sequence[str], *,
 
     References
     ----------
-    .. [1] S. Holm, "A simple sequentially rejective multiple test procedure",
+    .. [1] M. Friedman, "The use of ranks to avoid the assumption of normality implicit
+       in the analysis of variance", Journal of the American Statistical Association
+       32(200), 675-701, 1937.
+    .. [2] M. G. Kendall, B. Babington Smith, "The problem of m rankings", The Annals
+       of Mathematical Statistics 10(3), 275-287, 1939.
+    .. [3] F. Wilcoxon, "Individual comparisons by ranking methods", Biometrics
+       Bulletin 1(6), 80-83, 1945.
+    .. [4] S. Holm, "A simple sequentially rejective multiple test procedure",
        Scandinavian Journal of Statistics 6(2), 65-70, 1979.
 
     Examples
