@@ -24,6 +24,12 @@ from __future__ import annotations
 
 import importlib
 
+# typing is not imported at run time: it would double the cost of ``import texsketch``
+# (mypy treats a name TYPE_CHECKING as typing.TYPE_CHECKING)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any
+
 __version__ = "0.1.0"
 
 # name -> module, in pipeline order; imported on first use so that optional back
@@ -51,7 +57,7 @@ _EXPORTS = {
 __all__ = list(_EXPORTS)
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     if name in _EXPORTS:
         mod = importlib.import_module(f".{_EXPORTS[name]}", __name__)
         value = getattr(mod, name)
@@ -60,5 +66,5 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'texsketch' has no attribute {name!r}")
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted(set(globals()) | set(__all__))

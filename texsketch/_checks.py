@@ -59,10 +59,23 @@ def _bound(x: float) -> str:
 
 
 def read_only(value: Any) -> Any:
-    """Make the NumPy arrays in ``value`` (an array, or a tuple/list/dict of them)
-    read-only, in place; returns ``value``. Result objects are frozen dataclasses: their
-    arrays are read-only too, so a caller cannot change a stage's output by accident.
+    """Make the NumPy arrays in ``value`` read-only, in place.
 
+    Result objects are frozen dataclasses: their arrays are read-only too, so a caller
+    cannot change a stage's output by accident.
+
+    Parameters
+    ----------
+    value : ndarray, or tuple, list or dict of them (nested)
+        Anything else is left alone.
+
+    Returns
+    -------
+    object
+        ``value`` itself.
+
+    Examples
+    --------
     >>> import numpy as np
     >>> read_only({"a": np.zeros(2)})["a"].flags.writeable
     False
@@ -81,6 +94,28 @@ def read_only(value: Any) -> Any:
 def check_seed(seed: Any, name: str = "seed") -> int:
     """A seed: an integer in [0, 2**63) (``bool``, floats and strings refused).
 
+    Parameters
+    ----------
+    seed : int
+        The value to check.
+    name : str
+        The parameter's name for the message.
+
+    Returns
+    -------
+    int
+        ``seed`` as a Python ``int``.
+
+    Raises
+    ------
+    InputError
+        Not a non-negative integer below 2**63.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> check_seed(np.int64(7))
+    7
     >>> check_seed(-1)
     Traceback (most recent call last):
     ...
@@ -96,6 +131,25 @@ def check_seed(seed: Any, name: str = "seed") -> int:
 def check_bool(value: Any, name: str) -> bool:
     """``True`` or ``False`` (also NumPy's ``bool_``); 0/1 and strings are refused.
 
+    Parameters
+    ----------
+    value : bool
+        The value to check.
+    name : str
+        The parameter's name for the message.
+
+    Returns
+    -------
+    bool
+        ``value`` as a Python ``bool``.
+
+    Raises
+    ------
+    InputError
+        Anything but a boolean.
+
+    Examples
+    --------
     >>> check_bool("yes", "drop_border")
     Traceback (most recent call last):
     ...
@@ -118,9 +172,37 @@ def check_number(
 ) -> int | float:
     """A finite real number in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``).
 
-    ``integer`` requires an integral value (``5`` or ``5.0``) and returns an ``int``;
-    otherwise a ``float`` is returned. ``bool`` is never a number here.
+    ``bool`` is never a number here.
 
+    Parameters
+    ----------
+    value : int or float
+        The value to check (any ``numbers.Real``).
+    name : str
+        The parameter's name for the message.
+    lo, hi : float, optional
+        The bounds; None = unbounded.
+    lo_open : bool
+        Exclude ``lo`` itself.
+    integer : bool
+        Require an integral value (``5`` or ``5.0``).
+    odd : bool
+        Require an odd value.
+
+    Returns
+    -------
+    int or float
+        An ``int`` with ``integer``, else a ``float``.
+
+    Raises
+    ------
+    InputError
+        Not a number, NaN or ±inf, out of range, not integral or not odd.
+
+    Examples
+    --------
+    >>> check_number(5.0, "blur", lo=1, hi=255, integer=True)
+    5
     >>> check_number(2, "blur", lo=1, hi=255, integer=True, odd=True)
     Traceback (most recent call last):
     ...
@@ -157,6 +239,29 @@ def check_number(
 def check_choice(value: Any, name: str, choices: Iterable[str], what: str = "") -> str:
     """One of the documented string modes (an unknown mode raises, never falls back).
 
+    Parameters
+    ----------
+    value : str
+        The value to check.
+    name : str
+        The parameter's name for the message.
+    choices : iterable of str
+        The valid modes, in the order the message lists them.
+    what : str
+        What a mode is, for the message (e.g. ``"color planner"``).
+
+    Returns
+    -------
+    str
+        ``value``.
+
+    Raises
+    ------
+    InputError
+        ``value`` is not one of ``choices``.
+
+    Examples
+    --------
     >>> check_choice("jfa", "method", ("edt", "jfa"))
     'jfa'
     >>> check_choice("crayon", "method", ("heuristic", "vlm"), "color planner")
@@ -172,9 +277,22 @@ def check_choice(value: Any, name: str, choices: Iterable[str], what: str = "") 
 
 
 def keyword_names(*functions: Callable) -> tuple[str, ...]:
-    """Keyword-only parameter names of ``functions``, in order (their signatures are the one
-    source of the options they take).
+    """Keyword-only parameter names of ``functions``, in order.
 
+    Their signatures are the one source of the options they take.
+
+    Parameters
+    ----------
+    *functions : callable
+        The functions, in order; a name taken by several is listed once.
+
+    Returns
+    -------
+    tuple of str
+        The names, in order of first appearance.
+
+    Examples
+    --------
     >>> def f(a, *, b=1, c=2): ...
     >>> keyword_names(f)
     ('b', 'c')
@@ -188,7 +306,31 @@ def keyword_names(*functions: Callable) -> tuple[str, ...]:
 
 
 def check_options(options: Mapping[str, Any], valid: Iterable[str], *, where: str) -> None:
-    """Refuse option names that ``where`` does not take, naming the first one."""
+    """Refuse option names that ``where`` does not take, naming the first one.
+
+    Parameters
+    ----------
+    options : mapping
+        Keyword options (their names are checked).
+    valid : iterable of str
+        The names ``where`` takes.
+    where : str
+        What takes them, for the message.
+
+    Returns
+    -------
+    None
+        When every name is valid.
+
+    Raises
+    ------
+    InputError
+        The first unknown name (alphabetically) and the valid ones.
+
+    Examples
+    --------
+    >>> check_options({"margin": 4}, ["min_area", "margin"], where="segment")
+    """
     valid = tuple(valid)
     unknown = sorted(set(options) - set(valid))
     if unknown:
@@ -211,9 +353,36 @@ def setting(
 ) -> Any:
     """A :class:`Settings` field with its valid range in the metadata.
 
-    ``lo``/``hi`` bound numbers (``lo_open`` makes the lower bound exclusive), ``choices``
-    lists the valid strings, ``optional`` admits ``None`` (meaning "derived", documented
-    per field). A ``bool`` default makes a boolean field.
+    Parameters
+    ----------
+    default : object
+        The default; a ``bool`` default makes a boolean field, an ``int`` an integer one.
+    lo, hi : float, optional
+        Bounds of a number.
+    doc : str
+        The field's meaning (its one home: the generated Parameters section, the docs
+        table and ``--help`` read it).
+    lo_open : bool
+        Exclude ``lo`` itself.
+    integer : bool
+        Require an integral value.
+    odd : bool
+        Require an odd value.
+    choices : tuple of str, optional
+        The valid strings.
+    optional : bool
+        Admit ``None`` (meaning "derived", documented per field).
+
+    Returns
+    -------
+    dataclasses.Field
+        The field, to assign in the class body.
+
+    Examples
+    --------
+    >>> f = setting(5, 0, 31, "bilateral neighbourhood, px")
+    >>> f.default, f.metadata["max"], f.metadata["doc"]
+    (5, 31, 'bilateral neighbourhood, px')
     """
     meta = {"min": lo, "max": hi, "doc": doc, "lo_open": lo_open, "integer": integer,
             "odd": odd, "choices": choices, "optional": optional}
@@ -221,7 +390,39 @@ def setting(
 
 
 def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> Any:
-    """Check one value against a :func:`setting` field's metadata; returns it normalised."""
+    """Check one value against a :func:`setting` field's metadata.
+
+    Parameters
+    ----------
+    f : dataclasses.Field
+        A field made by :func:`setting`.
+    value : object
+        The value to check.
+    name : str, optional
+        The name for the message (default: the field's).
+
+    Returns
+    -------
+    object
+        ``value`` normalised (``int``/``float``/``bool``), or as given for fields without
+        a range (tuples are checked by their class).
+
+    Raises
+    ------
+    InputError
+        ``value`` is not valid for the field.
+
+    Examples
+    --------
+    >>> f = setting(0.7, 0.0, 16.0, "σ, px")
+    >>> f.name = "sigma"
+    >>> check_field(f, 2)
+    2.0
+    >>> check_field(f, 20)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: sigma: must be in [0, 16], got 20
+    """
     name = name or f.name
     meta = f.metadata
     if value is None and meta.get("optional"):
@@ -323,7 +524,25 @@ class Settings:
 
     @classmethod
     def from_options(cls, settings: Settings | None = None, **options: Any) -> Settings:
-        """``settings`` (or the defaults) with ``options`` changed; unknown names raise."""
+        """``settings`` (or the defaults) with ``options`` changed; unknown names raise.
+
+        Parameters
+        ----------
+        settings : Settings, optional
+            An instance of this class to start from (default: the defaults).
+        **options
+            Fields to change, by name.
+
+        Returns
+        -------
+        Settings
+            A validated instance of this class.
+
+        Raises
+        ------
+        InputError
+            An unknown name, an invalid value, or ``settings`` of another class.
+        """
         check_options(options, cls.names(), where=cls.where)
         if settings is None:
             return cls(**options)
@@ -334,7 +553,18 @@ class Settings:
         return dataclasses.replace(settings, **options) if options else settings
 
     def replace(self, **changes: Any) -> Settings:
-        """A validated copy with some settings changed."""
+        """A validated copy with some settings changed.
+
+        Parameters
+        ----------
+        **changes
+            Fields to change, by name.
+
+        Returns
+        -------
+        Settings
+            The copy (of this class).
+        """
         return type(self).from_options(self, **changes)
 
     @property
@@ -346,7 +576,17 @@ class Settings:
     def help(cls, name: str, text: str) -> str:
         """``text`` with the field's default and valid range, for CLI ``--help``.
 
-        Percent signs are doubled for argparse.
+        Parameters
+        ----------
+        name : str
+            A field of this class.
+        text : str
+            The option's help text.
+
+        Returns
+        -------
+        str
+            ``"<text> (default: D; valid [lo, hi])"``, percent signs doubled for argparse.
         """
         f = cls.__dataclass_fields__[name]
         meta, d = f.metadata, f.default

@@ -8,9 +8,12 @@ escaped), Ctrl-C is 130, a closed pipe is quiet.
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import warnings
+from collections.abc import Sequence
+from typing import TextIO
 
 from ._text import printable
 from .errors import InputError
@@ -18,14 +21,48 @@ from .errors import InputError
 __all__ = ["dispatch"]
 
 
-def dispatch(parser, argv, prog: str) -> int:
-    """Parse ``argv`` and run the chosen command; user errors → one line, exit code 2."""
+def dispatch(parser: argparse.ArgumentParser, argv: Sequence[str] | None, prog: str) -> int:
+    """Parse ``argv`` and run the chosen command; user errors → one line, exit code 2.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        Its subcommands set ``func`` (called with the parsed arguments, returning an exit
+        code or None) and ``command`` (the name shown in messages).
+    argv : sequence of str or None
+        The arguments (None: ``sys.argv[1:]``).
+    prog : str
+        The program's name in messages.
+
+    Returns
+    -------
+    int
+        The command's exit code (0 for None); 0 after printing the help when no command
+        is given; 2 after one line ``"<prog> <command>: error: <message>"`` on stderr for
+        an :class:`~texsketch.errors.InputError`; 130 on Ctrl-C; 0 on a closed pipe.
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> parser = argparse.ArgumentParser(prog="demo")
+    >>> sub = parser.add_subparsers()
+    >>> def fail(args):
+    ...     raise InputError("sketch.png: no such file")
+    >>> sub.add_parser("run").set_defaults(func=fail, command="run")
+    >>> err = io.StringIO()
+    >>> with contextlib.redirect_stderr(err):
+    ...     dispatch(parser, ["run"], "demo")
+    2
+    >>> print(err.getvalue(), end="")
+    demo run: error: sketch.png: no such file
+    """
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
 
-    def show(message, category, filename, lineno, file=None, line=None):
+    def show(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+             file: TextIO | None = None, line: str | None = None) -> None:
         # the message only: a user needs no Python source path and line number
         print(f"{prog} {args.command}: warning: {printable(message)}", file=file or sys.stderr)
 

@@ -11,14 +11,29 @@ __all__ = ["printable"]
 _UNSAFE = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]")
 
 
-def printable(text) -> str:
+def printable(text: object) -> str:
     r"""``text`` with every control character escaped (``\x1b`` → ``\\x1b``).
 
     Model answers and file contents may hold escape sequences that recolor, move the
     cursor or retitle a terminal; escaped, they print as what they are.
 
+    Parameters
+    ----------
+    text : object
+        Any value; its ``str()`` is escaped.
+
+    Returns
+    -------
+    str
+        C0 controls but tab, DEL, C1 controls and the bidirectional overrides and
+        isolates as ``\xNN`` / ``\uNNNN`` escapes; everything else unchanged.
+
+    Examples
+    --------
     >>> printable("sky\x1b[2J\nblue")
     'sky\\x1b[2J\\nblue'
+    >>> printable("tab\tand é stay")
+    'tab\tand é stay'
     """
     return _UNSAFE.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"),
                        str(text))

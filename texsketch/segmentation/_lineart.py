@@ -11,8 +11,11 @@ pixels are given to the nearest region so that masks reach the middle of the lin
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import ndimage as ndi
 
 from ..errors import InputError
@@ -23,8 +26,31 @@ _D = LineartSettings
 __all__ = ["candidate_labels", "ink_mask", "trapped_ball_fill"]
 
 
-def ink_mask(sketch, *, ink_threshold: float = _D.ink_threshold) -> np.ndarray:
-    """Pixels darker than ``ink_threshold`` (sketch in [0, 1], 1 = white) are ink."""
+def ink_mask(sketch: ArrayLike, *, ink_threshold: float = _D.ink_threshold) -> np.ndarray:
+    """The ink of a sketch: pixels darker than ``ink_threshold``.
+
+    Parameters
+    ----------
+    sketch : (H, W) array_like
+        Grayscale sketch in [0, 1], 1 = paper white.
+    ink_threshold : float
+        Gray level in (0, 1) below which a pixel is ink.
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+        True on ink.
+
+    Raises
+    ------
+    InputError
+        ``ink_threshold`` outside (0, 1).
+
+    Examples
+    --------
+    >>> ink_mask(np.array([[0.0, 0.59, 0.61, 1.0]])).tolist()
+    [[True, True, False, False]]
+    """
     if not 0.0 < ink_threshold < 1.0:
         raise InputError(f"ink_threshold: must lie in (0, 1), got {ink_threshold}")
     return np.asarray(sketch) < ink_threshold
@@ -41,7 +67,7 @@ def _disk(r: int) -> np.ndarray:
     return (x * x + y * y <= r * r).astype(np.uint8)
 
 
-def trapped_ball_fill(free: np.ndarray, radii=_D.radii) -> np.ndarray:
+def trapped_ball_fill(free: np.ndarray, radii: Sequence[int] = _D.radii) -> np.ndarray:
     """Label the free (non-ink) space with trapped balls of decreasing radius.
 
     Parameters
@@ -56,6 +82,23 @@ def trapped_ball_fill(free: np.ndarray, radii=_D.radii) -> np.ndarray:
     -------
     (H, W) ndarray of int32
         Labels 1..N of the filled areas; 0 where no ball reached (ink, thin slivers).
+
+    Raises
+    ------
+    InputError
+        No radius, or one below 1.
+
+    Examples
+    --------
+    A line with a 3-pixel gap: a ball of radius 4 cannot pass it and fills each side
+    apart; one of radius 1 leaks through and fills both as one.
+
+    >>> s = np.ones((24, 40), np.float32); s[:, 19:21] = 0; s[10:13, 19:21] = 1
+    >>> free = ~ink_mask(s)
+    >>> [int(n) for n in np.bincount(trapped_ball_fill(free, (4,)).ravel())]
+    [42, 459, 459]
+    >>> [int(n) for n in np.bincount(trapped_ball_fill(free, (1,)).ravel())]
+    [42, 918]
     """
     radii = sorted({int(r) for r in radii}, reverse=True)
     if not radii or radii[-1] < 1:
@@ -234,10 +277,10 @@ def _assign_lines(labels: np.ndarray, ink: np.ndarray) -> np.ndarray:
 
 
 def candidate_labels(
-    sketch,
+    sketch: ArrayLike,
     *,
     ink_threshold: float = _D.ink_threshold,
-    radii=_D.radii,
+    radii: Sequence[int] = _D.radii,
     merge_area: int = _D.merge_area,
     contact_ratio: float = _D.contact_ratio,
     open_width: float = _D.open_width,
@@ -273,6 +316,22 @@ def candidate_labels(
     -------
     (H, W) ndarray of int32
         0 = unassigned ink (only when ``assign_lines`` is False).
+
+    Raises
+    ------
+    InputError
+        A setting out of range (:class:`LineartSettings`).
+
+    Examples
+    --------
+    The two sides of a line with a 3-pixel gap stay apart, and the line is shared out
+    between them:
+
+    >>> s = np.ones((24, 40), np.float32); s[:, 19:21] = 0; s[10:13, 19:21] = 1
+    >>> [int(n) for n in np.bincount(candidate_labels(s).ravel())]
+    [0, 480, 480]
+    >>> [int(n) for n in np.bincount(candidate_labels(s, assign_lines=False).ravel())]
+    [42, 459, 459]
     """
     cfg = LineartSettings(ink_threshold=ink_threshold, radii=radii, merge_area=merge_area,
                           contact_ratio=contact_ratio, open_width=open_width,

@@ -14,11 +14,14 @@ border and the border filter removes them. How to export the models: ``docs/sam.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any, cast
+
 import numpy as np
 
 from ..errors import InputError
 from ._sam_amg import PRESETS, SamConfig, SamMask, SamMasks, build_point_grid, generate_masks
-from ._sam_models import SamModels, encoder_input, load_sam_models
+from ._sam_models import ModelSource, SamModels, encoder_input, load_sam_models
 
 __all__ = [
     "candidate_labels",
@@ -35,7 +38,8 @@ __all__ = [
 ]
 
 
-def resolve_overlaps(masks, shape: tuple[int, int] | None = None) -> np.ndarray:
+def resolve_overlaps(masks: SamMasks | Sequence[SamMask] | Sequence[np.ndarray],
+                     shape: tuple[int, int] | None = None) -> np.ndarray:
     """Paint masks into one label map: larger first, smaller on top.
 
     Masks are sorted by decreasing area (stable: equal areas keep their order) and painted
@@ -46,6 +50,7 @@ def resolve_overlaps(masks, shape: tuple[int, int] | None = None) -> np.ndarray:
     Parameters
     ----------
     masks : SamMasks, sequence of SamMask, or sequence of (H, W) bool arrays
+        The masks, in any order.
     shape : (H, W), optional
         Needed only for an empty sequence of arrays/records.
 
@@ -54,6 +59,13 @@ def resolve_overlaps(masks, shape: tuple[int, int] | None = None) -> np.ndarray:
     (H, W) ndarray of int32
         0 where no mask covers the pixel.
 
+    Raises
+    ------
+    InputError
+        Masks of different shapes, or an empty sequence without ``shape``.
+
+    Examples
+    --------
     >>> a = np.zeros((3, 4), bool); a[:, :3] = True
     >>> b = np.zeros((3, 4), bool); b[1, 1:] = True
     >>> resolve_overlaps([b, a])
@@ -63,41 +75,37 @@ def resolve_overlaps(masks, shape: tuple[int, int] | None = None) -> np.ndarray:
     """
     if isinstance(masks, SamMasks):
         shape, masks = masks.image_shape, masks.masks
-    masks = list(masks)
-    if not masks:
+    items = list(masks)
+    if not items:
         if shape is None:
             raise InputError("shape: needed to paint an empty list of masks")
         return np.zeros(shape, np.int32)
-    records = isinstance(masks[0], SamMask)
-    if records:
-        shape = masks[0].image_shape
-        areas = [m.area for m in masks]
-    else:
-        masks = [np.asarray(m, bool) for m in masks]
-        shape = masks[0].shape
-        if any(m.shape != shape for m in masks):
-            raise InputError("masks: all masks must have the same shape")
-        areas = [int(np.count_nonzero(m)) for m in masks]
-    out = np.zeros(shape, np.int32)
-    order = np.argsort(-np.asarray(areas), kind="stable")
+    if isinstance(items[0], SamMask):  # records: painted through their boxes
+        records = cast("list[SamMask]", items)
+        out = np.zeros(records[0].image_shape, np.int32)
+        order = np.argsort(-np.asarray([m.area for m in records]), kind="stable")
+        for label, i in enumerate(order, start=1):
+            y0, x0, y1, x1 = records[i].bbox
+            out[y0:y1, x0:x1][records[i].cropped] = label
+        return out
+    arrays = [np.asarray(m, bool) for m in items]
+    if any(m.shape != arrays[0].shape for m in arrays):
+        raise InputError("masks: all masks must have the same shape")
+    out = np.zeros(arrays[0].shape, np.int32)
+    order = np.argsort(-np.asarray([int(np.count_nonzero(m)) for m in arrays]), kind="stable")
     for label, i in enumerate(order, start=1):
-        m = masks[i]
-        if records:
-            y0, x0, y1, x1 = m.bbox
-            out[y0:y1, x0:x1][m.cropped] = label
-        else:
-            out[m] = label
+        out[arrays[i]] = label
     return out
 
 
 def candidate_labels(
-    image,
+    image: np.ndarray,
     *,
-    encoder=None,
-    decoder=None,
+    encoder: ModelSource | SamModels | None = None,
+    decoder: ModelSource | None = None,
     preset: str = "sam",
     threads: int | None = None,
-    **settings,
+    **settings: Any,
 ) -> np.ndarray:
     """Candidate regions of a sketch from SAM's automatic mask generator.
 
@@ -106,9 +114,11 @@ def candidate_labels(
     image : (H, W) or (H, W, 3) ndarray
         The preprocessed sketch, float in [0, 1] (1 = paper white) or uint8; grayscale is
         replicated into three RGB channels.
-    encoder, decoder : path, bytes, onnx.ModelProto, onnxruntime.InferenceSession or SamModels
-        Exported SAM / MobileSAM models (required; see ``docs/sam.md``). ``encoder`` may also
-        be a :class:`SamModels` pair, in which case ``decoder`` may be omitted.
+    encoder : path, bytes, onnx.ModelProto, onnxruntime.InferenceSession or SamModels
+        The exported SAM / MobileSAM image encoder (required; see ``docs/sam.md``), or a
+        :class:`SamModels` pair, in which case ``decoder`` may be omitted.
+    decoder : path, bytes, onnx.ModelProto or onnxruntime.InferenceSession
+        The exported mask decoder.
     preset : {"sam", "drawings"}
         Base settings: SAM's defaults, or the line-art preset (:data:`PRESETS`).
     threads : int, optional
@@ -130,8 +140,32 @@ def candidate_labels(
     Raises
     ------
     InputError
-        Missing onnxruntime (``pip install texsketch[sam]``), missing or invalid models,
+        Missing onnxruntime (``pip install 'texsketch[sam]'``), missing or invalid models,
         unknown preset or setting, or a setting out of range.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.1 "Sketch Segmentation": the sketch "converted into a
+       three-channel RGB image and passed to the Segment Anything Model (SAM) operating
+       in automatic mask generation mode".
+
+    Examples
+    --------
+    On the tiny stand-in models of :mod:`texsketch.testing`, a prompt on region A and one
+    on region E of the test scene (region B, inside A, is not prompted):
+
+    >>> from texsketch.testing import make_decoder, make_encoder, scene
+    >>> sc = scene()
+    >>> models = load_sam_models(make_encoder(), make_decoder(sc.shades))
+    >>> labels = candidate_labels(sc.gray, encoder=models, points_per_side=None,
+    ...                           point_grids=[[(0.2, 0.2), (0.2, 0.85)]])
+    >>> [(int(i), int(n)) for i, n in zip(*np.unique(labels, return_counts=True))]
+    [(0, 555592), (1, 193980), (2, 36860)]
+    >>> candidate_labels(sc.gray)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: encoder: the 'sam' segmenter needs exported ONNX models: \
+pass encoder=E.onnx and decoder=D.onnx (CLI: --sam-encoder/--sam-decoder); see docs/sam.md
     """
     config = SamConfig.from_preset(preset, **settings)
     if isinstance(encoder, SamModels) and decoder is None:

@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
 import cv2
 import numpy as np
@@ -175,9 +176,28 @@ class SamConfig:
             )
 
     @classmethod
-    def from_preset(cls, preset: str = "sam", **settings) -> SamConfig:
+    def from_preset(cls, preset: str = "sam", **settings: Any) -> SamConfig:
         """The named preset (see :data:`PRESETS`) with ``settings`` overriding it.
 
+        Parameters
+        ----------
+        preset : {"sam", "drawings"}
+            A key of :data:`PRESETS`.
+        **settings
+            Fields of :class:`SamConfig`, by name.
+
+        Returns
+        -------
+        SamConfig
+            The validated settings.
+
+        Raises
+        ------
+        InputError
+            An unknown preset or setting, or a setting out of range.
+
+        Examples
+        --------
         >>> SamConfig.from_preset("drawings", points_per_side=16).pred_iou_thresh
         0.8
         """
@@ -192,7 +212,20 @@ class SamConfig:
         return cls(**{**PRESETS[preset], **settings})
 
     def grids(self) -> list[np.ndarray]:
-        """The (N, 2) point grid of every crop layer, (x, y) in [0, 1]."""
+        """The point grid of every crop layer.
+
+        Returns
+        -------
+        list of (N, 2) ndarray of float64
+            ``crop_n_layers + 1`` grids of (x, y) in [0, 1]: :attr:`point_grids`, or
+            :func:`build_point_grid` of ``points_per_side / crop_n_points_downscale_factor**i``.
+
+        Examples
+        --------
+        >>> [len(g) for g in SamConfig(points_per_side=8, crop_n_layers=1,
+        ...                            crop_n_points_downscale_factor=2).grids()]
+        [64, 16]
+        """
         if self.point_grids is not None:
             return [np.asarray(g, np.float64).reshape(-1, 2) for g in self.point_grids]
         return [
@@ -219,8 +252,20 @@ PRESETS: dict[str, dict] = {
 
 
 def build_point_grid(n_per_side: int) -> np.ndarray:
-    """(n², 2) grid of (x, y) points at cell centres of [0, 1]², rows of constant y.
+    """SAM's prompt grid: (x, y) points at the cell centres of [0, 1]², rows of constant y.
 
+    Parameters
+    ----------
+    n_per_side : int
+        Points per side.
+
+    Returns
+    -------
+    (n_per_side**2, 2) ndarray of float64
+        The points, row by row.
+
+    Examples
+    --------
     >>> build_point_grid(2)
     array([[0.25, 0.25],
            [0.75, 0.25],
@@ -268,18 +313,27 @@ def crop_boxes(
 class SamMask:
     """One generated mask (SAM's output record), stored cropped to its box.
 
-    Attributes
+    Built by :func:`generate_masks`; :attr:`cropped` and :attr:`segmentation` unpack it.
+
+    Parameters
     ----------
     bbox : (y0, x0, y1, x1)
         Half-open box in image pixels (texsketch's convention; SAM's XYWH is
         ``(x0, y0, x1 - x0, y1 - y0)``).
     area : int
         Pixels in the mask.
-    predicted_iou, stability_score : float
+    predicted_iou : float
+        The decoder's IoU prediction.
+    stability_score : float
+        Area above ``mask_threshold + offset`` over area above ``mask_threshold - offset``.
     point : (x, y)
         The prompt, in image pixels.
     crop_box : (y0, x0, y1, x1)
         The crop the mask was generated in.
+    image_shape : (H, W)
+        The image's shape.
+    _packed : ndarray of uint8
+        The mask inside ``bbox``, bit-packed (private).
     """
 
     bbox: tuple[int, int, int, int]
@@ -325,10 +379,20 @@ class SamMask:
 class SamMasks:
     """Output of :func:`generate_masks`: the masks in SAM's order and counters.
 
-    ``stats`` holds ``points``, ``encoder_calls``, ``decoder_calls``, mask counts after each
-    filter (``predicted``, ``after_iou``, ``after_stability``, ``after_crop_edge``,
-    ``after_nms``, ``after_crop_nms``, ``after_small_regions``) and seconds (``total``,
-    ``encoder``, ``decoder``, ``generator`` = total − inference).
+    Parameters
+    ----------
+    masks : tuple of SamMask
+        In SAM's output order (decreasing predicted IoU per crop).
+    image_shape : (H, W)
+        The image's shape.
+    config : SamConfig
+        The settings used.
+    stats : dict of str to float
+        ``points``, ``encoder_calls``, ``decoder_calls``, mask counts after each filter
+        (``predicted``, ``after_iou``, ``after_stability``, ``after_crop_edge``,
+        ``after_nms``, ``after_crop_nms``, ``after_small_regions``) and seconds
+        (``seconds_total``, ``seconds_encoder``, ``seconds_decoder``,
+        ``seconds_generator`` = total − inference).
     """
 
     masks: tuple[SamMask, ...]
@@ -610,7 +674,8 @@ def _postprocess_small_regions(masks: list[SamMask], min_area: int, nms_thresh: 
     return [kept for i in keep if (kept := new[i]) is not None]
 
 
-def generate_masks(image: np.ndarray, models: SamModels, config: SamConfig | None = None):
+def generate_masks(image: np.ndarray, models: SamModels,
+                   config: SamConfig | None = None) -> SamMasks:
     """Run SAM's automatic mask generation on one image.
 
     Parameters
@@ -626,6 +691,31 @@ def generate_masks(image: np.ndarray, models: SamModels, config: SamConfig | Non
     -------
     SamMasks
         Masks in SAM's output order (decreasing predicted IoU per crop) with counters.
+
+    Raises
+    ------
+    InputError
+        An empty image or one of the wrong dimensions, or models that return outputs of
+        the wrong shape.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.1 "Sketch Segmentation": SAM "operating in automatic mask
+       generation mode".
+
+    Examples
+    --------
+    On the tiny stand-in models of :mod:`texsketch.testing`, one prompt on region A of
+    the test scene (as uint8 gray, which skips the float conversion):
+
+    >>> from texsketch.testing import make_decoder, make_encoder, scene
+    >>> from texsketch.segmentation._sam_models import load_sam_models
+    >>> sc = scene()
+    >>> models = load_sam_models(make_encoder(), make_decoder(sc.shades))
+    >>> config = SamConfig(points_per_side=None, point_grids=[[(0.2, 0.2)]])
+    >>> out = generate_masks(sc.gray, models, config)
+    >>> [(m.bbox, m.area, round(m.predicted_iou, 2)) for m in out.masks]
+    [((96, 96, 480, 608), 193980, 0.97)]
     """
     cfg = config or SamConfig()
     img = np.asarray(image)

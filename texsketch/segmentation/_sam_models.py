@@ -26,7 +26,7 @@ import os
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, TypeAlias
 
 import numpy as np
 from PIL import Image
@@ -34,7 +34,11 @@ from PIL import Image
 from .._optional import require
 from ..errors import InputError
 
+if TYPE_CHECKING:  # the sam extra
+    import onnx
+
 __all__ = [
+    "ModelSource",
     "IMG_SIZE",
     "PIXEL_MEAN",
     "PIXEL_STD",
@@ -82,6 +86,20 @@ _ORT_TYPES = {
 def resized_shape(h: int, w: int, long_side: int = IMG_SIZE) -> tuple[int, int]:
     """Shape after resizing the longest side to ``long_side`` (SAM's ``ResizeLongestSide``).
 
+    Parameters
+    ----------
+    h, w : int
+        The image's shape.
+    long_side : int
+        The new length of the longer side.
+
+    Returns
+    -------
+    (int, int)
+        ``(h', w')``, rounded half up as SAM does.
+
+    Examples
+    --------
     >>> resized_shape(768, 1024), resized_shape(1500, 2250), resized_shape(100, 30)
     ((768, 1024), (683, 1024), (1024, 307))
     """
@@ -120,6 +138,18 @@ def encoder_input(image: np.ndarray, layout: str = "nchw") -> np.ndarray:
         ``"hwc"``: ``(h', w', 3)`` float32 on the 0–255 scale, resized only (for encoders
         exported with their own preprocessing).
 
+    Returns
+    -------
+    ndarray of float32
+        The encoder's input in the layout.
+
+    Raises
+    ------
+    InputError
+        An image of the wrong shape or dtype, or an unknown layout.
+
+    Examples
+    --------
     >>> x = encoder_input(np.ones((10, 20), np.float32))
     >>> x.shape, round(float(x[0, 0, 0, 0]), 4), float(x[0, 0, -1, -1])
     ((1, 3, 1024, 1024), 2.2489, 0.0)
@@ -262,16 +292,52 @@ class OrtSession(Protocol):
         """The graph's outputs."""
 
     def run(self, output_names: list[str], input_feed: dict[str, np.ndarray]) -> list[Any]:
-        """The named outputs for one feed of inputs."""
+        """The named outputs for one feed of inputs.
+
+        Parameters
+        ----------
+        output_names : list of str
+            The outputs to compute.
+        input_feed : dict of str to ndarray
+            Every input of the graph, by name.
+
+        Returns
+        -------
+        list of ndarray
+            The outputs, in the order of ``output_names``.
+        """
+
+
+#: A model as :func:`load_sam_models` takes it: an ``.onnx`` path, its bytes, an
+#: ``onnx.ModelProto`` or an ``onnxruntime.InferenceSession``.
+ModelSource: TypeAlias = "str | os.PathLike[str] | bytes | bytearray | onnx.ModelProto | OrtSession"
 
 
 @dataclass
 class SamModels:
     """A validated SAM encoder/decoder pair and counters of their use.
 
-    Build it with :func:`load_sam_models`. ``encoder_calls``, ``decoder_calls``,
-    ``encoder_seconds`` and ``decoder_seconds`` accumulate over every call (reset with
-    :meth:`reset_counters`), so the generator's own time is the total minus inference.
+    Build it with :func:`load_sam_models`. The counters accumulate over every call (reset
+    with :meth:`reset_counters`), so the generator's own time is the total minus inference.
+
+    Parameters
+    ----------
+    encoder : onnxruntime.InferenceSession
+        The image encoder.
+    decoder : onnxruntime.InferenceSession
+        The mask decoder.
+    encoder_layout : {"nchw", "hwc"}
+        The encoder's input (see :func:`encoder_input`).
+    decoder_batched : bool
+        Whether the decoder takes many prompts per call.
+    encoder_source, decoder_source : str
+        Where each model came from, for messages.
+    encoder_calls, decoder_calls : int
+        Calls so far.
+    encoder_seconds, decoder_seconds : float
+        Inference time so far.
+    _dtypes : dict of str to numpy dtype
+        The decoder's input types (private).
     """
 
     encoder: OrtSession
@@ -287,11 +353,28 @@ class SamModels:
     _dtypes: dict = field(default_factory=dict, repr=False)
 
     def reset_counters(self) -> None:
+        """Set the call counters and seconds to zero."""
         self.encoder_calls = self.decoder_calls = 0
         self.encoder_seconds = self.decoder_seconds = 0.0
 
     def embed(self, image: np.ndarray) -> np.ndarray:
-        """Image embedding ``(1, 256, 64, 64)`` float32 of an (H, W[, 3]) image."""
+        """The encoder's image embedding.
+
+        Parameters
+        ----------
+        image : (H, W) or (H, W, 3) ndarray
+            Float in [0, 1] or uint8 (see :func:`encoder_input`).
+
+        Returns
+        -------
+        (1, 256, 64, 64) ndarray of float32
+            The embedding.
+
+        Raises
+        ------
+        InputError
+            The encoder returns an embedding of another shape.
+        """
         x = encoder_input(image, self.encoder_layout)
         name = self.encoder.get_inputs()[0].name
         t0 = time.perf_counter()
@@ -306,12 +389,14 @@ class SamModels:
             )
         return emb
 
-    def decode(self, embedding: np.ndarray, coords: np.ndarray, size: tuple[int, int]):
+    def decode(self, embedding: np.ndarray, coords: np.ndarray,
+               size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
         """Low-resolution mask logits and predicted IoUs for single-point prompts.
 
         Parameters
         ----------
         embedding : (1, 256, 64, 64) float32
+            From :meth:`embed`.
         coords : (B, 2) float
             One positive point per prompt, (x, y) in the 1024 frame.
         size : (h, w)
@@ -325,6 +410,12 @@ class SamModels:
         low_res : (B, C, 256, 256) float32
             Mask logits; C = 4 for multimask exports (index 0 = single-mask token) or 1.
         iou : (B, C) float32
+            Predicted IoU of every mask.
+
+        Raises
+        ------
+        InputError
+            The decoder returns outputs of other shapes.
         """
         b = coords.shape[0]
         pts = np.zeros((b, 2, 2), np.float32)
@@ -368,7 +459,9 @@ class SamModels:
         return low, iou
 
 
-def load_sam_models(encoder, decoder, *, threads: int | None = None) -> SamModels:
+def load_sam_models(encoder: ModelSource | SamModels | None,
+                    decoder: ModelSource | SamModels | None, *,
+                    threads: int | None = None) -> SamModels:
     """Load and validate an exported SAM (or MobileSAM) encoder/decoder pair.
 
     Parameters
@@ -382,12 +475,27 @@ def load_sam_models(encoder, decoder, *, threads: int | None = None) -> SamModel
     Returns
     -------
     SamModels
+        The two sessions, the encoder's input layout and whether the decoder is batched.
 
     Raises
     ------
     InputError
-        When onnxruntime is missing, a file is missing or unreadable, or a graph does not have
-        the expected inputs/outputs: one line listing what was expected and what the file has.
+        When onnxruntime is missing, a model is not given, a file is missing or unreadable,
+        or a graph does not have the expected inputs/outputs: one line listing what was
+        expected and what the file has.
+
+    Examples
+    --------
+    >>> from texsketch.testing import make_decoder, make_encoder
+    >>> models = load_sam_models(make_encoder("hwc"), make_decoder({}, batched=True))
+    >>> models.encoder_layout, models.decoder_batched, models.encoder_source
+    ('hwc', True, 'the given model')
+    >>> try:
+    ...     load_sam_models(make_encoder(), make_decoder({}, drop_output="low_res_masks"))
+    ... except InputError as e:
+    ...     print(str(e).split("; ")[0])  # doctest: +NORMALIZE_WHITESPACE
+    decoder: the given model is not a SAM/MobileSAM decoder export
+    (missing output 'low_res_masks')
     """
     if isinstance(encoder, SamModels):
         encoder = encoder.encoder

@@ -7,6 +7,7 @@ from these classes, so each default has one home.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .._checks import Settings, check_number, setting
@@ -51,7 +52,7 @@ class LineartSettings(Settings):
 
     ink_threshold: float = setting(0.6, 0.0, 1.0, "gray level below which a pixel is ink",
                                    lo_open=True)
-    radii: tuple = setting((6, 4, 3, 2), 1, 64,
+    radii: Sequence[int] = setting((6, 4, 3, 2), 1, 64,
                            "trapped-ball radii, px (1 to 16 of them, each in [1, 64])")
     merge_area: int = setting(24, 0, MAX_AREA, "pieces smaller than this (px) merge")
     contact_ratio: float = setting(0.6, 0.0, 100.0, "interface / inscribed diameter to merge")
@@ -63,7 +64,7 @@ class LineartSettings(Settings):
         r = self.radii
         if isinstance(r, str) or not hasattr(r, "__iter__"):
             raise InputError(f"radii: expected a list of integers, got {r!r}")
-        r = tuple(check_number(x, "radii", lo=1, hi=64, integer=True) for x in r)
+        r = tuple(int(check_number(x, "radii", lo=1, hi=64, integer=True)) for x in r)
         if not 1 <= len(r) <= 16:
             raise InputError(f"radii: expected 1 to 16 radii, got {len(r)}")
         object.__setattr__(self, "radii", r)
