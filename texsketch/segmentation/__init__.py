@@ -14,13 +14,13 @@ from typing import Any
 import numpy as np
 
 from .._checks import check_choice, check_options, keyword_names
+from .._regions import Region, Regions
 from ..io import SketchSource, load_sketch
 from ..masks import smooth_labels
 from ..memory import check_memory
 from ._lineart import candidate_labels as _lineart_candidates
 from ._postprocess import finalize_labels
 from ._preprocess import preprocess
-from ._regions import Region, Regions
 from ._sam import candidate_labels as _sam_candidates
 from ._sam_amg import SamConfig
 from ._settings import LineartSettings, PreprocessSettings, SegmentSettings

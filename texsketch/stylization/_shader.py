@@ -16,12 +16,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import check_seed, read_only
+from .._regions import Regions
 from ..color import ColorPlan, hsl_to_rgb
 from ..errors import InputError
 from ..geometry import Fields
 from ..masks import label_edges, smooth_labels
 from ..memory import check_memory
-from ..segmentation import Regions
 from ..styles import StyleLike, load_style
 from ._hash import hash2, to_unit
 from ._noise import fbm, multi_gabor, simplex2

@@ -1,4 +1,8 @@
-"""The `Regions` partition every stage after §3.1 works on."""
+"""The `Regions` partition every stage after §3.1 works on.
+
+It lives below the stages (exported as :class:`texsketch.segmentation.Regions`): the
+§3.3 fields and the §3.4 shader take a partition without importing the segmenter.
+"""
 
 from __future__ import annotations
 
@@ -10,8 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import ndimage as ndi
 
-from ..errors import InputError
-from ..masks import label_edges
+from .errors import InputError
+from .masks import label_edges
 
 __all__ = ["Region", "Regions"]
 
