@@ -115,3 +115,20 @@ def test_segment_with_sam_back_end(tmp_path):
                 "--segmenter", "sam", "--sam-encoder", str(tmp_path / "dec.onnx"),
                 "--sam-decoder", str(tmp_path / "dec.onnx")])
     assert bad == 2
+
+
+@pytest.mark.slow
+def test_start_up_imports_only_the_command_run():
+    """``texsketch --help`` lists every command without importing one (no NumPy, no
+    stage): the registry imports the module of the command being run only."""
+    code = ("import sys\nfrom texsketch.cli import main\ntry:\n    main(%r)\n"
+            "except SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('numpy', 'texsketch.pipeline', 'texsketch.styles', "
+            "'texsketch.cli._segment') if m in sys.modules))")
+    for argv, loaded in ((["--help"], "[]"), (["--version"], "[]"),
+                         (["styles"], "['texsketch.styles']")):
+        p = subprocess.run([sys.executable, "-c", code % argv], capture_output=True,
+                           text=True, timeout=120)
+        assert p.stdout.strip().splitlines()[-1] == loaded, p.stderr
+    p = run("--help")
+    assert all(name in p.stdout for name in ("demo", "segment", "generate", "study"))

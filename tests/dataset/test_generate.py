@@ -217,3 +217,18 @@ def test_option_errors_are_input_errors(sketch_dir, client1, tmp_path):
         generate([sketch_dir], tmp_path / "x", variants=0, **kw)
     with pytest.raises(InputError, match="style jitter"):
         generate([sketch_dir], tmp_path / "x", style_jitter=5.0, **kw)
+
+
+def test_a_dataset_inside_its_input_folder_is_not_read_back(sketch_dir, client1, tmp_path):
+    """``generate sketches/ -o sketches/data`` twice: the second run does not take the
+    first run's sketches, labels and colored images as new inputs."""
+    import shutil
+
+    src = tmp_path / "in"
+    src.mkdir()
+    shutil.copy(sketch_dir / "house.png", src / "house.png")
+    kw = dict(client=client1, progress=False, size=SIZE, log=lambda msg: None)
+    first = generate([src], src / "data", **kw)
+    again = generate([src], src / "data", **kw)
+    assert (first.total, first.done) == (1, 1)
+    assert (again.total, again.skipped, again.outputs) == (1, 1, 1)

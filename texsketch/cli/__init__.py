@@ -8,9 +8,9 @@ the library).
 
 Start-up is lazy by command: ``texsketch COMMAND ...`` imports the module of
 ``COMMAND`` only (and through it the library it needs), the other commands appear in
-the listing by name and summary (:data:`COMMANDS`). ``texsketch --help`` and
-``texsketch styles`` thus start in a tenth of the time they would take with every
-stage imported (measured: about 0.05 s against 0.8 s of CPU time).
+the listing by name and summary (:data:`COMMANDS`). With every module importing what it
+needs at the top, registering all commands costs about 1.3 s of CPU time at start-up;
+lazily ``texsketch --help`` takes 0.04 s and ``texsketch styles`` 0.08 s.
 
 >>> parser = build_parser("styles")
 >>> parser.parse_args(["styles", "cel"]).name

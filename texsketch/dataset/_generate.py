@@ -353,9 +353,9 @@ def generate(
         raise InputError("inputs: give paths or Input records, not both")
     if given:
         found = given[:limit] if limit else given
-    else:
+    else:  # a dataset inside an input folder is not its own input on a re-run
         found = discover(paths, layout=layout, class_map=class_map, limit=limit,
-                         shuffle=shuffle, seed=seed)
+                         shuffle=shuffle, seed=seed, exclude=out)
     out.mkdir(parents=True, exist_ok=True)
     swept = _sweep(out)
     if swept:

@@ -240,7 +240,8 @@ def _expand(arg: str, layout: str, class_map, *, from_list: bool) -> list[Input]
 
 def discover(sources: Iterable[str | os.PathLike[str]], *, layout: str = "auto",
              class_map: Mapping[str, str] | str | os.PathLike[str] | None = None,
-             limit: int | None = None, shuffle: bool = False, seed: int = 0) -> list[Input]:
+             limit: int | None = None, shuffle: bool = False, seed: int = 0,
+             exclude: str | os.PathLike[str] | None = None) -> list[Input]:
     """Every input of a run, with unique keys, in a deterministic order.
 
     Parameters
@@ -262,6 +263,9 @@ def discover(sources: Iterable[str | os.PathLike[str]], *, layout: str = "auto",
         Shuffle (seeded by ``seed``) before ``limit``: a random subset.
     seed : int
         The run's seed.
+    exclude : str or path-like, optional
+        A folder whose files are not inputs: the dataset being written, when it lies
+        inside an input folder.
 
     Returns
     -------
@@ -292,6 +296,9 @@ def discover(sources: Iterable[str | os.PathLike[str]], *, layout: str = "auto",
     found: list[Input] = []
     for s in sources:
         found.extend(_expand(str(s), layout, names, from_list=False))
+    if exclude is not None:
+        root = Path(exclude).resolve()
+        found = [i for i in found if not Path(i.source).resolve().is_relative_to(root)]
     if not found:
         raise InputError("no inputs given")
     # unique keys, assigned in a canonical order so they do not depend on argument order
