@@ -7,6 +7,7 @@ All functions take HSL with hue in degrees and S, L in [0, 1] and work in CIE La
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from skimage.color import deltaE_ciede2000, rgb2lab
 
 from ._convert import hsl_to_rgb
@@ -14,7 +15,7 @@ from ._convert import hsl_to_rgb
 __all__ = ["hsl_to_lab", "delta_e", "min_delta_e"]
 
 
-def hsl_to_lab(hsl) -> np.ndarray:
+def hsl_to_lab(hsl: ArrayLike) -> NDArray[np.float64]:
     """Convert ``(..., 3)`` HSL triplets to ``(..., 3)`` float64 CIE Lab.
 
     >>> [round(float(v), 1) + 0.0 for v in hsl_to_lab([0.0, 0.0, 1.0])]
@@ -26,7 +27,7 @@ def hsl_to_lab(hsl) -> np.ndarray:
     return rgb2lab(flat).reshape(hsl.shape)
 
 
-def delta_e(lab1, lab2) -> np.ndarray:
+def delta_e(lab1: ArrayLike, lab2: ArrayLike) -> NDArray[np.float64]:
     """CIEDE2000 color difference between broadcastable ``(..., 3)`` Lab arrays.
 
     >>> lab = hsl_to_lab([[0.0, 1.0, 0.5], [120.0, 1.0, 0.5]])
@@ -37,7 +38,7 @@ def delta_e(lab1, lab2) -> np.ndarray:
     return deltaE_ciede2000(a, b, channel_axis=-1)
 
 
-def min_delta_e(candidates_lab, others_lab) -> np.ndarray:
+def min_delta_e(candidates_lab: ArrayLike, others_lab: ArrayLike) -> NDArray[np.float64]:
     """For each of ``(N, 3)`` candidates, the smallest ΔE00 to any of ``(M, 3)`` others.
 
     Returns ``inf`` for every candidate when ``others_lab`` is empty.

@@ -21,10 +21,13 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterable, Mapping, Sequence
 from functools import lru_cache
 from importlib import resources
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._checks import check_seed
 from ..errors import InputError
@@ -34,7 +37,13 @@ from ._lexicon import lookup_category
 from ._plan import ColorPlan, RegionColor
 from ._settings import DELTA_E_MIN, LIGHTNESS_RANGE, SATURATION_RANGE, HeuristicSettings
 
+if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
+    from ..segmentation import Regions
+
 _D = HeuristicSettings
+
+#: ``(h, s, l)``: hue in degrees, saturation and lightness in [0, 1].
+HSL = tuple[float, float, float]
 
 __all__ = [
     "SCHEMES",
@@ -59,7 +68,7 @@ SCHEMES = {
 }
 
 
-def processing_order(regions) -> list[int]:
+def processing_order(regions: Regions) -> list[int]:
     """Region ids largest first; ties broken by the smaller id.
 
     >>> import numpy as np
@@ -82,7 +91,7 @@ def curated_palettes() -> dict[str, tuple[str, ...]]:
     return {k: tuple(v) for k, v in json.loads(text)["palettes"].items()}
 
 
-def _check_scheme(scheme):
+def _check_scheme(scheme: object) -> None:
     if scheme is None or scheme in SCHEMES or scheme == "curated":
         return
     if isinstance(scheme, str) and scheme.startswith("curated:"):
@@ -98,13 +107,21 @@ def _check_scheme(scheme):
     )
 
 
-def make_palette(rng, *, scheme=None, base_hue=None, tones=4,
-                 saturation=SATURATION_RANGE, lightness=LIGHTNESS_RANGE):
+def make_palette(
+    rng: np.random.Generator,
+    *,
+    scheme: str | None = None,
+    base_hue: float | None = None,
+    tones: int = _D.tones,
+    saturation: tuple[float, float] = SATURATION_RANGE,
+    lightness: tuple[float, float] = LIGHTNESS_RANGE,
+) -> tuple[str, float, list[HSL]]:
     """A harmonious palette.
 
     Parameters
     ----------
     rng : numpy.random.Generator
+        Draws the scheme, base hue, jitter and curated palette.
     scheme : str, optional
         One of :data:`SCHEMES`, ``"curated"`` (a curated palette drawn from ``rng``) or
         ``"curated:NAME"`` (see :func:`curated_palettes`). Drawn from ``rng`` among all
@@ -121,6 +138,7 @@ def make_palette(rng, *, scheme=None, base_hue=None, tones=4,
     scheme : str
         The harmony, or ``"curated:NAME"``.
     base_hue : float
+        Degrees (a curated palette's first hue).
     colors : list of (h, s, l)
         Mid tones of every anchor first, then the other tones, so that taking colors in
         order walks round the anchors.
@@ -173,7 +191,8 @@ def make_palette(rng, *, scheme=None, base_hue=None, tones=4,
     return scheme, float(base_hue), colors
 
 
-def _centered(mask: np.ndarray, cy: float, cx: float, size: tuple[int, int]) -> np.ndarray:
+def _centered(mask: NDArray[np.bool_], cy: float, cx: float,
+              size: tuple[int, int]) -> NDArray[np.bool_]:
     """``mask`` pasted into a ``size`` canvas with its centroid at the canvas centre."""
     out = np.zeros(size, bool)
     h, w = mask.shape
@@ -186,7 +205,7 @@ def _centered(mask: np.ndarray, cy: float, cx: float, size: tuple[int, int]) -> 
     return out
 
 
-def shape_iou(regions, a: int, b: int) -> float:
+def shape_iou(regions: Regions, a: int, b: int) -> float:
     """IoU of regions ``a`` and ``b`` overlaid at their centroids, ``b`` also mirrored
     left–right (a pair of eyes is a mirror pair); the larger of the two IoUs.
 
@@ -202,17 +221,18 @@ def shape_iou(regions, a: int, b: int) -> float:
     size = (max(ma.shape[0], mb.shape[0]) * 2 + 3, max(ma.shape[1], mb.shape[1]) * 2 + 3)
     ca = (ra.centroid[0] - ra.bbox[0], ra.centroid[1] - ra.bbox[1])
     cb = (rb.centroid[0] - rb.bbox[0], rb.centroid[1] - rb.bbox[1])
-    pa = _centered(ma, *ca, size)
+    pa = _centered(ma, ca[0], ca[1], size)
     best = 0.0
     for mirror in (False, True):
         m = mb[:, ::-1] if mirror else mb
         c = (cb[0], mb.shape[1] - 1 - cb[1]) if mirror else cb
-        pb = _centered(m, *c, size)
+        pb = _centered(m, c[0], c[1], size)
         best = max(best, float((pa & pb).sum() / max((pa | pb).sum(), 1)))
     return best
 
 
-def similar_groups(regions, graph, order, *, area_ratio=0.85, min_iou=0.9) -> list[list[int]]:
+def similar_groups(regions: Regions, graph: Mapping[int, set[int]], order: Iterable[int], *,
+                   area_ratio: float = 0.85, min_iou: float = 0.9) -> list[list[int]]:
     """Group regions of similar size and shape that are pairwise non-adjacent.
 
     Each region, in ``order``, joins the first group whose first member (the group's
@@ -223,10 +243,10 @@ def similar_groups(regions, graph, order, *, area_ratio=0.85, min_iou=0.9) -> li
     meta = {r.id: r for r in regions}
     cache: dict[tuple[int, int], bool] = {}
 
-    def ratio(u, v):
+    def ratio(u: float, v: float) -> float:
         return min(u, v) / max(u, v)
 
-    def similar(x, y):
+    def similar(x: int, y: int) -> bool:
         key = (min(x, y), max(x, y))
         if key not in cache:
             a, b = meta[x], meta[y]
@@ -252,10 +272,12 @@ def similar_groups(regions, graph, order, *, area_ratio=0.85, min_iou=0.9) -> li
     return groups
 
 
-_GRID_CACHE: dict = {}
+_GRID_CACHE: dict[tuple[tuple[float, ...], tuple[float, ...]],
+                  tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
 
 
-def _grid(saturation, lightness):
+def _grid(saturation: Sequence[float],
+          lightness: Sequence[float]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     key = (tuple(saturation), tuple(lightness))
     if key not in _GRID_CACHE:
         hs = np.arange(0.0, 360.0, 7.5)
@@ -266,12 +288,13 @@ def _grid(saturation, lightness):
     return _GRID_CACHE[key]
 
 
-def _hue_distance(a, b):
+def _hue_distance(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
     d = np.abs(np.asarray(a) - np.asarray(b)) % 360.0
     return np.minimum(d, 360.0 - d)
 
 
-def _category_color(category, rng, saturation, lightness):
+def _category_color(category: str, rng: np.random.Generator, saturation: tuple[float, float],
+                    lightness: tuple[float, float]) -> tuple[str, str, HSL] | None:
     found = lookup_category(category)
     if not found:
         return None
@@ -283,24 +306,25 @@ def _category_color(category, rng, saturation, lightness):
 
 
 def plan_heuristic(
-    regions,
+    regions: Regions,
     *,
-    seed=0,
-    scheme=_D.scheme,
-    category=_D.category,
-    contrast=_D.contrast,
-    saturation=_D.saturation,
-    lightness=_D.lightness,
-    tones=_D.tones,
-    share_similar=_D.share_similar,
-    gap=_D.gap,
-    exclude=None,
+    seed: int = 0,
+    scheme: str | None = _D.scheme,
+    category: str | None = _D.category,
+    contrast: float = _D.contrast,
+    saturation: tuple[float, float] = _D.saturation,
+    lightness: tuple[float, float] = _D.lightness,
+    tones: int = _D.tones,
+    share_similar: bool = _D.share_similar,
+    gap: int = _D.gap,
+    exclude: Mapping[int, RegionColor] | None = None,
 ) -> ColorPlan:
     """Plan colors offline; see the module docstring for the algorithm.
 
     Parameters
     ----------
     regions : Regions
+        The partition to color.
     seed : int
         Seeds palette and category choice (``numpy.random.SeedSequence``).
     scheme : str, optional
@@ -321,6 +345,12 @@ def plan_heuristic(
     exclude : dict, optional
         ``{region_id: RegionColor}`` already fixed (they are kept, and constrain their
         neighbours); used by the other back ends to fill in the rest.
+
+    Returns
+    -------
+    ColorPlan
+        ``method="heuristic"``; ``params`` records the palette drawn and any group that
+        could not meet the contrast bound (``contrast_violations``).
     """
     cfg = HeuristicSettings(scheme=scheme, category=category, contrast=contrast,
                             saturation=saturation, lightness=lightness, tones=tones,
@@ -400,7 +430,8 @@ def plan_heuristic(
                     k = int(np.argmax(dgrid))
                     tag = "best available grid color"
                     violations.append(group)
-                hsl = tuple(float(v) for v in grid_hsl[k])
+                gh, gs, gl = (float(v) for v in grid_hsl[k])
+                hsl = (gh, gs, gl)
                 lab, d = grid_lab[k], float(dgrid[k])
                 how = f"{tag} (no palette color met the contrast bound)"
         parts = [how]

@@ -522,7 +522,7 @@ def _bounded_http_client(timeout: float, clock: _Clock) -> Any:
     class TooLarge(httpx.RemoteProtocolError, _ReplyTooLarge):
         """A transport error (so openai reports a connection error) caused by the size."""
 
-    def clamp(t):
+    def clamp(t: float | None) -> float | None:
         left = clock.left()
         if left is None:
             return t
