@@ -12,7 +12,7 @@ import tempfile
 import warnings
 from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Any, TypeAlias
+from typing import Any, TypeAlias, cast
 
 import cv2
 import numpy as np
@@ -192,7 +192,7 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
     return gray
 
 
-def _decoded_to_gray(im, size: tuple[int, int] | None) -> np.ndarray:
+def _decoded_to_gray(im: Image.Image, size: tuple[int, int] | None) -> np.ndarray:
     """A loaded PIL image → float32 gray in [0, 1], area-resampled to ``size`` (H, W).
 
     Works in row strips of at most about :data:`_STRIP_BYTES` of float data: each
@@ -203,7 +203,7 @@ def _decoded_to_gray(im, size: tuple[int, int] | None) -> np.ndarray:
     w, h = im.size
     top = None
     if im.mode in ("I", "F"):
-        hi = float(im.getextrema()[1])
+        hi = float(cast("tuple[float, float]", im.getextrema())[1])  # one band: (min, max)
         top = (65535.0 if hi > 255 else 255.0) if im.mode == "I" else max(hi, 1.0)
     rows = max(1, _STRIP_BYTES // max(1, w * 48))
     if size is None or size == (h, w):
@@ -221,7 +221,7 @@ def _decoded_to_gray(im, size: tuple[int, int] | None) -> np.ndarray:
     return acc.astype(np.float32)
 
 
-def _area_weights(n_in: int, n_out: int):
+def _area_weights(n_in: int, n_out: int) -> sparse.csr_matrix:
     """(n_out, n_in) sparse matrix of area-resampling weights (rows sum to 1).
 
     Output pixel i covers source [i·s, (i+1)·s), s = n_in / n_out; its weight on
@@ -238,7 +238,7 @@ def _area_weights(n_in: int, n_out: int):
     return sparse.csr_matrix((overlap[keep] / s, (i[keep], j[keep])), shape=(n_out, n_in))
 
 
-def _pil_to_unit(im, top: float | None = None) -> np.ndarray:
+def _pil_to_unit(im: Image.Image, top: float | None = None) -> np.ndarray:
     """A PIL image of any mode → float32 (H, W) or (H, W, C) in [0, 1].
 
     ``top`` is the value that maps to 1 for the ``I`` and ``F`` modes (default: from
@@ -390,7 +390,7 @@ _PROTECTED: contextvars.ContextVar = contextvars.ContextVar("texsketch_protected
                                                             default=frozenset())
 
 
-def _resolved(path) -> Path:
+def _resolved(path: str | os.PathLike[str]) -> Path:
     try:
         return Path(path).resolve()
     except (OSError, RuntimeError):

@@ -18,6 +18,7 @@ from functools import lru_cache
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import InputError
 
@@ -28,7 +29,8 @@ _SS = 4  # supersampling factor of the renderer
 
 
 # --- geometry helpers (points are (x, y) in canvas pixels) ---------------------------------
-def _ellipse(cx, cy, rx, ry, rot=0.0, n=None):
+def _ellipse(cx: float, cy: float, rx: float, ry: float, rot: float = 0.0,
+             n: int | None = None) -> np.ndarray:
     n = n or max(48, int(2 * np.pi * max(rx, ry) / 2))
     t = np.linspace(0, 2 * np.pi, n, endpoint=False)
     x, y = rx * np.cos(t), ry * np.sin(t)
@@ -36,15 +38,15 @@ def _ellipse(cx, cy, rx, ry, rot=0.0, n=None):
     return np.stack([cx + c * x - s * y, cy + s * x + c * y], axis=1)
 
 
-def _circle(cx, cy, r):
+def _circle(cx: float, cy: float, r: float) -> np.ndarray:
     return _ellipse(cx, cy, r, r)
 
 
-def _poly(*pts):
+def _poly(*pts: tuple[float, float]) -> np.ndarray:
     return np.asarray(pts, np.float64)
 
 
-def _bezier(*ctrl, n=64):
+def _bezier(*ctrl: tuple[float, float], n: int = 64) -> np.ndarray:
     """A Bézier curve of any degree through control points (de Casteljau)."""
     p = np.asarray(ctrl, np.float64)
     t = np.linspace(0, 1, n)[:, None, None]
@@ -54,7 +56,7 @@ def _bezier(*ctrl, n=64):
     return pts[:, 0]
 
 
-def _resample(points, closed, step=1.5):
+def _resample(points: np.ndarray, closed: bool, step: float = 1.5) -> np.ndarray:
     """Resample a polyline at (about) constant arc-length step."""
     p = np.asarray(points, np.float64)
     if closed:
@@ -80,15 +82,16 @@ class _Shape:
 
 @dataclass
 class _Drawing:
-    shapes: list = field(default_factory=list)
+    shapes: list[_Shape] = field(default_factory=list)
 
-    def add(self, points, closed=True, fill=True, width=3.0):
+    def add(self, points: ArrayLike, closed: bool = True, fill: bool = True,
+            width: float = 3.0) -> _Drawing:
         self.shapes.append(_Shape(np.asarray(points, np.float64), closed, fill, width))
         return self
 
 
 # --- the drawings ----------------------------------------------------------------------------
-def _house():
+def _house() -> _Drawing:
     d = _Drawing()
     d.add(_circle(430, 82, 34))  # sun
     d.add(_poly((316, 168), (316, 128), (348, 128), (348, 198)), closed=False, fill=False)
@@ -105,7 +108,7 @@ def _house():
     return d
 
 
-def _cat_face():
+def _cat_face() -> _Drawing:
     d = _Drawing()
     for s in (-1, 1):  # ears, behind the head
         d.add(_poly((256 + s * 140, 220), (256 + s * 128, 92), (256 + s * 40, 168)))
@@ -125,7 +128,7 @@ def _cat_face():
     return d
 
 
-def _flower():
+def _flower() -> _Drawing:
     d = _Drawing()
     d.add(_poly((246, 300), (266, 300), (270, 470), (242, 470)))  # stem
     d.add(_bezier((250, 420), (190, 380), (150, 400), (150, 400), n=40).tolist()
@@ -141,7 +144,7 @@ def _flower():
     return d
 
 
-def _teapot():
+def _teapot() -> _Drawing:
     d = _Drawing()
     d.add(_ellipse(128, 290, 58, 68))  # handle (outer), behind the body
     d.add(_ellipse(128, 290, 32, 42))  # handle hole
@@ -156,7 +159,7 @@ def _teapot():
     return d
 
 
-def _fish():
+def _fish() -> _Drawing:
     d = _Drawing()
     d.add(_poly((360, 256), (466, 170), (480, 256), (466, 342)))  # tail
     d.add(_poly((170, 190), (230, 120), (320, 140), (330, 200)))  # dorsal fin
@@ -173,7 +176,7 @@ def _fish():
     return d
 
 
-def _car():
+def _car() -> _Drawing:
     d = _Drawing()
     d.add(_poly((64, 336), (64, 276), (150, 262), (204, 198), (336, 198), (388, 262),
                 (452, 276), (452, 336)))  # body
@@ -189,7 +192,7 @@ def _car():
     return d
 
 
-def _tree():
+def _tree() -> _Drawing:
     d = _Drawing()
     d.add(_poly((232, 472), (240, 316), (272, 316), (282, 472)))  # trunk
     d.add(_circle(176, 262, 66))
@@ -203,7 +206,7 @@ def _tree():
     return d
 
 
-def _person_bust():
+def _person_bust() -> _Drawing:
     d = _Drawing()
     d.add(_bezier((112, 480), (116, 380), (160, 340), (230, 330), n=60).tolist()
           + _bezier((282, 330), (352, 340), (396, 380), (400, 480), n=60).tolist())  # torso
@@ -244,7 +247,9 @@ _FREEHAND = {
 
 
 # --- rendering ------------------------------------------------------------------------------
-def _smooth_noise(rng, n, n_waves=4, amplitude=1.0, min_period=40.0, max_period=260.0, step=1.5):
+def _smooth_noise(rng: np.random.Generator, n: int, n_waves: int = 4, amplitude: float = 1.0,
+                  min_period: float = 40.0, max_period: float = 260.0,
+                  step: float = 1.5) -> np.ndarray:
     """A smooth random 1-D signal along a stroke (sum of sinusoids of arc length)."""
     s = np.arange(n) * step
     out = np.zeros(n)
@@ -254,7 +259,7 @@ def _smooth_noise(rng, n, n_waves=4, amplitude=1.0, min_period=40.0, max_period=
     return amplitude * out / np.sqrt(n_waves / 2)
 
 
-def _freehand(shape: _Shape, rng) -> tuple[np.ndarray, np.ndarray, list]:
+def _freehand(shape: _Shape, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, list]:
     """Perturb one shape: wobble, width profile, gaps (closed) and overshoots (open)."""
     pts = _resample(shape.points, shape.closed)
     n = len(pts)

@@ -96,15 +96,15 @@ class SamConfig:
     mask_open_radius: int = 0
     mask_threshold: float = 0.0
 
-    def __post_init__(self):
-        def need(cond, name, what):
+    def __post_init__(self) -> None:
+        def need(cond: bool, name: str, what: str) -> None:
             if not cond:
                 raise InputError(f"{name}: must be {what}, got {getattr(self, name)!r}")
 
-        def is_int(v):
+        def is_int(v: object) -> bool:
             return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
 
-        def is_num(v):
+        def is_num(v: object) -> bool:
             return (
                 isinstance(v, (int, float, np.integer, np.floating))
                 and not isinstance(v, bool)
@@ -361,7 +361,7 @@ class SamMask:
         return out
 
     @classmethod
-    def _from_crop(cls, sub: np.ndarray, y0: int, x0: int, **meta) -> SamMask:
+    def _from_crop(cls, sub: np.ndarray, y0: int, x0: int, **meta: Any) -> SamMask:
         return cls(
             bbox=(int(y0), int(x0), int(y0 + sub.shape[0]), int(x0 + sub.shape[1])),
             area=int(np.count_nonzero(sub)),
@@ -417,7 +417,8 @@ def _upscale_logits(low: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     return up
 
 
-def _window(low: np.ndarray, cut: float, size: tuple[int, int]):
+def _window(low: np.ndarray, cut: float,
+            size: tuple[int, int]) -> tuple[int, int, int, int] | None:
     """Pixels of the crop that can exceed ``cut`` after upscaling, as a (y0, y1, x0, x1) box.
 
     Bilinear interpolation is a convex combination of neighbouring low-res cells, so a pixel
@@ -526,7 +527,8 @@ def box_nms(boxes: np.ndarray, scores: np.ndarray, thresh: float) -> np.ndarray:
     return np.array(keep, dtype=np.intp)
 
 
-def remove_small_regions(mask: np.ndarray, area_thresh: int, mode: str):
+def remove_small_regions(mask: np.ndarray, area_thresh: int,
+                         mode: str) -> tuple[np.ndarray, bool]:
     """Fill holes (``mode="holes"``) or drop islands (``"islands"``) smaller than
     ``area_thresh`` pixels, 8-connected; returns ``(mask, changed)`` (SAM's helper).
 
@@ -552,7 +554,8 @@ def remove_small_regions(mask: np.ndarray, area_thresh: int, mode: str):
 
 
 def _process_crop(
-    image, crop, layer_grid, models: SamModels, cfg: SamConfig, image_shape, stats
+    image: np.ndarray, crop: tuple[int, int, int, int], layer_grid: np.ndarray,
+    models: SamModels, cfg: SamConfig, image_shape: tuple[int, int], stats: dict[str, float],
 ) -> list[SamMask]:
     x0, y0, x1, y1 = crop
     sub = image[y0:y1, x0:x1]
@@ -633,7 +636,8 @@ def _process_crop(
     return out
 
 
-def _near_crop_edge(box, crop, image_wh, atol: float = 20.0) -> bool:
+def _near_crop_edge(box: tuple[float, ...], crop: tuple[int, int, int, int],
+                    image_wh: tuple[int, int], atol: float = 20.0) -> bool:
     """SAM's ``is_box_near_crop_edge``: a side near the crop's side but not the image's."""
     iw, ih = image_wh
     orig = (0, 0, iw, ih)
@@ -643,7 +647,8 @@ def _near_crop_edge(box, crop, image_wh, atol: float = 20.0) -> bool:
     return False
 
 
-def _postprocess_small_regions(masks: list[SamMask], min_area: int, nms_thresh: float):
+def _postprocess_small_regions(masks: list[SamMask], min_area: int,
+                               nms_thresh: float) -> list[SamMask]:
     if not masks:
         return masks
     new: list[SamMask | None] = []

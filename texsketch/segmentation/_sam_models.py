@@ -26,6 +26,7 @@ import os
 import threading
 import time
 from dataclasses import dataclass, field
+from types import ModuleType
 from typing import TYPE_CHECKING, Any, Protocol, TypeAlias
 
 import numpy as np
@@ -173,16 +174,16 @@ def encoder_input(image: np.ndarray, layout: str = "nchw") -> np.ndarray:
 # -- validation ------------------------------------------------------------------------
 
 
-def _fmt_shape(shape) -> str:
+def _fmt_shape(shape: tuple[int | None, ...]) -> str:
     return "[" + ",".join("N" if d is None else str(d) for d in shape) + "]"
 
 
-def _dims(arg) -> tuple:
+def _dims(arg: Any) -> tuple[int | None, ...]:
     """Static dims as ints, symbolic/unknown dims as None."""
     return tuple(d if isinstance(d, int) and d > 0 else None for d in (arg.shape or ()))
 
 
-def _signature(args) -> str:
+def _signature(args: list[Any]) -> str:
     return ", ".join(f"{a.name} {_fmt_shape(_dims(a))}" for a in args) or "nothing"
 
 
@@ -196,7 +197,8 @@ def _expected_text(spec: dict) -> str:
     return ", ".join(f"{k} {_fmt_shape(v)}" for k, v in spec.items())
 
 
-def _check_io(what: str, source: str, args, spec: dict, kind: str, file_io: str) -> None:
+def _check_io(what: str, source: str, args: list[Any], spec: dict, kind: str,
+              file_io: str) -> None:
     by_name = {a.name: a for a in args}
     problems = []
     for name, shape in spec.items():
@@ -214,11 +216,11 @@ def _check_io(what: str, source: str, args, spec: dict, kind: str, file_io: str)
         )
 
 
-def _describe(sess) -> str:
+def _describe(sess: OrtSession) -> str:
     return f"inputs {_signature(sess.get_inputs())} and outputs {_signature(sess.get_outputs())}"
 
 
-def _sam2_hint(sess) -> str:
+def _sam2_hint(sess: OrtSession) -> str:
     names = {a.name for a in sess.get_inputs()} | {a.name for a in sess.get_outputs()}
     if {"high_res_feats_0", "image_embed"} & names:
         return " (this looks like a SAM 2 export, which is not supported)"
@@ -234,15 +236,15 @@ _CACHE_LOCK = threading.Lock()
 _CACHE_SIZE = 4
 
 
-def _session(model, what: str, threads: int | None):
+def _session(model: ModelSource, what: str, threads: int | None) -> tuple[OrtSession, str]:
     """An onnxruntime session from a path, bytes, onnx.ModelProto or a session."""
     ort = require("onnxruntime", purpose="method: the 'sam' segmenter")
     if isinstance(model, ort.InferenceSession):
         return model, "the given session"
     if hasattr(model, "SerializeToString"):  # onnx.ModelProto
-        model, source = model.SerializeToString(), "the given model"
+        data, source = bytes(model.SerializeToString()), "the given model"
     elif isinstance(model, (bytes, bytearray)):
-        source = "the given bytes"
+        data, source = bytes(model), "the given bytes"
     elif isinstance(model, (str, os.PathLike)):
         path = os.fspath(model)
         source = repr(path)
@@ -264,10 +266,11 @@ def _session(model, what: str, threads: int | None):
             f"{what}: expected a path to an .onnx file, bytes, an onnx.ModelProto or an "
             f"onnxruntime.InferenceSession, got {type(model).__name__}"
         )
-    return _make_session(ort, bytes(model), what, source, threads), source
+    return _make_session(ort, data, what, source, threads), source
 
 
-def _make_session(ort, model, what, source, threads):
+def _make_session(ort: ModuleType, model: str | bytes, what: str, source: str,
+                  threads: int | None) -> OrtSession:
     opts = ort.SessionOptions()
     opts.log_severity_level = 3
     if threads is not None:
