@@ -1,5 +1,6 @@
 """The command line: thin, exit code 2 on user errors without a traceback."""
 
+import ast
 import subprocess
 import sys
 
@@ -120,15 +121,19 @@ def test_segment_with_sam_back_end(tmp_path):
 @pytest.mark.slow
 def test_start_up_imports_only_the_command_run():
     """``texsketch --help`` lists every command without importing one (no NumPy, no
-    stage): the registry imports the module of the command being run only."""
+    stage); ``texsketch styles`` imports its own module and what it needs, no other
+    command's: the registry imports the module of the command being run only."""
     code = ("import sys\nfrom texsketch.cli import main\ntry:\n    main(%r)\n"
-            "except SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('numpy', 'texsketch.pipeline', 'texsketch.styles', "
-            "'texsketch.cli._segment') if m in sys.modules))")
-    for argv, loaded in ((["--help"], "[]"), (["--version"], "[]"),
-                         (["styles"], "['texsketch.styles']")):
+            "except SystemExit:\n    pass\nprint(sorted(sys.modules))")
+    heavy = {"numpy", "texsketch.pipeline", "texsketch.segmentation", "texsketch.styles",
+             "texsketch.cli._segment", "texsketch.cli._styles"}
+    for argv, expected in ((["--help"], set()), (["--version"], set()),
+                           (["styles"], {"texsketch.styles", "texsketch.cli._styles"})):
         p = subprocess.run([sys.executable, "-c", code % argv], capture_output=True,
                            text=True, timeout=120)
-        assert p.stdout.strip().splitlines()[-1] == loaded, p.stderr
+        loaded = set(ast.literal_eval(p.stdout.strip().splitlines()[-1]))
+        assert (heavy - {"numpy"}) & loaded == expected, (argv, p.stderr)
+        if not expected:
+            assert "numpy" not in loaded, argv
     p = run("--help")
     assert all(name in p.stdout for name in ("demo", "segment", "generate", "study"))

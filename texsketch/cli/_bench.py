@@ -7,12 +7,12 @@ import argparse
 from ..bench import bench_colorize, format_table
 from ..errors import InputError
 from . import COMMANDS
-from ._common import default_help, library_default, shown, user_options
+from ._common import SubParsers, default_help, library_default, shown, user_options
 
 S = argparse.SUPPRESS
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser("bench", help=COMMANDS["bench"],
                        description="Median per-stage and total time of colorize() on the "
                        "bundled samples at each size, in one process. Targets: total ≤ 0.25 s "
@@ -28,7 +28,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     opts = user_options(args, ("repeats", "style"))
     if "sizes" in args:
         try:

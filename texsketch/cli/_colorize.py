@@ -8,20 +8,20 @@ from pathlib import Path
 
 from ..dataset._options import check_run_options
 from ..io import load_sketch, save_image, save_labels, write_text
-from ..pipeline import RENDERERS, colorize
+from ..pipeline import RENDERERS, Result, colorize
 from ..render import blender_command
 from ..seeds import input_key
 from ..styles import load_style
 from . import COMMANDS
 from ._colors import add_color_options, plan_kwargs
-from ._common import default_help, for_each_input, library_default, user_options
+from ._common import SubParsers, default_help, for_each_input, library_default, user_options
 from ._describe import FIELD_PNGS
 from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser(
         "colorize",
         help=COMMANDS["colorize"],
@@ -46,7 +46,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def save_result(result, out, name: str, *, intermediates: bool) -> None:
+def save_result(result: Result, out: Path, name: str, *, intermediates: bool) -> None:
     """Write a Result's image (and optionally its intermediates) under ``out/name``."""
     save_image(out / f"{name}.png", result.image)
     if not intermediates:
@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     if opts.get("renderer") == "blender":
         blender_command()  # no Blender: one line saying how to get it
 
-    def work(path, name):
+    def work(path: Path, name: str) -> None:
         # the input's seed and name hint come from its path, also when it is loaded here
         sketch = load_sketch(path, **load) if load else path
         result = colorize(sketch, input_id=input_key(path), **opts)
@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path} -> {out / name}.png ({len(result.regions)} regions, "
               f"{result.timings['total']:.2f} s)")
 
-    def outputs(name):
+    def outputs(name: str) -> list[Path]:
         files = [out / f"{name}.png"]
         if args.save_intermediates:
             files += [out / f"{name}_{k}" for k in ("labels.png", "labels.tif", "flat.png")]

@@ -7,6 +7,7 @@ import os
 import shutil
 import sys
 from pathlib import Path
+from typing import Any, TextIO
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
@@ -29,7 +30,7 @@ from ..seeds import input_key
 from ..segmentation import Regions, segment
 from ..settings import HeuristicSettings, VlmSettings
 from . import COMMANDS
-from ._common import default_help, library_default, user_options
+from ._common import SubParsers, default_help, library_default, user_options
 from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS
@@ -73,7 +74,7 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
                                      _default_cache_dir()))
 
 
-def plan_kwargs(args: argparse.Namespace) -> dict:
+def plan_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     """``plan_colors`` keyword arguments from the parsed options."""
     kw = parse_colors_option(args.colors)
     allowed = METHOD_OPTIONS[kw["method"]]
@@ -93,7 +94,7 @@ def plan_kwargs(args: argparse.Namespace) -> dict:
     return kw
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser(
         "colors",
         help=COMMANDS["colors"],
@@ -126,7 +127,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _load_labels(path):
+def _load_labels(path: str) -> np.ndarray:
     p = Path(path)
     if not p.is_file():
         raise InputError(f"--labels: no such file {str(p)!r}")
@@ -146,7 +147,7 @@ def _load_labels(path):
     return arr.astype(np.int32)
 
 
-def _use_swatch(mode: str, stream) -> bool:
+def _use_swatch(mode: str, stream: TextIO) -> bool:
     if mode != "auto":
         return mode == "always"
     if os.environ.get("NO_COLOR") or not stream.isatty():

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import inspect
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO, TypeAlias, TypeVar
 
 from .._text import printable
 from ..errors import InputError
@@ -17,10 +17,16 @@ __all__ = ["iter_inputs", "progress", "stem", "for_each_input", "user_options", 
            "library_default", "default_help", "IMAGE_EXTS"]
 
 
+T = TypeVar("T")
+#: ``outputs(name)``: the files an output name would produce.
+Outputs: TypeAlias = Callable[[str], Iterable[Path]]
+#: What ``register(sub)`` of a command module receives (``add_subparsers()``'s result).
+SubParsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
+
 IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
 
 
-def iter_inputs(paths, problems: list | None = None) -> list[Path]:
+def iter_inputs(paths: Iterable[str | Path], problems: list[str] | None = None) -> list[Path]:
     """Expand the INPUT arguments: files as given, folders to their image files.
 
     A folder without image files is reported in ``problems`` (one line each) and
@@ -42,7 +48,7 @@ def iter_inputs(paths, problems: list | None = None) -> list[Path]:
     return out
 
 
-def stem(path: Path, taken: set, outputs=None) -> str:
+def stem(path: Path, taken: set[Any], outputs: Outputs | None = None) -> str:
     """A unique output name for an input path.
 
     ``outputs(name)`` lists the files the name would produce; a name is taken when any
@@ -62,14 +68,15 @@ def stem(path: Path, taken: set, outputs=None) -> str:
     return name
 
 
-def _resolve(p) -> Path:
+def _resolve(p: str | Path) -> Path:
     try:
         return Path(p).resolve()
     except (OSError, RuntimeError):
         return Path(p).absolute()
 
 
-def progress(items, *, label: str = "", stream=None, total: int | None = None):
+def progress(items: Iterable[T], *, label: str = "", stream: TextIO | None = None,
+             total: int | None = None) -> Iterator[T]:
     """Yield items while drawing a one-line progress bar on stderr (when it is a terminal).
 
     ``total`` lets a lazy iterator be wrapped without consuming it first.
@@ -91,7 +98,8 @@ def progress(items, *, label: str = "", stream=None, total: int | None = None):
         stream.flush()
 
 
-def for_each_input(inputs, command: str, work, *, out=None, outputs=None) -> int:
+def for_each_input(inputs: Iterable[str | Path], command: str, work: Callable[[Path, str], None],
+                   *, out: Path | None = None, outputs: Outputs | None = None) -> int:
     """Run ``work(path, name)`` for every INPUT; a bad input is reported and skipped.
 
     ``name`` is a unique output stem per input: with ``outputs(name)`` (the files a

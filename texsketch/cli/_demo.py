@@ -2,20 +2,21 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from .. import samples
 from ..io import save_image
 from ..viz import contact_sheet, style_rows
 from . import COMMANDS
-from ._common import default_help, library_default, progress
+from ._common import SubParsers, default_help, library_default, progress
 
 #: The styles and the output folder of ``texsketch demo`` (and ``make demo``).
 DEMO_STYLES = ("base", "cel", "watercolor")
 DEMO_OUT = "out/demo"
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser("demo", help=COMMANDS["demo"],
                        description="Colorize every bundled sample sketch in the "
                        f"{', '.join(DEMO_STYLES)} styles and write a contact sheet (input + "
@@ -30,7 +31,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     styles = [s for s in args.styles.split(",") if s]
     names = args.names or samples.names()
@@ -39,7 +40,7 @@ def run(args) -> int:
     for name, sketch, results in progress(todo, label="demo", total=len(names)):
         save_image(out / "input" / f"{name}.png", sketch)
         for st, res in results.items():
-            save_image(out / st / f"{name}.png", res.image)
+            save_image(out / str(st) / f"{name}.png", res.image)
         rows.append([sketch, *(r.image for r in results.values())])
         print(f"{name:20s} {len(res.regions):3d} regions")
     sheet = save_image(out / "contact_sheet.png",

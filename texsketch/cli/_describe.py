@@ -9,13 +9,13 @@ from pathlib import Path
 import numpy as np
 
 from .._checks import check_seed
-from ..geometry import describe
+from ..geometry import Fields, describe
 from ..geometry._nearest import JFA_PASSES, METHODS
 from ..geometry._settings import KMEANS, DescribeSettings
 from ..io import atomic_path, load_sketch, save_image
 from ..segmentation import segment
 from . import COMMANDS
-from ._common import default_help, for_each_input, library_default, user_options
+from ._common import SubParsers, default_help, for_each_input, library_default, user_options
 from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS
@@ -29,7 +29,7 @@ DESCRIBE_OPTIONS = ("seed", "light_angle", "sigma", "gamma", "ring_radius", "pca
 FIELD_PNGS = ("dist", "dist_global", "dist_interior", "curv", "shadow", "dir")
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser(
         "describe",
         help=COMMANDS["describe"],
@@ -70,7 +70,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def save_fields(fields, labels, out, name: str) -> None:
+def save_fields(fields: Fields, labels: np.ndarray, out: Path, name: str) -> None:
     """Write ``NAME_<field>.png`` (8-bit encodings) and ``NAME_fields.npz`` under ``out``."""
     for key, arr in fields.to_uint8().items():
         save_image(out / f"{name}_{key}.png", arr)
@@ -93,14 +93,14 @@ def run(args: argparse.Namespace) -> int:
         check_seed(desc_opts["seed"])
     out = Path(args.out)
 
-    def work(path, name):
+    def work(path: Path, name: str) -> None:
         regions = segment(load_sketch(path, **load_opts), **seg_opts)
         fields = describe(regions, **desc_opts)
         save_fields(fields, regions.labels, out, name)
         print(f"{path}: {len(regions)} regions, light α = {fields.light_angle:.3f} rad -> "
               f"{out / name}_{{{','.join(FIELD_PNGS)}}}.png, {name}_fields.npz")
 
-    def outputs(name):
+    def outputs(name: str) -> list[Path]:
         return [out / f"{name}_{k}.png" for k in FIELD_PNGS] + [out / f"{name}_fields.npz"]
 
     return for_each_input(args.inputs, "describe", work, out=out, outputs=outputs)

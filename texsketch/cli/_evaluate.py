@@ -6,7 +6,9 @@ import argparse
 import csv
 import io
 import sys
+from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -16,7 +18,7 @@ from ..io import load_sketch, write_text
 from ..metrics import load_output
 from ..segmentation import segment
 from . import COMMANDS
-from ._common import default_help, for_each_input, library_default, user_options
+from ._common import SubParsers, default_help, for_each_input, library_default, user_options
 from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS
@@ -40,7 +42,7 @@ examples:
 """
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser(
         "evaluate",
         help=COMMANDS["evaluate"],
@@ -70,13 +72,13 @@ def register(sub) -> None:
 IMAGE_EXTS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp")
 
 
-def output_sets(folder, method: str) -> dict:
+def output_sets(folder: str | Path, method: str) -> dict[tuple[str, str], dict[str, Path]]:
     """``{(method, style): {stem: path}}`` of one method's OUTPUTS folder (see LAYOUT)."""
     root = Path(folder)
     if not root.is_dir():
         raise InputError(f"{root}: not a folder (OUTPUTS are folders of images, one per method)")
 
-    def images(d):
+    def images(d: Path) -> dict[str, Path]:
         return {q.stem: q for q in sorted(d.iterdir())
                 if q.is_file() and q.suffix.lower() in IMAGE_EXTS}
 
@@ -93,7 +95,7 @@ def output_sets(folder, method: str) -> dict:
     return sets
 
 
-def write_csv(path, rows, columns) -> None:
+def write_csv(path: str | Path, rows: Iterable[Mapping[str, Any]], columns: Iterable[str]) -> None:
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(columns), extrasaction="ignore", lineterminator="\n")
     w.writeheader()
@@ -118,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     rows, diversity, missing = [], [], {k: 0 for k in sets}
 
-    def work(path, name):
+    def work(path: Path, name: str) -> None:
         stem = Path(path).stem
         mine = {k: v[stem] for k, v in sets.items() if stem in v}
         for k in sets:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from ..dataset import CLUSTERS, FORMATS, LAYOUTS, generate, make_cluster
 from ..dataset._inputs import QUICKDRAW_SIZE, QUICKDRAW_WIDTH
@@ -11,8 +12,11 @@ from ..dataset._options import check_run_options
 from ..errors import InputError
 from . import COMMANDS
 from ._colors import add_color_options, plan_kwargs
-from ._common import default_help, library_default, shown, user_options
+from ._common import SubParsers, default_help, library_default, shown, user_options
 from ._segment import SEGMENT_OPTIONS, add_segment_options
+
+if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker
+    from dask_jobqueue import JobQueueCluster
 
 S = argparse.SUPPRESS
 
@@ -49,7 +53,7 @@ def _job(name: str) -> object:
     return library_default(make_cluster, name)
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser(
         "generate",
         help=COMMANDS["generate"],
@@ -143,7 +147,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def cluster_from_args(args):
+def cluster_from_args(args: argparse.Namespace) -> JobQueueCluster:
     """The dask-jobqueue cluster object the ``--cluster*`` options describe (not scaled)."""
     return make_cluster(
         args.cluster, cores=args.cluster_cores, memory=args.cluster_memory,

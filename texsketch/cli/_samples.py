@@ -8,9 +8,10 @@ from pathlib import Path
 from .. import samples
 from ..io import save_image
 from . import COMMANDS
+from ._common import SubParsers
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser(
         "samples",
         help=COMMANDS["samples"],

@@ -13,7 +13,7 @@ from ..segmentation import METHODS, SegmentSettings, segment
 from ..segmentation._sam_amg import PRESETS, SamConfig
 from ..viz import region_overlay
 from . import COMMANDS
-from ._common import default_help, for_each_input, library_default, user_options
+from ._common import SubParsers, default_help, for_each_input, library_default, user_options
 
 S = argparse.SUPPRESS
 _S = SegmentSettings
@@ -64,7 +64,7 @@ def checked_segment_options(args: argparse.Namespace) -> tuple[dict[str, Any], d
     return seg, load
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser(
         "segment",
         help=COMMANDS["segment"],
@@ -82,14 +82,14 @@ def run(args: argparse.Namespace) -> int:
     opts, load_opts = checked_segment_options(args)
     out = Path(args.out)
 
-    def work(path, name):
+    def work(path: Path, name: str) -> None:
         sketch = load_sketch(path, **load_opts)
         regions = segment(sketch, **opts)
         labels = save_labels(out / f"{name}_labels.png", regions.labels)
         save_image(out / f"{name}_overlay.png", region_overlay(regions, sketch))
         print(f"{path}: {len(regions)} regions -> {labels}, {out / name}_overlay.png")
 
-    def outputs(name):
+    def outputs(name: str) -> list[Path]:
         return [out / f"{name}_labels.png", out / f"{name}_labels.tif",
                 out / f"{name}_overlay.png"]
 

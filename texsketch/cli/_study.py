@@ -7,9 +7,10 @@ import argparse
 from study.cli import main as study_main
 
 from . import COMMANDS
+from ._common import SubParsers
 
 
-def register(subparsers):
+def register(subparsers: SubParsers) -> None:
     p = subparsers.add_parser(
         "study",
         help=COMMANDS["study"],
@@ -23,5 +24,5 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     return study_main(args.rest)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import argparse
+
 from .._text import printable
 from ..styles import list_styles, load_style, parameter_table
 from . import COMMANDS
+from ._common import SubParsers
 
 
-def register(sub) -> None:
+def register(sub: SubParsers) -> None:
     p = sub.add_parser("styles", help=COMMANDS["styles"],
                        description="List the style presets with one-line descriptions. "
                        "With NAME, print every parameter of that style as TOML — a "
@@ -19,7 +22,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if args.table:
         print(parameter_table([args.name] if args.name else None))
         return 0

@@ -7,10 +7,16 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .. import __version__
 from ..io import write_text
 from ._jitter import JITTER
+
+if TYPE_CHECKING:  # _generate imports this module
+    from ._generate import Summary
 
 __all__ = ["write_card", "CardStats", "LOAD_SNIPPETS"]
 
@@ -69,7 +75,7 @@ for sample in dataset:  # (H, W, 3) float arrays in [0, 1] and the manifest row
     sketch, color, meta = sample["sketch.png"], sample["color.png"], sample["json"]'''
 
 
-def _fmt(v) -> str:
+def _fmt(v: object) -> str:
     if isinstance(v, float):
         return f"{v:.4g}"
     if isinstance(v, list | tuple):
@@ -80,7 +86,7 @@ def _fmt(v) -> str:
 class CardStats:
     """What the card reports, accumulated row by row (the manifest is never in memory)."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.inputs: set[str] = set()
         self.outputs = 0
         self.per_style: Counter = Counter()
@@ -119,8 +125,8 @@ class CardStats:
         return lines
 
 
-def write_card(out, stats: CardStats, summary, *, styles, variants, seed, jitter,
-               fmt) -> None:
+def write_card(out: Path, stats: CardStats, summary: Summary, *, styles: Sequence[str],
+               variants: int, seed: int, jitter: float, fmt: str) -> None:
     cats = stats.categories
     text = [
         "# TexSketch dataset",

@@ -8,7 +8,7 @@ import json
 import os
 import sys
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
@@ -408,7 +408,7 @@ def generate(
         shards = stack.enter_context(ShardWriter(out, shard_size)) \
             if format == "webdataset" else None
 
-        def on_row(row):
+        def on_row(row: dict[str, Any]) -> None:
             stats.add(row)
             if shards is not None:
                 shards.add(row)
@@ -422,14 +422,15 @@ def generate(
     return summary
 
 
-def _run_all(client, tasks, window: int = 512):
+def _run_all(client: Client, tasks: list[dict[str, Any]],
+             window: int = 512) -> Iterator[dict[str, Any]]:
     """Results of ``run_task`` over ``tasks`` as they complete, at most ``window`` in flight."""
     distributed = require("distributed", purpose=PURPOSE)
     pending = iter(tasks)
     ac = distributed.as_completed()
     meta = {}
 
-    def submit(n):
+    def submit(n: int) -> None:
         for task in pending:
             f = client.submit(run_task, task, pure=False)
             meta[f.key] = task

@@ -150,7 +150,7 @@ def _images(folder: Path) -> list[Path]:
                   and not any(part.startswith(".") for part in q.relative_to(folder).parts))
 
 
-def _file(path: Path, category=None) -> Input:
+def _file(path: Path, category: str | None = None) -> Input:
     return Input(key=input_key(path), source=str(path), category=category)
 
 
@@ -174,7 +174,7 @@ def _quickdraw(path: Path) -> list[Input]:
     return out
 
 
-def _class_folders(root: Path, class_map) -> list[Input]:
+def _class_folders(root: Path, class_map: Mapping[str, str]) -> list[Input]:
     out = []
     for q in _images(root):
         rel = q.relative_to(root).parts
@@ -195,7 +195,7 @@ def _detect(root: Path) -> str:
     return "class-folders" if subdirs and not top_images else "files"
 
 
-def _folder(root: Path, layout: str, class_map) -> list[Input]:
+def _folder(root: Path, layout: str, class_map: Mapping[str, str]) -> list[Input]:
     if layout == "auto":
         layout = _detect(root)
     if layout == "tu-berlin":  # png/<category>/<n>.png
@@ -211,7 +211,8 @@ def _folder(root: Path, layout: str, class_map) -> list[Input]:
     return [_file(q) for q in _images(root)]
 
 
-def _expand(arg: str, layout: str, class_map, *, from_list: bool) -> list[Input]:
+def _expand(arg: str, layout: str, class_map: Mapping[str, str], *,
+            from_list: bool) -> list[Input]:
     if glob.has_magic(arg):
         hits = sorted(glob.glob(arg, recursive=True))
         if not hits:

@@ -9,7 +9,10 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from types import ModuleType
+from typing import Any
 
 from .._optional import require
 from ..io import atomic_path
@@ -38,7 +41,7 @@ def sha256_file(path) -> str:
     return h.hexdigest()
 
 
-def _param_type(pa, f: dataclasses.Field):
+def _param_type(pa: ModuleType, f: dataclasses.Field) -> Any:
     d = f.default
     if isinstance(d, bool):
         return pa.bool_()
@@ -51,7 +54,7 @@ def _param_type(pa, f: dataclasses.Field):
     return pa.string()
 
 
-def manifest_schema():
+def manifest_schema() -> Any:
     """Arrow schema of the manifest (every style parameter as ``param_<name>``)."""
     pa = require("pyarrow", purpose=PURPOSE)
 
@@ -86,7 +89,7 @@ def write_table(rows: list[dict], path) -> Path:
     return Path(path)
 
 
-def read_part(path) -> list[dict] | None:
+def read_part(path: str | Path) -> list[dict[str, Any]] | None:
     """Rows of a manifest part, or None when it cannot be read (treated as not done)."""
     pq = require("pyarrow.parquet", purpose=PURPOSE)
     try:
@@ -95,7 +98,8 @@ def read_part(path) -> list[dict] | None:
         return None
 
 
-def merge_parts(parts, path, on_row=None) -> int:
+def merge_parts(parts: Iterable[Path], path: str | Path,
+                on_row: Callable[[dict[str, Any]], None] | None = None) -> int:
     """Concatenate manifest parts into one Parquet file, streaming (one part in memory).
 
     ``parts`` are part paths in the order wanted (the run sorts them by input id; rows

@@ -14,6 +14,7 @@ import time
 import traceback
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -21,7 +22,7 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from ..io import atomic_path, save_image
-from ..pipeline import colorize
+from ..pipeline import Result, colorize
 from ..seeds import derive_seed
 from ._inputs import Input, load_input
 from ._jitter import jitter_style
@@ -34,7 +35,7 @@ _VLM_GATE: dict[int, threading.BoundedSemaphore] = {}
 _GATE_LOCK = threading.Lock()
 
 
-def _gate(n: int):
+def _gate(n: int) -> threading.BoundedSemaphore:
     with _GATE_LOCK:
         if n not in _VLM_GATE:
             _VLM_GATE[n] = threading.BoundedSemaphore(n)
@@ -60,7 +61,7 @@ FIELD_ARRAYS = ("dist", "dist_global", "dist_interior", "distance", "curv", "sha
                 "nearest")
 
 
-def save_npz(path, arrays: dict) -> None:
+def save_npz(path: Path, arrays: dict[str, Any]) -> None:
     """``np.savez_compressed`` with fixed zip timestamps: same arrays, same bytes."""
     with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
         for name, arr in arrays.items():
@@ -184,7 +185,9 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
         raise
 
 
-def _row(inp, task, style_name, v, seed, res, paths, hashes, version) -> dict:
+def _row(inp: Input, task: dict[str, Any], style_name: str, v: int, seed: int, res: Result,
+         paths: dict[str, str | None], hashes: dict[str, str | None],
+         version: str) -> dict[str, Any]:
     h, w = res.sketch.shape
     row = {
         "output_id": f"{inp.id}/{style_name}/v{v}", "input_id": inp.id, "input_key": inp.key,

@@ -13,6 +13,7 @@ import io
 import json
 import tarfile
 from pathlib import Path
+from typing import Any, Literal
 
 from ..io import atomic_path
 
@@ -39,7 +40,7 @@ class ShardWriter:
     larger run are removed on success.
     """
 
-    def __init__(self, out, shard_size: int):
+    def __init__(self, out: str | Path, shard_size: int) -> None:
         self.out = Path(out)
         self.folder = self.out / "shards"
         self.size = shard_size
@@ -64,7 +65,7 @@ class ShardWriter:
             self._stack.close()
             self._stack = self._tar = None
 
-    def add(self, row: dict) -> None:
+    def add(self, row: dict[str, Any]) -> None:
         tar = self._tar
         if tar is None or self._count == self.size:
             tar = self._next()
@@ -76,10 +77,10 @@ class ShardWriter:
         _add(tar, f"{key}.json", json.dumps(meta, sort_keys=True).encode())
         self._count += 1
 
-    def __enter__(self):
+    def __enter__(self) -> ShardWriter:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: Any) -> Literal[False]:
         if exc[0] is not None:
             if self._stack is not None:
                 self._stack.__exit__(*exc)  # the open shard's temporary file is removed
