@@ -246,7 +246,8 @@ def bar_chart(results: dict[str, Any], paths: Sequence[Path | str], *,
     for p in paths:
         with atomic_path(p) as tmp:
             fig.savefig(tmp, format=Path(p).suffix.lstrip("."),
-                        metadata={"Title": title} if str(p).endswith(".pdf") else None)
+                        metadata={"Title": title, "CreationDate": None}  # reproducible bytes
+                        if str(p).endswith(".pdf") else None)
     plt.close(fig)
 
 
