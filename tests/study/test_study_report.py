@@ -67,3 +67,17 @@ def test_write_report_simulated_everywhere(tmp_path):
     res = json.loads(files["results"].read_text())
     assert res["simulated"] is True and len(res["paper_reference"]["disagreements"]) == 2
     assert files["bars_png"].stat().st_size > 1000 and files["bars_pdf"].stat().st_size > 1000
+
+
+def test_bar_chart_bytes_reproducible(tmp_path):
+    """Two renderings a second apart give the same PDF and PNG (no timestamps)."""
+    import time
+
+    from study.report import bar_chart
+
+    results = _results(reference_means())
+    a, b = [tmp_path / "a.pdf", tmp_path / "a.png"], [tmp_path / "b.pdf", tmp_path / "b.png"]
+    bar_chart(results, a)
+    time.sleep(1.1)
+    bar_chart(results, b)
+    assert [p.read_bytes() for p in a] == [p.read_bytes() for p in b]
