@@ -31,7 +31,7 @@ import inspect
 import math
 import numbers
 from collections.abc import Callable, Iterable, Mapping
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Self
 
 from .errors import InputError
 
@@ -527,7 +527,7 @@ class Settings:
         return tuple(f.name for f in dataclasses.fields(cls))
 
     @classmethod
-    def from_options(cls, settings: Settings | None = None, **options: Any) -> Settings:
+    def from_options(cls, settings: Self | None = None, **options: Any) -> Self:
         """``settings`` (or the defaults) with ``options`` changed; unknown names raise.
 
         Parameters
@@ -556,7 +556,7 @@ class Settings:
             )
         return dataclasses.replace(settings, **options) if options else settings
 
-    def replace(self, **changes: Any) -> Settings:
+    def replace(self, **changes: Any) -> Self:
         """A validated copy with some settings changed.
 
         Parameters

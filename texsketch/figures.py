@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from study.analysis import analyze, load_responses
+from study.analysis import DEFAULT_CI, analyze, load_responses
 from study.reference import PAPER_METHODS
 from study.report import bar_chart, table_latex
 from study.simulate import simulate_study
@@ -588,7 +588,7 @@ def fig_mean_rating_bars(out_pdf: str | Path, out_tex: str | Path, *,
     present = list(dict.fromkeys(df["method"]))
     methods = [m for m in PAPER_METHODS if m in present] + [m for m in present
                                                             if m not in PAPER_METHODS]
-    results = analyze(df, methods=methods, seed=seed, **({"default_ci": ci} if ci else {}))
+    results = analyze(df, methods=methods, seed=seed, default_ci=ci or DEFAULT_CI)
     pdf, tex_path = Path(out_pdf), Path(out_tex)
     pdf.parent.mkdir(parents=True, exist_ok=True)
     bar_chart(results, [pdf])
