@@ -121,19 +121,18 @@ def test_segment_with_sam_back_end(tmp_path):
 @pytest.mark.slow
 def test_start_up_imports_only_the_command_run():
     """``texsketch --help`` lists every command without importing one (no NumPy, no
-    stage); ``texsketch styles`` imports its own module and what it needs, no other
-    command's: the registry imports the module of the command being run only."""
+    stage); ``texsketch styles`` imports its own module and the style presets, nothing
+    else: the registry imports the module of the command being run only."""
     code = ("import sys\nfrom texsketch.cli import main\ntry:\n    main(%r)\n"
             "except SystemExit:\n    pass\nprint(sorted(sys.modules))")
-    heavy = {"numpy", "texsketch.pipeline", "texsketch.segmentation", "texsketch.styles",
-             "texsketch.cli._segment", "texsketch.cli._styles"}
+    heavy = {"numpy", "cv2", "texsketch.io", "texsketch.pipeline", "texsketch.segmentation",
+             "texsketch.styles", "texsketch.cli._common", "texsketch.cli._segment",
+             "texsketch.cli._styles"}
     for argv, expected in ((["--help"], set()), (["--version"], set()),
                            (["styles"], {"texsketch.styles", "texsketch.cli._styles"})):
         p = subprocess.run([sys.executable, "-c", code % argv], capture_output=True,
                            text=True, timeout=120)
         loaded = set(ast.literal_eval(p.stdout.strip().splitlines()[-1]))
-        assert (heavy - {"numpy"}) & loaded == expected, (argv, p.stderr)
-        if not expected:
-            assert "numpy" not in loaded, argv
+        assert heavy & loaded == expected, (argv, p.stderr)
     p = run("--help")
     assert all(name in p.stdout for name in ("demo", "segment", "generate", "study"))

@@ -9,8 +9,8 @@ the library).
 Start-up is lazy by command: ``texsketch COMMAND ...`` imports the module of
 ``COMMAND`` only (and through it the library it needs), the other commands appear in
 the listing by name and summary (:data:`COMMANDS`). With every module importing what it
-needs at the top, registering all commands costs about 1.3 s of CPU time at start-up;
-lazily ``texsketch --help`` takes 0.04 s and ``texsketch styles`` 0.08 s.
+needs at the top, registering all commands would cost about 1.5 s at every start-up;
+lazily ``texsketch --help`` takes 0.05 s and ``texsketch styles`` 0.1 s (medians, 2 cores).
 
 >>> parser = build_parser("styles")
 >>> parser.parse_args(["styles", "cel"]).name
@@ -24,12 +24,16 @@ import functools
 import importlib
 import sys
 from collections.abc import Callable, Mapping
+from typing import TypeAlias
 
 from .. import __version__
 from .._dispatch import dispatch
 from ..errors import InputError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "build_parser", "COMMANDS", "SubParsers"]
+
+#: What ``register(sub)`` of a command module receives (``add_subparsers()``'s result).
+SubParsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
 
 #: Command -> its one-line summary in ``texsketch --help``, in pipeline order. The
 #: command's module ``texsketch.cli._<command>`` registers its parser with this summary.

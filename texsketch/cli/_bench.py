@@ -6,8 +6,8 @@ import argparse
 
 from ..bench import bench_colorize, format_table
 from ..errors import InputError
-from . import COMMANDS
-from ._common import SubParsers, default_help, library_default, shown, user_options
+from . import COMMANDS, SubParsers
+from ._common import default_help, library_default, shown, user_options
 
 S = argparse.SUPPRESS
 

@@ -12,9 +12,9 @@ from ..pipeline import RENDERERS, Result, colorize
 from ..render import blender_command
 from ..seeds import input_key
 from ..styles import load_style
-from . import COMMANDS
+from . import COMMANDS, SubParsers
 from ._colors import add_color_options, plan_kwargs
-from ._common import SubParsers, default_help, for_each_input, library_default, user_options
+from ._common import default_help, for_each_input, library_default, user_options
 from ._describe import FIELD_PNGS
 from ._segment import add_segment_options, checked_segment_options
 

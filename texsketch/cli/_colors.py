@@ -29,8 +29,8 @@ from ..pipeline import colorize
 from ..seeds import input_key
 from ..segmentation import Regions, segment
 from ..settings import HeuristicSettings, VlmSettings
-from . import COMMANDS
-from ._common import SubParsers, default_help, library_default, user_options
+from . import COMMANDS, SubParsers
+from ._common import default_help, library_default, user_options
 from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS

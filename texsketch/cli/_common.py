@@ -20,8 +20,6 @@ __all__ = ["iter_inputs", "progress", "stem", "for_each_input", "user_options", 
 T = TypeVar("T")
 #: ``outputs(name)``: the files an output name would produce.
 Outputs: TypeAlias = Callable[[str], Iterable[Path]]
-#: What ``register(sub)`` of a command module receives (``add_subparsers()``'s result).
-SubParsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
 
 IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
 

@@ -8,8 +8,8 @@ from pathlib import Path
 from .. import samples
 from ..io import save_image
 from ..viz import contact_sheet, style_rows
-from . import COMMANDS
-from ._common import SubParsers, default_help, library_default, progress
+from . import COMMANDS, SubParsers
+from ._common import default_help, library_default, progress
 
 #: The styles and the output folder of ``texsketch demo`` (and ``make demo``).
 DEMO_STYLES = ("base", "cel", "watercolor")

@@ -14,8 +14,8 @@ from ..geometry._nearest import JFA_PASSES, METHODS
 from ..geometry._settings import KMEANS, DescribeSettings
 from ..io import atomic_path, load_sketch, save_image
 from ..segmentation import segment
-from . import COMMANDS
-from ._common import SubParsers, default_help, for_each_input, library_default, user_options
+from . import COMMANDS, SubParsers
+from ._common import default_help, for_each_input, library_default, user_options
 from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS

@@ -17,8 +17,8 @@ from ..errors import InputError
 from ..io import load_sketch, write_text
 from ..metrics import load_output
 from ..segmentation import segment
-from . import COMMANDS
-from ._common import SubParsers, default_help, for_each_input, library_default, user_options
+from . import COMMANDS, SubParsers
+from ._common import default_help, for_each_input, library_default, user_options
 from ._segment import add_segment_options, checked_segment_options
 
 S = argparse.SUPPRESS

@@ -10,9 +10,9 @@ from ..dataset import CLUSTERS, FORMATS, LAYOUTS, generate, make_cluster
 from ..dataset._inputs import QUICKDRAW_SIZE, QUICKDRAW_WIDTH
 from ..dataset._options import check_run_options
 from ..errors import InputError
-from . import COMMANDS
+from . import COMMANDS, SubParsers
 from ._colors import add_color_options, plan_kwargs
-from ._common import SubParsers, default_help, library_default, shown, user_options
+from ._common import default_help, library_default, shown, user_options
 from ._segment import SEGMENT_OPTIONS, add_segment_options
 
 if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker

@@ -7,8 +7,7 @@ from pathlib import Path
 
 from .. import samples
 from ..io import save_image
-from . import COMMANDS
-from ._common import SubParsers
+from . import COMMANDS, SubParsers
 
 
 def register(sub: SubParsers) -> None:

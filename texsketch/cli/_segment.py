@@ -12,8 +12,8 @@ from ..io import load_sketch, save_image, save_labels
 from ..segmentation import METHODS, SegmentSettings, segment
 from ..segmentation._sam_amg import PRESETS, SamConfig
 from ..viz import region_overlay
-from . import COMMANDS
-from ._common import SubParsers, default_help, for_each_input, library_default, user_options
+from . import COMMANDS, SubParsers
+from ._common import default_help, for_each_input, library_default, user_options
 
 S = argparse.SUPPRESS
 _S = SegmentSettings

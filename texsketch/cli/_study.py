@@ -6,8 +6,7 @@ import argparse
 
 from study.cli import main as study_main
 
-from . import COMMANDS
-from ._common import SubParsers
+from . import COMMANDS, SubParsers
 
 
 def register(subparsers: SubParsers) -> None:

@@ -6,8 +6,7 @@ import argparse
 
 from .._text import printable
 from ..styles import list_styles, load_style, parameter_table
-from . import COMMANDS
-from ._common import SubParsers
+from . import COMMANDS, SubParsers
 
 
 def register(sub: SubParsers) -> None:
