@@ -10,8 +10,6 @@
 * The functions that implement an equation of the paper cite it in a References section
   (:data:`PAPER_REFERENCES`, read off ``paper/texsketch.tex``: its equations are numbered
   1–17 in order of appearance).
-
-``PENDING_*`` name the files not yet converted; they only shrink.
 """
 
 from __future__ import annotations
@@ -37,15 +35,9 @@ SOURCES = sorted(
     for p in (ROOT / pkg).rglob("*.py")
 )
 
-#: Modules a function may import: the optional extras, Blender's (the render worker runs
-#: inside Blender), and ``onnx``'s helper modules.
+#: Modules a function may import: the optional extras and Blender's (the render worker
+#: runs inside Blender).
 OPTIONAL_MODULES = set(EXTRAS) | {"bpy", "_cycles", "cycles", "OpenImageIO", "mathutils"}
-
-# Files whose function-level imports are not yet moved to the top (item 7).
-PENDING_IMPORTS: set[str] = set()  # every file converted (an empty {} would be a dict)
-
-# Files whose public objects are not yet annotated and numpydoc-complete (item 8).
-PENDING_DOCS: set[str] = set()  # every file converted
 
 #: Public function -> the paper's section and equations its References must cite.
 PAPER_REFERENCES = {
@@ -148,24 +140,13 @@ def _inner_imports(path: str) -> list[str]:
 
 @pytest.mark.parametrize("path", SOURCES)
 def test_imports_at_top(path):
-    if path in PENDING_IMPORTS:
-        pytest.skip("not yet converted (#10 item 7)")
     assert _inner_imports(path) == []
 
-
-def test_pending_lists_only_shrink():
-    """A converted file leaves the pending lists (stale entries fail)."""
-    assert PENDING_IMPORTS <= set(SOURCES)
-    assert PENDING_DOCS <= set(SOURCES)
-    done = [p for p in PENDING_IMPORTS if not _inner_imports(p)]
-    assert done == [], "remove from PENDING_IMPORTS"
 
 
 @pytest.mark.parametrize("module", PUBLIC_MODULES)
 def test_public_modules_declare_all(module):
     mod = importlib.import_module(module)
-    if _source(mod) in PENDING_DOCS:
-        pytest.skip("not yet converted (#10 item 8)")
     assert hasattr(mod, "__all__"), f"{module} has no __all__"
     for name in mod.__all__:
         assert hasattr(mod, name), f"{module}.__all__ lists a missing {name}"
@@ -186,8 +167,6 @@ def _numpydoc_errors(qualified: str, checks: set[str]) -> list[str]:
 
 @pytest.mark.parametrize("name,obj", PUBLIC, ids=[n for n, _ in PUBLIC])
 def test_public_api_typed_and_documented(name, obj):
-    if _source(obj) in PENDING_DOCS:
-        pytest.skip("not yet converted (#10 item 8)")
     qualified = f"{obj.__module__}.{obj.__qualname__}"
     problems = []
     if inspect.isfunction(obj):
@@ -213,8 +192,6 @@ def _references(obj) -> str:
 def test_paper_functions_cite_the_paper(name):
     module, _, attr = name.rpartition(".")
     obj = getattr(importlib.import_module(module), attr)
-    if _source(obj) in PENDING_DOCS:
-        pytest.skip("not yet converted (#10 item 8)")
     refs = _references(obj)
     missing = [c for c in PAPER_REFERENCES[name] if c not in refs]
     assert not missing, f"References of {name} should cite {missing}"

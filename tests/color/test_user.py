@@ -72,6 +72,19 @@ def test_palette_files(tmp_path):
         read_palette(tmp_path / "missing.txt")
 
 
+def test_binary_files_are_one_line_errors(tmp_path):
+    """An image given where a palette or colour map file is expected (a user mistake)."""
+    png = tmp_path / "sketch.png"
+    Image.new("RGB", (4, 4), (200, 10, 10)).save(png)
+    regions = stripes([5, 30, 12])
+    for options, name in (({"method": "palette", "palette": png}, "palette"),
+                          ({"method": "user", "colors": png}, "colors")):
+        with pytest.raises(InputError) as e:
+            plan_colors(np.ones(regions.labels.shape, np.float32), regions, **options)
+        msg = str(e.value)
+        assert msg.startswith(f"{name}: ") and "is not UTF-8 text" in msg and "\n" not in msg
+
+
 # palette -----------------------------------------------------------------------------------
 def test_palette_assigned_by_area_order():
     regions = stripes([5, 30, 12, 20])  # area order: 2, 4, 3, 1

@@ -3,18 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import sys
-from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from .. import metrics
 from ..errors import InputError
-from ..io import load_sketch, write_text
+from ..io import load_sketch
 from ..metrics import load_output
 from ..segmentation import segment
 from . import COMMANDS, SubParsers
@@ -95,15 +91,6 @@ def output_sets(folder: str | Path, method: str) -> dict[tuple[str, str], dict[s
     return sets
 
 
-def write_csv(path: str | Path, rows: Iterable[Mapping[str, Any]], columns: Iterable[str]) -> None:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(columns), extrasaction="ignore", lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    write_text(path, buf.getvalue())
-
-
 def run(args: argparse.Namespace) -> int:
     names = args.methods or [Path(o).name for o in args.outputs]
     if len(names) != len(args.outputs):
@@ -149,14 +136,14 @@ def run(args: argparse.Namespace) -> int:
                   file=sys.stderr)
     if not rows:
         raise InputError("no output matched an input by file stem (see texsketch evaluate -h)")
-    write_csv(out / "per_image.csv", rows, ["method", "style", "image", *metrics.METRICS])
+    metrics.write_csv(out / "per_image.csv", rows, ["method", "style", "image", *metrics.METRICS])
     summary = metrics.summarize(rows, by=("method", "style"), seed=args.seed)
     if diversity:
         summary += [{**r, "style": "*"} for r in metrics.summarize(
             diversity, by=("method",), metrics=["style_diversity"], seed=args.seed)]
-        write_csv(out / "diversity.csv", diversity,
+        metrics.write_csv(out / "diversity.csv", diversity,
                   ["method", "image", "styles", "style_diversity"])
-    write_csv(out / "summary.csv", summary,
+    metrics.write_csv(out / "summary.csv", summary,
               ["method", "style", "metric", "n", "mean", "lo", "hi"])
     print(metrics.summary_table(summary))
     print(f"-> {out / 'per_image.csv'}, {out / 'summary.csv'}"

@@ -39,6 +39,7 @@ from skimage.color import rgb2lab
 
 from .._checks import check_options, check_seed
 from ..errors import InputError
+from ..io import read_text
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._heuristic import plan_heuristic, processing_order
@@ -139,7 +140,7 @@ def read_palette(palette: PaletteSource, *, name: str = "palette") -> list[HSL]:
     if isinstance(palette, str | os.PathLike):
         p = Path(palette)
         if p.is_file():
-            text = p.read_text(encoding="utf-8")
+            text = read_text(p, name=name)
             try:
                 data = json.loads(text)
             except json.JSONDecodeError:
@@ -329,7 +330,7 @@ def _read_user_colors(
         if not p.is_file():
             raise InputError(f"colors: no such file {str(p)!r}")
         try:
-            data = json.loads(p.read_text(encoding="utf-8"))
+            data = json.loads(read_text(p, name="colors"))
         except json.JSONDecodeError as e:
             raise InputError(
                 f"colors: {str(p)!r} is not valid JSON ({e.msg}, line {e.lineno})"
