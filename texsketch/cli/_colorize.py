@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from ..dataset._options import check_run_options
+from .._options import check_run_options
 from ..io import load_sketch, save_image, save_labels, write_text
 from ..pipeline import RENDERERS, Result, colorize
 from ..render import blender_command

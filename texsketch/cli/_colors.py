@@ -12,6 +12,7 @@ from typing import Any, TextIO
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from .._options import check_plan_options
 from ..color import (
     AUTO,
     METHOD_OPTIONS,
@@ -22,7 +23,6 @@ from ..color import (
 )
 from ..color._table import format_plan
 from ..color._vlm import _default_cache_dir
-from ..dataset._options import check_plan_options
 from ..errors import InputError
 from ..io import load_sketch, output_set, protect, save_image, write_text
 from ..pipeline import colorize

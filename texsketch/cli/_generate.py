@@ -6,9 +6,9 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
+from .._options import check_run_options
 from ..dataset import CLUSTERS, FORMATS, LAYOUTS, generate, make_cluster
 from ..dataset._inputs import QUICKDRAW_SIZE, QUICKDRAW_WIDTH
-from ..dataset._options import check_run_options
 from ..errors import InputError
 from . import COMMANDS, SubParsers
 from ._colors import add_color_options, plan_kwargs

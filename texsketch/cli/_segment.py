@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from .._checks import check_number
-from ..dataset._options import check_segment_options
+from .._options import check_segment_options
 from ..io import load_sketch, save_image, save_labels
 from ..segmentation import METHODS, SegmentSettings, segment
 from ..segmentation._sam_amg import PRESETS, SamConfig

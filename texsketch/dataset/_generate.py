@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 
 from .. import __version__
 from .._optional import require
+from .._options import check_run_options
 from ..color import METHOD_OPTIONS
 from ..errors import InputError
 from ..io import write_text
@@ -25,7 +26,6 @@ from ._cluster import open_client
 from ._inputs import Input, discover
 from ._jitter import jitter_style
 from ._manifest import PURPOSE, merge_parts
-from ._options import check_run_options
 from ._task import part_path, run_task
 from ._webdataset import ShardWriter
 

@@ -11,15 +11,15 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from .._checks import Settings, check_choice, check_number, check_options, check_seed
-from ..color import AUTO, METHOD_OPTIONS
-from ..color import METHODS as PLANNERS
-from ..color._image import read_rgb
-from ..color._user import read_palette
-from ..pipeline import _split_overrides
-from ..segmentation import METHODS as SEGMENTERS
-from ..segmentation._sam_amg import SamConfig
-from ..settings import (
+from ._checks import Settings, check_choice, check_number, check_options, check_seed
+from .color import AUTO, METHOD_OPTIONS
+from .color import METHODS as PLANNERS
+from .color._image import read_rgb
+from .color._user import read_palette
+from .pipeline import _split_overrides
+from .segmentation import METHODS as SEGMENTERS
+from .segmentation._sam_amg import SamConfig
+from .settings import (
     SETTINGS,
     DescribeSettings,
     HeuristicSettings,
@@ -27,7 +27,7 @@ from ..settings import (
     PreprocessSettings,
     SegmentSettings,
 )
-from ..styles import Style
+from .styles import Style
 
 __all__ = ["check_run_options", "check_segment_options", "check_plan_options"]
 
