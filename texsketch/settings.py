@@ -20,9 +20,10 @@ import dataclasses
 
 from .color._settings import HeuristicSettings, PaletteSettings, VlmSettings
 from .geometry._settings import DescribeSettings
+from .segmentation._sam_amg import SamConfig
 from .segmentation._settings import LineartSettings, PreprocessSettings, SegmentSettings
 
-__all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings",
+__all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings", "SamConfig",
            "LineartSettings", "DescribeSettings", "HeuristicSettings", "VlmSettings",
            "PaletteSettings"]
 
@@ -31,6 +32,7 @@ SETTINGS = {
     "preprocess": PreprocessSettings,
     "segment": SegmentSettings,
     "segment (lineart)": LineartSettings,
+    "segment (sam)": SamConfig,
     "plan_colors (heuristic)": HeuristicSettings,
     "plan_colors (vlm)": VlmSettings,
     "plan_colors (palette)": PaletteSettings,

@@ -23,7 +23,7 @@ BAD = [
     ("segment", ["--max-side", "0"], "--max-side: must be in [1, "),
     ("segment", ["--sam-encoder", "enc.onnx"], "--sam-encoder: not an option of the 'lineart'"),
     ("segment", ["--segmenter", "sam", "--sam-points-per-side", "0"],
-     "--sam-points-per-side: must be a positive integer, got 0"),
+     "--sam-points-per-side: must be in [1, 256], got 0"),
     ("describe", ["--sigma", "-1"], "--sigma: must be in (0, "),
     ("describe", ["--blur", "4"], "--blur: must be odd, got 4"),
     ("describe", ["--light-angle", "nan"], "--light-angle: expected a finite number"),

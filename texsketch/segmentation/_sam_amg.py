@@ -35,126 +35,74 @@ from typing import Any
 import cv2
 import numpy as np
 
+from .._checks import Settings, setting
 from ..errors import InputError
 from ._sam_models import IMG_SIZE, LOW_RES, SamModels, resized_shape
 
-__all__ = ["SamConfig", "PRESETS", "SamMask", "SamMasks", "generate_masks", "build_point_grid"]
+__all__ = ["SamConfig", "PRESETS", "MAX_POINTS_PER_SIDE", "MAX_CROP_LAYERS", "SamMask", "SamMasks",
+           "generate_masks", "build_point_grid"]
+
+
+#: Largest point grid side: the grid has side² prompts per crop (SAM's default is 32).
+MAX_POINTS_PER_SIDE = 256
+#: Most extra crop layers: layer i has (2**i)² crops, each one image embedding.
+MAX_CROP_LAYERS = 4
 
 
 @dataclass(frozen=True)
-class SamConfig:
+class SamConfig(Settings):
     """Settings of the automatic mask generator; defaults are SAM's (tuned for ViT-H).
 
-    Parameters
-    ----------
-    points_per_side : int or None
-        The grid has ``points_per_side**2`` points over the image (per crop layer, see
-        ``crop_n_points_downscale_factor``). ``None`` requires ``point_grids``.
-    points_per_batch : int
-        Prompts processed together (and fed in one decoder call when the decoder's batch axis
-        is dynamic).
-    pred_iou_thresh : float
-        Keep masks whose predicted IoU is > this; 0 disables the filter.
-    stability_score_thresh : float
-        Keep masks whose stability score is ≥ this; 0 disables the filter.
-    stability_score_offset : float
-        Shift of the cutoff for the stability score (≥ 0).
-    box_nms_thresh : float
-        Box IoU above which a lower-scored mask of the same crop is a duplicate.
-    crop_n_layers : int
-        Extra crop layers; layer i has ``(2**i)**2`` crops.
-    crop_nms_thresh : float
-        Box IoU for removing duplicates between crops.
-    crop_overlap_ratio : float
-        Overlap of the first layer's crops as a fraction of the shorter image side.
-    crop_n_points_downscale_factor : int
-        Points per side in layer i are ``points_per_side / factor**i``.
-    point_grids : sequence of (N, 2) arrays or None
-        Explicit (x, y) grids in [0, 1], one per crop layer; exclusive with points_per_side.
-    min_mask_region_area : int
-        If > 0, holes and islands smaller than this many pixels are removed from every mask.
-    mask_close_radius, mask_open_radius : int
-        Radii (px) of a disc closing then opening applied to every binarised mask; 0 = off
-        (SAM does neither; the ``drawings`` preset does both).
-    mask_threshold : float
-        Logit cutoff of a mask (SAM: 0).
+    Each numeric setting has a finite valid range (large grids and many crop layers cost
+    one prompt per point and one image embedding per crop), checked with the other
+    stages' settings (:mod:`texsketch.settings`); :meth:`from_preset` starts from a preset.
     """
 
-    points_per_side: int | None = 32
-    points_per_batch: int = 64
-    pred_iou_thresh: float = 0.88
-    stability_score_thresh: float = 0.95
-    stability_score_offset: float = 1.0
-    box_nms_thresh: float = 0.7
-    crop_n_layers: int = 0
-    crop_nms_thresh: float = 0.7
-    crop_overlap_ratio: float = 512 / 1500
-    crop_n_points_downscale_factor: int = 1
-    point_grids: tuple | None = None
-    min_mask_region_area: int = 0
-    mask_close_radius: int = 0
-    mask_open_radius: int = 0
-    mask_threshold: float = 0.0
+    where = "the SAM mask generator"
+
+    points_per_side: int | None = setting(
+        32, 1, MAX_POINTS_PER_SIDE,
+        "the grid has points_per_side² points over the image (per crop layer, see "
+        "crop_n_points_downscale_factor); None requires point_grids", integer=True,
+        optional=True)
+    points_per_batch: int = setting(
+        64, 1, 4096, "prompts processed together (one decoder call when the decoder's batch "
+        "axis is dynamic)", integer=True)
+    pred_iou_thresh: float = setting(
+        0.88, 0.0, 1.0, "keep masks whose predicted IoU is > this; 0 disables the filter")
+    stability_score_thresh: float = setting(
+        0.95, 0.0, 1.0, "keep masks whose stability score is ≥ this; 0 disables the filter")
+    stability_score_offset: float = setting(
+        1.0, 0.0, 64.0, "shift of the logit cutoff for the stability score")
+    box_nms_thresh: float = setting(
+        0.7, 0.0, 1.0, "box IoU above which a lower-scored mask of the same crop is a duplicate")
+    crop_n_layers: int = setting(
+        0, 0, MAX_CROP_LAYERS, "extra crop layers; layer i has (2**i)**2 crops", integer=True)
+    crop_nms_thresh: float = setting(
+        0.7, 0.0, 1.0, "box IoU for removing duplicates between crops")
+    crop_overlap_ratio: float = setting(
+        512 / 1500, 0.0, 0.99,
+        "overlap of the first layer's crops as a fraction of the shorter image side")
+    crop_n_points_downscale_factor: int = setting(
+        1, 1, 16, "points per side in layer i are points_per_side / factor**i", integer=True)
+    point_grids: tuple | None = setting(
+        None, doc="explicit (x, y) grids in [0, 1], one (N, 2) array per crop layer; "
+        "exclusive with points_per_side", optional=True)
+    min_mask_region_area: int = setting(
+        0, 0, 1 << 24, "if > 0, holes and islands smaller than this many pixels are removed "
+        "from every mask", integer=True)
+    mask_close_radius: int = setting(
+        0, 0, 64, "radius (px) of a disc closing of every binarised mask; 0 = off (SAM does "
+        "none; the drawings preset does)", integer=True)
+    mask_open_radius: int = setting(
+        0, 0, 64, "radius (px) of a disc opening after the closing; 0 = off", integer=True)
+    mask_threshold: float = setting(0.0, -64.0, 64.0, "logit cutoff of a mask (SAM: 0)")
 
     def __post_init__(self) -> None:
-        def need(cond: bool, name: str, what: str) -> None:
-            if not cond:
-                raise InputError(f"{name}: must be {what}, got {getattr(self, name)!r}")
-
-        def is_int(v: object) -> bool:
-            return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
-
-        def is_num(v: object) -> bool:
-            return (
-                isinstance(v, (int, float, np.integer, np.floating))
-                and not isinstance(v, bool)
-                and math.isfinite(v)
-            )
-
+        """Check every setting's range, then the settings that depend on each other."""
+        super().__post_init__()
         if (self.points_per_side is None) == (self.point_grids is None):
             raise InputError("points_per_side: give exactly one of points_per_side and point_grids")
-        if self.points_per_side is not None:
-            need(
-                is_int(self.points_per_side) and self.points_per_side >= 1,
-                "points_per_side",
-                "a positive integer",
-            )
-        need(
-            is_int(self.points_per_batch) and self.points_per_batch >= 1,
-            "points_per_batch",
-            "a positive integer",
-        )
-        for name in (
-            "pred_iou_thresh",
-            "stability_score_thresh",
-            "box_nms_thresh",
-            "crop_nms_thresh",
-        ):
-            need(is_num(getattr(self, name)) and 0 <= getattr(self, name) <= 1, name, "in [0, 1]")
-        need(
-            is_num(self.stability_score_offset) and self.stability_score_offset >= 0,
-            "stability_score_offset",
-            "a number ≥ 0",
-        )
-        need(
-            is_num(self.crop_overlap_ratio) and 0 <= self.crop_overlap_ratio < 1,
-            "crop_overlap_ratio",
-            "in [0, 1)",
-        )
-        need(is_num(self.mask_threshold), "mask_threshold", "a finite number")
-        for name in (
-            "crop_n_layers",
-            "min_mask_region_area",
-            "mask_close_radius",
-            "mask_open_radius",
-        ):
-            need(is_int(getattr(self, name)) and getattr(self, name) >= 0, name, "an integer ≥ 0")
-        need(
-            is_int(self.crop_n_points_downscale_factor)
-            and self.crop_n_points_downscale_factor >= 1,
-            "crop_n_points_downscale_factor",
-            "a positive integer",
-        )
         if self.point_grids is not None:
             grids = []
             for g in self.point_grids:
