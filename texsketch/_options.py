@@ -18,7 +18,7 @@ from .color._image import read_rgb
 from .color._user import read_palette
 from .pipeline import _split_overrides
 from .segmentation import METHODS as SEGMENTERS
-from .segmentation._sam_amg import SamConfig
+from .segmentation import SamConfig
 from .settings import (
     SETTINGS,
     DescribeSettings,

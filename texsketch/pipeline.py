@@ -28,10 +28,9 @@ from .geometry import Fields, describe
 from .io import SketchSource, load_sketch
 from .render import blender_command, render_layers
 from .seeds import derive_seed, input_key
-from .segmentation import Regions, segment
+from .segmentation import Regions, SamConfig, segment
 from .segmentation._lineart import candidate_labels as lineart_options
 from .segmentation._sam import candidate_labels as sam_options
-from .segmentation._sam_amg import SamConfig
 from .styles import Style, load_style
 from .stylization import Layers, stylize
 

@@ -20,7 +20,7 @@ import dataclasses
 
 from .color._settings import HeuristicSettings, PaletteSettings, VlmSettings
 from .geometry._settings import DescribeSettings
-from .segmentation._sam_amg import SamConfig
+from .segmentation import SamConfig
 from .segmentation._settings import LineartSettings, PreprocessSettings, SegmentSettings
 
 __all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings", "SamConfig",

@@ -9,8 +9,7 @@ from typing import Any
 from .._checks import check_number
 from .._options import check_segment_options
 from ..io import load_sketch, save_image, save_labels
-from ..segmentation import METHODS, SegmentSettings, segment
-from ..segmentation._sam_amg import PRESETS, SamConfig
+from ..segmentation import METHODS, SAM_PRESETS, SamConfig, SegmentSettings, segment
 from ..viz import region_overlay
 from . import COMMANDS, SubParsers
 from ._common import default_help, for_each_input, library_default, user_options
@@ -36,7 +35,7 @@ def add_segment_options(p: argparse.ArgumentParser) -> None:
                    help="downsample inputs so the longer side is at most this")
     g.add_argument("--sam-encoder", dest="encoder", default=S, help="SAM encoder .onnx")
     g.add_argument("--sam-decoder", dest="decoder", default=S, help="SAM decoder .onnx")
-    g.add_argument("--sam-preset", dest="preset", default=S, choices=tuple(PRESETS),
+    g.add_argument("--sam-preset", dest="preset", default=S, choices=tuple(SAM_PRESETS),
                    help="SAM preset: SAM's settings or the line-art ones")
     g.add_argument("--sam-points-per-side", dest="points_per_side", type=int, default=S,
                    help=default_help("SAM point grid per side; half of it = 4x fewer decoder "

@@ -22,6 +22,7 @@ from ._lineart import candidate_labels as _lineart_candidates
 from ._postprocess import finalize_labels
 from ._preprocess import preprocess
 from ._sam import candidate_labels as _sam_candidates
+from ._sam_amg import PRESETS as SAM_PRESETS
 from ._sam_amg import SamConfig
 from ._settings import LineartSettings, PreprocessSettings, SegmentSettings
 
@@ -38,6 +39,8 @@ __all__ = [
     "SegmentSettings",
     "LineartSettings",
     "PreprocessSettings",
+    "SamConfig",
+    "SAM_PRESETS",
 ]
 
 #: Back ends: name -> the function returning a candidate label map. The SAM back end
