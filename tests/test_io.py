@@ -200,3 +200,23 @@ def test_atomic_path_leaves_nothing_on_failure(tmp_path):
         raise RuntimeError("crash mid-write")
     assert target.read_text() == "old\n"  # the previous file is intact
     assert [p.name for p in target.parent.iterdir()] == ["t.csv"]  # no temp left
+
+
+def test_read_image_colour_with_the_loader_checks(tmp_path, monkeypatch):
+    """read_image decodes in colour with load_sketch's checks, each a one-line error."""
+    from texsketch import io as tio
+
+    p = tio.save_image(tmp_path / "rgba.png", np.full((3, 5, 4), (255, 0, 0, 128), np.uint8))
+    img = tio.read_image(p)
+    assert img.shape == (3, 5, 4) and img.dtype == np.float32
+    assert np.allclose(img[0, 0], (1, 0, 0, 128 / 255))
+    (tmp_path / "empty.png").write_bytes(b"")
+    for bad, message in ((tmp_path / "empty.png", "the file is empty"),
+                         (tmp_path, "is a directory"),
+                         (tmp_path / "missing.png", "no such file")):
+        with pytest.raises(InputError, match=message):
+            tio.read_image(bad)
+    monkeypatch.setattr(tio, "MAX_PIXELS", 10)
+    with pytest.raises(InputError, match=r"15 pixels exceeds the limit of 10") as e:
+        tio.read_image(p)
+    assert "max_side" not in str(e.value)  # read_image has no max_side to suggest

@@ -17,14 +17,14 @@ from typing import Any, TypeAlias, cast
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike
-from PIL import Image, UnidentifiedImageError
+from PIL import Image, ImageOps, UnidentifiedImageError
 from scipy import sparse
 
 from .errors import InputError
 from .memory import check_memory
 
 __all__ = ["load_sketch", "SketchSource", "save_image", "save_labels", "atomic_path", "output_set",
-           "protect", "prepare_folder", "read_text", "write_text", "MAX_PIXELS",
+           "protect", "prepare_folder", "read_image", "read_text", "write_text", "MAX_PIXELS",
            "MAX_DECODE_BYTES"]
 
 #: What :func:`load_sketch` (and every stage that takes a sketch) accepts: an image
@@ -124,13 +124,16 @@ _ORIENT = {2: "FLIP_LEFT_RIGHT", 3: "ROTATE_180", 4: "FLIP_TOP_BOTTOM", 5: "TRAN
            6: "ROTATE_270", 7: "TRANSVERSE", 8: "ROTATE_90"}
 
 
-def _read_file(path: Path, max_side: int | None) -> np.ndarray:
-    """Decode a file to a gray float32 (H, W), downsampled while it is decoded.
+@contextlib.contextmanager
+def _open_checked(path: Path, max_side: int | None, *,
+                  downsample_hint: bool = True) -> Iterator[Image.Image]:
+    """Open an image file with every check of the loaders; decoding errors become one line.
 
-    Pillow keeps the decoded image in its own mode (1 byte per pixel for 1-bit, gray
-    and palette files); it is turned into float gray in row strips that are
-    block-averaged at once, so no full-size float array exists when ``max_side``
-    shrinks the image.
+    Refuses a missing, empty or non-image file, a format outside PNG/JPEG/TIFF/BMP/WebP,
+    a zero size, more than :data:`MAX_PIXELS` pixels unless ``max_side`` is given (then
+    big JPEGs are drafted at reduced size) and more than :data:`MAX_DECODE_BYTES` to
+    decode. Errors raised while the caller decodes inside the ``with`` are mapped too.
+    ``downsample_hint`` says, for too many pixels, that ``max_side`` would load the file.
     """
     name = str(path)
     if not path.exists():
@@ -160,7 +163,8 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
                 if w * h > MAX_PIXELS and max_side is None:
                     raise InputError(
                         f"{name}: {w}x{h} = {w * h} pixels exceeds the limit of {MAX_PIXELS} "
-                        "(possible decompression bomb); pass max_side to load it downsampled"
+                        "(possible decompression bomb)"
+                        + ("; pass max_side to load it downsampled" if downsample_hint else "")
                     )
                 if max_side is not None and im.format == "JPEG":
                     im.draft("L", (max_side, max_side))  # decode big JPEGs at reduced size
@@ -172,14 +176,7 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
                         f"decode, above the ceiling of {MAX_DECODE_BYTES / 2**30:.1f} GiB "
                         "that holds even with max_side (possible decompression bomb)"
                     )
-                orientation = im.getexif().get(0x0112, 1)
-                size = None
-                if max_side is not None and max(dw, dh) > max_side:
-                    scale = max_side / max(dw, dh)
-                    size = (max(1, round(dh * scale)), max(1, round(dw * scale)))
-                check_memory("load", size or (dh, dw), name=name, extra_bytes=need)
-                im.load()
-                gray = _decoded_to_gray(im, size)
+                yield im
     except InputError:
         raise
     except UnidentifiedImageError:
@@ -187,10 +184,68 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
     except (OSError, SyntaxError, ValueError) as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise InputError(f"{name}: cannot decode the image (truncated or corrupt: {msg})") from None
+
+
+def _read_file(path: Path, max_side: int | None) -> np.ndarray:
+    """Decode a file to a gray float32 (H, W), downsampled while it is decoded.
+
+    Pillow keeps the decoded image in its own mode (1 byte per pixel for 1-bit, gray
+    and palette files); it is turned into float gray in row strips that are
+    block-averaged at once, so no full-size float array exists when ``max_side``
+    shrinks the image.
+    """
+    name = str(path)
+    with _open_checked(path, max_side) as im:
+        dw, dh = im.size
+        orientation = im.getexif().get(0x0112, 1)
+        size = None
+        if max_side is not None and max(dw, dh) > max_side:
+            scale = max_side / max(dw, dh)
+            size = (max(1, round(dh * scale)), max(1, round(dw * scale)))
+        check_memory("load", size or (dh, dw), name=name,
+                     extra_bytes=dw * dh * _pil_bytes_per_pixel(im.mode))
+        im.load()
+        gray = _decoded_to_gray(im, size)
     if orientation in _ORIENT:
         gray = np.array(Image.fromarray(gray, "F").transpose(
             getattr(Image.Transpose, _ORIENT[orientation])), np.float32)
     return gray
+
+
+def read_image(path: str | os.PathLike[str]) -> np.ndarray:
+    """Read an image file in colour, with the checks of :func:`load_sketch`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A PNG, JPEG, TIFF, BMP or WebP file (gray, gray + alpha, palette, RGB or RGBA;
+        8 or 16 bit). EXIF orientation is applied.
+
+    Returns
+    -------
+    (H, W) or (H, W, C) ndarray of float32
+        Values in [0, 1]: ``C`` is 2 (gray + alpha), 3 (RGB) or 4 (RGBA); palette
+        images come as RGBA.
+
+    Raises
+    ------
+    InputError
+        The file is missing, empty, not an image, corrupt, or larger than
+        :data:`MAX_PIXELS` / :data:`MAX_DECODE_BYTES` (one line naming the file).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = save_image(Path(d) / "red.png", np.array([[[255, 0, 0]]], np.uint8))
+    ...     read_image(p).tolist()
+    [[[1.0, 0.0, 0.0]]]
+    """
+    p = Path(path)
+    with _open_checked(p, None, downsample_hint=False) as im:
+        w, h = im.size
+        check_memory("load", (h, w), name=str(p), extra_bytes=w * h * _pil_bytes_per_pixel(im.mode))
+        return np.asarray(_pil_to_unit(ImageOps.exif_transpose(im)), np.float32)
 
 
 def _decoded_to_gray(im: Image.Image, size: tuple[int, int] | None) -> np.ndarray:

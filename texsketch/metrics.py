@@ -40,7 +40,6 @@ from typing import Any
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from PIL import Image, ImageOps, UnidentifiedImageError
 from scipy import ndimage as ndi
 from scipy.stats import bootstrap
 from skimage.color import deltaE_ciede2000, rgb2lab
@@ -48,7 +47,7 @@ from skimage.feature import canny
 from skimage.filters import gabor_kernel
 
 from .errors import InputError
-from .io import MAX_PIXELS, _pil_to_unit, load_sketch, write_text
+from .io import load_sketch, read_image, write_text
 from .segmentation import Regions, segment
 
 __all__ = [
@@ -1030,28 +1029,6 @@ def summarize(rows: Iterable[Mapping[str, Any]], *, by: Sequence[str] = ("method
     return out
 
 
-def _read_color(path: Path) -> NDArray[np.float32]:
-    """Decode an image file in colour: float32 in [0, 1], (H, W) or (H, W, C), C in 2–4.
-
-    EXIF orientation applied; more than :data:`texsketch.io.MAX_PIXELS` pixels refused.
-    """
-    name = str(path)
-    if not path.is_file():
-        raise InputError(f"{name}: " + ("not a file" if path.exists() else "no such file"))
-    try:
-        with Image.open(path) as im:
-            w, h = im.size
-            if w * h > MAX_PIXELS:
-                raise InputError(f"{name}: {w}x{h} = {w * h} pixels exceeds the limit of "
-                                 f"{MAX_PIXELS}")
-            return np.asarray(_pil_to_unit(ImageOps.exif_transpose(im)), np.float32)
-    except UnidentifiedImageError:
-        raise InputError(f"{name}: not an image (or an unsupported format)") from None
-    except (OSError, SyntaxError, ValueError) as e:
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        raise InputError(f"{name}: cannot decode the image (truncated or corrupt: {msg})") from None
-
-
 def load_output(path: str | Path, *, shape: tuple[int, int] | None = None
                 ) -> NDArray[np.uint8]:
     """An output image file as ``(H, W, 3) uint8`` RGB, transparency composited on white.
@@ -1085,7 +1062,7 @@ def load_output(path: str | Path, *, shape: tuple[int, int] | None = None
     ...     load_output(p).tolist(), load_output(p, shape=(4, 2)).shape
     ([[[255, 127, 127]], [[255, 127, 127]]], (4, 2, 3))
     """
-    a = _read_color(Path(path))
+    a = read_image(path)
     if a.ndim == 2:
         a = np.repeat(a[..., None], 3, axis=2)
     if a.shape[2] == 2:  # gray + alpha
