@@ -15,12 +15,10 @@ from numpy.typing import ArrayLike, NDArray
 from PIL import Image, ImageOps, UnidentifiedImageError
 
 from ..errors import InputError
-from ..io import load_sketch
+from ..io import SketchSource, load_sketch
 
 __all__ = ["SketchSource", "ImageSource", "as_sketch", "read_rgb"]
 
-#: What :func:`texsketch.io.load_sketch` reads: an image file or an array.
-SketchSource: TypeAlias = str | os.PathLike[str] | ArrayLike
 #: A color image: a file or an ``(H, W, 3|4)`` array.
 ImageSource: TypeAlias = str | os.PathLike[str] | ArrayLike
 
