@@ -47,6 +47,7 @@ __all__ = [
     "Settings",
     "MAX_SEED",
     "read_only",
+    "range_text",
 ]
 
 #: Seeds are non-negative integers below 2**63 (what every ``SeedSequence`` consumer and
@@ -443,15 +444,39 @@ def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> An
                         odd=meta.get("odd", False))
 
 
-def _valid(meta: Mapping[str, Any], default: Any) -> str:
-    """The valid values of a :func:`setting` field, as the docs and ``--help`` show them."""
-    if meta.get("choices"):
-        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+def range_text(meta: Mapping[str, Any]) -> str:
+    """A :func:`setting` field's numeric range as docs and ``--help`` show it.
+
+    Parameters
+    ----------
+    meta : mapping
+        The field's metadata (``min``, ``max``, ``lo_open``).
+
+    Returns
+    -------
+    str
+        ``"[lo, hi]"`` (``"(lo, hi]"`` for an open lower bound, ``-inf``/``inf`` for a
+        missing bound), or ``""`` when the field has no range.
+
+    Examples
+    --------
+    >>> range_text(setting(60.0, 0.0, 1e5, "sigma", lo_open=True).metadata)
+    '(0, 100000]'
+    """
     if meta.get("min") is None and meta.get("max") is None:
         return ""
     lo = "-inf" if meta.get("min") is None else _bound(meta["min"])
     hi = "inf" if meta.get("max") is None else _bound(meta["max"])
-    valid = f"{'(' if meta.get('lo_open') else '['}{lo}, {hi}]"
+    return f"{'(' if meta.get('lo_open') else '['}{lo}, {hi}]"
+
+
+def _valid(meta: Mapping[str, Any]) -> str:
+    """The valid values of a :func:`setting` field, as the docs and ``--help`` show them."""
+    if meta.get("choices"):
+        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+    valid = range_text(meta)
+    if not valid:
+        return ""
     if meta.get("off") is not None:  # a value outside the range that switches a term off
         valid += f" or {_bound(meta['off'])} (off)"
     return valid + (" or None" if meta.get("optional") else "")
@@ -485,7 +510,7 @@ def parameters_section(fields: Iterable[tuple[str, str, dataclasses.Field]]) -> 
         shown = f"{d:g}" if isinstance(d, float) else repr(d) if isinstance(d, str) else str(d)
         out.append(f"{name} : {annotation}, default {shown}")
         doc = str(f.metadata.get("doc", "")).strip() or name.replace("_", " ")
-        valid = _valid(f.metadata, d)
+        valid = _valid(f.metadata)
         text = doc + (f"; {valid}" if valid.startswith("one of") else
                       f"; valid {valid}" if valid else "")
         if f.metadata.get("ref"):  # where the paper defines it (Style's fields)
@@ -595,10 +620,9 @@ class Settings:
         f = cls.__dataclass_fields__[name]
         meta, d = f.metadata, f.default
         parts = [f"default: {d:g}" if isinstance(d, float) else f"default: {d}"]
-        if meta.get("min") is not None or meta.get("max") is not None:
-            lo = "-inf" if meta.get("min") is None else _bound(meta["min"])
-            hi = "inf" if meta.get("max") is None else _bound(meta["max"])
-            parts.append(f"valid {'(' if meta.get('lo_open') else '['}{lo}, {hi}]")
+        valid = range_text(meta)
+        if valid:
+            parts.append(f"valid {valid}")
         return f"{text} ({'; '.join(parts)})".replace("%", "%%")
 
     @classmethod

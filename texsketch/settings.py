@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 
+from ._checks import range_text
 from .color._settings import HeuristicSettings, PaletteSettings, VlmSettings
 from .geometry._settings import DescribeSettings
 from .segmentation import SamConfig
@@ -78,9 +79,7 @@ def settings_table() -> str:
             if m.get("choices"):
                 valid = ", ".join(f"`{c}`" for c in m["choices"])
             elif m.get("min") is not None:
-                left = "(" if m.get("lo_open") else "["
-                valid = f"{left}{_value(m['min'])}, {_value(m['max'])}]"
-                valid += " or None" if m.get("optional") else ""
+                valid = range_text(m) + (" or None" if m.get("optional") else "")
             elif isinstance(f.default, bool):
                 valid = "true, false"
             else:
