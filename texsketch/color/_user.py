@@ -37,7 +37,7 @@ import numpy as np
 from scipy.cluster.vq import kmeans2
 from skimage.color import rgb2lab
 
-from .._checks import check_options, check_seed
+from .._checks import check_seed
 from ..errors import InputError
 from ..io import read_text
 from ._contrast import hsl_to_lab, min_delta_e
@@ -420,8 +420,7 @@ def plan_user(
         ``source="heuristic"``.
     """
     # the heuristic's options for the regions left out, refused before any work
-    check_options(heuristic_options, HeuristicSettings.names(), where=HeuristicSettings.where)
-    fill = HeuristicSettings(**heuristic_options)
+    fill = HeuristicSettings.from_options(**heuristic_options)
     seed = check_seed(seed)
     fixed: dict[int, RegionColor] = {}
     if colors is not None and scribble is None:

@@ -63,7 +63,7 @@ from numpy.typing import ArrayLike, NDArray
 from PIL import Image
 from scipy import ndimage as ndi
 
-from .._checks import check_options, check_seed
+from .._checks import check_seed
 from .._optional import require
 from .._text import printable
 from ..errors import InputError
@@ -766,7 +766,7 @@ def _fallback_color(regions: Regions, rid: int, history: Sequence[RegionColor], 
     against the neighbours colored so far (so a run where the model fails everywhere is
     the heuristic plan); otherwise a heuristic color planned around the colors so far.
     """
-    options = {name: getattr(fill, name) for name in fill.names()}
+    options = fill.params
     if "plan" not in memo:
         memo["plan"] = plan_heuristic(regions, seed=seed, **options)
         memo["graph"] = regions.adjacency(gap=fill.gap)
@@ -863,8 +863,8 @@ def plan_vlm(
                       max_tokens=max_tokens, temperature=temperature,
                       response_format=response_format, backoff=backoff,
                       run_timeout=run_timeout)
-    check_options(heuristic_options, HeuristicSettings.names(), where=HeuristicSettings.where)
-    fill = HeuristicSettings(**heuristic_options)  # the fallbacks' settings, checked up front
+    # the fallbacks' settings, checked up front
+    fill = HeuristicSettings.from_options(**heuristic_options)
     seed = check_seed(seed)
     timeout, max_side, max_retries = cfg.timeout, cfg.max_side, cfg.max_retries
     max_tokens, temperature, backoff = cfg.max_tokens, cfg.temperature, cfg.backoff
