@@ -48,6 +48,7 @@ __all__ = [
     "MAX_SEED",
     "read_only",
     "range_text",
+    "format_value",
 ]
 
 #: Seeds are non-negative integers below 2**63 (what every ``SeedSequence`` consumer and
@@ -55,8 +56,32 @@ __all__ = [
 MAX_SEED = 2**63 - 1
 
 
-def _bound(x: float) -> str:
+def format_value(x: object) -> str:
+    """A bound or default as messages and docs show it: floats in ``%g``, else ``str``.
+
+    Parameters
+    ----------
+    x : object
+        The value.
+
+    Returns
+    -------
+    str
+        Its text.
+
+    Examples
+    --------
+    >>> format_value(1e5), format_value(0.5), format_value(None)
+    ('100000', '0.5', 'None')
+    """
     return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def _interval(lo: float | None, hi: float | None, lo_open: bool) -> str:
+    """``[lo, hi]`` (``(`` for an open lower bound; ``-inf``/``inf`` for a missing bound)."""
+    a = "-inf" if lo is None else format_value(lo)
+    b = "inf" if hi is None else format_value(hi)
+    return f"{'(' if lo_open else '['}{a}, {b}]"
 
 
 def read_only(value: Any) -> Any:
@@ -227,11 +252,8 @@ def check_number(
     below = lo is not None and (x <= lo if lo_open else x < lo)
     above = hi is not None and x > hi
     if below or above:
-        left = "(" if lo_open else "["
-        a = "-inf" if lo is None else _bound(lo)
-        b = "inf" if hi is None else _bound(hi)
         shown = value if isinstance(value, numbers.Integral) else x
-        raise InputError(f"{name}: must be in {left}{a}, {b}], got {shown!r}")
+        raise InputError(f"{name}: must be in {_interval(lo, hi, lo_open)}, got {shown!r}")
     if odd and int(x) % 2 == 0:
         raise InputError(f"{name}: must be odd, got {x}")
     return x
@@ -465,9 +487,7 @@ def range_text(meta: Mapping[str, Any]) -> str:
     """
     if meta.get("min") is None and meta.get("max") is None:
         return ""
-    lo = "-inf" if meta.get("min") is None else _bound(meta["min"])
-    hi = "inf" if meta.get("max") is None else _bound(meta["max"])
-    return f"{'(' if meta.get('lo_open') else '['}{lo}, {hi}]"
+    return _interval(meta.get("min"), meta.get("max"), bool(meta.get("lo_open")))
 
 
 def _valid(meta: Mapping[str, Any]) -> str:
@@ -478,7 +498,7 @@ def _valid(meta: Mapping[str, Any]) -> str:
     if not valid:
         return ""
     if meta.get("off") is not None:  # a value outside the range that switches a term off
-        valid += f" or {_bound(meta['off'])} (off)"
+        valid += f" or {format_value(meta['off'])} (off)"
     return valid + (" or None" if meta.get("optional") else "")
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from ._checks import range_text
+from ._checks import format_value, range_text
 from .color._settings import HeuristicSettings, PaletteSettings, VlmSettings
 from .geometry._settings import DescribeSettings
 from .segmentation import SamConfig
@@ -39,12 +39,6 @@ SETTINGS = {
     "plan_colors (palette)": PaletteSettings,
     "describe": DescribeSettings,
 }
-
-
-def _value(v: object) -> str:
-    if isinstance(v, float):
-        return f"{v:g}"
-    return "None" if v is None else str(v)
 
 
 def settings_table() -> str:
@@ -84,7 +78,7 @@ def settings_table() -> str:
                 valid = "true, false"
             else:
                 valid = "see meaning"
-            out.append(f"| `{f.name}` | {_value(f.default)} | {valid} | {m.get('doc', '')} |")
+            out.append(f"| `{f.name}` | {format_value(f.default)} | {valid} | {m.get('doc', '')} |")
         out.append("")
     return "\n".join(out)
 
