@@ -9,6 +9,7 @@ from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, TextIO, TypeAlias, TypeVar
 
+from .._checks import format_value
 from .._text import printable
 from ..errors import InputError
 from ..io import output_set, prepare_folder, protect
@@ -139,11 +140,9 @@ def user_options(args: argparse.Namespace, names: Iterable[str]) -> dict[str, An
 
 def shown(value: Any) -> str:
     """A default as ``--help`` shows it: ``0.5``, ``base``, ``512,1024``, ``None``."""
-    if isinstance(value, float):
-        return f"{value:g}"
     if isinstance(value, tuple | list):
         return ",".join(shown(v) for v in value)
-    return str(value)
+    return format_value(value)
 
 
 def library_default(fn: Callable[..., Any], name: str) -> Any:
