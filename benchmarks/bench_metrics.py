@@ -19,6 +19,7 @@ import time
 
 from texsketch import colorize, metrics, samples
 from texsketch.bench import scaled_sample
+from texsketch.metrics import _common
 from texsketch.segmentation import segment
 
 
@@ -27,7 +28,7 @@ def timed(fn, repeats):
     fn()
     cpu, wall = [], []
     for _ in range(repeats):
-        metrics._LAB_CACHE.clear()
+        _common._LAB_CACHE.clear()
         c, w = time.process_time(), time.perf_counter()
         fn()
         cpu.append(time.process_time() - c)
