@@ -211,10 +211,10 @@ def test_hang_and_crash_become_errors_and_the_worker_restarts(worker):
 
 
 def test_colorize_with_blender_renderer(worker, monkeypatch):
-    import texsketch.render as render
+    import texsketch.render._client as client
     from texsketch import colorize, samples
 
-    monkeypatch.setattr(render, "_DEFAULT", worker)
+    monkeypatch.setattr(client, "_DEFAULT", worker)
     img = samples.load("flower")[::4, ::4].copy()
     a = colorize(img, style="cel", seed=2, renderer="blender")
     b = colorize(img, style="cel", seed=2)

@@ -57,7 +57,7 @@ def setup_paths():
         sys.path.append(site)
 
 
-class Scene:
+class CyclesScene:
     """The Cycles scene, built once and reused for every image."""
 
     def __init__(self, threads=0):
@@ -244,7 +244,7 @@ def main():
         import bpy
 
         setup_paths()
-        scene = Scene(threads)
+        scene = CyclesScene(threads)
     except Exception as e:  # noqa: BLE001 - reported to the main process
         reply(ok=False, error=f"cannot start Blender: {e}")
         return 1
