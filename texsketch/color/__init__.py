@@ -10,6 +10,7 @@ from ._api import METHOD_OPTIONS, METHODS, parse_colors_option, plan_colors
 from ._convert import hex_to_rgb, hsl_to_rgb, rgb_to_hex, rgb_to_hsl
 from ._heuristic import DELTA_E_MIN, SCHEMES
 from ._hint import AUTO, note_category_hint, resolve_category
+from ._knowledge import Category, KnowledgeBase, Part, load_knowledge
 from ._lexicon import category_hint
 from ._plan import SOURCES, ColorPlan, RegionColor
 from ._table import format_plan
@@ -24,6 +25,10 @@ __all__ = [
     "SOURCES",
     "format_plan",
     "category_hint",
+    "load_knowledge",
+    "KnowledgeBase",
+    "Category",
+    "Part",
     "AUTO",
     "resolve_category",
     "note_category_hint",
