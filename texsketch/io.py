@@ -7,7 +7,10 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import errno
 import os
+import shutil
+import stat
 import tempfile
 import warnings
 from collections.abc import Iterable, Iterator
@@ -20,6 +23,7 @@ from numpy.typing import ArrayLike
 from PIL import Image, ImageOps, UnidentifiedImageError
 from scipy import sparse
 
+from ._text import printable
 from .errors import InputError
 from .memory import check_memory
 
@@ -449,8 +453,74 @@ _PROTECTED: contextvars.ContextVar = contextvars.ContextVar("texsketch_protected
 def _resolved(path: str | os.PathLike[str]) -> Path:
     try:
         return Path(path).resolve()
-    except (OSError, RuntimeError):
+    except (OSError, RuntimeError, ValueError):
         return Path(os.path.abspath(path))
+
+
+def _identity(path: str | os.PathLike[str]) -> tuple[int, int] | None:
+    """``(device, inode)`` of the file ``path`` names (links followed), or None."""
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return st.st_dev, st.st_ino
+
+
+def _is_protected(path: Path) -> bool:
+    """Whether ``path`` (by resolved name, or as the same file via a hard link) is an input."""
+    protected = _PROTECTED.get()
+    if not protected:
+        return False
+    ident = _identity(path)
+    return _resolved(path) in protected or (ident is not None and ident in protected)
+
+
+def _write_target(path: Path) -> tuple[Path, bool]:
+    """Where a write to ``path`` lands, and whether it goes through rather than by rename.
+
+    A symlink is followed (a dangling one to the file it names), so the file it points
+    at is replaced and the link stays. Anything that exists and is not a regular file
+    (a device such as ``/dev/null``, a FIFO, a terminal) is written through: it is the
+    user's choice, and renaming over it would replace the device with a file.
+    """
+    if "\0" in str(path):
+        raise InputError(f"{printable(str(path))}: the file name contains a NUL byte")
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        st = None
+    except OSError as e:
+        if e.errno == errno.ELOOP:
+            raise InputError(f"{path}: symlink loop; cannot resolve the output") from None
+        if e.errno == errno.ENAMETOOLONG:
+            raise InputError(f"{path}: cannot write the output (file name too long)") from None
+        st = None
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{path}: is a folder; expected a file name")
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        return path, True
+    if path.is_symlink():
+        try:
+            return path.resolve(strict=False), False
+        except (OSError, RuntimeError):
+            raise InputError(f"{path}: symlink loop; cannot resolve the output") from None
+    return path, False
+
+
+def _commit(tmp: Path, final: Path) -> None:
+    """Put the finished temporary file in place: a rename, or a copy into a non-file."""
+    try:
+        st = os.stat(final)
+    except OSError:
+        st = None
+    if st is None or stat.S_ISREG(st.st_mode):
+        os.replace(tmp, final)
+        return
+    try:
+        with open(tmp, "rb") as src, open(final, "wb") as dst:
+            shutil.copyfileobj(src, dst)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def _output_error(path: Path, e: OSError) -> InputError:
@@ -532,7 +602,9 @@ def protect(paths: Iterable[str | os.PathLike[str]]) -> Iterator[None]:
     ...
     texsketch.errors.InputError: .../in.txt: refusing to overwrite an input
     """
-    token = _PROTECTED.set(_PROTECTED.get() | {_resolved(p) for p in paths})
+    paths = list(paths)
+    found = {i for i in map(_identity, paths) if i is not None}
+    token = _PROTECTED.set(_PROTECTED.get() | {_resolved(p) for p in paths} | found)
     try:
         yield
     finally:
@@ -585,7 +657,7 @@ def output_set() -> Iterator[None]:
     done = 0
     try:
         for tmp, final in pending:
-            os.replace(tmp, final)
+            _commit(tmp, final)
             done += 1
     except OSError as e:
         for tmp, _ in pending[done:]:
@@ -598,7 +670,10 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """A temporary path beside ``path`` that replaces it only if the block succeeds.
 
     Readers never see a half-written file, and a failure leaves no file behind. Parent
-    folders are created; the file gets the usual mode (``0o666`` less the umask).
+    folders are created; the file gets the usual mode (``0o666`` less the umask). A
+    symlink is followed: the regular file it points at is replaced, the link stays.
+    A target that exists and is not a regular file (``/dev/null``, a FIFO, a terminal)
+    is written through once the block succeeds, never replaced by a file.
 
     Parameters
     ----------
@@ -614,8 +689,9 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     ------
     InputError
         OS errors (a read-only folder, a file where a folder should be, a full disk),
-        naming the path; an existing folder at ``path`` and a path protected by
-        :func:`protect` (an input) are refused before anything is written.
+        naming the path; an existing folder at ``path``, a symlink loop, a NUL byte in
+        the name and a path protected by :func:`protect` (an input, also through a
+        link) are refused before anything is written.
 
     Examples
     --------
@@ -633,17 +709,21 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     [('table.csv', 'a,b')]
     """
     path = Path(path)
-    if path.is_dir():
-        raise InputError(f"{path}: is a folder; expected a file name")
-    if _resolved(path) in _PROTECTED.get():
+    target, through = _write_target(path)
+    if _is_protected(path):
         raise InputError(f"{path}: refusing to overwrite an input")
+    if len(os.fsencode(target.name)) > 255:
+        raise InputError(f"{path}: cannot write the output (file name too long)")
+    folder = None if through else target.parent
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
-                                        suffix=path.suffix)
+        if folder is not None:
+            folder.mkdir(parents=True, exist_ok=True)
+        # a short prefix, so a long (valid) final name still leaves room for the suffix
+        fd, tmp_name = tempfile.mkstemp(dir=folder, prefix=f".{target.stem[:64]}.",
+                                        suffix=target.suffix[:16])
     except OSError as e:
-        if path.parent.exists() and not path.parent.is_dir():
-            raise InputError(f"{path.parent}: exists and is not a folder") from None
+        if target.parent.exists() and not target.parent.is_dir():
+            raise InputError(f"{target.parent}: exists and is not a folder") from None
         raise _output_error(path, e) from None
     os.close(fd)
     tmp = Path(tmp_name)
@@ -652,9 +732,9 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         yield tmp
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; files get the usual mode
         if pending is not None:
-            pending.append((tmp, path))
+            pending.append((tmp, target))
         else:
-            os.replace(tmp, path)
+            _commit(tmp, target)
     except OSError as e:
         tmp.unlink(missing_ok=True)
         raise _output_error(path, e) from None

@@ -160,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
     kw = plan_kwargs(args)
     seg_opts, load_opts = checked_segment_options(args)
     for flag, target in (("--json", args.json_out), ("--flat", args.flat)):
-        if target and target != "-" and (target.endswith(("/", os.sep)) or Path(target).is_dir()):
+        if target and target != "-" and (target.endswith(("/", os.sep)) or os.path.isdir(target)):
             raise InputError(f"{flag} {target}: is a folder; expected a file name")
     sketch = load_sketch(args.input, **load_opts)
     if args.labels:
