@@ -26,6 +26,7 @@ texsketch.errors.InputError: bogus: not an option of segment; valid: margin, min
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import inspect
 import math
@@ -49,6 +50,14 @@ __all__ = [
     "read_only",
     "range_text",
     "format_value",
+    "field_text",
+    "cli_flag",
+    "shown_value",
+    "help_text",
+    "add_argument",
+    "table_rows",
+    "widget_spec",
+    "parameters_section",
 ]
 
 #: Seeds are non-negative integers below 2**63 (what every ``SeedSequence`` consumer and
@@ -373,8 +382,22 @@ def setting(
     odd: bool = False,
     choices: tuple[str, ...] | None = None,
     optional: bool = False,
+    units: str = "",
+    symbol: str = "",
+    ref: str = "",
+    flag: str = "",
+    widget: tuple[float, ...] | None = None,
+    paper: Any = None,
+    why: str = "",
+    off: float | None = None,
 ) -> Any:
-    """A :class:`Settings` field with its valid range in the metadata.
+    """A :class:`Settings` field: the one declaration of a setting.
+
+    Everything else about the setting is derived from what is declared here: the
+    generated ``Parameters`` section, ``--help`` (:func:`help_text`), the CLI option
+    (:func:`add_argument`), the ``docs/settings.md`` table (:func:`table_rows`), the
+    notebook sliders (:func:`widget_spec`) and, for the shader's settings, the OSL
+    parameter block (:mod:`texsketch.render`).
 
     Parameters
     ----------
@@ -383,8 +406,7 @@ def setting(
     lo, hi : float, optional
         Bounds of a number.
     doc : str
-        The field's meaning (its one home: the generated Parameters section, the docs
-        table and ``--help`` read it).
+        The field's meaning, without its units.
     lo_open : bool
         Exclude ``lo`` itself.
     integer : bool
@@ -395,6 +417,25 @@ def setting(
         The valid strings.
     optional : bool
         Admit ``None`` (meaning "derived", documented per field).
+    units : str
+        The units (``"px"``, ``"rad"``, ``"s"``); shown after the meaning,
+        ``"<doc>, <units>"``.
+    symbol : str
+        The paper's symbol (``"σ"``, ``"γ"``, ``"R"``), the slider's label.
+    ref : str
+        Where the paper defines it (``"§3.3.1 Eq. 4"``).
+    flag : str
+        The CLI option; default ``--`` and the name with dashes.
+    widget : tuple of float, optional
+        The notebook slider ``(lo, hi, step)`` or ``(lo, hi, step, start)`` (``start``
+        for a setting whose default is None); None = no slider.
+    paper : object, optional
+        The paper's value when it gives one (or the value that leaves out a term the
+        paper does not have); None = the paper gives none.
+    why : str
+        Why the default is what it is, when it is a choice.
+    off : float, optional
+        A value outside ``[lo, hi]`` that is also valid and switches the term off.
 
     Returns
     -------
@@ -403,12 +444,14 @@ def setting(
 
     Examples
     --------
-    >>> f = setting(5, 0, 31, "bilateral neighbourhood, px")
-    >>> f.default, f.metadata["max"], f.metadata["doc"]
-    (5, 31, 'bilateral neighbourhood, px')
+    >>> f = setting(5, 0, 31, "bilateral neighbourhood", units="px")
+    >>> f.default, f.metadata["max"], f.metadata["doc"], f.metadata["units"]
+    (5, 31, 'bilateral neighbourhood', 'px')
     """
     meta = {"min": lo, "max": hi, "doc": doc, "lo_open": lo_open, "integer": integer,
-            "odd": odd, "choices": choices, "optional": optional}
+            "odd": odd, "choices": choices, "optional": optional, "units": units,
+            "symbol": symbol, "ref": ref, "flag": flag, "widget": widget, "paper": paper,
+            "why": why, "off": off}
     return dataclasses.field(default=default, metadata=meta)
 
 
@@ -529,7 +572,7 @@ def parameters_section(fields: Iterable[tuple[str, str, dataclasses.Field]]) -> 
         d = f.default
         shown = f"{d:g}" if isinstance(d, float) else repr(d) if isinstance(d, str) else str(d)
         out.append(f"{name} : {annotation}, default {shown}")
-        doc = str(f.metadata.get("doc", "")).strip() or name.replace("_", " ")
+        doc = field_text(f) or name.replace("_", " ")
         valid = _valid(f.metadata)
         text = doc + (f"; {valid}" if valid.startswith("one of") else
                       f"; valid {valid}" if valid else "")
@@ -537,6 +580,258 @@ def parameters_section(fields: Iterable[tuple[str, str, dataclasses.Field]]) -> 
             text += f"; paper: {f.metadata['ref']}"
         out.append(f"    {text}{'' if text.endswith('.') else '.'}")
     return "\n".join(out) + "\n"
+
+
+def field_text(f: dataclasses.Field) -> str:
+    """A :func:`setting` field's meaning with its units after the first clause.
+
+    ``"<doc>, <units>"``, or ``"<first clause>, <units>; <rest>"`` when the doc goes on
+    after a semicolon (``"local PCA radius, px; None = ring_radius"``).
+
+    Parameters
+    ----------
+    f : dataclasses.Field
+        A field made by :func:`setting`.
+
+    Returns
+    -------
+    str
+        The text every generated doc, ``--help`` and slider shows.
+
+    Examples
+    --------
+    >>> f = setting(2.0, 0.0, 64.0, "spatial σ", units="px")
+    >>> field_text(f)
+    'spatial σ, px'
+    >>> field_text(setting(None, 1.0, 32.0, "PCA radius; None = R", units="px"))
+    'PCA radius, px; None = R'
+    """
+    meta = f.metadata
+    doc = str(meta.get("doc", "")).strip()
+    units = meta.get("units")
+    if not units or not doc:
+        return doc or str(units or "")
+    head, sep, rest = doc.partition("; ")
+    return f"{head}, {units}{sep}{rest}"
+
+
+def cli_flag(f: dataclasses.Field) -> str:
+    """A :func:`setting` field's command-line option: its ``flag``, else ``--the-name``.
+
+    Parameters
+    ----------
+    f : dataclasses.Field
+        A named field made by :func:`setting`.
+
+    Returns
+    -------
+    str
+        The long option.
+
+    Examples
+    --------
+    >>> f = setting(6.0, 1.0, 32.0, "ring radius"); f.name = "ring_radius"
+    >>> cli_flag(f)
+    '--ring-radius'
+    """
+    return f.metadata.get("flag") or "--" + f.name.replace("_", "-")
+
+
+def shown_value(value: Any) -> str:
+    """A default as ``--help`` and the docs show it: ``0.5``, ``edt``, ``6,4,3,2``, ``None``.
+
+    Parameters
+    ----------
+    value : object
+        The value.
+
+    Returns
+    -------
+    str
+        Its text (sequences comma-separated, floats in ``%g``).
+
+    Examples
+    --------
+    >>> shown_value((6, 4, 3, 2)), shown_value(60.0)
+    ('6,4,3,2', '60')
+    """
+    if isinstance(value, tuple | list):
+        return ",".join(shown_value(v) for v in value)
+    return format_value(value)
+
+
+def help_text(f: dataclasses.Field, text: str | None = None) -> str:
+    """``--help`` of a :func:`setting` field: its meaning, default and valid range.
+
+    Parameters
+    ----------
+    f : dataclasses.Field
+        A field made by :func:`setting`.
+    text : str, optional
+        A different meaning to show (default: :func:`field_text`).
+
+    Returns
+    -------
+    str
+        ``"<text> (default: D; valid [lo, hi])"``, percent signs doubled for argparse.
+
+    Examples
+    --------
+    >>> help_text(setting(0.15, 0.0, 10.0, "range σ", lo_open=True))
+    'range σ (default: 0.15; valid (0, 10])'
+    """
+    parts = [f"default: {shown_value(f.default)}"]
+    valid = range_text(f.metadata)
+    if valid:
+        parts.append(f"valid {valid}")
+    return f"{field_text(f) if text is None else text} ({'; '.join(parts)})".replace("%", "%%")
+
+
+def _optional(kind: Callable[[str], Any]) -> Callable[[str], Any]:
+    """An argparse ``type`` that reads ``none`` as None and anything else with ``kind``."""
+    def parse(text: str) -> Any:
+        return None if text.strip().lower() == "none" else kind(text)
+    parse.__name__ = getattr(kind, "__name__", "value")  # argparse names it in errors
+    return parse
+
+
+def _sequence(kind: Callable[[str], Any]) -> Callable[[str], tuple[Any, ...]]:
+    """An argparse ``type`` for a comma-separated list (``6,4,3,2``)."""
+    def parse(text: str) -> tuple[Any, ...]:
+        return tuple(kind(x) for x in text.split(",") if x.strip())
+    parse.__name__ = f"list of {getattr(kind, '__name__', 'value')}"
+    return parse
+
+
+def add_argument(group: Any, f: dataclasses.Field, *, dest: str | None = None,
+                 **extra: Any) -> Any:
+    """The command-line option of a :func:`setting` field, added to an argparse group.
+
+    The option is :func:`cli_flag`, its ``--help`` :func:`help_text`, its type and
+    choices those of the field; its default is ``argparse.SUPPRESS``, so a command
+    passes on only what the user set and the library's default stays the one source.
+    A boolean becomes ``--name/--no-name``, a sequence a comma-separated list, an
+    optional number also takes ``none``.
+
+    Parameters
+    ----------
+    group : argparse parser or argument group
+        Where the option goes.
+    f : dataclasses.Field
+        A named field made by :func:`setting`.
+    dest : str, optional
+        The attribute of the parsed namespace (default: the field's name).
+    **extra
+        Further ``add_argument`` keywords (e.g. ``metavar``), overriding the derived ones.
+
+    Returns
+    -------
+    argparse.Action
+        The option.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> f = setting(6.0, 1.0, 32.0, "ring radius", units="px"); f.name = "ring_radius"
+    >>> p = argparse.ArgumentParser()
+    >>> add_argument(p, f).help
+    'ring radius, px (default: 6; valid [1, 32])'
+    >>> vars(p.parse_args(["--ring-radius", "4"])), vars(p.parse_args([]))
+    ({'ring_radius': 4.0}, {})
+    """
+    meta, d = f.metadata, f.default
+    kw: dict[str, Any] = {"dest": dest or f.name, "default": argparse.SUPPRESS,
+                          "help": help_text(f)}
+    if meta.get("choices"):
+        kw["choices"] = tuple(meta["choices"])
+    elif isinstance(d, bool):
+        kw["action"] = argparse.BooleanOptionalAction
+    else:
+        kind: Callable[[str], Any]
+        if isinstance(d, tuple):
+            element = int if d and all(isinstance(x, int) for x in d) else float
+            kind = _sequence(element)
+        elif isinstance(d, int) or meta.get("integer"):
+            kind = int
+        elif isinstance(d, float) or meta.get("min") is not None:
+            kind = float
+        else:
+            kind = str
+        kw["type"] = _optional(kind) if meta.get("optional") else kind
+    kw.update(extra)
+    return group.add_argument(cli_flag(f), **kw)
+
+
+def table_rows(fields: Iterable[dataclasses.Field]) -> list[str]:
+    """Markdown rows ``| setting | default | valid | meaning | paper |`` of settings.
+
+    Parameters
+    ----------
+    fields : iterable of dataclasses.Field
+        Named fields made by :func:`setting`, in the order to list them.
+
+    Returns
+    -------
+    list of str
+        The header, the separator and one row per field (``docs/settings.md``).
+
+    Examples
+    --------
+    >>> f = setting(64, 0, 100, "regions with fewer pixels are removed"); f.name = "min_area"
+    >>> table_rows([f])[2]
+    '| `min_area` | 64 | [0, 100] | regions with fewer pixels are removed |  |'
+    """
+    out = ["| setting | default | valid | meaning | paper |", "|---|---|---|---|---|"]
+    for f in fields:
+        m = f.metadata
+        if m.get("choices"):
+            valid = ", ".join(f"`{c}`" for c in m["choices"])
+        elif m.get("min") is not None:
+            valid = range_text(m) + (" or None" if m.get("optional") else "")
+        elif isinstance(f.default, bool):
+            valid = "true, false"
+        else:
+            valid = "see meaning"
+        out.append(f"| `{f.name}` | {format_value(f.default)} | {valid} | {field_text(f)} "
+                   f"| {m.get('ref') or ''} |")
+    return out
+
+
+def widget_spec(f: dataclasses.Field,
+                value: Any = None) -> tuple[str, float, float, float, Any, str]:
+    """A notebook slider of a :func:`setting` field: ``(name, lo, hi, step, start, label)``.
+
+    Parameters
+    ----------
+    f : dataclasses.Field
+        A named field made by :func:`setting` with a ``widget`` range.
+    value : float, optional
+        Where the slider starts (default: the field's default, or the ``widget``'s
+        start for a setting whose default is None).
+
+    Returns
+    -------
+    tuple
+        What :class:`texsketch.widgets.Param` takes; the label is the paper's symbol, or
+        the name with spaces.
+
+    Raises
+    ------
+    InputError
+        The field declares no slider.
+
+    Examples
+    --------
+    >>> f = setting(0.5, 0.0, 16.0, "γ", symbol="γ", widget=(0.1, 2, 0.05)); f.name = "gamma"
+    >>> widget_spec(f)
+    ('gamma', 0.1, 2, 0.05, 0.5, 'γ')
+    """
+    w = f.metadata.get("widget")
+    if not w:
+        raise InputError(f"{f.name}: has no slider (declare setting(..., widget=(lo, hi, step)))")
+    start = value if value is not None else f.default if f.default is not None else w[3]
+    label = str(f.metadata.get("symbol") or f.name.replace("_", " "))
+    return (f.name, w[0], w[1], w[2], start, label)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -622,31 +917,125 @@ class Settings:
         return dataclasses.asdict(self)
 
     @classmethod
-    def help(cls, name: str, text: str) -> str:
-        """``text`` with the field's default and valid range, for CLI ``--help``.
+    def field(cls, name: str) -> dataclasses.Field:
+        """The declaration of setting ``name`` (an unknown name raises, naming it).
 
         Parameters
         ----------
         name : str
             A field of this class.
-        text : str
-            The option's help text.
+
+        Returns
+        -------
+        dataclasses.Field
+            Its field, with the :func:`setting` metadata.
+        """
+        check_options({name: None}, cls.names(), where=cls.where)
+        return cls.__dataclass_fields__[name]
+
+    @classmethod
+    def help(cls, name: str, text: str | None = None) -> str:
+        """``--help`` of a setting: its meaning, default and valid range (:func:`help_text`).
+
+        Parameters
+        ----------
+        name : str
+            A field of this class.
+        text : str, optional
+            A different meaning to show (default: the declared doc and units).
 
         Returns
         -------
         str
             ``"<text> (default: D; valid [lo, hi])"``, percent signs doubled for argparse.
         """
-        f = cls.__dataclass_fields__[name]
-        meta, d = f.metadata, f.default
-        parts = [f"default: {d:g}" if isinstance(d, float) else f"default: {d}"]
-        valid = range_text(meta)
-        if valid:
-            parts.append(f"valid {valid}")
-        return f"{text} ({'; '.join(parts)})".replace("%", "%%")
+        return help_text(cls.field(name), text)
+
+    @classmethod
+    def add_arguments(cls, group: Any, names: Iterable[str] | None = None, *,
+                      dests: Mapping[str, str] | None = None,
+                      extra: Mapping[str, Mapping[str, Any]] | None = None) -> list[Any]:
+        """Add the command-line options of some settings (:func:`add_argument`).
+
+        Parameters
+        ----------
+        group : argparse parser or argument group
+            Where the options go.
+        names : iterable of str, optional
+            The settings, in order (default: all of them).
+        dests : mapping of str to str, optional
+            Setting name -> namespace attribute, where it is not the setting's name.
+        extra : mapping of str to mapping, optional
+            Further ``add_argument`` keywords per setting.
+
+        Returns
+        -------
+        list of argparse.Action
+            The options added (:meth:`options_from` reads their values back).
+        """
+        return [add_argument(group, cls.field(name), dest=(dests or {}).get(name, name),
+                             **(extra or {}).get(name, {}))
+                for name in (cls.names() if names is None else names)]
+
+    @classmethod
+    def options_from(cls, namespace: Any, names: Iterable[str] | None = None, *,
+                     dests: Mapping[str, str] | None = None) -> dict[str, Any]:
+        """The settings the user set on the command line (:meth:`add_arguments`), by name.
+
+        Parameters
+        ----------
+        namespace : argparse.Namespace
+            The parsed options.
+        names : iterable of str, optional
+            The settings to read (default: all of them).
+        dests : mapping of str to str, optional
+            Namespace attributes other than the setting's name (as given to
+            :meth:`add_arguments`).
+
+        Returns
+        -------
+        dict of str to object
+            Setting name -> value, for the options present (the others were not given).
+        """
+        out = {}
+        for name in cls.names() if names is None else names:
+            dest = (dests or {}).get(name, name)
+            if hasattr(namespace, dest):
+                out[name] = getattr(namespace, dest)
+        return out
+
+    @classmethod
+    def widget(cls, name: str, value: Any = None) -> tuple[str, float, float, float, Any, str]:
+        """The notebook slider of a setting (:func:`widget_spec`).
+
+        Parameters
+        ----------
+        name : str
+            A field of this class declared with a ``widget`` range.
+        value : float, optional
+            Where the slider starts (default: the setting's default).
+
+        Returns
+        -------
+        tuple
+            ``(name, lo, hi, step, start, label)``, what
+            :class:`texsketch.widgets.Param` takes.
+        """
+        return widget_spec(cls.field(name), value)
+
+    @classmethod
+    def table(cls) -> list[str]:
+        """The Markdown table of every setting (:func:`table_rows`; ``docs/settings.md``).
+
+        Returns
+        -------
+        list of str
+            Header, separator, one row per setting.
+        """
+        return table_rows(dataclasses.fields(cls))
 
     @classmethod
     def ranges(cls) -> dict[str, tuple[Any, Any, str]]:
         """``name -> (min, max, doc)`` of every field, for documentation tables."""
-        return {f.name: (f.metadata.get("min"), f.metadata.get("max"), f.metadata.get("doc", ""))
+        return {f.name: (f.metadata.get("min"), f.metadata.get("max"), field_text(f))
                 for f in dataclasses.fields(cls)}

@@ -16,9 +16,7 @@ texsketch.errors.InputError: smooth_sigma: expected a finite number, got inf
 
 from __future__ import annotations
 
-import dataclasses
-
-from ._checks import format_value, range_text
+from ._checks import Settings
 from .color._settings import HeuristicSettings, PaletteSettings, VlmSettings
 from .geometry._settings import DescribeSettings
 from .segmentation import SamConfig
@@ -29,7 +27,7 @@ __all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings"
            "PaletteSettings"]
 
 #: Stage (function) name -> its settings class, in pipeline order.
-SETTINGS = {
+SETTINGS: dict[str, type[Settings]] = {
     "preprocess": PreprocessSettings,
     "segment": SegmentSettings,
     "segment (lineart)": LineartSettings,
@@ -66,19 +64,7 @@ def settings_table() -> str:
            "`study.design.StudySettings`.",
            ""]
     for stage, cls in SETTINGS.items():
-        out += [f"## `{stage}` ({cls.__name__})", "",
-                "| setting | default | valid | meaning |", "|---|---|---|---|"]
-        for f in dataclasses.fields(cls):
-            m = f.metadata
-            if m.get("choices"):
-                valid = ", ".join(f"`{c}`" for c in m["choices"])
-            elif m.get("min") is not None:
-                valid = range_text(m) + (" or None" if m.get("optional") else "")
-            elif isinstance(f.default, bool):
-                valid = "true, false"
-            else:
-                valid = "see meaning"
-            out.append(f"| `{f.name}` | {format_value(f.default)} | {valid} | {m.get('doc', '')} |")
+        out += [f"## `{stage}` ({cls.__name__})", "", *cls.table()]
         out.append("")
     return "\n".join(out)
 

@@ -25,6 +25,7 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._checks import widget_spec
 from ._optional import MissingDependency, require
 from .errors import InputError
 from .geometry import describe
@@ -213,22 +214,21 @@ def interactive(render: Callable[..., ArrayLike], groups: Mapping[str, Sequence[
 
 
 # §3.4 shader parameters, grouped by component (preview re-rendering) -------------------
-def _style_param(style: Style, name: str, lo: float, hi: float, step: float,
-                 label: str = "") -> Param:
-    return Param(name, lo, hi, step, float(getattr(style, name)), label)
-
-
-#: Style parameters of :func:`style_explorer`: ``{group: [(name, lo, hi, step), ...]}``.
-STYLE_GROUPS: dict[str, list[tuple[str, float, float, float]]] = {
-    "Gabor grain (§3.4.5)": [("warp_alpha", 0, 8, 0.25), ("tooth_strength", 0, 1, 0.05)],
-    "shadow / curvature (§3.4.6)": [("shadow_levels", 0, 8, 1), ("curv_levels", 0, 8, 1),
-                                    ("dither", 0, 2, 0.1), ("field_blur", 0, 12, 0.5)],
-    "strokes (§3.4.3)": [("stroke_tau", 0, 1, 0.05), ("stroke_length", 2, 60, 1),
-                         ("stroke_width", 0.5, 4, 0.1), ("stroke_strength", 0, 1, 0.05)],
-    "dots (§3.4.3)": [("dot_tau", 0, 1, 0.05), ("dot_spacing", 3, 32, 1),
-                      ("dot_r0", 0.2, 4, 0.1), ("dot_strength", 0, 1, 0.05)],
-    "watercolor (§5)": [("mask_warp", 0, 12, 0.5), ("edge_darkening", 0, 1, 0.05)],
+#: Style parameters of :func:`style_explorer` by component; each slider's range and step
+#: are declared with the parameter (``Style`` field metadata ``widget``).
+STYLE_GROUPS: dict[str, list[str]] = {
+    "Gabor grain (§3.4.5)": ["warp_alpha", "tooth_strength"],
+    "shadow / curvature (§3.4.6)": ["shadow_levels", "curv_levels", "dither", "field_blur"],
+    "strokes (§3.4.3)": ["stroke_tau", "stroke_length", "stroke_width", "stroke_strength"],
+    "dots (§3.4.3)": ["dot_tau", "dot_spacing", "dot_r0", "dot_strength"],
+    "watercolor (§5)": ["mask_warp", "edge_darkening"],
 }
+
+
+def _style_param(style: Style, name: str) -> Param:
+    """The slider of one style parameter, from its declaration, starting at its value."""
+    f = Style.__dataclass_fields__[name]
+    return Param(*widget_spec(f, float(getattr(style, name))))
 
 
 def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
@@ -288,8 +288,8 @@ def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
         img = cv2.resize(img, (max(1, round(img.shape[1] * s)), max(1, round(img.shape[0] * s))),
                          interpolation=cv2.INTER_AREA)
     first = colorize(img, style=base, seed=seed)
-    groups = {g: [_style_param(base, *spec) for spec in specs if hasattr(base, spec[0])]
-              for g, specs in STYLE_GROUPS.items()}
+    groups = {g: [_style_param(base, name) for name in names]
+              for g, names in STYLE_GROUPS.items()}
 
     def current(**values: float) -> Style:
         typed = {k: int(v) if isinstance(getattr(base, k), int) else float(v)
@@ -322,18 +322,15 @@ def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     return state
 
 
-#: Descriptor parameters of :func:`descriptor_explorer`; the defaults are
-#: :func:`texsketch.describe`'s (:class:`~texsketch.settings.DescribeSettings`), the light
-#: angle a fixed one (``describe`` derives it from the seed by default).
+#: Descriptor parameters of :func:`descriptor_explorer` by component; the sliders (range,
+#: step, label, start) are declared with the settings
+#: (:class:`~texsketch.settings.DescribeSettings`), the light angle starting at a fixed
+#: value (``describe`` derives it from the seed by default).
 DESCRIBE_PARAMS = {
-    "falloff and contrast (§3.3)": [Param("sigma", 5, 200, 5, DescribeSettings.sigma, "σ"),
-                                    Param("gamma", 0.1, 2, 0.05, DescribeSettings.gamma, "γ")],
-    "curvature (§3.3.2)": [Param("ring_radius", 2, 16, 0.5, DescribeSettings.ring_radius, "R"),
-                           Param("curv_smooth", 0, 8, 0.5, DescribeSettings.curv_smooth,
-                                 "curv smooth")],
-    "distance span / light": [Param("span_radius", 0, 10, 0.5, DescribeSettings.span_radius,
-                                    "span radius"),
-                              Param("light_angle", 0, 6.28, 0.05, 0.8, "light α")],
+    group: [Param(*DescribeSettings.widget(name)) for name in names]
+    for group, names in {"falloff and contrast (§3.3)": ["sigma", "gamma"],
+                         "curvature (§3.3.2)": ["ring_radius", "curv_smooth"],
+                         "distance span / light": ["span_radius", "light_angle"]}.items()
 }
 
 

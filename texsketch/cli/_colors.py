@@ -56,19 +56,13 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--scheme", default=S, metavar="NAME",
                    help="force a palette (heuristic): analogous, complementary, "
                    "split-complementary, triadic, tetradic, curated or curated:NAME")
-    g.add_argument("--contrast", type=float, default=S, metavar="DE00",
-                   help=HeuristicSettings.help("contrast",
-                                               "minimum CIEDE2000 between adjacent regions"))
+    HeuristicSettings.add_arguments(g, ["contrast"], extra={"contrast": {"metavar": "DE00"}})
     g.add_argument("--vlm-url", dest="base_url", default=S, metavar="URL",
                    help="OpenAI-compatible endpoint (default: $TEXSKETCH_VLM_BASE_URL)")
     g.add_argument("--vlm-model", dest="model", default=S, metavar="NAME",
                    help="model name (default: $TEXSKETCH_VLM_MODEL)")
-    g.add_argument("--vlm-timeout", dest="timeout", type=float, default=S, metavar="SEC",
-                   help=VlmSettings.help("timeout", "seconds per VLM request"))
-    g.add_argument("--vlm-run-timeout", dest="run_timeout", type=float, default=S,
-                   metavar="SEC", help=VlmSettings.help(
-                       "run_timeout", "seconds for all VLM calls of one sketch; the regions "
-                       "left then take offline colors"))
+    VlmSettings.add_arguments(g, ["timeout", "run_timeout"],
+                              extra={n: {"metavar": "SEC"} for n in ("timeout", "run_timeout")})
     g.add_argument("--vlm-cache", dest="cache_dir", default=S, metavar="DIR",
                    help=default_help("VLM answer cache ($TEXSKETCH_CACHE_DIR/vlm when set)",
                                      _default_cache_dir()))

@@ -10,8 +10,7 @@ import numpy as np
 
 from .._checks import check_seed
 from ..geometry import Fields, describe
-from ..geometry._nearest import JFA_PASSES, METHODS
-from ..geometry._settings import KMEANS, DescribeSettings
+from ..geometry._settings import DescribeSettings
 from ..io import atomic_path, load_sketch, save_image
 from ..segmentation import segment
 from . import COMMANDS, SubParsers
@@ -21,10 +20,9 @@ from ._segment import add_segment_options, checked_segment_options
 S = argparse.SUPPRESS
 _D = DescribeSettings
 
-#: describe() keyword arguments the command passes on when the user sets them.
-DESCRIBE_OPTIONS = ("seed", "light_angle", "sigma", "gamma", "ring_radius", "pca_radius",
-                    "passes", "blur", "span_radius", "d_max", "curv_fallback", "curv_smooth",
-                    "kmeans")
+#: Every DescribeSettings field is an option, derived from its declaration; ``method``
+#: (``--nearest``) is stored apart from ``--segmenter``'s ``method``.
+DESCRIBE_DESTS = {"method": "describe_method"}
 
 FIELD_PNGS = ("dist", "dist_global", "dist_interior", "curv", "shadow", "dir")
 
@@ -43,29 +41,7 @@ def register(sub: SubParsers) -> None:
     g = p.add_argument_group("descriptor fields (§3.3)")
     g.add_argument("--seed", type=int, default=S,
                    help=default_help("seed of the light angle", library_default(describe, "seed")))
-    g.add_argument("--light-angle", dest="light_angle", type=float, default=S,
-                   help=_D.help("light_angle", "light angle α, radians; None = from the seed"))
-    g.add_argument("--sigma", type=float, default=S, help=_D.help("sigma", "falloff σ, px"))
-    g.add_argument("--gamma", type=float, default=S, help=_D.help("gamma", "distance contrast γ"))
-    g.add_argument("--ring-radius", dest="ring_radius", type=float, default=S,
-                   help=_D.help("ring_radius", "ring radius R of the curvature, px"))
-    g.add_argument("--pca-radius", dest="pca_radius", type=float, default=S,
-                   help=_D.help("pca_radius", "PCA radius, px; None = the ring radius"))
-    g.add_argument("--nearest", dest="describe_method", default=S, choices=METHODS,
-                   help=_D.help("method", "nearest-boundary back end (edt: exact)"))
-    g.add_argument("--passes", default=S, choices=tuple(JFA_PASSES),
-                   help=_D.help("passes", "JFA pass schedule"))
-    g.add_argument("--blur", type=int, default=S, help=_D.help("blur", "box blur side, odd px"))
-    g.add_argument("--span-radius", dest="span_radius", type=float, default=S,
-                   help=_D.help("span_radius", "pooling radius of L_e, px; 0 = off"))
-    g.add_argument("--d-max", dest="d_max", type=float, default=S,
-                   help=_D.help("d_max", "normaliser of M_global, px; None = the canvas diagonal"))
-    g.add_argument("--curv-fallback", dest="curv_fallback", type=float, default=S,
-                   help=_D.help("curv_fallback", "curvature where the ring meets < 2 branches"))
-    g.add_argument("--curv-smooth", dest="curv_smooth", type=float, default=S,
-                   help=_D.help("curv_smooth", "curvature mean radius along the contour, px"))
-    g.add_argument("--kmeans", default=S, choices=KMEANS,
-                   help=_D.help("kmeans", "k-means back end of the ring intersection"))
+    _D.add_arguments(g, dests=DESCRIBE_DESTS)
     add_segment_options(p)
     p.set_defaults(func=run)
 
@@ -84,11 +60,10 @@ def save_fields(fields: Fields, labels: np.ndarray, out: Path, name: str) -> Non
 
 def run(args: argparse.Namespace) -> int:
     seg_opts, load_opts = checked_segment_options(args)
-    desc_opts = user_options(args, DESCRIBE_OPTIONS)
-    if hasattr(args, "describe_method"):
-        desc_opts["method"] = args.describe_method
+    desc_opts = _D.options_from(args, dests=DESCRIBE_DESTS)
     # checked once here, not once per input
-    DescribeSettings.from_options(**{k: v for k, v in desc_opts.items() if k != "seed"})
+    DescribeSettings.from_options(**desc_opts)
+    desc_opts |= user_options(args, ("seed",))
     if "seed" in desc_opts:
         check_seed(desc_opts["seed"])
     out = Path(args.out)

@@ -25,12 +25,10 @@ def add_segment_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("segmentation (§3.1)")
     g.add_argument("--segmenter", dest="method", default=S, choices=tuple(METHODS),
                    help=default_help("back end", SEGMENTER))
-    g.add_argument("--min-area", dest="min_area", type=int, default=S,
-                   help=_S.help("min_area", "drop regions smaller than this many pixels"))
+    _S.add_arguments(g, ["min_area"])
     g.add_argument("--keep-border", dest="drop_border", action="store_false", default=S,
                    help="keep regions touching the image border")
-    g.add_argument("--smooth-sigma", dest="smooth_sigma", type=float, default=S,
-                   help=_S.help("smooth_sigma", "σ of the label smoothing, px; 0 = off"))
+    _S.add_arguments(g, ["smooth_sigma"])
     g.add_argument("--max-side", dest="max_side", type=int, default=S,
                    help="downsample inputs so the longer side is at most this")
     g.add_argument("--sam-encoder", dest="encoder", default=S, help="SAM encoder .onnx")

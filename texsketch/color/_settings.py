@@ -54,7 +54,7 @@ class HeuristicSettings(Settings):
                                  optional=True)
     category: str | None = setting(None, doc="class name hint (lexicon)", optional=True)
     contrast: float = setting(DELTA_E_MIN, 0.0, 100.0,
-                              "minimum CIEDE2000 between adjacent regions")
+                              "minimum CIEDE2000 between adjacent regions", units="ΔE00")
     saturation: tuple[float, float] = setting(SATURATION_RANGE, 0.0, 1.0,
                                               "allowed HSL saturation range")
     lightness: tuple[float, float] = setting(LIGHTNESS_RANGE, 0.0, 1.0,
@@ -79,7 +79,8 @@ class VlmSettings(Settings):
 
     where = "the 'vlm' planner"
 
-    timeout: float = setting(60.0, 0.0, 3600.0, "seconds per request", lo_open=True)
+    timeout: float = setting(60.0, 0.0, 3600.0, "time per VLM request", units="s",
+                             flag="--vlm-timeout", lo_open=True)
     max_side: int = setting(768, 32, 4096, "longer side of the picture sent, px")
     max_retries: int = setting(3, 0, 20, "retries per region")
     max_tokens: int = setting(512, 1, 65536, "completion token limit")
@@ -88,8 +89,9 @@ class VlmSettings(Settings):
     response_format: str = setting("auto", choices=("auto", *RESPONSE_FORMATS),
                                    doc="structured-output mode")
     backoff: float = setting(1.0, 0.0, 600.0, "seconds before the first retry")
-    run_timeout: float = setting(1800.0, 0.0, 86400.0, "seconds for the model calls of a "
-                                 "whole plan; regions left then fall back", lo_open=True)
+    run_timeout: float = setting(1800.0, 0.0, 86400.0, "time for the VLM calls of one "
+                                 "sketch; the regions left then take offline colors",
+                                 units="s", flag="--vlm-run-timeout", lo_open=True)
 
 
 @dataclass(frozen=True)

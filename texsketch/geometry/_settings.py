@@ -42,30 +42,41 @@ class DescribeSettings(Settings):
     where = "describe"
 
     light_angle: float | None = setting(
-        None, -4 * math.pi, 4 * math.pi, "α in radians; None = drawn from the seed",
-        optional=True)
-    sigma: float = setting(SIGMA, 0.0, 1e5, "σ of w(d) = exp(−d/σ), px (Eq. 1)", lo_open=True)
-    gamma: float = setting(GAMMA, 0.0, 16.0, "γ of M_global and M_interior (Eq. 3–4)",
-                           lo_open=True)
+        None, -4 * math.pi, 4 * math.pi, "light angle α; None = drawn from the seed",
+        units="rad", symbol="light α", ref="§3.3.3", optional=True, widget=(0, 6.28, 0.05, 0.8))
+    sigma: float = setting(SIGMA, 0.0, 1e5, "falloff σ of w(d) = exp(−d/σ)", units="px",
+                           symbol="σ", ref="§3.3 Eq. 1", lo_open=True, widget=(5, 200, 5))
+    gamma: float = setting(GAMMA, 0.0, 16.0, "distance contrast γ of M_global and M_interior",
+                           symbol="γ", ref="§3.3.1 Eq. 3–4", lo_open=True,
+                           widget=(0.1, 2, 0.05))
     ring_radius: float = setting(RING_RADIUS, 1.0, MAX_RADIUS,
-                                 "R of the ring intersection, px (§3.3.2)")
+                                 "ring radius R of the curvature's ring intersection",
+                                 units="px", symbol="R", ref="§3.3.2", widget=(2, 16, 0.5))
     pca_radius: float | None = setting(None, 1.0, MAX_RADIUS,
-                                       "local PCA radius, px; None = ring_radius",
-                                       optional=True)
-    method: str = setting("edt", choices=METHODS, doc="nearest-boundary back end")
-    passes: str = setting("jfa+2", choices=tuple(JFA_PASSES), doc="JFA pass schedule")
-    blur: int = setting(BOX_BLUR, 1, 255, "side of the box blur, px (odd; 1 = off)",
-                        integer=True, odd=True)
-    span_radius: float = setting(SPAN_RADIUS, 0.0, 64.0, "pooling radius of L_e, px")
-    d_max: float | None = setting(None, 0.0, 1e6, "normaliser of M_global, px; None = "
-                                  "the canvas diagonal", lo_open=True, optional=True)
+                                       "local PCA radius; None = ring_radius", units="px",
+                                       ref="§3.3.2", optional=True)
+    method: str = setting("edt", choices=METHODS, flag="--nearest",
+                          doc="nearest-boundary back end (edt: exact; jfa: the paper's Jump "
+                          "Flooding)", ref="§3.3")
+    passes: str = setting("jfa+2", choices=tuple(JFA_PASSES), doc="JFA pass schedule",
+                          ref="§3.3")
+    blur: int = setting(BOX_BLUR, 1, 255, "side of the box blur; odd, 1 = off", units="px",
+                        ref="§3.3", integer=True, odd=True)
+    span_radius: float = setting(SPAN_RADIUS, 0.0, 64.0, "pooling radius of L_e; 0 = off",
+                                 units="px", symbol="span radius", ref="§3.3.1 Eq. 4",
+                                 widget=(0, 10, 0.5))
+    d_max: float | None = setting(None, 0.0, 1e6, "normaliser of M_global; None = the canvas "
+                                  "diagonal", units="px", ref="§3.3.1 Eq. 3", lo_open=True,
+                                  optional=True)
     curv_fallback: float = setting(CURV_FALLBACK, 0.0, 1.0,
-                                   "curvature where the ring meets < 2 branches")
+                                   "curvature where the ring meets < 2 branches", ref="§3.3.2")
     curv_smooth: float = setting(CURV_SMOOTH, 0.0, 32.0,
-                                 "radius of the curvature mean along the contour, px")
-    kmeans: str = setting("batched", choices=KMEANS, doc="k-means back end")
-    shadow: str = setting("abs", choices=SHADOW_MODES,
+                                 "radius of the curvature mean along the contour", units="px",
+                                 symbol="curv smooth", ref="§3.3.2", widget=(0, 8, 0.5))
+    kmeans: str = setting("batched", choices=KMEANS,
+                          doc="k-means back end of the ring intersection", ref="§3.3.2")
+    shadow: str = setting("abs", choices=SHADOW_MODES, ref="§3.3.3 Eq. 7",
                           doc="shadow proxy: 'abs' |n·L| (Eq. 7) or 'signed' (1 + n·L)/2")
     hole_fraction: float = setting(HOLE_FRACTION, 0.0, 1.0,
                                    "holes below this fraction of a region are not its "
-                                   "boundary; 0 = the paper")
+                                   "boundary; 0 = the paper", ref="§3.3")

@@ -28,9 +28,12 @@ class PreprocessSettings(Settings):
 
     where = "preprocess"
 
-    low_percentile: float = setting(0.5, 0.0, 100.0, "gray percentile mapped to ink black")
-    high_percentile: float = setting(99.5, 0.0, 100.0, "gray percentile mapped to paper white")
-    bilateral_diameter: int = setting(5, 0, 31, "bilateral neighbourhood, px; 0 = off")
+    low_percentile: float = setting(0.5, 0.0, 100.0, "gray percentile mapped to ink black",
+                                    ref="§3.1 (contrast normalization)")
+    high_percentile: float = setting(99.5, 0.0, 100.0, "gray percentile mapped to paper white",
+                                     ref="§3.1 (contrast normalization)")
+    bilateral_diameter: int = setting(5, 0, 31, "bilateral neighbourhood; 0 = off", units="px",
+                                      ref="§3.1 (bilateral filtering)")
     sigma_color: float = setting(0.15, 0.0, 10.0, "range σ in gray levels of [0, 1]",
                                  lo_open=True)
     sigma_space: float = setting(2.0, 0.0, 64.0, "spatial σ, px", lo_open=True)
@@ -76,8 +79,11 @@ class SegmentSettings(Settings):
 
     where = "segment"
 
-    min_area: int = setting(64, 0, MAX_AREA, "regions with fewer pixels are removed")
-    drop_border: bool = setting(True, doc="remove regions touching the image border")
+    min_area: int = setting(64, 0, MAX_AREA, "regions with fewer pixels are removed",
+                            ref="§3.1 (area filter)")
+    drop_border: bool = setting(True, doc="remove regions touching the image border",
+                                ref="§3.1 (border filter)")
     smooth_sigma: float = setting(1.0, 0.0, MAX_SMOOTH_SIGMA,
-                                  "σ (px) of the soft-majority smoothing; 0 = off")
+                                  "σ (px) of the soft-majority smoothing; 0 = off",
+                                  ref="§3.1 (smoothing)")
     margin: int = setting(8, 0, 256, "white paper added around the sketch, px")

@@ -15,12 +15,12 @@ import math
 import os
 import tomllib
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any, TypeAlias
 
-from .._checks import parameters_section
+from .._checks import parameters_section, setting
 from ..constants import (
     CURV_SMOOTH,
     DIR_SAMPLE_OFFSET,
@@ -54,20 +54,17 @@ NO_PAPER = None
 
 
 def _p(default: Any, lo: float | None = None, hi: float | None = None, doc: str = "", *,
-       paper: Any = NO_PAPER, ref: str = "", why: str = "",
-       choices: tuple[str, ...] | None = None, off: float | None = None) -> Any:
-    """A Style field with its range and provenance.
+       paper: Any = NO_PAPER, **meta: Any) -> Any:
+    """A Style field: a :func:`texsketch._checks.setting` (range, doc, paper value, ...).
 
     ``off`` is a value outside ``[lo, hi]`` that is also valid and switches the term off
     (e.g. a noise scale of 0 = no noise, while scales below ``lo`` are meaningless).
-
     ``paper`` is the paper's value (``NO_PAPER`` when the paper gives none; the value
     that switches a term off when the term is not in the paper), ``ref`` where the paper
-    says it, ``why`` the reason for the default when it is a choice.
+    says it, ``why`` the reason for the default when it is a choice, ``widget`` the
+    notebook slider.
     """
-    return field(default=default, metadata={"min": lo, "max": hi, "doc": doc, "paper": paper,
-                                            "ref": ref, "why": why, "choices": choices,
-                                            "off": off})
+    return setting(default, lo, hi, doc, paper=paper, **meta)
 
 
 @dataclass(frozen=True)
@@ -111,7 +108,8 @@ class Style:
                            paper=DIR_SAMPLE_OFFSET, ref="§3.4.1")
     warp_alpha: float = _p(2.0, 0.0, 32.0, "α of warp(I, s, u, α)",
         why=("§3.4.2 gives the warp but no α; 2 px bends the grain along the contours without "
-             "smearing it"))
+             "smearing it"),
+                           widget=(0, 8, 0.25))
     warp_noise_scale: float = _p(24.0, 0.5, 1024.0, "scale of the noise s, px; 0 = uniform "
                                  "s = 1 (finer than half a pixel the float32 noise overflows)",
                                  off=0.0)
@@ -131,7 +129,8 @@ class Style:
              "reads as grain, not noise"))
     tooth_strength: float = _p(0.0, 0.0, 1.0, "paper showing through where 𝒢 is high",
                            paper=0.0, ref="§3.4.6 (no such term)",
-        why="crayon: wax skips the paper's valleys (the look §5 calls crayon); not a term of Eq. L")
+        why="crayon: wax skips the paper's valleys (the look §5 calls crayon); not a term of Eq. L",
+                           widget=(0, 1, 0.05))
     tooth_threshold: float = _p(0.25, -1.0, 0.95, "𝒢 above which the paper shows")
     tooth_edge_pressure: float = _p(0.6, 0.0, 1.0, "less paper near edges (more pressure)")
 
@@ -139,11 +138,13 @@ class Style:
     shadow_range: tuple = _p((1.0, 0.62), 0.0, 2.0, "multiplier at M_shadow = 0 and 1",
         why="§3.4.6 gives no range; the lit side slightly brighter, the dark side ~⅓ darker")
     shadow_levels: int = _p(4, 0, 64, "L of Q(v, L) for M_shadow; < 2 = not quantised",
-        why="§3.4.4 quantises with no L given; 3–4 levels read as hand-inked tones")
+        why="§3.4.4 quantises with no L given; 3–4 levels read as hand-inked tones",
+                           widget=(0, 8, 1))
     curv_range: tuple = _p((1.0, 0.78), 0.0, 2.0, "multiplier at M_curv = 0 and 1",
         why="§3.4.6 gives no range; crevices up to ~20 % darker (ink accumulates there, §3.3.2)")
     curv_levels: int = _p(4, 0, 64, "L of Q(v, L) for M_curv; < 2 = not quantised",
-        why="as shadow_levels")
+        why="as shadow_levels",
+                           widget=(0, 8, 1))
     rim_range: tuple = _p((0.82, 1.0), 0.0, 2.0, "multiplier at M_dist = 0 (edge) and 1",
                            paper=(1.0, 1.0), ref="§3.4.6 (no M_dist term in L)",
         why=("contour emphasis from M_dist (Algorithm 1 passes M_dist to Color); not a factor of "
@@ -152,38 +153,48 @@ class Style:
         why="as shadow_levels")
     dither: float = _p(0.6, 0.0, 4.0, "dither amplitude before Q, in quantisation steps",
         why=("the paper's 'quantized dithered shading' gives no amplitude; 0.6 steps breaks the "
-             "band edges into grain"))
+             "band edges into grain"),
+                           widget=(0, 2, 0.1))
     quantize_mode: str = _p("paper", doc="Q(v, L): 'paper' ⌊v/δ⌋·δ or 'all' (every level "
                             "reachable)", paper="paper", ref="§3.4.4", choices=QUANTIZE_MODES,
                             why="the paper's Q reaches its top level only at v = 1")
     field_blur: float = _p(0.0, 0.0, 32.0, "Gaussian σ (px) on shadow/curv before Q",
                            paper=0.0, ref="§3.3 (only the small box blur)",
-                           why="smooth band edges for cel")
+                           why="smooth band edges for cel",
+                           widget=(0, 12, 0.5))
     band_edge: float = _p(0.0, 0.0, 4.0, "width (px) of the anti-aliased step between tone "
                           "bands; 0 = hard Q", paper=0.0, ref="§3.4.4",
                           why="hard steps of Q alias into jagged band edges")
 
     # §3.4.3 stochastic dots
-    dot_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the dot lattice", paper=TAU_P, ref="§3.4.3")
+    dot_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the dot lattice", paper=TAU_P, ref="§3.4.3",
+                           widget=(0, 1, 0.05))
     dot_spacing: float = _p(8.0, 2.0, 256.0, "Δ, the dot lattice step, px",
-        why="§3.4.3 gives no lattice step; 8 px stipples are visible but do not fill the region")
+        why="§3.4.3 gives no lattice step; 8 px stipples are visible but do not fill the region",
+                           widget=(3, 32, 1))
     dot_eta: float = _p(3.0, 0.0, 64.0, "η, the displacement of the dot centre q (Eq. 12), px")
-    dot_r0: float = _p(1.2, 0.0, 32.0, "r_0, the base dot radius (Eq. 12), px")
+    dot_r0: float = _p(1.2, 0.0, 32.0, "r_0, the base dot radius (Eq. 12), px",
+                           widget=(0.2, 4, 0.1))
     dot_noise_scale: float = _p(40.0, 0.1, 4096.0, "s, the scale of the radius noise (Eq. 12), px")
-    dot_strength: float = _p(0.22, 0.0, 1.0, "lightness lost under a dot at full coverage")
+    dot_strength: float = _p(0.22, 0.0, 1.0, "lightness lost under a dot at full coverage",
+                           widget=(0, 1, 0.05))
 
     # §3.4.3 contour-aligned strokes
     stroke_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the stroke lattice", paper=TAU_P,
-                           ref="§3.4.3")
+                           ref="§3.4.3",
+                           widget=(0, 1, 0.05))
     stroke_spacing: tuple = _p((11.0, 11.0), 2.0, 512.0,
                                "(Δx, Δy), the stroke lattice steps (Eq. 13), px")
     stroke_length: float = _p(18.0, 0.0, 512.0, "ℓ, the stroke length (Eq. 13), px",
-        why="§3.4.3 gives no ℓ; short strokes of ~1.5 lattice steps")
-    stroke_width: float = _p(1.6, 0.0, 32.0, "stroke width, px")
+        why="§3.4.3 gives no ℓ; short strokes of ~1.5 lattice steps",
+                           widget=(2, 60, 1))
+    stroke_width: float = _p(1.6, 0.0, 32.0, "stroke width, px",
+                           widget=(0.5, 4, 0.1))
     stroke_eta: float = _p(4.0, 0.0, 64.0, "jitter of x_0, px")
     stroke_min_length: float = _p(0.45, 0.0, 1.0, "N(x_0, ξ) remapped to [this, 1]")
     stroke_taper: float = _p(0.6, 0.0, 1.0, "pressure falloff toward the ends")
-    stroke_strength: float = _p(0.3, 0.0, 1.0, "lightness lost under a stroke at full coverage")
+    stroke_strength: float = _p(0.3, 0.0, 1.0, "lightness lost under a stroke at full coverage",
+                           widget=(0, 1, 0.05))
     stroke_edge_bias: float = _p(0.5, 0.0, 1.0, "strokes fade toward the interior (M_dist)")
 
     # saturation and lightness
@@ -196,7 +207,8 @@ class Style:
     # watercolor: warped masks, washes, pigment pooling at edges
     mask_warp: float = _p(0.0, 0.0, 64.0, "amplitude of the region-mask warp, px",
                            paper=0.0, ref="§3.5 (masks unwarped)",
-        why="§5 watercolor warps the masks; Algorithm 1 itself does not")
+        why="§5 watercolor warps the masks; Algorithm 1 itself does not",
+                           widget=(0, 12, 0.5))
     mask_warp_scale: float = _p(36.0, 1.0, 4096.0, "feature size of the warp noise, px")
     wash_octaves: int = _p(0, 0, 8, "fBm octaves of the low-frequency wash; 0 = off",
                            paper=0, ref="§3.4.6 (no such term)",
@@ -205,7 +217,8 @@ class Style:
     wash_range: tuple = _p((0.85, 1.12), 0.0, 2.0, "remap of the wash from [−1, 1]")
     edge_darkening: float = _p(0.0, 0.0, 1.0, "pigment pooling along the warped edge",
                            paper=0.0, ref="§3.4.6 (no such term)",
-        why="watercolor pigment pooling at the bled edge; not a term of Eq. L")
+        why="watercolor pigment pooling at the bled edge; not a term of Eq. L",
+                           widget=(0, 1, 0.05))
     edge_width: float = _p(3.0, 0.1, 64.0, "width of the pigment pooling at the edge, px")
 
     # §3.5 compositing
