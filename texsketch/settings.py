@@ -52,8 +52,8 @@ def settings_table() -> str:
     >>> table = settings_table().splitlines()
     >>> table[0]
     '# Stage settings and their valid ranges'
-    >>> [row for row in table if row.startswith("| `min_area`")]
-    ['| `min_area` | 64 | [0, 2147483647] | regions with fewer pixels are removed |']
+    >>> next(row for row in table if row.startswith("| `min_area`")).split(" | ")[1:]
+    ['64', '[0, 2147483647]', 'regions with fewer pixels are removed', '§3.1 (area filter) |']
     """
     out = ["# Stage settings and their valid ranges",
            "",
