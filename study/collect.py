@@ -10,8 +10,9 @@ participants) and ``POST /api/submit``: the body must be JSON of at most
 participant's slot rated on every criterion exactly once, integer ratings 1-5,
 numeric response times, every attention check answered, the slot the participant was
 assigned) and stored as one row per rating in ``responses.sqlite`` (WAL mode) in a
-single transaction; the reply carries the study's completion code, which the form
-does not contain. A participant who submits again gets ``200 {"status":
+single transaction; the reply carries the participant's completion code (an HMAC of
+the participant id with a secret the form does not contain,
+:func:`study.design.completion_code`). A participant who submits again gets ``200 {"status":
 "duplicate"}`` and nothing changes (idempotent per participant and item).
 
 Participant ids must match ``[A-Za-z0-9_.:@-]{1,128}`` as a whole. Malformed bodies
@@ -50,7 +51,7 @@ from typing import Any
 from texsketch.errors import InputError
 from texsketch.io import atomic_path
 
-from .design import FORM_FILE, IMAGE_DIR, load_design
+from .design import FORM_FILE, IMAGE_DIR, completion_code, load_design
 
 __all__ = [
     "DB_FILE",
@@ -80,6 +81,7 @@ EXPORT_COLUMNS = (
     "trial",
     "attention_ok",
     "source",
+    "completion_code",
 )
 #: Participant ids: 1-128 of these characters, the whole string (``fullmatch``: a
 #: trailing newline does not pass, so ``p-1`` and ``p-1\n`` cannot count twice).
@@ -227,8 +229,10 @@ def validate_submission(sub: object, design: dict[str, Any]) -> dict[str, Any]:
     ...            {"item": e["item"], "criterion": c["key"], "rating": 4, "rt_ms": 2500,
     ...             "position": e["position"]} for e in seq for c in design["criteria"]]}
     >>> clean = validate_submission(sub, design)
-    >>> len(clean["ratings"]), clean["ratings"][0]["method"], clean["attention_ok"]
-    (20, 'Ours', 1)
+    >>> len(clean["ratings"]), clean["ratings"][0]["method"] in design["methods"]
+    (20, True)
+    >>> clean["attention_ok"]
+    1
     >>> for bad in ([], {**sub, "study_id": "st-x"}, {**sub, "ratings": sub["ratings"][1:]}):
     ...     try:
     ...         validate_submission(bad, design)
@@ -568,9 +572,10 @@ class _Handler(BaseHTTPRequestHandler):
         except (TypeError, ValueError, KeyError, AttributeError, RecursionError) as e:
             self.log_error("malformed submission: %s", type(e).__name__)
             return self._json(400, {"error": "malformed submission"})
-        # the completion code is handed out only here, after an accepted submission
+        # a completion code is handed out only here, after an accepted submission
+        code = completion_code(self.server.design, clean["participant"])
         self._json(200, {"status": status, "participant": clean["participant"],
-                         "completion_code": self.server.design["completion_code"]})
+                         "completion_code": code})
 
 
 def _connection(request: socket.socket | tuple[bytes, socket.socket]) -> socket.socket:
@@ -837,8 +842,10 @@ def export_responses(study_dir: Path | str, out_csv: Path | str, *,
     Columns (:data:`EXPORT_COLUMNS`): ``participant, sample, method, criterion,
     rating, rt`` (seconds), ``position`` (the output's place among the sample's
     outputs), ``timestamp``, ``trial`` (page number), ``attention_ok`` (1 if the
-    participant passed every attention check) and ``source`` (``collected``); rows
-    sorted by participant, then methods in design order.
+    participant passed every attention check), ``source`` (``collected``) and
+    ``completion_code`` (the code the collector showed the participant,
+    :func:`study.design.completion_code`, to check against the one they report);
+    rows sorted by participant, then methods in design order.
 
     Parameters
     ----------
@@ -879,8 +886,8 @@ def export_responses(study_dir: Path | str, out_csv: Path | str, *,
     20
     >>> print(*(Path(tmp.name) / "responses.csv").read_text().splitlines()[:2], sep="\n")
     ... # doctest: +ELLIPSIS
-    participant,sample,method,criterion,rating,rt,position,timestamp,trial,attention_ok,source
-    p1,dog,Ours,color_consistency,4,2.500,2,2...,0,1,collected
+    participant,sample,method,criterion,rating,rt,position,timestamp,trial,attention_ok,source,completion_code
+    p1,dog,Ours,color_consistency,4,2.500,...,0,1,collected,...
     >>> tmp.cleanup()
     """
     study_dir = Path(study_dir)
@@ -901,10 +908,11 @@ def export_responses(study_dir: Path | str, out_csv: Path | str, *,
     crit_order = {c["key"]: i for i, c in enumerate(design["criteria"])}
     # methods in design order first, so their first appearance gives the report's order
     rows.sort(key=lambda r: (r[0], order[r[2]], r[1], crit_order[r[3]]))
+    codes: dict[str, str] = {}
     with atomic_path(out_csv) as tmp, open(tmp, "w", newline="", encoding="utf-8") as f:
         w = csv.writer(f)
         w.writerow(EXPORT_COLUMNS)
         for r in rows:
             w.writerow([r[0], r[1], r[2], r[3], r[4], f"{r[5] / 1000:.3f}", r[6], r[7], r[8],
-                        r[9], "collected"])
+                        r[9], "collected", codes.setdefault(r[0], completion_code(design, r[0]))])
     return len(rows)

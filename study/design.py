@@ -4,11 +4,17 @@
 file stem, selects the samples, blinds the method names (images are copied
 under random names), fixes for each participant slot a randomised sample order
 and counterbalanced method positions (a Williams square: every method in every
-position and every method immediately after every other equally often), places
+position and every method immediately after every other equally often; which
+method each symbol of the square stands for is secret), places
 instructed-response attention checks, and writes ``design.json`` (the whole
 design, including the unblinding key) and ``index.html`` (the self-contained
-form) into the study directory. :func:`example_inputs` writes a tiny set of inputs
-to try it on, :func:`example_study` a tiny study (for the form and the collector).
+form) into the study directory. The seed fixes the sample selection, the orders and
+the attention checks (the design); every name a participant can see (image names,
+item ids, the study id), the square's method labels and the secret behind the
+per-participant completion codes (:func:`completion_code`) come from
+:mod:`secrets`, so nothing in the public form lets anyone derive them.
+:func:`example_inputs` writes a tiny set of inputs to try it on, :func:`example_study`
+a tiny study (for the form and the collector).
 
 References
 ----------
@@ -21,7 +27,11 @@ References
 
 from __future__ import annotations
 
+import base64
+import hashlib
+import hmac
 import json
+import secrets
 import shutil
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -41,7 +51,7 @@ from .form import public_design, write_form
 from .reference import CRITERIA, SCALE_LABELS
 
 __all__ = ["williams_square", "pair_outputs", "design_study", "load_design", "public_design",
-           "example_inputs", "example_study", "StudySettings"]
+           "example_inputs", "example_study", "StudySettings", "completion_code"]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".gif")
 DESIGN_FILE = "design.json"
@@ -240,8 +250,49 @@ def example_inputs(root: Path | str, *, stems: Sequence[str] = ("cat", "dog", "f
     return folders[""], {m: folders[m] for m in methods}
 
 
-def _token(rng: np.random.Generator, n: int = 12) -> str:
-    return "".join(rng.choice(list("abcdefghijkmnpqrstuvwxyz23456789"), size=n))
+_ALPHABET = "abcdefghijkmnpqrstuvwxyz23456789"
+
+
+def _token(n: int = 12) -> str:
+    """A name nobody can predict (from :mod:`secrets`, never from the design seed)."""
+    return "".join(secrets.choice(_ALPHABET) for _ in range(n))
+
+
+def completion_code(design: Mapping[str, Any], participant: str) -> str:
+    """The completion code of one participant: an HMAC of the id with the study's secret.
+
+    The collector shows it after accepting the participant's responses and
+    ``study export`` writes it beside every row, so a researcher can check the code a
+    participant reports (a made-up id gets a code for that id only, which matches no
+    real participant). The secret (``design.json``'s ``completion_secret``) is never
+    served.
+
+    Parameters
+    ----------
+    design : dict
+        A design, as :func:`design_study` returns it.
+    participant : str
+        The participant id.
+
+    Returns
+    -------
+    str
+        Ten characters of ``A-Z2-7`` (base32 of HMAC-SHA256 of ``study_id:participant``);
+        for a design made before per-participant codes, its one study-wide code.
+
+    Examples
+    --------
+    >>> d = {"study_id": "st-x", "completion_secret": "00" * 32}
+    >>> completion_code(d, "p1") == completion_code(d, "p1") != completion_code(d, "p2")
+    True
+    >>> len(completion_code(d, "p1"))
+    10
+    """
+    if "completion_secret" not in design:  # a design made before per-participant codes
+        return str(design["completion_code"])
+    key = bytes.fromhex(design["completion_secret"])
+    msg = f"{design['study_id']}:{participant}".encode()
+    return base64.b32encode(hmac.new(key, msg, hashlib.sha256).digest()).decode()[:10]
 
 
 @dataclass(frozen=True)
@@ -300,7 +351,10 @@ def design_study(
         Number of participant slots with a fixed order each. Counterbalancing is
         exact when it is a multiple of the Williams square's row count.
     seed : int, optional
-        Seed of every random choice (sample selection, orders, blinding names).
+        Seed of the design's random choices (sample selection, sample orders,
+        attention checks). The names a participant sees, the method labels of the
+        Williams square and the completion secret are drawn from :mod:`secrets`
+        instead, so the public form does not reveal them.
     attention_checks : int, optional
         Number of instructed-response items spread over the sequence.
     title : str, optional
@@ -313,7 +367,7 @@ def design_study(
         ``samples``, ``items`` (the unblinding key: item id -> sample, method,
         image), ``criteria``, ``counterbalancing``, ``attention_checks``,
         ``participants`` (one page sequence per slot), ``consent``,
-        ``instructions``, ``completion_code``.
+        ``instructions``, ``completion_secret`` (the key of :func:`completion_code`).
 
     Raises
     ------
@@ -340,8 +394,10 @@ def design_study(
     >>> design["counterbalancing"]["square"]
     [[0, 1], [1, 0]]
     >>> seq = design["participants"][0]["sequence"]  # slot 0: rows 0, 1 of the square
-    >>> [design["items"][e["item"]]["method"] if "item" in e else e["check"] for e in seq]
-    ['Ours', 'Other', 'ac1', 'Other', 'Ours']
+    >>> symbol = {m: k for k, m in enumerate(design["counterbalancing"]["labels"])}
+    >>> [symbol[design["items"][e["item"]]["method"]] if "item" in e else e["check"]
+    ...  for e in seq]
+    [0, 1, 'ac1', 1, 0]
     >>> tmp.cleanup()
     """
     cfg = StudySettings(samples=samples, participants=participants,
@@ -358,19 +414,22 @@ def design_study(
             "from every method"
         )
     ss = np.random.SeedSequence(int(seed))
-    sel_ss, name_ss, order_ss, check_ss = ss.spawn(4)
+    sel_ss, _, order_ss, check_ss = ss.spawn(4)  # the second (names) is secrets' now
     stems = sorted(pairs)
     chosen = sorted(np.random.default_rng(sel_ss).choice(len(stems), samples, replace=False))
     chosen = [stems[i] for i in chosen]
     method_names = list(methods)
-    name_rng = np.random.default_rng(name_ss)
+    # which method each symbol of the Williams square stands for: secret, or a participant
+    # who knows the square (public code), the slot and the method order would unblind
+    labels = list(method_names)
+    secrets.SystemRandom().shuffle(labels)
 
     (out / IMAGE_DIR).mkdir(parents=True, exist_ok=True)
     used: set[str] = set()
 
     def place(src: Path) -> str:
         while True:
-            tok = _token(name_rng)
+            tok = _token()
             if tok not in used:
                 used.add(tok)
                 break
@@ -383,7 +442,7 @@ def design_study(
     for stem in chosen:
         rec: dict[str, Any] = {"name": stem, "sketch": place(pairs[stem]["sketch"]), "items": {}}
         for m in method_names:
-            iid = "i" + _token(name_rng, 10)
+            iid = "i" + _token(10)
             items[iid] = {"sample": stem, "method": m, "image": place(pairs[stem]["outputs"][m])}
             rec["items"][m] = iid
         sample_recs.append(rec)
@@ -413,14 +472,14 @@ def design_study(
             row = square[(p + t) % len(square)]
             rec = sample_recs[si]
             for pos, mi in enumerate(row, start=1):
-                seq.append({"item": rec["items"][method_names[mi]], "position": pos})
+                seq.append({"item": rec["items"][labels[mi]], "position": pos})
         # instructed-response items at evenly spread places, never first or last
         for k, chk in reversed(list(enumerate(checks))):
             at = round(n_rating_pages * (k + 1) / (len(checks) + 1))
             seq.insert(at, {"check": chk["id"]})
         slots.append({"slot": p, "sequence": seq})
 
-    study_id = "st-" + _token(name_rng, 8)
+    study_id = "st-" + _token(8)
     n_pages = n_rating_pages + len(checks)
     design = {
         "format": "texsketch-study/1",
@@ -440,12 +499,13 @@ def design_study(
             "kind": "williams",
             "square": square.tolist(),
             "rule": "participant slot p, t-th sample: row (p + t) mod rows",
+            "labels": labels,  # symbol k of the square is method labels[k]
         },
         "attention_checks": checks,
         "participants": slots,
         "consent": CONSENT.format(n_items=n_rating_pages, minutes=max(1, round(n_pages * 0.5))),
         "instructions": INSTRUCTIONS,
-        "completion_code": _token(name_rng, 8).upper(),
+        "completion_secret": secrets.token_hex(32),
     }
     write_text(out / DESIGN_FILE, json.dumps(design, indent=1))
     write_form(design, out / FORM_FILE)

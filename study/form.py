@@ -24,7 +24,8 @@ __all__ = ["public_design", "render_form", "write_form"]
 
 def public_design(design: dict[str, Any]) -> dict[str, Any]:
     """The part of a design the form needs, without method or sketch names (blinded)
-    and without the completion code (``study.collect`` returns it on submission).
+    and without the completion secret (``study.collect`` returns a participant's code
+    on submission).
 
     Parameters
     ----------
@@ -35,7 +36,8 @@ def public_design(design: dict[str, Any]) -> dict[str, Any]:
     -------
     public : dict
         ``study_id, title, consent, instructions, criteria, scale_labels``, ``items``
-        (item id -> image and sketch paths, no method or sample), ``attention_checks``
+        (item id -> image and sketch paths, no method or sample, in item-id order,
+        unrelated to the method order), ``attention_checks``
         (without the expected answers) and ``slots`` (each slot's page sequence).
 
     Examples
@@ -47,7 +49,7 @@ def public_design(design: dict[str, Any]) -> dict[str, Any]:
     >>> public = public_design(design)
     >>> sorted(public["items"][next(iter(public["items"]))])
     ['image', 'sketch']
-    >>> "completion_code" in public, "Ours" in str(public)
+    >>> "completion_secret" in str(public), "Ours" in str(public)
     (False, False)
     >>> tmp.cleanup()
     """
@@ -62,13 +64,15 @@ def public_design(design: dict[str, Any]) -> dict[str, Any]:
         "instructions": design["instructions"],
         "criteria": design["criteria"],
         "scale_labels": design["scale_labels"],
-        "items": {i: {"image": r["image"], "sketch": sketch_of[i]}
-                  for i, r in design["items"].items()},
+        # sorted by the (secret, random) item id: the design lists them per sample in
+        # method order, which would tell the methods apart
+        "items": {i: {"image": design["items"][i]["image"], "sketch": sketch_of[i]}
+                  for i in sorted(design["items"])},
         "attention_checks": [
             {"id": c["id"], "instruction": c["instruction"]} for c in design["attention_checks"]
         ],
         "slots": [s["sequence"] for s in design["participants"]],
-        # no completion_code: the collector hands it out after an accepted submission
+        # no completion secret: the collector hands out codes after accepted submissions
     }
 
 

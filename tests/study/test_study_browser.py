@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from study.collect import export_responses
-from study.design import load_design
+from study.design import completion_code, load_design
 
 CHROMIUM = os.environ.get("TEXSKETCH_CHROMIUM", "/usr/bin/chromium")
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -106,7 +106,7 @@ def test_form_with_collector(browser, collector, study_dir):
         _answer_page(page, d, keyboard=(k == 2))
         page.click("#next")
     page.wait_for_selector("#completion-code")
-    assert page.inner_text("#completion-code") == d["completion_code"]
+    assert page.inner_text("#completion-code") == completion_code(d, "pw-1")
     assert "received" in page.inner_text("#status")
     page.close()
 
@@ -152,7 +152,8 @@ def test_form_from_file_downloads_csv(browser, study_dir, tmp_path):
     # without a collector nobody has accepted the responses: no completion code
     assert page.locator("#completion-code").count() == 0
     assert "completion code" in page.inner_text("#no-code")
-    assert d["completion_code"] not in page.content()
+    assert completion_code(d, "offline_7") not in page.content()
+    assert d["completion_secret"] not in page.content()
     ctx.close()
     rows = list(csv.DictReader(path.read_text().splitlines()))
     ratings = [r for r in rows if r["criterion"] != "attention"]

@@ -79,13 +79,26 @@ def test_design_structure_and_counterbalancing(tmp_path, image_dirs):
     assert len(orders) > 1
 
 
-def test_design_is_seeded(tmp_path, image_dirs):
+def _unblinded(d):
+    """A design with every secret name replaced by what it stands for."""
+    items = d["items"]
+    return {
+        "samples": [r["name"] for r in d["samples"]],
+        "checks": d["attention_checks"],
+        "slots": [[(items[e["item"]]["sample"], e["position"]) if "item" in e else e["check"]
+                   for e in s["sequence"]] for s in d["participants"]],
+    }
+
+
+def test_design_is_seeded_and_its_secrets_are_not(tmp_path, image_dirs):
     _, a = make_study(tmp_path / "a", image_dirs, seed=3)
     _, b = make_study(tmp_path / "b", image_dirs, seed=3)
     _, c = make_study(tmp_path / "c", image_dirs, seed=4)
-    strip = lambda d: {k: v for k, v in d.items() if k != "created"}  # noqa: E731
-    assert strip(a) == strip(b)
-    assert strip(a) != strip(c)
+    assert _unblinded(a) == _unblinded(b)  # the seed fixes selection, orders, checks
+    assert _unblinded(a) != _unblinded(c)
+    for key in ("study_id", "completion_secret"):  # ... but no secret (#26 item 3)
+        assert a[key] != b[key]
+    assert not set(a["items"]) & set(b["items"])
 
 
 def test_form_and_images_are_blinded(tmp_path, image_dirs):
@@ -157,7 +170,8 @@ def test_load_design_errors(tmp_path):
 def test_positions_use_square_rows(tmp_path, image_dirs):
     _, d = make_study(tmp_path, image_dirs, samples=3, participants=6)
     sq = np.array(d["counterbalancing"]["square"])
-    idx = {m: i for i, m in enumerate(d["methods"])}
+    idx = {m: i for i, m in enumerate(d["counterbalancing"]["labels"])}
+    assert sorted(idx) == sorted(d["methods"])
     for p, slot in enumerate(d["participants"]):
         rated = [e for e in slot["sequence"] if "item" in e]
         for t in range(3):

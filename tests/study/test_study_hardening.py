@@ -11,7 +11,7 @@ import pytest
 from _study_helpers import complete_submission, make_study
 from test_study_collect import _count, _post, _request
 
-from study.design import load_design
+from study.design import completion_code, load_design
 
 
 # item 14: one participant id, one person --------------------------------------------------
@@ -113,10 +113,11 @@ def test_a_dripping_client_is_cut_at_the_connection_lifetime(quick_collector):
 # item 17: the completion code, the slot, the slot table, the title --------------------------
 def test_completion_code_only_after_an_accepted_submission(collector, study_dir):
     d = load_design(study_dir)
-    code = d["completion_code"]
+    code = completion_code(d, "p9")
     for path in ("/", "/index.html"):
         st, page = _request(collector, "GET", path)
         assert st == 200 and code.encode() not in page
+        assert d["completion_secret"].encode() not in page
     assert code not in (study_dir / "index.html").read_text()
     st, body = _post(collector, complete_submission(d, participant="p9", rating=9))
     assert st == 422 and code not in body.decode()
