@@ -29,7 +29,7 @@ __all__ = ["EXTRAS", "MissingDependency", "require"]
 EXTRAS = {
     "onnxruntime": "sam",
     "onnx": "sam",
-    "openai": "vlm",
+    "httpcore": "vlm",
     "dask": "dist",
     "distributed": "dist",
     "dask_jobqueue": "dist",

@@ -272,13 +272,20 @@ def _decoded_to_gray(im: Image.Image, size: tuple[int, int] | None) -> np.ndarra
             strip = im.crop((0, y0, w, min(h, y0 + rows)))
             out[y0: y0 + strip.size[1]] = _flatten_channels(_pil_to_unit(strip, top))
         return out
+    # rows first: each strip, C-contiguous as decoded, is added into the output rows it
+    # overlaps ((H', r) @ (r, W)); the columns are resampled once at the end. No
+    # transposed copy of a full-width strip is ever made (that cost more than the decode).
     wy, wx = _area_weights(h, size[0]).tocsc(), _area_weights(w, size[1])
-    acc = np.zeros(size, np.float64)
+    acc = np.zeros((size[0], w), np.float64)
     for y0 in range(0, h, rows):
         y1 = min(h, y0 + rows)
         g = _flatten_channels(_pil_to_unit(im.crop((0, y0, w, y1)), top))
-        acc += wy[:, y0:y1] @ (wx @ g.T.astype(np.float64)).T  # (H', r) @ (r, W')
-    return acc.astype(np.float32)
+        weights = wy[:, y0:y1]  # nonzero only in the few output rows the strip overlaps
+        lo, hi = int(weights.indices.min()), int(weights.indices.max()) + 1
+        # einsum, not BLAS: a (2, r) @ (r, W) product is too small to gain from threads,
+        # and OpenBLAS's spinning threads made it 15x slower on a busy machine
+        acc[lo:hi] += np.einsum("ij,jk->ik", weights[lo:hi].toarray(), g, dtype=np.float64)
+    return np.asarray((wx @ acc.T).T, np.float32)  # (W', W) @ (W, H')
 
 
 def _area_weights(n_in: int, n_out: int) -> sparse.csr_matrix:

@@ -17,8 +17,8 @@ from texsketch import metrics
 from texsketch.bench import bench_colorize
 from texsketch.cli import COMMANDS, build_parser
 from texsketch.cli._demo import DEMO_OUT, DEMO_STYLES
-from texsketch.color import AUTO, plan_colors
-from texsketch.color import _vlm as vlm
+from texsketch.color import AUTO, plan_colors, vlm
+from texsketch.color.vlm import _planner
 from texsketch.dataset import generate, make_cluster
 from texsketch.dataset._inputs import QUICKDRAW_SIZE, QUICKDRAW_WIDTH
 from texsketch.geometry import describe
@@ -44,7 +44,7 @@ COLORS = {"colors": sig(colorize, "colors"), "category": AUTO,
           "contrast": field(HeuristicSettings, "contrast"),
           "timeout": field(VlmSettings, "timeout"),
           "run_timeout": field(VlmSettings, "run_timeout"),
-          "cache_dir": vlm._default_cache_dir(),
+          "cache_dir": vlm.default_cache_dir(),
           "base_url": "$TEXSKETCH_VLM_BASE_URL", "model": "$TEXSKETCH_VLM_MODEL"}
 DESCRIBE = {f.name: f.default for f in dataclasses.fields(DescribeSettings)
             if f.name != "method"}  # --nearest (dest describe_method); --segmenter is method
@@ -131,6 +131,6 @@ def test_values_passed_on_are_the_librarys_too():
 
 
 def test_environment_defaults_are_the_planners():
-    source = inspect.getsource(vlm)
+    source = inspect.getsource(_planner)
     assert 'os.environ.get("TEXSKETCH_VLM_BASE_URL")' in source
     assert 'os.environ.get("TEXSKETCH_VLM_MODEL")' in source

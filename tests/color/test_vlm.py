@@ -12,7 +12,7 @@ from vlm_server import ChatServer, answer
 
 from texsketch.color import plan_colors
 from texsketch.color._heuristic import processing_order
-from texsketch.color._vlm import EMPTY_HISTORY, parse_answer, region_image, user_prompt
+from texsketch.color.vlm import EMPTY_HISTORY, parse_answer, region_image, user_prompt
 from texsketch.errors import InputError
 from texsketch.segmentation import Regions
 
@@ -118,12 +118,12 @@ def _run(server, sketch, regions, tmp_path, **kw):
 
 
 def test_package_prompts_are_the_appendix_verbatim():
-    from texsketch.color._vlm import HISTORY_PLACEHOLDER, system_prompt
+    from texsketch.color.vlm import HISTORY_PLACEHOLDER, system_prompt
 
     assert system_prompt() == SYSTEM
     assert user_prompt.__module__
     template = USER_HEAD + HISTORY_PLACEHOLDER + USER_TAIL
-    from texsketch.color._vlm import _prompt
+    from texsketch.color.vlm import prompt_text as _prompt
 
     assert _prompt("user") == template
 
@@ -358,12 +358,12 @@ def test_fallback_options_are_refused_before_any_request(tmp_path):
     assert srv.requests == []
 
 
-def test_missing_openai_is_one_line_naming_the_extra(monkeypatch):
+def test_missing_transport_is_one_line_naming_the_extra(monkeypatch):
     sketch, regions = drawn_sketch()
-    monkeypatch.setitem(sys.modules, "openai", None)  # import openai raises ImportError
+    monkeypatch.setitem(sys.modules, "httpcore", None)  # import httpcore raises ImportError
     with pytest.raises(InputError) as e:
         plan_colors(sketch, regions, method="vlm", base_url="http://127.0.0.1:9", model="m")
-    assert str(e.value) == "method 'vlm' needs openai: pip install 'texsketch[vlm]'"
+    assert str(e.value) == "method 'vlm' needs httpcore: pip install 'texsketch[vlm]'"
 
 
 def test_region_image_unit():
@@ -400,7 +400,7 @@ def test_parse_answer_converts_scale():
 
 
 def test_backoff_doubles_and_is_not_used_for_invalid_answers(tmp_path, monkeypatch):
-    import texsketch.color._vlm as vlm
+    import texsketch.color.vlm._planner as vlm
 
     sleeps = []
     monkeypatch.setattr(vlm, "_sleep", sleeps.append)
@@ -420,11 +420,11 @@ def test_backoff_doubles_and_is_not_used_for_invalid_answers(tmp_path, monkeypat
 
 
 def test_injected_client(tmp_path):
-    import openai
+    from texsketch.color.vlm import ChatClient
 
     sketch, regions = drawn_sketch()
     with ChatServer(lambda b, n: ("content", answer(h=5))) as srv:
-        client = openai.OpenAI(base_url=srv.base_url, api_key="k", max_retries=0, timeout=5)
+        client = ChatClient(srv.base_url, "k", timeout=5, headers={"X-Team": "vision"})
         try:
             plan = plan_colors(sketch, regions, method="vlm", client=client, model="x",
                                cache_dir=False)
@@ -432,12 +432,14 @@ def test_injected_client(tmp_path):
             client.close()
     assert all(c.h == 5.0 for c in plan)
     assert plan.params["base_url"].startswith(srv.base_url)
+    sent = [{k.lower(): v for k, v in h.items()} for h in srv.headers]
+    assert all(h["x-team"] == "vision" and h["authorization"] == "Bearer k" for h in sent)
 
 
 def test_unreachable_server_falls_back_without_retrying_every_region(tmp_path, monkeypatch):
     import socket
 
-    import texsketch.color._vlm as vlm
+    import texsketch.color.vlm._planner as vlm
 
     sleeps = []
     monkeypatch.setattr(vlm, "_sleep", sleeps.append)

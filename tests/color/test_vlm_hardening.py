@@ -13,6 +13,7 @@ from test_vlm import drawn_sketch
 from vlm_server import ChatServer, answer, completion
 
 from texsketch.color import plan_colors
+from texsketch.color.vlm import MAX_REPLY_BYTES
 
 
 def _plan(srv, regions, sketch, **kw):
@@ -74,7 +75,7 @@ def test_a_server_that_drips_is_cut_off_at_the_request_deadline(drawn):
         plan = _plan(srv, regions, sketch, timeout=1.5, max_retries=1)
         took = time.monotonic() - t
     assert [c.source for c in plan] == ["fallback"] * len(regions)
-    assert "APITimeoutError" in plan.colors[0].error
+    assert "RequestTimeout" in plan.colors[0].error
     assert len(srv.requests) == 2  # the first region's 2 attempts; then the fast path
     assert took < 2 * 1.5 + 3  # not len(body) × 0.5 s per attempt
 
@@ -119,7 +120,7 @@ def test_timeouts_are_finite_and_bounded():
 
 # item 6: Retry-After, size cap, no echo of huge answers -------------------------------------
 def test_retry_after_is_honoured(drawn, monkeypatch):
-    import texsketch.color._vlm as vlm
+    import texsketch.color.vlm._planner as vlm
 
     sleeps = []
     monkeypatch.setattr(vlm, "_sleep", sleeps.append)
@@ -135,13 +136,12 @@ def test_retry_after_is_honoured(drawn, monkeypatch):
 
 @pytest.mark.parametrize("kind", ["content-length", "chunked"])
 def test_replies_above_the_size_cap_are_cut_off(drawn, kind):
-    import texsketch.color._vlm as vlm
 
     sketch, regions = drawn
     if kind == "content-length":  # announced by its length: never read
-        reply = _json_reply(json.dumps(completion("x" * (2 * vlm.MAX_REPLY_BYTES), "m")).encode())
+        reply = _json_reply(json.dumps(completion("x" * (2 * MAX_REPLY_BYTES), "m")).encode())
     else:  # no length: counted while read, cut off at the cap
-        reply = ("chunked", 200 * vlm.MAX_REPLY_BYTES)
+        reply = ("chunked", 200 * MAX_REPLY_BYTES)
     script = {0: reply}
     with ChatServer(lambda b, n: script.get(n, ("content", answer()))) as srv:
         plan = _plan(srv, regions, sketch, max_retries=0)
@@ -150,8 +150,49 @@ def test_replies_above_the_size_cap_are_cut_off(drawn, kind):
     assert [c.source for c in plan.colors[1:]] == ["vlm"] * (len(regions) - 1)
 
 
+@pytest.mark.parametrize("layers", [1, 2])
+def test_gzip_bombs_are_cut_off_at_the_decoded_size(drawn, layers):
+    # #26 item 2: the cap counted compressed bytes; a 100 KB reply that inflates to
+    # 100 MiB (or a 1 KB one that inflates twice) peaked at gigabytes
+    import gzip
+    import tracemalloc
+
+    sketch, regions = drawn
+    body = gzip.compress(bytes(100 << 20), 9)
+    if layers == 2:
+        body = gzip.compress(body, 9)
+    assert len(body) < MAX_REPLY_BYTES
+    encoding = ", ".join(["gzip"] * layers)
+    script = {0: ("raw", 200, {"Content-Type": "application/json",
+                               "Content-Encoding": encoding}, body)}
+    tracemalloc.start()
+    try:
+        with ChatServer(lambda b, n: script.get(n, ("content", answer()))) as srv:
+            plan = _plan(srv, regions, sketch, max_retries=0)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert plan.colors[0].source == "fallback"
+    assert "cut off unread" in plan.colors[0].error
+    assert [c.source for c in plan.colors[1:]] == ["vlm"] * (len(regions) - 1)
+    assert peak < 8 * MAX_REPLY_BYTES  # a few copies of the cap, not the inflated body
+
+
+def test_a_gzipped_answer_is_decoded(drawn):
+    import gzip
+
+    sketch, regions = drawn
+    data = gzip.compress(json.dumps(completion(answer(h=123), "m")).encode())
+    script = {0: ("raw", 200, {"Content-Type": "application/json",
+                               "Content-Encoding": "gzip"}, data)}
+    with ChatServer(lambda b, n: script.get(n, ("content", answer()))) as srv:
+        plan = _plan(srv, regions, sketch, max_retries=0)
+    assert plan.colors[0].source == "vlm" and plan.colors[0].h == 123.0
+    assert "gzip" in srv.headers[0].get("Accept-Encoding", "")
+
+
 def test_a_huge_invalid_answer_is_not_echoed_back_whole(drawn):
-    import texsketch.color._vlm as vlm
+    import texsketch.color.vlm._planner as vlm
 
     sketch, regions = drawn
     script = {0: ("content", "no json here " * 50_000)}  # 650 KB: under the size cap

@@ -15,7 +15,7 @@ from texsketch.dataset import generate
 from .conftest import SIZE
 from .test_generate import tree_digest
 
-pytest.importorskip("openai")
+pytest.importorskip("httpcore")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "color"))
 from vlm_server import ChatServer, answer  # noqa: E402
 

@@ -22,7 +22,7 @@ from ..color import (
     resolve_category,
 )
 from ..color._table import format_plan
-from ..color._vlm import _default_cache_dir
+from ..color.vlm import default_cache_dir
 from ..errors import InputError
 from ..io import load_sketch, output_set, protect, save_image, write_text
 from ..pipeline import colorize
@@ -65,7 +65,7 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
                               extra={n: {"metavar": "SEC"} for n in ("timeout", "run_timeout")})
     g.add_argument("--vlm-cache", dest="cache_dir", default=S, metavar="DIR",
                    help=default_help("VLM answer cache ($TEXSKETCH_CACHE_DIR/vlm when set)",
-                                     _default_cache_dir()))
+                                     default_cache_dir()))
 
 
 def plan_kwargs(args: argparse.Namespace) -> dict[str, Any]:

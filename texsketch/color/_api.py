@@ -14,7 +14,7 @@ from ._heuristic import plan_heuristic
 from ._image import SketchSource, as_sketch
 from ._plan import ColorPlan
 from ._user import plan_palette, plan_user
-from ._vlm import plan_vlm
+from .vlm import plan_vlm
 
 if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
     from ..segmentation import Regions
@@ -100,7 +100,7 @@ def plan_colors(
         ``category=None`` whatever the method); any other option the chosen back end
         does not take raises :class:`InputError`. See the back ends' docstrings
         (``texsketch.color._heuristic.plan_heuristic``,
-        ``texsketch.color._vlm.plan_vlm``, ``texsketch.color._user.plan_palette``,
+        ``texsketch.color.vlm.plan_vlm``, ``texsketch.color._user.plan_palette``,
         ``texsketch.color._user.plan_user``).
 
     Returns

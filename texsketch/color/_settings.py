@@ -75,7 +75,7 @@ class HeuristicSettings(Settings):
 
 @dataclass(frozen=True)
 class VlmSettings(Settings):
-    """Numeric and mode settings of the VLM client (``texsketch.color._vlm.plan_vlm``)."""
+    """Numeric and mode settings of the VLM client (:func:`texsketch.color.vlm.plan_vlm`)."""
 
     where = "the 'vlm' planner"
 

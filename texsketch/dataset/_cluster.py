@@ -104,7 +104,10 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
         "cores": cores, "memory": memory, "processes": processes,
         "job_script_prologue": [f"export {k}={v}" for k, v in THREAD_ENV.items()]
         + list(prologue),
-        "job_extra_directives": list(job_directives)}
+        "job_extra_directives": list(job_directives),
+        # the scheduler runs here, on the submit host: its dashboard on any free port (the
+        # run prints the address), never on a fixed one that another cluster may hold
+        "scheduler_options": {"dashboard_address": ":0"}}
     for name, text in (("queue", queue), ("account", account), ("walltime", walltime),
                        ("interface", interface), ("local_directory", local_directory),
                        ("python", python)):
