@@ -14,6 +14,7 @@ dependencies:
   - matplotlib>=3.8
   - dask>=2024.8
   - distributed>=2024.8
+  - ipython>=8
   - dask-jobqueue>=0.8
   - jupyterlab>=4
   - ipywidgets>=8
@@ -23,12 +24,12 @@ dependencies:
   - ruff>=0.6
   - pip
   - pip:
-      # conda-forge's opencv is not the contrib/headless build; onnxruntime, openai,
+      # conda-forge's opencv is not the contrib/headless build; onnxruntime, httpcore,
       # nbval and playwright are taken from PyPI for the same versions pip users get
       - opencv-contrib-python-headless>=4.10
       - onnxruntime>=1.18
       - onnx>=1.16
-      - openai>=1.40
+      - httpcore>=1.0
       - nbval>=0.11
       - playwright>=1.45
       - -e .
