@@ -77,6 +77,9 @@ __all__ = [
 CI_METHODS = ("naive", "bootstrap", "mixed")
 DEFAULT_CI = "mixed"
 REQUIRED_COLUMNS = ("participant", "sample", "method", "criterion", "rating")
+#: What reads as missing in the CSV's other (numeric) columns: pandas' default list.
+_NA_VALUES = ["", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND",
+              "1.#QNAN", "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null"]
 #: The start of the message when an optional extra (pandas, statsmodels) is missing.
 _NEEDS = "the study analysis"
 ASSUMPTIONS = {
@@ -127,7 +130,11 @@ def load_responses(path: Path | str) -> pd.DataFrame:
     if not path.is_file():
         raise InputError(f"responses: {path} not found")
     try:
-        df = pd.read_csv(path, dtype={c: str for c in REQUIRED_COLUMNS[:4]})
+        # ids are text: a participant "NA", "null" or "nan" is an id, not a missing value
+        ids = REQUIRED_COLUMNS[:4]
+        columns = pd.read_csv(path, nrows=0).columns
+        df = pd.read_csv(path, dtype={c: str for c in ids}, keep_default_na=False,
+                         na_values={c: _NA_VALUES for c in columns if c not in ids})
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
         raise InputError(f"responses: {path} is not a readable CSV ({e})") from None
     return check_responses(df, what=str(path))
@@ -175,7 +182,7 @@ def check_responses(df: pd.DataFrame, *, what: str = "responses") -> pd.DataFram
         raise InputError(f"{what}: no ratings")
     df = df.copy()
     for c in REQUIRED_COLUMNS[:4]:
-        if df[c].isna().any():
+        if df[c].isna().any() or (df[c].astype(str) == "").any():
             raise InputError(f"{what}: empty values in column {c}")
         df[c] = df[c].astype(str)
     r = pd.to_numeric(df["rating"], errors="coerce")

@@ -169,6 +169,26 @@ def _str(v: object, what: str, *, pattern: re.Pattern[str] | None = None, max_le
     return v
 
 
+def _timestamp(v: object, what: str) -> str:
+    """An ISO 8601 date and time (as the form's ``toISOString()`` writes), or empty."""
+    text = _str(v, what, max_len=40, optional=True)
+    if text:
+        try:
+            datetime.fromisoformat(text)
+        except ValueError:
+            raise SubmissionError(f"{what}: {text[:40]!r} is not an ISO 8601 timestamp") from None
+    return text
+
+
+def _cell(v: object) -> object:
+    """A CSV cell a spreadsheet will not run: text starting ``= + - @``, tab or CR gets a
+    leading ``'`` (the OWASP CSV-injection rule); numbers pass unchanged.
+    """
+    if isinstance(v, str) and v[:1] in ("=", "+", "-", "@", "\t", "\r"):
+        return "'" + v
+    return v
+
+
 def participant_id(v: object) -> str | None:
     r"""The participant id if ``v`` is a valid one (the whole string), else None.
 
@@ -256,8 +276,8 @@ def validate_submission(sub: object, design: dict[str, Any]) -> dict[str, Any]:
         "prolific_study_id": _str(sub.get("prolific_study_id", ""), "prolific_study_id",
                                   optional=True),
         "session_id": _str(sub.get("session_id", ""), "session_id", optional=True),
-        "started": _str(sub.get("started", ""), "started", max_len=40, optional=True),
-        "finished": _str(sub.get("finished", ""), "finished", max_len=40, optional=True),
+        "started": _timestamp(sub.get("started", ""), "started"),
+        "finished": _timestamp(sub.get("finished", ""), "finished"),
     }
     seq = slots[slot]["sequence"]
     positions = {e["item"]: e["position"] for e in seq if "item" in e}
@@ -297,8 +317,7 @@ def validate_submission(sub: object, design: dict[str, Any]) -> dict[str, Any]:
             "rt_ms": _num(r.get("rt_ms"), f"ratings[{k}].rt_ms", 0, _MAX_RT_MS),
             "position": pos,
             "trial": _int(r.get("trial", 0), f"ratings[{k}].trial", 0, 100_000),
-            "timestamp": _str(r.get("timestamp", ""), f"ratings[{k}].timestamp", max_len=40,
-                              optional=True),
+            "timestamp": _timestamp(r.get("timestamp", ""), f"ratings[{k}].timestamp"),
         })
     out["ratings"] = rows
     expected = {c["id"]: c["expected"] for c in design["attention_checks"]}
@@ -315,8 +334,7 @@ def validate_submission(sub: object, design: dict[str, Any]) -> dict[str, Any]:
             "response": _int(a.get("response"), f"attention[{k}].response", 1, 5),
             "expected": expected[a["check"]],
             "rt_ms": _num(a.get("rt_ms", 0), f"attention[{k}].rt_ms", 0, _MAX_RT_MS),
-            "timestamp": _str(a.get("timestamp", ""), f"attention[{k}].timestamp", max_len=40,
-                              optional=True),
+            "timestamp": _timestamp(a.get("timestamp", ""), f"attention[{k}].timestamp"),
         }
     if set(got) != set(expected):
         raise SubmissionError(f"attention: expected answers to {sorted(expected)}")
@@ -845,7 +863,9 @@ def export_responses(study_dir: Path | str, out_csv: Path | str, *,
     participant passed every attention check), ``source`` (``collected``) and
     ``completion_code`` (the code the collector showed the participant,
     :func:`study.design.completion_code`, to check against the one they report);
-    rows sorted by participant, then methods in design order.
+    rows sorted by participant, then methods in design order. Text cells that a
+    spreadsheet would run as a formula (starting with ``= + - @``, tab or CR) get a
+    leading ``'`` (the OWASP rule against CSV injection).
 
     Parameters
     ----------
@@ -913,6 +933,7 @@ def export_responses(study_dir: Path | str, out_csv: Path | str, *,
         w = csv.writer(f)
         w.writerow(EXPORT_COLUMNS)
         for r in rows:
-            w.writerow([r[0], r[1], r[2], r[3], r[4], f"{r[5] / 1000:.3f}", r[6], r[7], r[8],
-                        r[9], "collected", codes.setdefault(r[0], completion_code(design, r[0]))])
+            code = codes.setdefault(r[0], completion_code(design, r[0]))
+            w.writerow([_cell(r[0]), _cell(r[1]), _cell(r[2]), _cell(r[3]), r[4],
+                        f"{r[5] / 1000:.3f}", r[6], _cell(r[7]), r[8], r[9], "collected", code])
     return len(rows)
