@@ -35,6 +35,7 @@ from collections.abc import Callable, Iterable, Mapping
 from typing import Any, ClassVar, Self
 
 from .errors import InputError
+from .seeds import MAX_SEED, check_seed  # the one seed check, re-exported
 
 __all__ = [
     "check_seed",
@@ -59,11 +60,6 @@ __all__ = [
     "widget_spec",
     "parameters_section",
 ]
-
-#: Seeds are non-negative integers below 2**63 (what every ``SeedSequence`` consumer and
-#: the 64-bit seed derivation in :mod:`texsketch.seeds` accept).
-MAX_SEED = 2**63 - 1
-
 
 def format_value(x: object) -> str:
     """A bound or default as messages and docs show it: floats in ``%g``, else ``str``.
@@ -124,43 +120,6 @@ def read_only(value: Any) -> Any:
     elif hasattr(value, "setflags") and hasattr(value, "flags"):
         value.setflags(write=False)
     return value
-
-
-def check_seed(seed: Any, name: str = "seed") -> int:
-    """A seed: an integer in [0, 2**63) (``bool``, floats and strings refused).
-
-    Parameters
-    ----------
-    seed : int
-        The value to check.
-    name : str
-        The parameter's name for the message.
-
-    Returns
-    -------
-    int
-        ``seed`` as a Python ``int``.
-
-    Raises
-    ------
-    InputError
-        Not a non-negative integer below 2**63.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> check_seed(np.int64(7))
-    7
-    >>> check_seed(-1)
-    Traceback (most recent call last):
-    ...
-    texsketch.errors.InputError: seed: expected a non-negative integer, got -1
-    """
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not (
-        0 <= int(seed) <= MAX_SEED
-    ):
-        raise InputError(f"{name}: expected a non-negative integer, got {seed!r}")
-    return int(seed)
 
 
 def check_bool(value: Any, name: str) -> bool:

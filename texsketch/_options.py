@@ -11,12 +11,13 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from ._checks import Settings, check_choice, check_number, check_options, check_seed
+from ._checks import Settings, check_choice, check_number, check_options
 from .color import AUTO, METHOD_OPTIONS
 from .color import METHODS as PLANNERS
 from .color._image import read_rgb
 from .color._user import read_palette
 from .pipeline import _split_overrides
+from .seeds import check_seed
 from .segmentation import METHODS as SEGMENTERS
 from .segmentation import SamConfig
 from .settings import (

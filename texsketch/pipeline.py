@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from ._checks import check_choice, check_seed, keyword_names, read_only
+from ._checks import check_choice, keyword_names, read_only
 from .color import (
     METHOD_OPTIONS,
     ColorPlan,
@@ -27,7 +27,7 @@ from .errors import InputError
 from .geometry import Fields, describe
 from .io import SketchSource, load_sketch
 from .render import blender_command, render_layers
-from .seeds import derive_seed, input_key
+from .seeds import check_seed, derive_seed, input_key, split_seed
 from .segmentation import Regions, SamConfig, segment
 from .segmentation._lineart import candidate_labels as lineart_options
 from .segmentation._sam import candidate_labels as sam_options
@@ -271,9 +271,7 @@ def colorize(
         raise InputError(f"input_id: expected a string, got {input_id!r}")
     # one user seed → this input's seed → independent stage seeds
     input_seed = derive_seed(seed, input_id) if per_input_seed else seed
-    s_color, s_light, s_shader = (
-        int(x) & 0x7FFFFFFF for x in np.random.SeedSequence(int(input_seed)).generate_state(3)
-    )
+    s_color, s_light, s_shader = split_seed(input_seed, 3)
     t = {}
     t0 = time.perf_counter()
     if regions is None:

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .._checks import check_seed
 from ..geometry import Fields, describe
 from ..geometry._settings import DescribeSettings
 from ..io import atomic_path, load_sketch, save_image
+from ..seeds import check_seed
 from ..segmentation import segment
 from . import COMMANDS, SubParsers
 from ._common import default_help, for_each_input, library_default, user_options

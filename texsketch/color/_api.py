@@ -7,9 +7,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._checks import check_choice, check_options, check_seed, keyword_names
+from .._checks import check_choice, check_options, keyword_names
 from ..errors import InputError
 from ..memory import check_memory
+from ..seeds import check_seed
 from ._heuristic import plan_heuristic
 from ._image import SketchSource, as_sketch
 from ._plan import ColorPlan

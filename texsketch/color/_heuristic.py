@@ -29,8 +29,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import check_seed
 from ..errors import InputError
+from ..seeds import check_seed
 from ._contrast import delta_e, hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._lexicon import lookup_category

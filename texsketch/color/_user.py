@@ -37,9 +37,9 @@ import numpy as np
 from scipy.cluster.vq import kmeans2
 from skimage.color import rgb2lab
 
-from .._checks import check_seed
 from ..errors import InputError
 from ..io import read_text
+from ..seeds import check_seed
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._heuristic import plan_heuristic, processing_order

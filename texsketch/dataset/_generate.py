@@ -20,6 +20,7 @@ from ..color import METHOD_OPTIONS
 from ..errors import InputError
 from ..io import write_text
 from ..pipeline import plan_options
+from ..seeds import check_seed
 from ..styles import load_style, preset_names
 from ._card import CardStats, write_card
 from ._cluster import open_client
@@ -330,8 +331,7 @@ def generate(
         _check_int("size", size, 8)
     if format not in FORMATS:
         raise InputError(f"format: unknown {format!r}; valid: {', '.join(FORMATS)}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise InputError(f"seed: expected a non-negative integer, got {seed!r}")
+    seed = check_seed(seed)
     style_list = _style_list(styles)
     jitter_style(style_list[0][1], 0, style_jitter)  # validates the amount
     ckw = plan_options(colors)

@@ -8,11 +8,11 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import check_seed
 from .._regions import Regions
 from ..constants import ALPHA_RANGE, HOLE_FRACTION, SIGMA
 from ..errors import InputError
 from ..memory import check_memory
+from ..seeds import check_seed
 from ._boundary import _boundary_features, _is_real
 from ._fields import Fields
 from ._nearest import _nearest_planes, inner_boundary

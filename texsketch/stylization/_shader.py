@@ -15,13 +15,14 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import check_seed, read_only
+from .._checks import read_only
 from .._regions import Regions
 from ..color import ColorPlan, hsl_to_rgb
 from ..errors import InputError
 from ..geometry import Fields
 from ..masks import label_edges, smooth_labels
 from ..memory import check_memory
+from ..seeds import check_seed, split_seed
 from ..styles import StyleLike, load_style
 from ._hash import hash2, to_unit
 from ._noise import fbm, multi_gabor, simplex2
@@ -79,6 +80,8 @@ class Layers:
 
 
 _COMPONENTS = ("gabor", "warp", "dots", "strokes", "dither", "mask_warp", "wash")
+#: Keeps the shader's split of its seed apart from colorize's split of the input seed.
+SHADER_SALT = 0x5EED
 
 
 def shader_seeds(seed: int) -> dict[str, int]:
@@ -102,8 +105,8 @@ def shader_seeds(seed: int) -> dict[str, int]:
     >>> shader_seeds(0) == shader_seeds(0) and shader_seeds(0) != shader_seeds(1)
     True
     """
-    words = np.random.SeedSequence([int(seed), 0x5EED]).generate_state(len(_COMPONENTS))
-    return {k: int(w) & 0x7FFFFFFF for k, w in zip(_COMPONENTS, words, strict=True)}
+    words = split_seed(seed, len(_COMPONENTS), salt=SHADER_SALT)
+    return dict(zip(_COMPONENTS, words, strict=True))
 
 
 def _lowres_noise(shape: tuple[int, int], fn: Callable[[np.ndarray, np.ndarray], np.ndarray],
