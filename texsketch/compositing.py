@@ -137,15 +137,34 @@ def composite(
     canvas = np.zeros((h, w, 3), np.float32)
     cover = np.zeros((h, w), np.float32)
     edges = np.zeros((h, w), np.float32)
-    for _, (ys, xs), m in soft_masks(labels, sigma=mask_sigma):
-        layer = rgb[ys, xs] * m[..., None]  # s_c ⊙ s
-        canvas[ys, xs] = screen(canvas[ys, xs], layer)
-        cover[ys, xs] += m
-        # MergedBoundary: 4·m·(1 − m) peaks (= 1) on the anti-aliased edge of every mask
-        edges[ys, xs] = np.maximum(edges[ys, xs], 4.0 * m * (1.0 - m))
-    cover = np.clip(cover, 0.0, 1.0)
-    canvas += (1.0 - cover)[..., None] * np.asarray(paper, np.float32)  # ReplaceBlack
-    canvas -= np.float32(boundary_strength) * (edges * cover)[..., None] * canvas
-    lines = 1.0 - np.float32(line_blend) * (1.0 - sketch)
-    out = np.clip(canvas, 0.0, 1.0) * lines[..., None]
-    return np.clip(np.rint(out * 255.0), 0, 255).astype(np.uint8)
+    for _, (ys, xs), mask in soft_masks(labels, sigma=mask_sigma):
+        # per pixel, so a large window goes in row bands (small temporaries)
+        for r0, r1 in _bands(mask.shape[0], mask.shape[1]):
+            m = mask[r0:r1]
+            rows = slice(ys.start + r0, ys.start + r1)
+            layer = rgb[rows, xs] * m[..., None]  # s_c ⊙ s
+            canvas[rows, xs] = screen(canvas[rows, xs], layer)
+            cover[rows, xs] += m
+            # MergedBoundary: 4·m·(1 − m) peaks (= 1) on the anti-aliased edge of every mask
+            edges[rows, xs] = np.maximum(edges[rows, xs], 4.0 * m * (1.0 - m))
+    out = np.empty((h, w, 3), np.uint8)
+    ink = np.asarray(paper, np.float32)
+    for r0, r1 in _bands(h, w):
+        c, cov = canvas[r0:r1], np.clip(cover[r0:r1], 0.0, 1.0)
+        c += (1.0 - cov)[..., None] * ink  # ReplaceBlack
+        c -= np.float32(boundary_strength) * (edges[r0:r1] * cov)[..., None] * c
+        lines = 1.0 - np.float32(line_blend) * (1.0 - sketch[r0:r1])
+        o = np.clip(c, 0.0, 1.0) * lines[..., None]
+        out[r0:r1] = np.clip(np.rint(o * 255.0), 0, 255).astype(np.uint8)
+    return out
+
+
+#: Pixels per row band of the per-pixel steps of :func:`composite`.
+_BAND_PIXELS = 1 << 16
+
+
+def _bands(h: int, w: int) -> list[tuple[int, int]]:
+    """Row bands ``[(y0, y1), ...]`` of about :data:`_BAND_PIXELS` each covering ``h`` rows."""
+    n = max(1, min(h, (h * w) // _BAND_PIXELS))
+    edges = [round(i * h / n) for i in range(n + 1)]
+    return list(zip(edges[:-1], edges[1:], strict=True))

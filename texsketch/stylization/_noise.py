@@ -331,19 +331,32 @@ def gabor_noise(
 
     orient = np.asarray(orientation, np.float32)
     if orient.ndim == 0:
-        g = conv(float(orient))
+        g = conv(float(orient)) / np.float32(geo["scale"])
     else:
         if orient.shape != (h, w):
             raise InputError(f"orientation: shape {orient.shape} does not match {(h, w)}")
         n = int(n_orientations)
         pos = np.mod(orient, np.float32(np.pi)) / np.float32(np.pi / n)  # in [0, n]
-        lo = np.minimum(np.floor(pos).astype(np.intp), n - 1)
-        frac = (pos - lo).astype(np.float32)
-        stack = np.stack([conv(b * np.pi / n) for b in range(n)])
-        take = np.take_along_axis
-        g = (1 - frac) * take(stack, lo[None], 0)[0]
-        g += frac * take(stack, ((lo + 1) % n)[None], 0)[0]
-    return np.clip(g / np.float32(geo["scale"]), -1.0, 1.0).astype(np.float32)
+        lo = np.minimum(np.floor(pos), np.float32(n - 1)).astype(np.int16)
+        frac = pos
+        frac -= lo  # pos - lo, in place (exact: lo is the integer part)
+        del pos
+        # each pixel reads the two orientations around its own: one orientation at a time
+        # picks them out (no (n, H, W) stack), the same values as indexing a stack
+        g0 = np.empty((h, w), np.float32)
+        g1 = np.empty((h, w), np.float32)
+        hi = lo + 1
+        hi[hi == n] = 0
+        for b in range(n):
+            gb = conv(b * np.pi / n)
+            np.copyto(g0, gb, where=lo == b)
+            np.copyto(g1, gb, where=hi == b)
+        del gb, lo, hi
+        g = (1 - frac) * g0
+        g1 *= frac
+        g += g1
+        g /= np.float32(geo["scale"])
+    return np.clip(g, -1.0, 1.0, out=g)
 
 
 def multi_gabor(

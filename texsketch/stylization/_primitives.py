@@ -359,28 +359,37 @@ def _label_at(labels, x, y):
     return out, np.clip(xi, 0, w - 1), np.clip(yi, 0, h - 1)
 
 
+#: Window pixels evaluated at once by :func:`_splat_max` (bounds its temporaries).
+_SPLAT_CHUNK = 1 << 18
+
+
 def _splat_max(out: F32, labels: np.ndarray, owner: np.ndarray, cx: np.ndarray,
                cy: np.ndarray, radius: int,
-               coverage: Callable[[F32, F32], np.ndarray]) -> F32:
+               coverage: Callable[[F32, F32, slice], np.ndarray]) -> F32:
     """Max-composite primitive coverage into ``out``, each clipped to its owner region.
 
-    Evaluates ``coverage(px, py, k)`` for every pixel (px, py) of a (2R+1)² window
-    around each primitive k — the same per-pixel function the OSL shader evaluates
-    over neighbouring lattice cells — and keeps the per-pixel maximum.
+    Evaluates ``coverage(px, py, ks)`` for every pixel (px, py) of a (2R+1)² window
+    around each primitive k of the slice ``ks`` — the same per-pixel function the OSL
+    shader evaluates over neighbouring lattice cells — and keeps the per-pixel maximum.
+    The primitives go in chunks (the maximum does not depend on the order).
     """
     if not len(owner):
         return out
     h, w = labels.shape
     off = np.arange(-radius, radius + 1)
     oy, ox = np.meshgrid(off, off, indexing="ij")
-    px = np.rint(cx).astype(np.int64)[:, None] + ox.ravel()[None]
-    py = np.rint(cy).astype(np.int64)[:, None] + oy.ravel()[None]
-    inside = (px >= 0) & (px < w) & (py >= 0) & (py < h)
-    pxc, pyc = np.clip(px, 0, w - 1), np.clip(py, 0, h - 1)
-    keep = inside & (labels[pyc, pxc] == owner[:, None])
-    cov = coverage(px.astype(np.float32), py.astype(np.float32))
-    keep &= cov > 0
-    np.maximum.at(out, (pyc[keep], pxc[keep]), cov[keep].astype(np.float32))
+    ox, oy = ox.ravel()[None], oy.ravel()[None]
+    step = max(1, _SPLAT_CHUNK // ox.size)
+    for k0 in range(0, len(owner), step):
+        ks = slice(k0, k0 + step)
+        px = np.rint(cx[ks]).astype(np.int64)[:, None] + ox
+        py = np.rint(cy[ks]).astype(np.int64)[:, None] + oy
+        inside = (px >= 0) & (px < w) & (py >= 0) & (py < h)
+        pxc, pyc = np.clip(px, 0, w - 1), np.clip(py, 0, h - 1)
+        keep = inside & (labels[pyc, pxc] == owner[ks, None])
+        cov = coverage(px.astype(np.float32), py.astype(np.float32), ks)
+        keep &= cov > 0
+        np.maximum.at(out, (pyc[keep], pxc[keep]), cov[keep].astype(np.float32))
     return out
 
 
@@ -464,9 +473,9 @@ def dot_layer(
     qx, qy, r = (v[sel].astype(np.float32) for v in (qx, qy, r))
     owner = owner[sel]
 
-    def coverage(px, py):
-        d = np.hypot(px - qx[:, None], py - qy[:, None])
-        return np.clip(r[:, None] + 0.5 - d, 0.0, 1.0)
+    def coverage(px, py, ks):
+        d = np.hypot(px - qx[ks, None], py - qy[ks, None])
+        return np.clip(r[ks, None] + 0.5 - d, 0.0, 1.0)
 
     return _splat_max(out, labels, owner, qx, qy, int(math.ceil(r0 + 1)), coverage)
 
@@ -578,15 +587,15 @@ def stroke_layer(
         t = np.clip(((px - ax[:, None]) * ex + (py - ay[:, None]) * ey) / ll, 0.0, 1.0)
         return np.hypot(px - ax[:, None] - t * ex, py - ay[:, None] - t * ey), t
 
-    def coverage(px, py):
-        d0, t0 = seg(px, py, x0, y0, xm, ym)
-        d1, t1 = seg(px, py, xm, ym, x1, y1)
+    def coverage(px, py, ks):
+        d0, t0 = seg(px, py, x0[ks], y0[ks], xm[ks], ym[ks])
+        d1, t1 = seg(px, py, xm[ks], ym[ks], x1[ks], y1[ks])
         first = d0 <= d1
         d = np.where(first, d0, d1)
         t = np.where(first, 0.5 * t0, 0.5 + 0.5 * t1)  # position along the whole stroke
         pressure = np.float32(1.0 - taper) + np.float32(taper) * np.sin(np.float32(np.pi) * t)
         core = np.clip(np.float32(0.5 * width + 0.5) - d, 0.0, 1.0)
-        return core * pressure * strength[:, None]
+        return core * pressure * strength[ks, None]
 
     cx, cy = xm, ym  # windows centred on the bend cover both halves
     radius = int(math.ceil(0.5 * length + 0.5 * width + 1))

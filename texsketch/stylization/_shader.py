@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import cv2
 import numpy as np
@@ -23,7 +24,7 @@ from ..geometry import Fields
 from ..masks import label_edges, smooth_labels
 from ..memory import check_memory
 from ..seeds import check_seed, split_seed
-from ..styles import StyleLike, load_style
+from ..styles import Style, StyleLike, load_style
 from ._hash import hash2, to_unit
 from ._noise import fbm, multi_gabor, simplex2
 from ._primitives import (
@@ -298,19 +299,28 @@ def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
         raise InputError(f"fields: shape {fields.shape} does not match regions {labels.shape}")
     h, w = labels.shape
     seeds = shader_seeds(seed)
-    maps = {"dist": fields.dist, "curv": fields.curv, "shadow": fields.shadow}
-    # the direction field travels as unit vectors so warping never blends across ±π
-    ux0, uy0 = np.cos(fields.dir), np.sin(fields.dir)
-    maps.update(ux=ux0, uy=uy0)
+    maps: dict[str, np.ndarray] = {"dist": fields.dist, "curv": fields.curv,
+                                   "shadow": fields.shadow}
+    pi, two_pi = np.float32(math.pi), np.float32(2 * math.pi)
     if st.mask_warp > 0:
+        # the direction field travels as unit vectors so warping never blends across ±π
+        maps.update(ux=np.cos(fields.dir), uy=np.sin(fields.dir))
         lab, maps = warp_maps(labels, maps, amplitude=st.mask_warp, scale=st.mask_warp_scale,
                               seed=seeds["mask_warp"])
         norm = np.maximum(np.hypot(maps["ux"], maps["uy"]), 1e-6)
-        maps["ux"], maps["uy"] = maps["ux"] / norm, maps["uy"] / norm
+        ux, uy = maps.pop("ux") / norm, maps.pop("uy") / norm
+        del norm
+        phi = np.arctan2(uy, ux).astype(np.float32)
+        del ux, uy
+        a = ((phi + pi) / two_pi).astype(np.float32)  # M_dir/255
+        del phi
     else:
         lab = labels
-    phi = np.arctan2(maps["uy"], maps["ux"]).astype(np.float32)
-    a = ((phi + np.float32(math.pi)) / np.float32(2 * math.pi)).astype(np.float32)  # M_dir/255
+        a = np.empty((h, w), np.float32)  # M_dir/255, band by band (the same per pixel)
+        for y0, y1 in _bands(h, w):
+            d = fields.dir[y0:y1]
+            phi = np.arctan2(np.sin(d), np.cos(d)).astype(np.float32)
+            a[y0:y1] = (phi + pi) / two_pi
     H0, S0, L0 = plan.hsl_maps(lab)
     shadow, curv = maps["shadow"], maps["curv"]
     if st.field_blur > 0:  # smooth band edges (cel): blur within each region only
@@ -330,8 +340,8 @@ def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
     edge = _edge_distance(lab) if st.edge_darkening > 0 else zeros
     f32 = np.float32
     return ShaderInputs(
-        labels=np.asarray(lab, np.int32), hue=H0.astype(f32), sat=S0.astype(f32),
-        light=L0.astype(f32), dir_unit=a, dist=np.asarray(maps["dist"], f32),
+        labels=np.asarray(lab, np.int32), hue=np.asarray(H0, f32), sat=np.asarray(S0, f32),
+        light=np.asarray(L0, f32), dir_unit=a, dist=np.asarray(maps["dist"], f32),
         shadow=np.asarray(shadow, f32), curv=np.asarray(curv, f32),
         edge_dist=np.asarray(edge, f32), warp_noise=np.asarray(s, f32),
         wash=np.asarray(wash, f32), seeds=seeds,
@@ -477,6 +487,13 @@ def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
     Layers
         As :func:`stylize` (which is ``shade(prepare(...))``).
 
+    Notes
+    -----
+    The whole-image layers (the Gabor texture, strokes and dots) are computed first;
+    everything else is per pixel and runs in row bands of about :data:`BAND_PIXELS`
+    pixels, so its temporaries take a few MB whatever the image size. The bands give the
+    same bytes as one pass over the image.
+
     References
     ----------
     .. [1] TexSketch, §3.4.6 "HSL Composition", Eq. (17).
@@ -500,72 +517,179 @@ def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
     inp = inputs
     lab = inp.labels
     h, w = lab.shape
-    seeds = inp.seeds
-    a = inp.dir_unit
-    region = lab > 0
-    H0, S0, L0 = inp.hue, inp.sat, inp.light
-    dist = inp.dist
-    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
-    theta = direction_angle(a)
-    ux, uy = direction_vectors(a)
-    comp = {}
+    whole = _whole_image_layers(inp, st)
+    out: dict[str, np.ndarray] = {}
+    for y0, y1 in _bands(h, w):
+        for name, v in _shade_band(inp, st, y0, y1, whole).items():
+            if name in whole:  # a whole-image layer, finished in place band by band
+                out[name] = whole[name]
+                continue
+            if name not in out:
+                out[name] = np.empty((h, *v.shape[1:]), v.dtype)
+            out[name][y0:y1] = v
+    rgb, S, L = out.pop("rgb"), out.pop("S"), out.pop("L")
+    return Layers(rgb=rgb, labels=lab, hsl=(inp.hue, S, L), components=out, seeds=inp.seeds)
 
-    # §3.4.1–2, §3.4.5: Gabor grain at the direction-biased, warped position
+
+#: Pixels per row band of :func:`shade` (a few hundred kB per float32 temporary).
+BAND_PIXELS = 1 << 17
+
+
+def _bands(h: int, w: int) -> list[tuple[int, int]]:
+    """Row bands ``[(y0, y1), ...]`` of about :data:`BAND_PIXELS` each covering ``h`` rows.
+
+    Each band has at least ``BAND_PIXELS // 2`` pixels (one band for a small image), so
+    that every per-pixel function takes the code path it takes on the whole image.
+    """
+    n = max(1, min(h, (h * w) // BAND_PIXELS))
+    edges = [round(i * h / n) for i in range(n + 1)]
+    return list(zip(edges[:-1], edges[1:], strict=True))
+
+
+class _Reflect:
+    """:func:`bilinear_reflect` of one texture at many positions, padded once."""
+
+    def __init__(self, image: np.ndarray, reach: float) -> None:
+        img = np.asarray(image, np.float32)
+        self.h, self.w = img.shape
+        self.pad = 0
+        self.padded = img
+        self._pad(min(int(math.ceil(reach)) + 2, self.h, self.w))
+
+    def _pad(self, pad: int) -> None:
+        """Pad the texture by ``pad`` (mirrored), from the padding it has."""
+        p = self.pad
+        img = self.padded[p : p + self.h, p : p + self.w]
+        self.padded = np.pad(img, pad, mode="symmetric") if pad else img
+        self.pad = pad
+
+    def __call__(self, x: np.ndarray, y: np.ndarray) -> NDArray[np.float32]:
+        h, w = self.h, self.w
+        x = np.asarray(x, np.float32)
+        y = np.asarray(y, np.float32)
+        x0f, y0f = np.floor(x), np.floor(y)
+        fx, fy = x - x0f, y - y0f
+        x0, y0 = x0f.astype(np.intp), y0f.astype(np.intp)
+        need = int(max(0, -x0.min(), x0.max() + 2 - w, -y0.min(), y0.max() + 2 - h))
+        if need > self.pad and self.pad < min(h, w):
+            self._pad(min(need, h, w))  # the lookups reach further than estimated
+        pad = self.pad
+        row, rows = w + 2 * pad, h + 2 * pad
+        xa, ya = x0 + pad, y0 + pad
+        if need > pad:  # beyond one reflection: clamp the pair and its weight to the edge
+            fx = np.where(xa < 0, np.float32(0.0), np.where(xa > row - 2, np.float32(1.0), fx))
+            fy = np.where(ya < 0, np.float32(0.0), np.where(ya > rows - 2, np.float32(1.0), fy))
+            xa, ya = np.clip(xa, 0, row - 2), np.clip(ya, 0, rows - 2)
+        flat = self.padded.ravel()
+        idx = ya * row + xa
+        one = np.float32(1.0)
+        top = (one - fx) * flat[idx] + fx * flat[idx + 1]
+        bot = (one - fx) * flat[idx + row] + fx * flat[idx + row + 1]
+        return ((one - fy) * top + fy * bot).astype(np.float32)
+
+
+def _whole_image_layers(inp: ShaderInputs, st: Style) -> dict[str, Any]:
+    """The parts of :func:`shade` computed over the whole image before the row bands.
+
+    The Gabor grain texture (a convolution; the bands read it bilinearly around each
+    pixel) and the stroke and dot layers (primitives splatted over several rows).
+    """
+    lab, a, seeds = inp.labels, inp.dir_unit, inp.seeds
+    h, w = lab.shape
+    whole: dict[str, Any] = {}
+    # §3.4.1–2, §3.4.5: Gabor grain, read in the bands at the direction-biased, warped
+    # position
     if any(wk != 0 for wk in st.gabor_weights) and st.grain_range[0] != st.grain_range[1]:
         grain = multi_gabor(
             (h, w), frequencies=st.gabor_frequencies, weights=st.gabor_weights,
             orientations=st.gabor_orientations, bandwidth=st.gabor_bandwidth,
             impulses_per_cell=st.gabor_impulses, seed=seeds["gabor"],
-            direction=theta, follow=st.gabor_follow, n_orientations=st.gabor_orientation_bins,
+            direction=direction_angle(a), follow=st.gabor_follow,
+            n_orientations=st.gabor_orientation_bins,
         )
-        px, py = sample_position(xx, yy, ux, uy, st.dir_offset)
-        s = inp.warp_noise if st.warp_noise_scale > 0 else np.float32(1.0)
-        px, py = warp_coords(px, py, ux, uy, s, st.warp_alpha)
-        grain = bilinear_reflect(grain, px, py)
-        comp["grain"] = remap(grain, -1, 1, *st.grain_range)
-    else:
-        grain = None
-        comp["grain"] = np.ones((h, w), np.float32)
-
-    # §3.4.4 quantised, dithered shading from the fields
-    # per-pixel hash h(x, y): the row part broadcasts, so only the last round is per pixel
-    cols, rows = np.arange(w)[None, :], np.arange(h)[:, None]
-    dith = to_unit(hash2(cols, rows, seeds["dither"])) - np.float32(0.5)
-
-    def q(v, levels):
-        if levels < 2:
-            return np.asarray(v, np.float32)
-        step = 1.0 / (levels - 1)
-        if st.dither > 0:
-            v = np.clip(v + np.float32(st.dither * step) * dith, 0, 1)
-        return smooth_quantize(v, levels, st.band_edge, mode=st.quantize_mode)
-
-    comp["shadow"] = remap(q(inp.shadow, st.shadow_levels), 0, 1, *st.shadow_range)
-    comp["curv"] = remap(q(inp.curv, st.curv_levels), 0, 1, *st.curv_range)
-    comp["rim"] = remap(q(dist, st.dist_levels), 0, 1, *st.rim_range)
-
-    L = L0 * comp["grain"] * comp["shadow"] * comp["curv"] * comp["rim"]
-    if st.wash_octaves > 0:
-        comp["wash"] = remap(np.clip(inp.wash * np.float32(1.6), -1, 1), -1, 1, *st.wash_range)
-        L = L * comp["wash"]
-    if st.edge_darkening > 0:
-        comp["edge"] = 1 - np.float32(st.edge_darkening) * np.exp(
-            -inp.edge_dist / np.float32(st.edge_width)
-        ).astype(np.float32)
-        L = L * comp["edge"]
-    L = L * np.float32(st.lightness_scale)
-
+        s_max = float(np.abs(inp.warp_noise).max()) if st.warp_noise_scale > 0 else 1.0
+        whole["grain_texture"] = _Reflect(grain, abs(st.dir_offset) + abs(st.warp_alpha) * s_max)
+        del grain  # the texture keeps its padded copy
     # §3.4.3 stochastic primitives
-    strokes = stroke_layer(
+    whole["strokes"] = stroke_layer(
         lab, a, spacing=st.stroke_spacing, tau_p=st.stroke_tau, length=st.stroke_length,
         width=st.stroke_width, eta=st.stroke_eta, min_length=st.stroke_min_length,
         taper=st.stroke_taper, seed=seeds["strokes"],
     )
-    strokes *= 1 - np.float32(st.stroke_edge_bias) * np.clip(dist, 0, 1)
-    dots = dot_layer(
+    whole["dots"] = dot_layer(
         lab, spacing=st.dot_spacing, tau_p=st.dot_tau, eta=st.dot_eta, r0=st.dot_r0,
         noise_scale=st.dot_noise_scale, seed=seeds["dots"],
     )
+    return whole
+
+
+def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
+                whole: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """:func:`shade` on the rows ``y0:y1``: every component, ``S``, ``L`` and ``rgb``.
+
+    Per pixel (the brief of :func:`shade`): every value is a function of the pixel's
+    position and of the inputs at (or, by bilinear lookup, around) it, so the bands
+    together equal one pass over the whole image, byte for byte.
+    """
+    h, w = inp.labels.shape
+    rows_ = slice(y0, y1)
+    seeds = inp.seeds
+    lab = inp.labels[rows_]
+    a = inp.dir_unit[rows_]
+    region = lab > 0
+    H0, S0, L0 = inp.hue[rows_], inp.sat[rows_], inp.light[rows_]
+    dist = inp.dist[rows_]
+    yy, xx = np.mgrid[y0:y1, 0:w].astype(np.float32)
+    ux, uy = direction_vectors(a)
+    comp = {}
+
+    # §3.4.1–2, §3.4.5: Gabor grain at the direction-biased, warped position
+    if "grain_texture" in whole:
+        px, py = sample_position(xx, yy, ux, uy, st.dir_offset)
+        s = inp.warp_noise[rows_] if st.warp_noise_scale > 0 else np.float32(1.0)
+        px, py = warp_coords(px, py, ux, uy, s, st.warp_alpha)
+        grain = whole["grain_texture"](px, py)
+        del px, py
+        comp["grain"] = remap(grain, -1, 1, *st.grain_range)
+    else:
+        grain = None
+        comp["grain"] = np.ones((y1 - y0, w), np.float32)
+
+    # §3.4.4 quantised, dithered shading from the fields; the gradient of the smooth
+    # quantiser reads one row above and below the band
+    lo, hi = max(y0 - 1, 0), min(y1 + 1, h)
+    # per-pixel hash h(x, y): the row part broadcasts, so only the last round is per pixel
+    cols, rows = np.arange(w)[None, :], np.arange(lo, hi)[:, None]
+    dith = to_unit(hash2(cols, rows, seeds["dither"])) - np.float32(0.5)
+
+    def q(field, levels):
+        v = field[lo:hi]
+        if levels < 2:
+            return np.asarray(v[y0 - lo : y1 - lo], np.float32)
+        step = 1.0 / (levels - 1)
+        if st.dither > 0:
+            v = np.clip(v + np.float32(st.dither * step) * dith, 0, 1)
+        return smooth_quantize(v, levels, st.band_edge, mode=st.quantize_mode)[y0 - lo : y1 - lo]
+
+    comp["shadow"] = remap(q(inp.shadow, st.shadow_levels), 0, 1, *st.shadow_range)
+    comp["curv"] = remap(q(inp.curv, st.curv_levels), 0, 1, *st.curv_range)
+    comp["rim"] = remap(q(inp.dist, st.dist_levels), 0, 1, *st.rim_range)
+
+    L = L0 * comp["grain"] * comp["shadow"] * comp["curv"] * comp["rim"]
+    if st.wash_octaves > 0:
+        comp["wash"] = remap(np.clip(inp.wash[rows_] * np.float32(1.6), -1, 1), -1, 1,
+                             *st.wash_range)
+        L = L * comp["wash"]
+    if st.edge_darkening > 0:
+        comp["edge"] = 1 - np.float32(st.edge_darkening) * np.exp(
+            -inp.edge_dist[rows_] / np.float32(st.edge_width)
+        ).astype(np.float32)
+        L = L * comp["edge"]
+    L = L * np.float32(st.lightness_scale)
+
+    # §3.4.3 stochastic primitives (splatted over the whole image)
+    strokes, dots = whole["strokes"][rows_], whole["dots"][rows_]
+    strokes *= 1 - np.float32(st.stroke_edge_bias) * np.clip(dist, 0, 1)
     comp["strokes"], comp["dots"] = strokes, dots
     L = L * (1 - np.float32(st.stroke_strength) * strokes)
     L = L * (1 - np.float32(st.dot_strength) * dots)
@@ -585,5 +709,4 @@ def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
         S = S * (1 - t)
     L = np.where(region, np.clip(L, *st.lightness_clip), 1.0).astype(np.float32)
     S = np.where(region, np.clip(S, 0, 1), 0.0).astype(np.float32)
-    rgb = hsl_to_rgb(H0, S, L)
-    return Layers(rgb=rgb, labels=lab, hsl=(H0, S, L), components=comp, seeds=seeds)
+    return {**comp, "S": S, "L": L, "rgb": hsl_to_rgb(H0, S, L)}
