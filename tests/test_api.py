@@ -108,9 +108,9 @@ def test_segment_refuses_bad_options_by_name(kwargs, match):
 
 
 def test_planner_options_are_the_back_ends_keyword_parameters():
-    from texsketch.color._heuristic import plan_heuristic
-    from texsketch.color._user import plan_palette, plan_user
-    from texsketch.color._vlm import plan_vlm
+    from texsketch.color import PLANNERS, plan_heuristic, plan_palette, plan_user
+
+    plan_vlm = PLANNERS["vlm"]
 
     def kw(f):
         return {p.name for p in inspect.signature(f).parameters.values()
@@ -166,14 +166,18 @@ def test_paper_constants_are_all_used():
 
 
 def test_stage_settings_defaults_are_the_functions_defaults():
-    from texsketch.segmentation import LineartSettings, PreprocessSettings, SegmentSettings
-    from texsketch.segmentation._lineart import candidate_labels
+    from texsketch.segmentation import (
+        LineartSettings,
+        PreprocessSettings,
+        SegmentSettings,
+        segment_lineart,
+    )
     from texsketch.segmentation._postprocess import finalize_labels
     from texsketch.segmentation._preprocess import preprocess
 
     for settings, functions in [
         (SegmentSettings, [segment, finalize_labels]),
-        (LineartSettings, [candidate_labels]),
+        (LineartSettings, [segment_lineart]),
         (PreprocessSettings, [preprocess]),
     ]:
         fields = {f.name: f.default for f in dataclasses.fields(settings)}
@@ -248,8 +252,8 @@ def test_composite_refuses_settings_outside_the_style_ranges(kwargs, match):
 
 def test_every_settings_field_has_a_finite_range_or_is_not_numeric():
     """The one place ranges live: every numeric settings field declares both bounds."""
-    from texsketch.color._settings import HeuristicSettings, VlmSettings
-    from texsketch.geometry._settings import DescribeSettings
+    from texsketch.color import HeuristicSettings, VlmSettings
+    from texsketch.geometry import DescribeSettings
     from texsketch.segmentation import LineartSettings, PreprocessSettings, SegmentSettings
 
     for cls in (SegmentSettings, LineartSettings, PreprocessSettings, DescribeSettings,

@@ -12,14 +12,11 @@ from collections.abc import Iterable, Mapping
 from typing import Any
 
 from ._checks import Settings, check_choice, check_number, check_options
-from .color import AUTO, METHOD_OPTIONS
-from .color import METHODS as PLANNERS
+from .color import AUTO, METHOD_OPTIONS, PLANNERS, read_palette
 from .color._image import read_rgb
-from .color._user import read_palette
 from .pipeline import _split_overrides
 from .seeds import check_seed
-from .segmentation import METHODS as SEGMENTERS
-from .segmentation import SamConfig
+from .segmentation import SEGMENTERS, SamConfig
 from .settings import (
     SETTINGS,
     DescribeSettings,
@@ -44,7 +41,7 @@ def check_segment_options(method: str, options: Mapping[str, Any]) -> None:
     Parameters
     ----------
     method : str
-        The back end, one of :data:`texsketch.segmentation.METHODS`.
+        The back end, one of :data:`texsketch.segmentation.SEGMENTERS`.
     options : mapping
         The other keyword arguments of :func:`texsketch.segmentation.segment`.
 

@@ -28,9 +28,7 @@ from .geometry import Fields, describe
 from .io import SketchSource, load_sketch
 from .render import blender_command, render_layers
 from .seeds import check_seed, derive_seed, input_key, split_seed
-from .segmentation import Regions, SamConfig, segment
-from .segmentation._lineart import candidate_labels as lineart_options
-from .segmentation._sam import candidate_labels as sam_options
+from .segmentation import Regions, SamConfig, segment, segment_lineart, segment_sam
 from .styles import Style, load_style
 from .stylization import Layers, stylize
 
@@ -107,7 +105,7 @@ def _split_overrides(
     overrides: Mapping[str, Any],
 ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]:
     """Route ``colorize(**overrides)`` to the stage whose function takes each name."""
-    seg_keys = (set(keyword_names(segment, lineart_options, sam_options))
+    seg_keys = (set(keyword_names(segment, segment_lineart, segment_sam))
                 | set(SamConfig.__dataclass_fields__)) - {"method"}
     desc_keys = set(keyword_names(describe)) - {"seed", "method"}
     style_keys = set(Style.__dataclass_fields__)

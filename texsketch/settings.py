@@ -17,10 +17,9 @@ texsketch.errors.InputError: smooth_sigma: expected a finite number, got inf
 from __future__ import annotations
 
 from ._checks import Settings
-from .color._settings import HeuristicSettings, PaletteSettings, VlmSettings
-from .geometry._settings import DescribeSettings
-from .segmentation import SamConfig
-from .segmentation._settings import LineartSettings, PreprocessSettings, SegmentSettings
+from .color import HeuristicSettings, PaletteSettings, VlmSettings
+from .geometry import DescribeSettings
+from .segmentation import LineartSettings, PreprocessSettings, SamConfig, SegmentSettings
 
 __all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings", "SamConfig",
            "LineartSettings", "DescribeSettings", "HeuristicSettings", "VlmSettings",

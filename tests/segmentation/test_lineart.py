@@ -8,7 +8,7 @@ import pytest
 
 from texsketch import samples
 from texsketch.errors import InputError
-from texsketch.segmentation import METHODS, preprocess, segment
+from texsketch.segmentation import SEGMENTERS, preprocess, segment
 from texsketch.segmentation._lineart import trapped_ball_fill
 
 
@@ -116,7 +116,7 @@ def test_deterministic_and_no_mutation():
 def test_unknown_method_lists_valid():
     with pytest.raises(InputError, match="valid: lineart, sam"):
         segment(np.ones((8, 8)), method="magic")
-    assert set(METHODS) == {"lineart", "sam"}
+    assert set(SEGMENTERS) == {"lineart", "sam"}
 
 
 def test_min_area_filter():

@@ -21,11 +21,11 @@ from texsketch.segmentation import finalize_labels  # noqa: E402
 from texsketch.segmentation._sam import (  # noqa: E402
     PRESETS,
     SamConfig,
-    candidate_labels,
     encoder_input,
     generate_masks,
     load_sam_models,
     resolve_overlaps,
+    segment_sam,
 )
 from texsketch.testing import (  # noqa: E402
     make_decoder,
@@ -171,7 +171,7 @@ def test_overlap_resolution_exact(sc, result):
 
 
 def test_border_filter_removes_background(sc, models):
-    cand = candidate_labels(sc.image, encoder=models, **FEW)
+    cand = segment_sam(sc.image, encoder=models, **FEW)
     assert set(np.unique(cand[sc.gray == 255])) == {1}
     final = finalize_labels(cand, smooth_sigma=0)
     assert final.max() == 3  # A ∪ B, B, E
@@ -185,7 +185,7 @@ def test_border_filter_removes_background(sc, models):
 
 def test_candidate_labels_from_paths(sc, result, model_files):
     enc, dec = model_files
-    labels = candidate_labels(sc.image, encoder=enc, decoder=str(dec), **FEW)
+    labels = segment_sam(sc.image, encoder=enc, decoder=str(dec), **FEW)
     np.testing.assert_array_equal(labels, resolve_overlaps(result))
     # sessions loaded from a path are reused
     m1 = load_sam_models(enc, dec)
@@ -195,8 +195,8 @@ def test_candidate_labels_from_paths(sc, result, model_files):
 
 def test_deterministic_and_input_untouched(sc, models):
     img = sc.image.copy()
-    a = candidate_labels(img, encoder=models, **FEW)
-    b = candidate_labels(img, encoder=models, **FEW)
+    a = segment_sam(img, encoder=models, **FEW)
+    b = segment_sam(img, encoder=models, **FEW)
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(img, sc.image)
 
@@ -470,14 +470,14 @@ def test_missing_and_unreadable_files(tmp_path, model_files):
     with pytest.raises(InputError, match=r"decoder: expected a path"):
         load_sam_models(enc, 3.5)
     with pytest.raises(InputError, match=r"encoder=E.onnx and decoder=D.onnx"):
-        candidate_labels(np.ones((8, 8), np.float32))
+        segment_sam(np.ones((8, 8), np.float32))
 
 
 def test_missing_onnxruntime(monkeypatch, model_files):
     monkeypatch.setitem(sys.modules, "onnxruntime", None)
     one_line = r"^method: the 'sam' segmenter needs onnxruntime: pip install 'texsketch\[sam\]'$"
     with pytest.raises(InputError, match=one_line):
-        candidate_labels(
+        segment_sam(
             np.ones((8, 8), np.float32), encoder=model_files[0], decoder=model_files[1]
         )
 
@@ -506,7 +506,7 @@ def test_missing_onnxruntime(monkeypatch, model_files):
 def test_bad_settings(settings, pattern):
     # settings are checked before any model is loaded
     with pytest.raises(InputError, match=pattern):
-        candidate_labels(np.ones((8, 8), np.float32), **settings)
+        segment_sam(np.ones((8, 8), np.float32), **settings)
 
 
 def test_presets_documented():

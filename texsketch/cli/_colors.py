@@ -16,12 +16,12 @@ from .._options import check_plan_options
 from ..color import (
     AUTO,
     METHOD_OPTIONS,
+    format_plan,
     note_category_hint,
     parse_colors_option,
     plan_colors,
     resolve_category,
 )
-from ..color._table import format_plan
 from ..color.vlm import default_cache_dir
 from ..errors import InputError
 from ..io import load_sketch, output_set, protect, save_image, write_text

@@ -8,8 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..geometry import Fields, describe
-from ..geometry._settings import DescribeSettings
+from ..geometry import DescribeSettings, Fields, describe
 from ..io import atomic_path, load_sketch, save_image
 from ..seeds import check_seed
 from ..segmentation import segment

@@ -7,8 +7,15 @@ import sys
 from typing import TYPE_CHECKING
 
 from .._options import check_run_options
-from ..dataset import CLUSTERS, FORMATS, LAYOUTS, generate, make_cluster
-from ..dataset._inputs import QUICKDRAW_SIZE, QUICKDRAW_WIDTH
+from ..dataset import (
+    CLUSTERS,
+    FORMATS,
+    LAYOUTS,
+    QUICKDRAW_SIZE,
+    QUICKDRAW_WIDTH,
+    generate,
+    make_cluster,
+)
 from ..errors import InputError
 from . import COMMANDS, SubParsers
 from ._colors import add_color_options, plan_kwargs

@@ -9,7 +9,7 @@ from typing import Any
 from .._checks import check_number
 from .._options import check_segment_options
 from ..io import load_sketch, save_image, save_labels
-from ..segmentation import METHODS, SAM_PRESETS, SamConfig, SegmentSettings, segment
+from ..segmentation import SAM_PRESETS, SEGMENTERS, SamConfig, SegmentSettings, segment
 from ..viz import region_overlay
 from . import COMMANDS, SubParsers
 from ._common import default_help, for_each_input, library_default, user_options
@@ -23,7 +23,7 @@ SEGMENTER = library_default(segment, "method")
 def add_segment_options(p: argparse.ArgumentParser) -> None:
     """Segmentation options shared by every command that segments."""
     g = p.add_argument_group("segmentation (§3.1)")
-    g.add_argument("--segmenter", dest="method", default=S, choices=tuple(METHODS),
+    g.add_argument("--segmenter", dest="method", default=S, choices=tuple(SEGMENTERS),
                    help=default_help("back end", SEGMENTER))
     _S.add_arguments(g, ["min_area"])
     g.add_argument("--keep-border", dest="drop_border", action="store_false", default=S,

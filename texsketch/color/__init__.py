@@ -6,20 +6,39 @@ planner (``"heuristic"``, default), or user control (``"palette"``, ``"user"``).
 See ``docs/color.md``.
 """
 
-from ._api import METHOD_OPTIONS, METHODS, parse_colors_option, plan_colors
+from ._api import METHOD_OPTIONS, PLANNERS, parse_colors_option, plan_colors
 from ._convert import hex_to_rgb, hsl_to_rgb, rgb_to_hex, rgb_to_hsl
-from ._heuristic import DELTA_E_MIN, SCHEMES
+from ._heuristic import DELTA_E_MIN, SCHEMES, plan_heuristic
 from ._hint import AUTO, note_category_hint, resolve_category
 from ._knowledge import Category, KnowledgeBase, Part, load_knowledge
 from ._lexicon import category_hint
 from ._plan import SOURCES, ColorPlan, RegionColor
+from ._settings import (
+    PALETTE_ORDERS,
+    RESPONSE_FORMATS,
+    HeuristicSettings,
+    PaletteSettings,
+    VlmSettings,
+)
 from ._table import format_plan
+from ._user import plan_palette, plan_user, read_palette
+from .vlm import plan_vlm
 
 __all__ = [
     "plan_colors",
-    "parse_colors_option",
-    "METHODS",
+    "plan_heuristic",
+    "plan_vlm",
+    "plan_palette",
+    "plan_user",
+    "PLANNERS",
     "METHOD_OPTIONS",
+    "HeuristicSettings",
+    "VlmSettings",
+    "PaletteSettings",
+    "RESPONSE_FORMATS",
+    "PALETTE_ORDERS",
+    "parse_colors_option",
+    "read_palette",
     "ColorPlan",
     "RegionColor",
     "SOURCES",

@@ -20,16 +20,15 @@ from .vlm import plan_vlm
 if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
     from ..segmentation import Regions
 
-__all__ = ["plan_colors", "parse_colors_option", "METHODS", "METHOD_OPTIONS"]
+__all__ = ["plan_colors", "parse_colors_option", "PLANNERS", "METHOD_OPTIONS"]
 
-#: Planner back ends: name -> function.
-_PLANNERS: dict[str, Callable[..., ColorPlan]] = {
+#: Planner back ends: ``plan_colors``'s ``method`` name -> the back-end function.
+PLANNERS: dict[str, Callable[..., ColorPlan]] = {
     "heuristic": plan_heuristic,
     "vlm": plan_vlm,
     "palette": plan_palette,
     "user": plan_user,
 }
-METHODS = tuple(_PLANNERS)
 
 #: Arguments ``plan_colors`` passes itself (not user options).
 _INTERNAL = ("seed", "exclude")
@@ -39,7 +38,7 @@ _HEURISTIC_OPTIONS = tuple(n for n in keyword_names(plan_heuristic) if n not in 
 METHOD_OPTIONS = {
     name: tuple(n for n in keyword_names(fn) if n not in _INTERNAL)
     + (_HEURISTIC_OPTIONS if name in ("vlm", "user") else ())
-    for name, fn in _PLANNERS.items()
+    for name, fn in PLANNERS.items()
 }
 
 
@@ -99,10 +98,9 @@ def plan_colors(
         Back-end options, listed in :data:`METHOD_OPTIONS`. An option of another back
         end is accepted when its value is None (so a pipeline can pass
         ``category=None`` whatever the method); any other option the chosen back end
-        does not take raises :class:`InputError`. See the back ends' docstrings
-        (``texsketch.color._heuristic.plan_heuristic``,
-        ``texsketch.color.vlm.plan_vlm``, ``texsketch.color._user.plan_palette``,
-        ``texsketch.color._user.plan_user``).
+        does not take raises :class:`InputError`. The back ends document them:
+        :func:`plan_heuristic`, :func:`plan_vlm`, :func:`plan_palette` and
+        :func:`plan_user`.
 
     Returns
     -------
@@ -139,7 +137,7 @@ def plan_colors(
     ...             palette=["#e63946", "#457b9d"])[2].hex
     '#457b9d'
     """
-    check_choice(method, "method", METHODS, "color planner")
+    check_choice(method, "method", PLANNERS, "color planner")
     # None means "not given": pipelines can pass e.g. category=None to every planner
     known = {n for names in METHOD_OPTIONS.values() for n in names}
     options = {
@@ -153,7 +151,7 @@ def plan_colors(
     if method == "vlm":
         assert img is not None  # _check_inputs refused a missing sketch
         return plan_vlm(img, regions, seed=seed, **options)
-    return _PLANNERS[method](regions, seed=seed, **options)
+    return PLANNERS[method](regions, seed=seed, **options)
 
 
 #: ``--colors`` spec prefix → (method, keyword of the argument).

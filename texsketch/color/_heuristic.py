@@ -319,7 +319,14 @@ def plan_heuristic(
     gap: int = _D.gap,
     exclude: Mapping[int, RegionColor] | None = None,
 ) -> ColorPlan:
-    """Plan colors offline; see the module docstring for the algorithm.
+    """The offline planner, ``plan_colors(method="heuristic")`` (the default).
+
+    From the seed, a harmony scheme and a base hue (the ``category``'s lexicon hue when
+    it matches) give a palette of anchor hues with ``tones`` variants each, or a curated
+    palette is drawn. Regions are coloured largest first; similar, non-adjacent regions
+    share a colour; each takes the least-used palette colour at least ``contrast``
+    CIEDE2000 from its coloured neighbours (else the nearest colour of a fine grid of the
+    ranges that is); lightness stays in ``lightness``, so no region is paper white.
 
     Parameters
     ----------
@@ -351,6 +358,28 @@ def plan_heuristic(
     ColorPlan
         ``method="heuristic"``; ``params`` records the palette drawn and any group that
         could not meet the contrast bound (``contrast_violations``).
+
+    Raises
+    ------
+    InputError
+        A setting out of its range (:class:`HeuristicSettings`) or an unknown scheme.
+
+    References
+    ----------
+    .. [1] TexSketch, §3.2 "Semantic Color Assignment" (the offline stand-in for the
+       vision-language planner).
+
+    Examples
+    --------
+    Three strips; the outer two are alike and not adjacent, so they share a colour:
+
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((8, 12), np.int32); lab[:, :4] = 1; lab[:, 4:8] = 2; lab[:, 8:] = 3
+    >>> plan = plan_heuristic(Regions.from_labels(lab), seed=1)
+    >>> [c.hex for c in plan], plan.params["scheme"]
+    (['#b4bc5a', '#be915c', '#b4bc5a'], 'analogous')
+    >>> plan_heuristic(Regions.from_labels(lab), seed=1, category="banana")[1].rationale[:40]
+    "category 'banana' → lexicon color 'banan"
     """
     cfg = HeuristicSettings(scheme=scheme, category=category, contrast=contrast,
                             saturation=saturation, lightness=lightness, tones=tones,

@@ -135,7 +135,32 @@ def _read_text_palette(text: str, name: str) -> list[str]:
 
 
 def read_palette(palette: PaletteSource, *, name: str = "palette") -> list[HSL]:
-    """A palette (list of colors, a file, or an inline comma-separated string) → HSL list."""
+    """A palette (list of colors, a file, or an inline comma-separated string) → HSL list.
+
+    Parameters
+    ----------
+    palette : list, str or path-like
+        Colors (anything :func:`parse_color` reads), a palette file (JSON list, a saved
+        :class:`~texsketch.color.ColorPlan`, text with one color per line or a GIMP
+        ``.gpl`` palette) or an inline ``"#e63946, hsl(210, 50%, 40%)"`` string.
+    name : str, optional
+        The parameter name used in error messages.
+
+    Returns
+    -------
+    list of (float, float, float)
+        ``(h, s, l)`` per color: hue in degrees, saturation and lightness in [0, 1].
+
+    Raises
+    ------
+    InputError
+        A missing or unreadable file, an empty palette or a value that is not a color.
+
+    Examples
+    --------
+    >>> read_palette("#ff0000, hsl(210, 50%, 40%)")
+    [(0.0, 1.0, 0.5), (210.0, 0.5, 0.4)]
+    """
     items: Any = palette
     if isinstance(palette, str | os.PathLike):
         p = Path(palette)
@@ -228,7 +253,15 @@ def plan_palette(
     contrast: float = _P.contrast,
     gap: int = _P.gap,
 ) -> ColorPlan:
-    """Assign a user palette or a reference image's dominant colors (module docstring).
+    """User palette planner, ``plan_colors(method="palette")``.
+
+    The palette is the user's colors (``palette=``) or the ``k`` dominant colors of a
+    reference image (``reference=``; k-means in CIE Lab, most frequent first). Regions
+    in area order (largest first) take the colors in palette order (``order="area"``)
+    or lightest first (``order="lightness"``); with more regions than colors, each
+    remaining region takes the color with the largest CIEDE2000 difference to its
+    colored neighbours (the least used among equals). Colors are never altered; each
+    rationale reports the contrast reached.
 
     Parameters
     ----------
@@ -240,13 +273,36 @@ def plan_palette(
         Colors or a palette file; exactly one of ``palette`` and ``reference``.
     reference : str, path or (H, W, 3) array, optional
         A color image whose dominant colors form the palette.
-    k, order, contrast, gap
-        The :class:`~texsketch.color._settings.PaletteSettings`.
+    k : int, optional
+        Colors taken from ``reference`` (default: up to 8, no more than the regions).
+    order : {"area", "lightness"}
+        The order in which regions take the palette colors.
+    contrast : float
+        The CIEDE2000 difference to neighbours the rationale reports as met or not.
+    gap : int
+        Adjacency gap passed to :meth:`Regions.adjacency`.
 
     Returns
     -------
     ColorPlan
         ``method="palette"``, every color ``source="palette"``.
+
+    Raises
+    ------
+    InputError
+        Neither or both of ``palette`` and ``reference``, an unreadable palette or
+        image, or a setting out of its range (:class:`PaletteSettings`).
+
+    Examples
+    --------
+    Three strips and two colors: the third region takes the color that contrasts most
+    with its neighbour.
+
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((8, 12), np.int32); lab[:, :4] = 1; lab[:, 4:8] = 2; lab[:, 8:] = 3
+    >>> plan = plan_palette(Regions.from_labels(lab), palette=["#e63946", "#457b9d"])
+    >>> [c.hex for c in plan]
+    ['#e63946', '#457b9d', '#e63946']
     """
     cfg = PaletteSettings(k=k, order=order, contrast=contrast, gap=gap)
     seed = check_seed(seed)
@@ -397,7 +453,14 @@ def plan_user(
     scribble: ImageSource | None = None,
     **heuristic_options: Any,
 ) -> ColorPlan:
-    """Explicit per-region colors or a color scribble (module docstring).
+    """User colors planner, ``plan_colors(method="user")``: explicit colors or a scribble.
+
+    ``colors={region_id: color}`` (or a JSON file of it, or a saved :class:`ColorPlan`)
+    fixes those regions; with ``scribble=IMAGE`` (RGB(A) of the sketch's size) a region
+    takes the most common scribble color inside it (the opaque pixels of an RGBA image,
+    else the chromatic ones), and an unscribbled region the color of the nearest
+    scribbled region over the adjacency graph. Regions left take heuristic colors that
+    contrast with the fixed ones.
 
     Parameters
     ----------
@@ -410,14 +473,28 @@ def plan_user(
     scribble : str, path or (H, W, 3|4) array, optional
         A color scribble image of the sketch's size.
     **heuristic_options
-        Options of the heuristic planner for the regions left out
-        (:class:`~texsketch.color._settings.HeuristicSettings`).
+        Options of :func:`plan_heuristic` for the regions left out
+        (:class:`HeuristicSettings`).
 
     Returns
     -------
     ColorPlan
         ``method="user"``: the given or scribbled colors ``source="user"``, the rest
         ``source="heuristic"``.
+
+    Raises
+    ------
+    InputError
+        Neither or both of ``colors`` and ``scribble``, an unknown region id, an
+        unreadable file, a scribble of another size or a bad heuristic option.
+
+    Examples
+    --------
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((8, 12), np.int32); lab[:, :4] = 1; lab[:, 4:8] = 2; lab[:, 8:] = 3
+    >>> plan = plan_user(Regions.from_labels(lab), colors={2: "#ffcc00"}, seed=1)
+    >>> [(c.region_id, c.hex, c.source) for c in plan]
+    [(1, '#8ab96b', 'heuristic'), (2, '#ffcc00', 'user'), (3, '#8ab96b', 'heuristic')]
     """
     # the heuristic's options for the regions left out, refused before any work
     fill = HeuristicSettings.from_options(**heuristic_options)

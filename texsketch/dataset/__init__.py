@@ -11,7 +11,16 @@ Needs the ``dist`` extra (dask[distributed], dask-jobqueue, pyarrow, webdataset)
 
 from ._cluster import CLUSTERS, make_cluster, open_client
 from ._generate import FORMATS, Summary, generate
-from ._inputs import LAYOUTS, Input, discover, load_input, rasterize_strokes, read_class_map
+from ._inputs import (
+    LAYOUTS,
+    QUICKDRAW_SIZE,
+    QUICKDRAW_WIDTH,
+    Input,
+    discover,
+    load_input,
+    rasterize_strokes,
+    read_class_map,
+)
 from ._jitter import JITTER, jitter_style, jitter_table
 from ._manifest import TIMING_COLUMNS
 
@@ -22,6 +31,8 @@ __all__ = [
     "Input",
     "load_input",
     "rasterize_strokes",
+    "QUICKDRAW_SIZE",
+    "QUICKDRAW_WIDTH",
     "read_class_map",
     "jitter_style",
     "jitter_table",

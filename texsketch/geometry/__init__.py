@@ -7,10 +7,16 @@
 from ._boundary import BoundaryFeatures, boundary_features, curvature_from_angle
 from ._describe import describe, falloff, fill_small_holes, light_angle_from_seed
 from ._fields import Fields
-from ._nearest import inner_boundary, jump_flood, nearest_boundary
+from ._nearest import JFA_PASSES, NEAREST_METHODS, inner_boundary, jump_flood, nearest_boundary
+from ._settings import KMEANS, MAX_RADIUS, DescribeSettings
 
 __all__ = [
     "describe",
+    "DescribeSettings",
+    "NEAREST_METHODS",
+    "JFA_PASSES",
+    "KMEANS",
+    "MAX_RADIUS",
     "Fields",
     "jump_flood",
     "nearest_boundary",

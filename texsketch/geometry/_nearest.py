@@ -9,10 +9,10 @@ from scipy import ndimage as ndi
 
 from ..errors import InputError
 
-__all__ = ["inner_boundary", "jump_flood", "nearest_boundary", "JFA_PASSES", "METHODS"]
+__all__ = ["inner_boundary", "jump_flood", "nearest_boundary", "JFA_PASSES", "NEAREST_METHODS"]
 
 #: Nearest-seed back ends of :func:`nearest_boundary` and :func:`texsketch.geometry.describe`.
-METHODS = ("edt", "jfa")
+NEAREST_METHODS = ("edt", "jfa")
 
 #: Pass schedules of :func:`jump_flood`: extra steps before / after the halving sequence
 #: N/2, N/4, ..., 1 (Rong & Tan 2006; "1+JFA" and "JFA+2" are the usual error-reducing variants).
@@ -273,7 +273,7 @@ def nearest_boundary(
     >>> d[2].tolist(), nearest[2, 2].tolist()
     ([1.0, 0.0, 1.0, 2.0, 1.0, 0.0, 1.0], [2, 1])
     """
-    if method not in METHODS:
+    if method not in NEAREST_METHODS:
         raise InputError(f"method: expected 'edt' or 'jfa', got {method!r}")
     if passes not in JFA_PASSES:
         raise InputError(f"passes: expected one of {', '.join(JFA_PASSES)}, got {passes!r}")

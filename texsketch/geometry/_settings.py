@@ -23,7 +23,7 @@ from ..constants import (
     SIGMA,
     SPAN_RADIUS,
 )
-from ._nearest import JFA_PASSES, METHODS
+from ._nearest import JFA_PASSES, NEAREST_METHODS
 
 __all__ = ["DescribeSettings", "MAX_RADIUS", "KMEANS"]
 
@@ -55,7 +55,7 @@ class DescribeSettings(Settings):
     pca_radius: float | None = setting(None, 1.0, MAX_RADIUS,
                                        "local PCA radius; None = ring_radius", units="px",
                                        ref="§3.3.2", optional=True)
-    method: str = setting("edt", choices=METHODS, flag="--nearest",
+    method: str = setting("edt", choices=NEAREST_METHODS, flag="--nearest",
                           doc="nearest-boundary back end (edt: exact; jfa: the paper's Jump "
                           "Flooding)", ref="§3.3")
     passes: str = setting("jfa+2", choices=tuple(JFA_PASSES), doc="JFA pass schedule",

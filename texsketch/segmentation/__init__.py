@@ -18,12 +18,13 @@ from .._regions import Region, Regions
 from ..io import SketchSource, load_sketch
 from ..masks import smooth_labels
 from ..memory import check_memory
-from ._lineart import candidate_labels as _lineart_candidates
+from ._lineart import segment_lineart
 from ._postprocess import finalize_labels
 from ._preprocess import preprocess
-from ._sam import candidate_labels as _sam_candidates
+from ._sam import segment_sam
 from ._sam_amg import PRESETS as SAM_PRESETS
 from ._sam_amg import SamConfig
+from ._sam_models import SamModels, load_sam_models
 from ._settings import LineartSettings, PreprocessSettings, SegmentSettings
 
 _D = SegmentSettings
@@ -33,7 +34,9 @@ __all__ = [
     "preprocess",
     "Regions",
     "Region",
-    "METHODS",
+    "segment_lineart",
+    "segment_sam",
+    "SEGMENTERS",
     "finalize_labels",
     "smooth_labels",
     "SegmentSettings",
@@ -41,13 +44,15 @@ __all__ = [
     "PreprocessSettings",
     "SamConfig",
     "SAM_PRESETS",
+    "SamModels",
+    "load_sam_models",
 ]
 
 #: Back ends: name -> the function returning a candidate label map. The SAM back end
 #: imports onnxruntime only when it loads a model.
-METHODS: dict[str, Callable[..., np.ndarray]] = {
-    "lineart": _lineart_candidates,
-    "sam": _sam_candidates,
+SEGMENTERS: dict[str, Callable[..., np.ndarray]] = {
+    "lineart": segment_lineart,
+    "sam": segment_sam,
 }
 
 
@@ -86,8 +91,8 @@ def segment(
     preprocess_options : dict, optional
         Keyword arguments for :func:`preprocess`.
     **options
-        Back-end options (see ``texsketch.segmentation._lineart.candidate_labels`` and
-        ``texsketch.segmentation._sam.candidate_labels``).
+        Back-end options: the keyword parameters of :func:`segment_lineart` or
+        :func:`segment_sam` (SAM's models and :class:`SamConfig` fields).
 
     Returns
     -------
@@ -103,6 +108,7 @@ def segment(
     See Also
     --------
     preprocess : The first step.
+    segment_lineart, segment_sam : The back ends' candidate regions.
     finalize_labels : The area and border filters and the smoothing.
 
     References
@@ -128,13 +134,13 @@ def segment(
     >>> str(caught[0].message)
     'segment: the sketch has no closed region'
     """
-    check_choice(method, "method", METHODS, "segmenter")
+    check_choice(method, "method", SEGMENTERS, "segmenter")
     cfg = SegmentSettings(min_area=min_area, drop_border=drop_border,
                           smooth_sigma=smooth_sigma, margin=margin)
     margin = cfg.margin
     pre_options = dict(preprocess_options or {})
     check_options(pre_options, PreprocessSettings.names(), where="preprocess")
-    backend = METHODS[method]
+    backend = SEGMENTERS[method]
     if method == "lineart":
         LineartSettings.from_options(**options)  # checked before the work starts
     else:

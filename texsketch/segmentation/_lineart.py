@@ -23,7 +23,7 @@ from ._settings import LineartSettings
 
 _D = LineartSettings
 
-__all__ = ["candidate_labels", "ink_mask", "trapped_ball_fill"]
+__all__ = ["segment_lineart", "ink_mask", "trapped_ball_fill"]
 
 
 def ink_mask(sketch: ArrayLike, *, ink_threshold: float = _D.ink_threshold) -> np.ndarray:
@@ -276,7 +276,7 @@ def _assign_lines(labels: np.ndarray, ink: np.ndarray) -> np.ndarray:
     return out
 
 
-def candidate_labels(
+def segment_lineart(
     sketch: ArrayLike,
     *,
     ink_threshold: float = _D.ink_threshold,
@@ -287,6 +287,11 @@ def candidate_labels(
     assign_lines: bool = _D.assign_lines,
 ) -> np.ndarray:
     """Candidate regions of a (preprocessed) line drawing, background included.
+
+    The ``"lineart"`` back end of :func:`~texsketch.segmentation.segment` (offline, the
+    default): ``segment(sketch, method="lineart", **options)`` preprocesses the sketch,
+    calls this function with ``options`` and filters and smooths its candidates. Call it
+    directly to see the back end's raw output.
 
     Parameters
     ----------
@@ -328,9 +333,9 @@ def candidate_labels(
     between them:
 
     >>> s = np.ones((24, 40), np.float32); s[:, 19:21] = 0; s[10:13, 19:21] = 1
-    >>> [int(n) for n in np.bincount(candidate_labels(s).ravel())]
+    >>> [int(n) for n in np.bincount(segment_lineart(s).ravel())]
     [0, 480, 480]
-    >>> [int(n) for n in np.bincount(candidate_labels(s, assign_lines=False).ravel())]
+    >>> [int(n) for n in np.bincount(segment_lineart(s, assign_lines=False).ravel())]
     [42, 459, 459]
     """
     cfg = LineartSettings(ink_threshold=ink_threshold, radii=radii, merge_area=merge_area,

@@ -3,7 +3,7 @@
 "The preprocessed grayscale sketch is subsequently converted into a three-channel RGB image and
 passed to the Segment Anything Model (SAM) operating in automatic mask generation mode."
 
-:func:`candidate_labels` is the ``"sam"`` back end of
+:func:`segment_sam` is the ``"sam"`` back end of
 :func:`texsketch.segmentation.segment`: it runs SAM's automatic mask generator
 (:mod:`._sam_amg`) through onnxruntime (:mod:`._sam_models`)
 and resolves the overlapping masks into one label map — larger masks first, smaller ones on
@@ -24,7 +24,7 @@ from ._sam_amg import PRESETS, SamConfig, SamMask, SamMasks, build_point_grid, g
 from ._sam_models import ModelSource, SamModels, encoder_input, load_sam_models
 
 __all__ = [
-    "candidate_labels",
+    "segment_sam",
     "resolve_overlaps",
     "generate_masks",
     "load_sam_models",
@@ -98,7 +98,7 @@ def resolve_overlaps(masks: SamMasks | Sequence[SamMask] | Sequence[np.ndarray],
     return out
 
 
-def candidate_labels(
+def segment_sam(
     image: np.ndarray,
     *,
     encoder: ModelSource | SamModels | None = None,
@@ -108,6 +108,10 @@ def candidate_labels(
     **settings: Any,
 ) -> np.ndarray:
     """Candidate regions of a sketch from SAM's automatic mask generator.
+
+    The ``"sam"`` back end of :func:`~texsketch.segmentation.segment`:
+    ``segment(sketch, method="sam", **options)`` preprocesses the sketch, calls this
+    function with ``options`` and filters and smooths its candidates.
 
     Parameters
     ----------
@@ -157,11 +161,11 @@ def candidate_labels(
     >>> from texsketch.testing import make_decoder, make_encoder, scene
     >>> sc = scene()
     >>> models = load_sam_models(make_encoder(), make_decoder(sc.shades))
-    >>> labels = candidate_labels(sc.gray, encoder=models, points_per_side=None,
+    >>> labels = segment_sam(sc.gray, encoder=models, points_per_side=None,
     ...                           point_grids=[[(0.2, 0.2), (0.2, 0.85)]])
     >>> [(int(i), int(n)) for i, n in zip(*np.unique(labels, return_counts=True))]
     [(0, 555592), (1, 193980), (2, 36860)]
-    >>> candidate_labels(sc.gray)
+    >>> segment_sam(sc.gray)
     Traceback (most recent call last):
     ...
     texsketch.errors.InputError: encoder: the 'sam' segmenter needs exported ONNX models: \
