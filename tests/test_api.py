@@ -108,9 +108,7 @@ def test_segment_refuses_bad_options_by_name(kwargs, match):
 
 
 def test_planner_options_are_the_back_ends_keyword_parameters():
-    from texsketch.color import PLANNERS, plan_heuristic, plan_palette, plan_user
-
-    plan_vlm = PLANNERS["vlm"]
+    from texsketch.color import plan_heuristic, plan_palette, plan_user, plan_vlm
 
     def kw(f):
         return {p.name for p in inspect.signature(f).parameters.values()
