@@ -21,8 +21,8 @@ from collections.abc import Sequence
 
 from .errors import InputError
 
-__all__ = ["MEMORY_BUDGET", "BYTES_PER_PIXEL", "BASELINE_BYTES", "budget", "check_memory",
-           "max_pixels"]
+__all__ = ["MEMORY_BUDGET", "BYTES_PER_PIXEL", "BYTES_PER_REGION", "BYTES_PER_SPLAT_PIXEL",
+           "BASELINE_BYTES", "budget", "check_memory", "check_primitives", "max_pixels"]
 
 #: Default peak-RSS budget of one process on one image: 2 GiB.
 MEMORY_BUDGET = 2 << 30
@@ -38,6 +38,19 @@ BYTES_PER_PIXEL = {
     "stylize": 260,
     "composite": 120,
 }
+
+#: Peak bytes per region of the stages whose cost also grows with the region count (a
+#: drawing with thousands of tiny cells costs far more than its pixels say): measured
+#: on a 1024² grid of 12-px cells (7225 regions), ~21 KB per region for plan_colors;
+#: segment stays within its pixel cost (28900 regions of a 2048² grid: 66 B/px).
+BYTES_PER_REGION = {
+    "plan_colors": 48 << 10,
+}
+#: Peak bytes per evaluated window pixel of a stochastic primitive layer
+#: (:func:`~texsketch.stylization.dot_layer`, :func:`~texsketch.stylization.stroke_layer`
+#: evaluate every pixel of a (2R + 1)² window around each primitive at once): measured
+#: 54 (dots) and 86 (strokes) on 256² layers of 5-6 million window pixels.
+BYTES_PER_SPLAT_PIXEL = {"dots": 64, "strokes": 96}
 
 _UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30}
 
@@ -98,7 +111,7 @@ def max_pixels(stage: str) -> int:
 
 
 def check_memory(stage: str, shape: Sequence[int], *, name: str | None = None,
-                 extra_bytes: int = 0) -> None:
+                 extra_bytes: int = 0, regions: int = 0) -> None:
     """Refuse an image of ``shape`` that ``stage`` cannot process within the budget.
 
     Parameters
@@ -111,17 +124,20 @@ def check_memory(stage: str, shape: Sequence[int], *, name: str | None = None,
         The input's name for the message (default ``"sketch"``).
     extra_bytes : int
         A cost that does not scale with the pixel count (e.g. a file's decoded pixels).
+    regions : int
+        The number of regions, for the stages of :data:`BYTES_PER_REGION`.
 
     Returns
     -------
     None
-        When :data:`BASELINE_BYTES` + H·W·bytes per pixel + ``extra_bytes`` fits
-        :func:`budget`.
+        When :data:`BASELINE_BYTES` + H·W·bytes per pixel + regions·bytes per region +
+        ``extra_bytes`` fits :func:`budget`.
 
     Raises
     ------
     InputError
-        Otherwise: one line with the estimate, the budget and a ``--max-side`` that fits.
+        Otherwise: one line with the estimate, the budget and a ``--max-side`` that fits
+        (or, when the regions cost most, a larger ``--min-area``).
 
     Examples
     --------
@@ -130,10 +146,22 @@ def check_memory(stage: str, shape: Sequence[int], *, name: str | None = None,
     Traceback (most recent call last):
     ...
     texsketch.errors.InputError: big.png: stylize of a 30000x40000 image needs about 290.9 GiB, ...
+    >>> check_memory("plan_colors", (2048, 2048), regions=200_000)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: sketch: plan_colors of 200000 regions needs about 9.7 GiB, ...
     """
     h, w = int(shape[0]), int(shape[1])
-    need = BASELINE_BYTES + h * w * BYTES_PER_PIXEL[stage] + int(extra_bytes)
+    by_regions = int(regions) * BYTES_PER_REGION.get(stage, 0)
+    need = BASELINE_BYTES + h * w * BYTES_PER_PIXEL[stage] + by_regions + int(extra_bytes)
     limit = budget()
+    if need > limit and by_regions > h * w * BYTES_PER_PIXEL[stage]:
+        raise InputError(
+            f"{name or 'sketch'}: {stage} of {int(regions)} regions needs about {_gib(need)} "
+            f"GiB, above the memory budget of {_gib(limit)} GiB; merge the small ones "
+            "(a larger --min-area / min_area=), downsample (--max-side) or raise "
+            "TEXSKETCH_MEMORY_BUDGET"
+        )
     if need > limit:
         # a --max-side that the most demanding stage of the pipeline fits in
         worst = max(BYTES_PER_PIXEL.values())
@@ -148,3 +176,57 @@ def check_memory(stage: str, shape: Sequence[int], *, name: str | None = None,
 
 def _gib(n: int) -> str:
     return f"{n / (1 << 30):.1f}"
+
+
+def check_primitives(kind: str, count: int, radius: int, shape: Sequence[int], *,
+                     settings: str) -> None:
+    """Refuse a primitive layer whose windows would not fit the budget.
+
+    A layer evaluates every pixel of a (2R + 1)² window around each of its ``count``
+    primitives; the style's lattice step and primitive size set both, so values each
+    inside their documented range can still multiply into many GiB.
+
+    Parameters
+    ----------
+    kind : str
+        The layer: a key of :data:`BYTES_PER_SPLAT_PIXEL` (``"dots"``, ``"strokes"``).
+    count : int
+        The number of primitives.
+    radius : int
+        R, the half-width of each primitive's window, px.
+    shape : sequence of int
+        The image's ``(H, W)``.
+    settings : str
+        The style settings that chose ``count`` and ``radius``, for the message.
+
+    Returns
+    -------
+    None
+        When :data:`BASELINE_BYTES` + the stylize cost of the pixels + count·(2R + 1)²·
+        :data:`BYTES_PER_SPLAT_PIXEL` of ``kind`` fits :func:`budget`.
+
+    Raises
+    ------
+    InputError
+        Otherwise: one line naming the settings, the estimate and the budget.
+
+    Examples
+    --------
+    >>> check_primitives("dots", 4096, 2, (512, 512), settings="dot_spacing=8, dot_r0=1.2")
+    >>> check_primitives("dots", 65536, 33, (512, 512), settings="dot_spacing=2, dot_r0=32")
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: style: dot_spacing=2, dot_r0=32 make 65536 dots of 67x67 px ...
+    """
+    h, w = int(shape[0]), int(shape[1])
+    side = 2 * int(radius) + 1
+    need = (BASELINE_BYTES + h * w * BYTES_PER_PIXEL["stylize"]
+            + int(count) * side * side * BYTES_PER_SPLAT_PIXEL[kind])
+    limit = budget()
+    if need > limit:
+        raise InputError(
+            f"style: {settings} make {int(count)} {kind} of {side}x{side} px that need about "
+            f"{_gib(need)} GiB, above the memory budget of {_gib(limit)} GiB; use a larger "
+            "spacing or smaller primitives (or raise TEXSKETCH_MEMORY_BUDGET)"
+        )

@@ -147,7 +147,7 @@ def plan_colors(
     check_options(options, METHOD_OPTIONS[method], where=f"the {method!r} planner")
     seed = check_seed(seed)
     img = _check_inputs(sketch, regions, need_sketch=(method == "vlm"))
-    check_memory("plan_colors", regions.shape)
+    check_memory("plan_colors", regions.shape, regions=len(regions))
     if method == "vlm":
         assert img is not None  # _check_inputs refused a missing sketch
         return plan_vlm(img, regions, seed=seed, **options)

@@ -231,6 +231,22 @@ def shape_iou(regions: Regions, a: int, b: int) -> float:
     return best
 
 
+#: Region ids a reason names at most (a group of thousands would put every id in every
+#: member's reason: text, and JSON, quadratic in the region count).
+_MAX_LISTED = 12
+
+
+def _id_list(ids: Iterable[int]) -> str:
+    """``[3, 5, 9]``, or ``[3, 5, ..., 97] (40 regions)`` when there are more than
+    :data:`_MAX_LISTED`.
+    """
+    ids = sorted(ids)
+    if len(ids) <= _MAX_LISTED:
+        return str(ids)
+    head = ", ".join(map(str, ids[: _MAX_LISTED - 1]))
+    return f"[{head}, ..., {ids[-1]}] ({len(ids)} regions)"
+
+
 def similar_groups(regions: Regions, graph: Mapping[int, set[int]], order: Iterable[int], *,
                    area_ratio: float = 0.85, min_iou: float = 0.9) -> list[list[int]]:
     """Group regions of similar size and shape that are pairwise non-adjacent.
@@ -465,11 +481,11 @@ def plan_heuristic(
                 how = f"{tag} (no palette color met the contrast bound)"
         parts = [how]
         if colored_neigh:
-            parts.append(f"ΔE00 ≥ {d:.1f} to neighbour(s) {colored_neigh}")
+            parts.append(f"ΔE00 ≥ {d:.1f} to neighbour(s) {_id_list(colored_neigh)}")
         else:
             parts.append("no colored neighbour yet")
         if len(group) > 1:
-            parts.append(f"shared by similar regions {sorted(group)}")
+            parts.append(f"shared by similar regions {_id_list(group)}")
         if category and cat is None and dominant in group:
             parts.append(f"category {category!r} is not in the color lexicon")
         for m in group:

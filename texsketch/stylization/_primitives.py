@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..constants import DIR_SAMPLE_OFFSET
+from ..memory import check_primitives
 from ..styles import Style
 from ._hash import hash2, to_unit
 from ._noise import simplex2
@@ -472,6 +473,8 @@ def dot_layer(
     sel = spawn & (owner > 0)
     qx, qy, r = (v[sel].astype(np.float32) for v in (qx, qy, r))
     owner = owner[sel]
+    check_primitives("dots", len(owner), int(math.ceil(r0 + 1)), labels.shape,
+                     settings=f"dot_spacing={spacing:g}, dot_r0={r0:g}")
 
     def coverage(px, py, ks):
         d = np.hypot(px - qx[ks, None], py - qy[ks, None])
@@ -562,6 +565,9 @@ def stroke_layer(
     owner, xi, yi = _label_at(labels, x0, y0)
     sel = spawn & (owner > 0)
     x0, y0, owner, xi, yi = x0[sel], y0[sel], owner[sel], xi[sel], yi[sel]
+    check_primitives("strokes", len(owner), int(math.ceil(0.5 * length + 0.5 * width + 1)),
+                     labels.shape, settings=f"stroke_spacing={dxs:g},{dys:g}, "
+                     f"stroke_length={length:g}, stroke_width={width:g}")
     ux, uy = direction_vectors(np.asarray(dir_unit)[yi, xi])
     n = remap(simplex2(x0 / dxs + 0.31, y0 / dys + 0.71, seed + 3), -1, 1, min_length, 1)
     half = 0.5 * length * n

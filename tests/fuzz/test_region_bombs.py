@@ -1,0 +1,101 @@
+"""Fuzz catalogue, round two (#26 items 6, 7): costs that grow with the number of regions
+or of stochastic primitives, not with the pixels, are estimated before the work starts
+and refused in one line; the text of a plan no longer grows quadratically.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from test_memory import capped
+
+from texsketch.cli import main
+from texsketch.errors import InputError
+from texsketch.io import save_image
+from texsketch.memory import BYTES_PER_REGION
+from texsketch.styles import Style
+from texsketch.stylization import dot_layer, stroke_layer
+
+
+def grid(side: int, pitch: int = 12) -> np.ndarray:
+    g = np.ones((side, side), np.float32)
+    g[::pitch, :] = 0
+    g[:, ::pitch] = 0
+    return g
+
+
+def one_line(err: str, prefix: str) -> str:
+    lines = [ln for ln in err.splitlines() if ln.startswith(prefix)]
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+# item 6: region-count bombs ------------------------------------------------------------------
+def test_a_plan_of_a_grid_has_short_reasons(tmp_path, capsys):
+    # a 1.3 KB PNG, 512² with a line every 12 px: 1764 similar cells; --json wrote 23 MB
+    save_image(tmp_path / "grid.png", grid(512))
+    out = tmp_path / "plan.json"
+    assert main(["colors", str(tmp_path / "grid.png"), "--json", str(out)]) == 0
+    colors = json.loads(out.read_text())["colors"]
+    assert len(colors) == 1764
+    longest = max(len(c["rationale"]) for c in colors)
+    assert longest < 400, longest  # was thousands of ids in every region's reason
+    assert out.stat().st_size < 1_500_000
+    shared = next(c["rationale"] for c in colors if "shared by" in c["rationale"])
+    assert "regions)" in shared and "..." in shared  # the group is summarised, with its size
+
+
+def test_the_region_term_refuses_before_planning(tmp_path, capsys, monkeypatch):
+    save_image(tmp_path / "grid.png", grid(512))
+    # the pixels alone fit 400 MiB (load, segment); 1764 regions at the plan's cost do not
+    monkeypatch.setenv("TEXSKETCH_MEMORY_BUDGET", "400M")
+    assert main(["colors", str(tmp_path / "grid.png"), "--json", str(tmp_path / "p.json")]) == 2
+    line = one_line(capsys.readouterr().err, "texsketch colors: error:")
+    assert "plan_colors of 1764 regions needs about" in line
+    assert "--min-area" in line
+    assert not (tmp_path / "p.json").exists()
+    assert BYTES_PER_REGION["plan_colors"] * 1764 > 50 << 20
+
+
+@pytest.mark.slow
+def test_a_1024_grid_is_planned_within_the_budget(tmp_path):
+    # 7225 regions: peaked at 1.35 GB and wrote 113 MB of JSON
+    save_image(tmp_path / "grid.png", grid(1024))
+    p, peak = capped("colors", str(tmp_path / "grid.png"), "--json", str(tmp_path / "p.json"),
+                     timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert peak is not None and peak * 1024 < 1 << 30
+    assert (tmp_path / "p.json").stat().st_size < 6_000_000
+
+
+# item 7: style values inside their ranges that multiply into GiB -------------------------------
+def test_big_dots_on_a_fine_lattice_are_refused_before_allocating():
+    lab = np.ones((512, 512), np.int32)
+    with pytest.raises(InputError) as e:
+        dot_layer(lab, spacing=2, r0=32, tau_p=0.5)
+    msg = str(e.value)
+    assert msg.startswith("style: dot_spacing=2, dot_r0=32 make ")
+    assert "dots of 67x67 px that need about" in msg and "memory budget" in msg
+    assert dot_layer(lab, spacing=Style.dot_spacing, r0=Style.dot_r0).shape == lab.shape
+
+
+def test_strokes_at_their_maxima_are_refused_before_allocating():
+    lab = np.ones((512, 512), np.int32)
+    a = np.full(lab.shape, 0.5, np.float32)
+    with pytest.raises(InputError, match=r"^style: stroke_spacing=2,2, stroke_length=18, "
+                                         r"stroke_width=32 make \d+ strokes of 53x53 px"):
+        stroke_layer(lab, a, spacing=(2, 2), width=32, tau_p=0.5)
+    with pytest.raises(InputError, match="stroke_length=512, stroke_width=32"):
+        stroke_layer(lab, a, spacing=(2, 2), length=512, width=32, eta=64, tau_p=1.0)
+
+
+def test_the_cli_names_the_style_settings(tmp_path, capsys):
+    save_image(tmp_path / "g.png", grid(256, 64))
+    st = tmp_path / "big.toml"
+    st.write_text('extends = "watercolor"\ndot_spacing = 2.0\ndot_r0 = 32.0\ndot_tau = 1.0\n')
+    assert main(["colorize", str(tmp_path / "g.png"), "--style", str(st), "-o",
+                 str(tmp_path / "o")]) == 2
+    line = one_line(capsys.readouterr().err, "texsketch colorize: skipped:")
+    assert "dot_spacing=2, dot_r0=32 make" in line
+    assert not (tmp_path / "o").exists() or not list((tmp_path / "o").iterdir())
