@@ -99,3 +99,17 @@ def test_the_cli_names_the_style_settings(tmp_path, capsys):
     line = one_line(capsys.readouterr().err, "texsketch colorize: skipped:")
     assert "dot_spacing=2, dot_r0=32 make" in line
     assert not (tmp_path / "o").exists() or not list((tmp_path / "o").iterdir())
+
+
+# item 8: reference and scribble images go through io's guards ---------------------------------
+@pytest.mark.parametrize("kind", ["reference", "scribble"])
+@pytest.mark.parametrize("side", [9000, 14000])  # over MAX_PIXELS; ≥ 179 Mpx was Pillow's bomb
+def test_a_huge_colour_image_is_refused_in_one_line(tmp_path, capsys, kind, side):
+    from fuzz_files import write_grid_png
+
+    save_image(tmp_path / "s.png", grid(128, 32))
+    big = tmp_path / "big.png"
+    assert write_grid_png(big, side, bits=1, pitch=900) < 200_000
+    assert main(["colors", str(tmp_path / "s.png"), "--colors", f"{kind}:{big}"]) == 2
+    line = one_line(capsys.readouterr().err, "texsketch colors: error:")
+    assert f"{kind}: {big}: {side}x{side} = {side * side} pixels exceeds the limit" in line

@@ -1,7 +1,8 @@
 """Private image readers for the color planners (sketch, reference and scribble images).
 
 Sketches go through :func:`texsketch.io.load_sketch`; color images (reference and
-scribble) are read with Pillow (EXIF orientation applied, palette/LA/RGBA converted).
+scribble) through :func:`texsketch.io.read_image`, with the same guards (EXIF
+orientation applied, palette/LA/RGBA converted).
 """
 
 from __future__ import annotations
@@ -12,10 +13,9 @@ from typing import TypeAlias
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from PIL import Image, ImageOps, UnidentifiedImageError
 
 from ..errors import InputError
-from ..io import SketchSource, load_sketch
+from ..io import SketchSource, load_sketch, read_image
 
 __all__ = ["SketchSource", "ImageSource", "as_sketch", "read_rgb"]
 
@@ -39,6 +39,25 @@ def as_sketch(sketch: SketchSource) -> NDArray[np.float32]:
     return load_sketch(sketch)
 
 
+def _read_file(path: Path, name: str) -> NDArray[np.uint8]:
+    """A colour file as (H, W, 3|4) uint8, through :func:`texsketch.io.read_image`'s guards
+    (pixel limit, decode ceiling, memory budget, one-line errors).
+    """
+    if not path.is_file():
+        raise InputError(f"{name}: no such file {str(path)!r}")
+    try:
+        img = read_image(path)
+    except InputError as e:
+        raise InputError(f"{name}: {e}") from None
+    # back to the file's 8 bits (exact: k / 255 in float32 rounds back to k)
+    u8 = np.rint(img * 255.0).astype(np.uint8)
+    if u8.ndim == 2:
+        return np.repeat(u8[..., None], 3, axis=2)
+    if u8.shape[2] == 2:  # gray + alpha
+        return np.concatenate([np.repeat(u8[..., :1], 3, axis=2), u8[..., 1:]], axis=2)
+    return u8
+
+
 def read_rgb(
     source: ImageSource, *, name: str = "image"
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
@@ -59,18 +78,7 @@ def read_rgb(
         Opacity in [0, 1]; None when the image has no alpha channel.
     """
     if isinstance(source, str | os.PathLike):
-        path = Path(source)
-        if not path.is_file():
-            raise InputError(f"{name}: no such file {str(path)!r}")
-        try:
-            with Image.open(path) as raw:
-                im = ImageOps.exif_transpose(raw)
-                has_alpha = im.mode in ("RGBA", "LA", "PA") or (
-                    im.mode == "P" and "transparency" in im.info
-                )
-                arr = np.asarray(im.convert("RGBA" if has_alpha else "RGB"))
-        except (UnidentifiedImageError, OSError) as e:
-            raise InputError(f"{name}: cannot read {str(path)!r} as an image ({e})") from None
+        arr = _read_file(Path(source), name)
     else:
         arr = np.asarray(source)
     if arr.ndim != 3 or arr.shape[2] not in (3, 4):
