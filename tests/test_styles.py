@@ -118,3 +118,43 @@ def test_every_parameter_of_every_preset_has_a_source_and_the_doc_is_current():
     doc = Path(__file__).parents[1] / "docs" / "style_parameters.md"
     assert doc.read_text("utf-8") == parameter_table() + "\n", (
         "docs/style_parameters.md is stale: texsketch styles --table > docs/style_parameters.md")
+
+
+#: The presets issue #22 adds (the paper's §6 future work).
+NEW_STYLES = ("pencil", "crosshatch", "marker", "gouache", "inkwash", "halftone")
+#: Pairs whose texture statistics are closer than base–cel today (measured, reported on
+#: issue #22): the Gram distance is dominated by texture energy, and these pairs have
+#: similar energy at similar frequencies. Listed so that any other pair closing in fails.
+KNOWN_CLOSE = frozenset()
+
+
+@pytest.mark.slow
+def test_new_styles_are_distinct_from_every_other_style():
+    """Texture-statistics distance ≥ the base–cel distance (texsketch.metrics, issue #22)."""
+    from itertools import combinations
+
+    from texsketch import metrics
+    from texsketch.bench import scaled_sample
+    from texsketch.figures import style_variants
+
+    names = preset_names()
+    grams = {n: [] for n in names}
+    for sample in ("house", "cat_face", "flower", "teapot"):
+        res = style_variants(scaled_sample(sample, 256), styles=names, seed=0)
+        for n, r in res.items():
+            grams[n].append(metrics.texture_statistics(r.image, sketch=r.sketch,
+                                                       regions=r.regions))
+
+    def dist(a, b):  # mean over the samples
+        return float(np.mean([metrics.gram_distance(x, y)
+                              for x, y in zip(grams[a], grams[b], strict=True)]))
+
+    bar = dist("base", "cel")
+    close = {}
+    for a, b in combinations(names, 2):
+        if (a in NEW_STYLES or b in NEW_STYLES) and dist(a, b) < bar:
+            close[frozenset((a, b))] = round(dist(a, b), 3)
+    assert set(close) <= KNOWN_CLOSE, (
+        f"closer than base–cel ({bar:.3f}): "
+        + ", ".join(f"{'–'.join(sorted(k))} {v}" for k, v in close.items()
+                    if k not in KNOWN_CLOSE))

@@ -9,6 +9,7 @@ file                       paper label
 =========================  ====================================================
 ``fig_pipeline.png``       ``fig:pipeline``: every intermediate of one sketch
 ``fig_style_variants.png`` ``fig:style_variants``: input, base, cel, watercolor
+``fig_more_styles.png``    the same rows in the further media (§6 future work)
 ``fig_our_results.png``    ``fig:our_results``: input / colored pairs
 ``fig_comparison.png``     ``fig:comparison``: input / other methods / ours
 ``fig_mean_rating_bars``   ``fig:mean-rating-bars`` (PDF): MOS with 95 % CI
@@ -42,12 +43,15 @@ from .pipeline import Result, colorize
 from .segmentation import Regions
 from .viz import contact_sheet, panel_grid, pipeline_panels
 
-__all__ = ["make_figures", "fig_pipeline", "fig_style_variants", "fig_our_results",
+__all__ = ["make_figures", "fig_pipeline", "fig_style_variants", "fig_more_styles",
+           "fig_our_results",
            "fig_comparison", "fig_mean_rating_bars", "fig_ablations", "load_sketches",
            "gallery", "colorize_all", "style_variants", "comparison_rows", "flat_fill",
-           "FIGURES", "STYLE_VARIANT_SAMPLES", "COMPARISON_METHODS"]
+           "FIGURES", "STYLE_VARIANT_SAMPLES", "COMPARISON_METHODS", "MORE_STYLES"]
 
 STYLES = ("base", "cel", "watercolor")
+#: The further media of ``fig_more_styles`` (issue #22; the paper's §6 future work).
+MORE_STYLES = ("pencil", "crosshatch", "marker", "gouache", "inkwash", "halftone")
 #: Sketches of ``fig:style_variants`` (clean and freehand drawings).
 STYLE_VARIANT_SAMPLES = ("cat_face", "house", "teapot", "fish", "person_bust")
 #: The other methods of ``fig:comparison``, in the paper's column order.
@@ -243,6 +247,55 @@ def fig_style_variants(out: str | Path, *, sketches: Mapping[str, Any] | None = 
     ...     load_sketch(p).shape
     (276, 744)
     """
+    return _variant_rows(out, sketches, styles, seed, "Style variants (fig:style_variants)")
+
+
+def fig_more_styles(out: str | Path, *, sketches: Mapping[str, Any] | None = None,
+                    styles: Sequence[str] = MORE_STYLES, seed: int = 0) -> Path:
+    """The rows of ``fig:style_variants`` in the further media: pencil, ink, marker, ...
+
+    The paper's future work (§6) is more procedural styles; each column is one preset
+    of :data:`MORE_STYLES`, each row one sketch with its segmentation, colour plan and
+    fields held fixed (:func:`style_variants`); row ``k`` uses seed ``seed + k``.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The PNG to write.
+    sketches : mapping of str to sketch, optional
+        ``{name: sketch}``; default the bundled :data:`STYLE_VARIANT_SAMPLES`.
+    styles : sequence of str, optional
+        The columns after the input.
+    seed : int, optional
+        The seed of the first row.
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    References
+    ----------
+    .. [1] TexSketch, §6 "Limitations and Future Directions" (additional rendering
+       styles such as pencil rendering).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from texsketch import load_sketch
+    >>> sk = {"fish": load_sketch(samples.load("fish"), max_side=96)}
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = fig_more_styles(f"{tmp}/more.png", sketches=sk, styles=("pencil", "halftone"))
+    ...     load_sketch(p).shape
+    (276, 744)
+    """
+    return _variant_rows(out, sketches, styles, seed,
+                         "More styles (issue #22; the paper's future work)")
+
+
+def _variant_rows(out: str | Path, sketches: Mapping[str, Any] | None, styles: Sequence[str],
+                  seed: int, title: str) -> Path:
+    """A grid of :func:`style_variants` rows (input + one column per style) and its caption."""
     out = Path(out)
     sketches = sketches or {n: samples.load(n) for n in STYLE_VARIANT_SAMPLES}
     rows = []
@@ -250,10 +303,10 @@ def fig_style_variants(out: str | Path, *, sketches: Mapping[str, Any] | None = 
         res = style_variants(sk, styles=styles, seed=seed + k)
         rows.append([sk, *(r.image for r in res.values())])
     save_image(out, contact_sheet(rows, titles=["input", *styles], tile=240))
-    _caption(out, "Style variants (fig:style_variants): each row is one sketch; segmentation, "
-             "colour plan and descriptor fields are computed once and held fixed, only the "
-             "style changes.", sketches=list(sketches), styles=list(styles),
-             seeds=f"{seed} + row index", segmenter="lineart", colors="heuristic")
+    _caption(out, f"{title}: each row is one sketch; segmentation, colour plan and "
+             "descriptor fields are computed once and held fixed, only the style changes.",
+             sketches=list(sketches), styles=list(styles), seeds=f"{seed} + row index",
+             segmenter="lineart", colors="heuristic")
     return out
 
 
@@ -665,7 +718,8 @@ def fig_ablations(out: str | Path, *, sample: str = "teapot", style: str = "base
 
 
 #: Every figure :func:`make_figures` writes, by file name.
-FIGURES = ("fig_pipeline.png", "fig_style_variants.png", "fig_our_results.png",
+FIGURES = ("fig_pipeline.png", "fig_style_variants.png", "fig_more_styles.png",
+           "fig_our_results.png",
            "fig_comparison.png", "fig_mean_rating_bars.pdf", "tab_comparison.tex",
            "fig_ablations.png")
 
@@ -716,8 +770,8 @@ def make_figures(out_dir: str | Path, *, seed: int = 0, source: str | Path | Non
     Traceback (most recent call last):
     ...
     texsketch.errors.InputError: only: unknown figure 'fig_nope.png'; valid: fig_pipeline.png,
-    fig_style_variants.png, fig_our_results.png, fig_comparison.png, fig_mean_rating_bars.pdf,
-    tab_comparison.tex, fig_ablations.png
+    fig_style_variants.png, fig_more_styles.png, fig_our_results.png, fig_comparison.png,
+    fig_mean_rating_bars.pdf, tab_comparison.tex, fig_ablations.png
     """
     out = Path(out_dir)
     wanted = set(FIGURES if only is None else only)
@@ -732,6 +786,8 @@ def make_figures(out_dir: str | Path, *, seed: int = 0, source: str | Path | Non
     if "fig_style_variants.png" in wanted:
         done["fig_style_variants.png"] = fig_style_variants(out / "fig_style_variants.png",
                                                             seed=seed)
+    if "fig_more_styles.png" in wanted:
+        done["fig_more_styles.png"] = fig_more_styles(out / "fig_more_styles.png", seed=seed)
     if "fig_our_results.png" in wanted:
         done["fig_our_results.png"] = fig_our_results(out / "fig_our_results.png",
                                                       source=source, seed=seed)

@@ -27,6 +27,9 @@ __all__ = ["PARITY", "compare_images", "shader_textures", "export_blend", "Blend
            "style_params", "param_block", "GABOR_MAX", "OSL_DIR", "SHADER", "MISSING"]
 
 SHADER = OSL_DIR / "texsketch.osl"
+#: The per-component seeds (:func:`texsketch.stylization.shader_seeds`) the shader reads
+#: as ``seed_<name>`` parameters; the others seed the baked textures.
+SHADER_SEEDS = ("gabor", "dots", "strokes", "dither", "hatch", "marker")
 
 
 #: Whole-image parity of the two renderers, in the vocabulary of OSL's test suite: a
@@ -95,7 +98,8 @@ def shader_textures(inputs: ShaderInputs) -> dict[str, np.ndarray]:
     -------
     dict of str to (H, W, 3) ndarray of float32
         ``base_tex`` (H, S, L), ``fields_tex`` (label, a(p), M_dist), ``maps_tex``
-        (M_shadow, M_curv, edge distance) and ``baked_tex`` (warp noise s, wash, 0).
+        (M_shadow, M_curv, edge distance) and ``baked_tex`` (warp noise s, wash,
+        exact contour distance).
 
     Examples
     --------
@@ -116,7 +120,7 @@ def shader_textures(inputs: ShaderInputs) -> dict[str, np.ndarray]:
         "base_tex": st([inputs.hue, inputs.sat, inputs.light], -1),
         "fields_tex": st([inputs.labels.astype(np.float32), inputs.dir_unit, inputs.dist], -1),
         "maps_tex": st([inputs.shadow, inputs.curv, inputs.edge_dist], -1),
-        "baked_tex": st([inputs.warp_noise, inputs.wash, np.zeros_like(inputs.wash)], -1),
+        "baked_tex": st([inputs.warp_noise, inputs.wash, inputs.contour_dist], -1),
     }
 
 
@@ -194,8 +198,7 @@ def render_layers(regions: Regions, plan: ColorPlan, fields: Fields, style: Styl
     inputs = prepare(regions, plan, fields, st, seed=seed)
     if int(inputs.labels.max(initial=0)) >= 1 << 24:
         raise BlenderError(f"{name}: more than 2^24 regions cannot travel as float labels")
-    params.update({f"seed_{k}": inputs.seeds[k] for k in ("gabor", "dots", "strokes",
-                                                          "dither")})
+    params.update({f"seed_{k}": inputs.seeds[k] for k in SHADER_SEEDS})
     h, w = inputs.labels.shape
     wk = worker or default_worker()
     rgb = wk.render(SHADER, w, h, params, shader_textures(inputs), name=name)
@@ -267,8 +270,7 @@ def export_blend(regions: Regions, plan: ColorPlan, fields: Fields, folder: Path
     folder.mkdir(parents=True, exist_ok=True)
     params = style_params(st)
     inputs = prepare(regions, plan, fields, st, seed=seed)
-    params.update({f"seed_{k}": inputs.seeds[k] for k in ("gabor", "dots", "strokes",
-                                                          "dither")})
+    params.update({f"seed_{k}": inputs.seeds[k] for k in SHADER_SEEDS})
     wk = worker or default_worker()
     oso = folder / "texsketch.oso"
     shutil.copyfile(wk.compile(SHADER), oso)

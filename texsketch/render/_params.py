@@ -19,16 +19,19 @@ from typing import Any
 
 from .._checks import field_text
 from ..errors import InputError
-from ..styles import DESCRIBE_PARAMS, Style, StyleLike, load_style
+from ..styles import DESCRIBE_PARAMS, HATCH_MAX, Style, StyleLike, load_style
 from ..stylization import gabor_geometry
 
 __all__ = ["GABOR_MAX", "BAKED", "style_params", "param_block", "write_param_block", "OSL_DIR"]
 
 #: Gabor components the shader has parameters for.
 GABOR_MAX = 4
-_GABOR_TUPLES = ("gabor_frequencies", "gabor_weights", "gabor_orientations", "gabor_follow")
-_GABOR_PAD = {"gabor_frequencies": 0.1, "gabor_weights": 0.0, "gabor_orientations": 0.0,
-              "gabor_follow": 0.0}
+#: Tuples padded to a fixed number of shader parameters: (count, value of an unused slot);
+#: an unused hatch layer has the threshold 1, which no tone passes.
+_PADDED = {"gabor_frequencies": (GABOR_MAX, 0.1), "gabor_weights": (GABOR_MAX, 0.0),
+           "gabor_orientations": (GABOR_MAX, 0.0), "gabor_follow": (GABOR_MAX, 0.0),
+           "hatch_angles": (HATCH_MAX, 0.0), "hatch_follow": (HATCH_MAX, 0.0),
+           "hatch_thresholds": (HATCH_MAX, 1.0)}
 #: Style fields used only by the Python baking (texsketch.stylization.prepare) or by §3.5
 #: compositing: they are not shader parameters.
 BAKED = ("mask_warp", "mask_warp_scale", "field_blur", "wash_scale", "mask_sigma",
@@ -77,8 +80,9 @@ def style_params(style: StyleLike) -> dict[str, int | float]:
                          f"components, the style has {n}")
     for f in _fields():
         v = getattr(st, f.name)
-        if f.name in _GABOR_TUPLES:
-            vals = list(v) + [_GABOR_PAD[f.name]] * (GABOR_MAX - len(v))
+        if f.name in _PADDED:
+            size, pad = _PADDED[f.name]
+            vals = list(v) + [pad] * (size - len(v))
             for k, x in enumerate(vals):
                 out[f"{f.name}_{k}"] = float(x)
         elif isinstance(v, str):  # a choice: its index (quantize_mode "paper" 0, "all" 1)

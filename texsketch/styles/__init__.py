@@ -32,7 +32,7 @@ from ..constants import (
 from ..errors import InputError
 
 __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
-           "DESCRIBE_PARAMS", "parameter_table", "parameter_source", "preset_notes"]
+           "DESCRIBE_PARAMS", "HATCH_MAX", "parameter_table", "parameter_source", "preset_notes"]
 
 #: How Q(v, L) maps v ∈ [0, 1] to L levels: ``"paper"`` is ⌊v/δ⌋·δ with δ = 1/(L − 1)
 #: (§3.4.4; the top level only at v = 1 exactly), ``"all"`` is min(⌊v·L⌋, L − 1)·δ
@@ -48,6 +48,9 @@ DESCRIBE_PARAMS = {
     "fields_curv_smooth": "curv_smooth",
     "fields_hole_fraction": "hole_fraction",
 }
+
+#: Hatch layers the shader has parameters for (``hatch_angles`` and its companions).
+HATCH_MAX = 3
 
 #: Marks a parameter the paper gives no value for.
 NO_PAPER = None
@@ -221,6 +224,83 @@ class Style:
                            widget=(0, 1, 0.05))
     edge_width: float = _p(3.0, 0.1, 64.0, "width of the pigment pooling at the edge, px")
 
+    # §5 future work, more media (issue #22): hatching (pencil, ink), marker passes,
+    # halftone and Ben-Day screens, a limited palette, value (ink wash), dry brush.
+    # Every term is off at its default, so the presets above are unchanged.
+    hatch_strength: float = _p(0.0, 0.0, 1.0, "share of the way to the hatch medium's "
+                               "lightness under a line at full coverage; 0 = no hatching",
+                               paper=0.0, ref="§6 future work (pencil rendering)",
+                               why="pencil and ink hatching; not a term of Eq. L")
+    hatch_angles: tuple = _p((0.785,), -2 * math.pi, 2 * math.pi,
+                             "angle of each hatch layer (up to 3), rad")
+    hatch_follow: tuple = _p((0.0,), 0.0, 1.0, "per layer: 1 = lines parallel to the region's "
+                             "contour (iso-lines of the distance to its edge), 0 = at the angle")
+    hatch_thresholds: tuple = _p((0.0,), 0.0, 1.0, "per layer: the tone above which it is drawn")
+    hatch_softness: float = _p(0.15, 0.01, 1.0, "tone range over which a layer fades in")
+    hatch_tone: tuple = _p((0.2, 1.0), -1.0, 2.0, "hatch tone at M_shadow = 0 and 1")
+    hatch_dark: float = _p(0.0, 0.0, 2.0, "tone added by a dark base colour: + dark·(1 − L_0)")
+    hatch_spacing: float = _p(5.0, 1.5, 64.0, "distance between hatch lines, px")
+    hatch_width: float = _p(1.0, 0.1, 16.0, "hatch line width, px")
+    hatch_jitter: float = _p(0.3, 0.0, 1.0, "random offset of each line, in spacings")
+    hatch_wobble: float = _p(0.8, 0.0, 32.0, "amplitude of the lines' waviness, px")
+    hatch_wobble_scale: float = _p(30.0, 1.0, 4096.0, "feature size of the waviness, px")
+    hatch_pressure: float = _p(0.5, 0.0, 1.0, "pressure variation along a line (1 = gaps)")
+    hatch_pressure_scale: float = _p(14.0, 1.0, 4096.0, "length of the pressure variation, px")
+    hatch_angle_jitter: float = _p(0.0, 0.0, math.pi, "random rotation of the angles per "
+                                   "region, rad")
+    hatch_ink: float = _p(0.0, 0.0, 1.0, "lightness of the medium: 0 black ink, ~0.3 graphite "
+                          "(lighter than dark paint: graphite's sheen)")
+    hatch_sat: float = _p(0.0, 0.0, 4.0, "S multiplier under a line at full coverage")
+    hatch_paper: float = _p(0.0, 0.0, 1.0, "share of the way to the paper between the lines "
+                            "(where the tone draws no line, the region stays as shaded)")
+
+    marker_strength: float = _p(0.0, 0.0, 1.0, "lightness lost per extra marker pass where "
+                                "passes overlap; 0 = no marker passes", paper=0.0,
+                                ref="§6 future work (more styles)",
+                                why="marker: not a term of Eq. L")
+    marker_width: float = _p(14.0, 2.0, 256.0, "width of one marker pass, px")
+    marker_overlap: float = _p(0.25, 0.0, 0.9, "share of a pass the next one overlaps")
+    marker_angle: float = _p(0.6, -2 * math.pi, 2 * math.pi, "direction of the passes, rad")
+    marker_angle_jitter: float = _p(0.4, 0.0, math.pi, "random rotation per region, rad")
+    marker_jitter: float = _p(0.3, 0.0, 1.0, "random offset of each pass, in pass spacings")
+    marker_gap: float = _p(0.6, 0.0, 1.0, "paper showing where no pass reaches")
+    marker_streak: float = _p(0.06, 0.0, 0.5, "lightness variation of the felt-tip streaks "
+                              "along a pass")
+
+    halftone_strength: float = _p(0.0, 0.0, 1.0, "lightness lost under a shadow screen dot; "
+                                  "0 = no screen", paper=0.0, ref="§6 future work (more styles)",
+                                  why="halftone/comic: not a term of Eq. L")
+    halftone_spacing: float = _p(6.0, 2.0, 64.0, "pitch of the shadow dot screen, px")
+    halftone_angle: float = _p(0.785, -2 * math.pi, 2 * math.pi, "angle of the shadow screen, "
+                               "rad")
+    halftone_tone: tuple = _p((0.0, 0.5), 0.0, 0.9, "dot area share at M_shadow = 0 and 1")
+    benday_strength: float = _p(0.0, 0.0, 1.0, "paper showing between the colour dots "
+                                "(Ben-Day); 0 = flat colour", paper=0.0,
+                                ref="§6 future work (more styles)",
+                                why="comic Ben-Day dots: not a term of Eq. L")
+    benday_spacing: float = _p(4.0, 2.0, 64.0, "pitch of the Ben-Day screen, px")
+    benday_angle: float = _p(0.262, -2 * math.pi, 2 * math.pi, "angle of the Ben-Day screen, "
+                             "rad")
+    benday_fill: float = _p(0.55, 0.05, 0.9, "area share of the Ben-Day colour dots")
+
+    palette_hues: int = _p(0, 2, 360, "hues of a limited palette (base hue rounded to "
+                           "360°/n steps); 0 = any hue", paper=0, ref="§3.2 (any colour)",
+                           off=0, why="a limited palette (comic, poster)")
+    palette_sats: int = _p(0, 2, 16, "saturation levels of the base colour; 0 = any", off=0)
+    palette_lights: int = _p(0, 2, 16, "lightness levels of the base colour; 0 = any", off=0)
+    value_mix: float = _p(0.0, 0.0, 1.0, "base lightness replaced by the colour's luma "
+                          "(Rec. 601): a value study; 0 = HSL lightness", paper=0.0,
+                          ref="§3.4.6 (L_0)", why="ink wash paints values, not HSL lightness")
+    value_range: tuple = _p((0.0, 1.0), 0.0, 1.0, "the value (with value_mix) remapped from "
+                            "[0, 1] to this range: diluted ink never reaches black")
+    drybrush_strength: float = _p(0.0, 0.0, 1.0, "paper showing through dry-brush gaps near "
+                                  "the region's edge; 0 = none", paper=0.0,
+                                  ref="§6 future work (more styles)",
+                                  why="gouache dry-brush border: not a term of Eq. L")
+    drybrush_width: float = _p(6.0, 0.5, 64.0, "width of the dry-brush border, px")
+    drybrush_threshold: float = _p(0.1, -1.0, 0.95, "𝒢 above which the paper shows at the "
+                                   "very edge (rising to 1 at the border's inner side)")
+
     # §3.5 compositing
     mask_sigma: float = _p(0.7, 0.0, 8.0, "anti-aliasing σ of the region masks, px",
         why="§3.5 'anti-aliased boundary transitions' with no width; 0.7 px removes stair steps")
@@ -238,6 +318,14 @@ class Style:
                     raise InputError(f"style parameter {f.name!r}: expected a string, got {v!r}")
                 continue
             _check(f, v)
+        n = len(self.hatch_angles)
+        if n > HATCH_MAX:
+            raise InputError(f"style parameter 'hatch_angles': at most {HATCH_MAX} hatch "
+                             f"layers, got {n}")
+        for k in ("hatch_follow", "hatch_thresholds"):
+            if len(getattr(self, k)) != n:
+                raise InputError(f"style parameter {k!r}: expected {n} numbers (one per "
+                                 f"hatch_angles layer), got {len(getattr(self, k))}")
 
     def describe_options(self) -> dict[str, Any]:
         """The §3.3 ``describe()`` keywords this style fixes (see :data:`DESCRIBE_PARAMS`).
@@ -387,8 +475,8 @@ def preset_names() -> list[str]:
 
     Examples
     --------
-    >>> preset_names()
-    ['base', 'cel', 'paper', 'watercolor']
+    >>> print(*preset_names())
+    base cel crosshatch gouache halftone inkwash marker paper pencil watercolor
     """
     root = resources.files(__name__)
     return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
@@ -668,7 +756,7 @@ def list_styles() -> list[tuple[str, str]]:
 
     Examples
     --------
-    >>> [name for name, _ in list_styles()]
-    ['base', 'cel', 'paper', 'watercolor']
+    >>> print(*[name for name, _ in list_styles()])
+    base cel crosshatch gouache halftone inkwash marker paper pencil watercolor
     """
     return [(n, load_style(n).description) for n in preset_names()]

@@ -5,6 +5,14 @@ source, and 32-bit integer hashing so that noise is reproducible bit for bit.
 """
 
 from ._hash import hash2, hash3, lowbias32, to_unit
+from ._media import (
+    drybrush,
+    hatch_layer,
+    limit_palette,
+    marker_layer,
+    screen_dots,
+    value_lightness,
+)
 from ._noise import fbm, gabor_geometry, gabor_kernel, gabor_noise, multi_gabor, simplex2
 from ._primitives import (
     direction_angle,
@@ -58,4 +66,10 @@ __all__ = [
     "to_unit",
     "shader_seeds",
     "warp_maps",
+    "hatch_layer",
+    "marker_layer",
+    "screen_dots",
+    "limit_palette",
+    "value_lightness",
+    "drybrush",
 ]
