@@ -125,7 +125,13 @@ NEW_STYLES = ("pencil", "crosshatch", "marker", "gouache", "inkwash", "halftone"
 #: Pairs whose texture statistics are closer than base–cel today (measured, reported on
 #: issue #22): the Gram distance is dominated by texture energy, and these pairs have
 #: similar energy at similar frequencies. Listed so that any other pair closing in fails.
-KNOWN_CLOSE = frozenset()
+KNOWN_CLOSE = frozenset(frozenset(p) for p in (
+    ("base", "inkwash"),        # 0.22: both mottled fine texture at one energy
+    ("inkwash", "paper"),       # 0.44
+    ("gouache", "inkwash"),     # 0.49
+    ("crosshatch", "pencil"),   # 0.44: both hatch lines
+    ("gouache", "pencil"),      # 0.44
+))
 
 
 @pytest.mark.slow
