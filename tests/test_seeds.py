@@ -112,7 +112,7 @@ def test_splits_are_the_documented_seed_sequence_states(small):
     """An independent reference: SeedSequence's state words, masked to 31 bits."""
     state = np.random.SeedSequence(12345).generate_state(3)
     assert split_seed(12345, 3) == tuple(int(w) & SEED_MASK for w in state)
-    words = np.random.SeedSequence([9, 0x5EED]).generate_state(7)
+    words = np.random.SeedSequence([9, 0x5EED]).generate_state(9)  # 9 shader components
     assert list(shader_seeds(9).values()) == [int(w) & SEED_MASK for w in words]
     r = texsketch.colorize(small[0], seed=2, input_id="x")
     s_color, s_light, s_shader = (int(w) & SEED_MASK for w in np.random.SeedSequence(
