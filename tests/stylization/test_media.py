@@ -127,7 +127,9 @@ def test_hatch_tuples_are_checked():
 
 def _inputs(lab, style, seed=2):
     regions = Regions.from_labels(lab)
-    plan = plan_colors(None, regions, method="user", colors={1: "#3355cc"})
+    plan = plan_colors(None, regions, method="user",
+                       colors={int(k): "#3355cc" if k == 1 else "#cc8844"
+                               for k in np.unique(lab) if k > 0})
     fields = describe(regions, light_angle=0.3)
     return prepare(regions, plan, fields, style, seed=seed)
 
@@ -157,3 +159,22 @@ def test_media_terms_are_off_in_the_papers_presets():
         assert st.hatch_strength == st.marker_strength == st.halftone_strength == 0
         assert st.benday_strength == st.drybrush_strength == st.value_mix == 0
         assert st.palette_hues == st.palette_sats == st.palette_lights == 0
+
+
+@pytest.mark.parametrize("style", NEW)
+def test_new_media_are_per_pixel_row_bands_give_the_same_bytes(style, monkeypatch):
+    """The agreed shader shape: shade in row bands equals one pass, byte for byte."""
+    import texsketch.stylization._shader as shader
+
+    lab = np.zeros((160, 160), np.int32)
+    lab[disk((80, 80), 70)] = 1
+    lab[disk((60, 70), 20)] = 2
+    inp = _inputs(lab, style)
+    one = shade(inp, style)
+    # bands of > 4096 px, so that hsl_to_rgb takes its whole-image code path in each
+    monkeypatch.setattr(shader, "BAND_PIXELS", 8192)
+    assert len(shader._bands(160, 160)) == 3
+    banded = shade(inp, style)
+    assert np.array_equal(one.rgb, banded.rgb)
+    for k, v in one.components.items():
+        assert np.array_equal(v, banded.components[k]), k

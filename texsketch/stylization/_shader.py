@@ -15,6 +15,7 @@ from typing import Any
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy import ndimage
 
 from .._checks import read_only
 from .._regions import Regions
@@ -26,6 +27,14 @@ from ..memory import check_memory
 from ..seeds import check_seed, split_seed
 from ..styles import Style, StyleLike, load_style
 from ._hash import hash2, to_unit
+from ._media import (
+    drybrush,
+    hatch_layer,
+    limit_palette,
+    marker_layer,
+    screen_dots,
+    value_lightness,
+)
 from ._noise import fbm, multi_gabor, simplex2
 from ._primitives import (
     direction_angle,
@@ -80,7 +89,10 @@ class Layers:
         read_only([self.rgb, self.labels, self.hsl, self.components])
 
 
-_COMPONENTS = ("gabor", "warp", "dots", "strokes", "dither", "mask_warp", "wash")
+# new components are appended: SeedSequence words are a prefix-stable stream, so the
+# earlier components keep their seeds
+_COMPONENTS = ("gabor", "warp", "dots", "strokes", "dither", "mask_warp", "wash", "hatch",
+               "marker")
 #: Keeps the shader's split of its seed apart from colorize's split of the input seed.
 SHADER_SALT = 0x5EED
 
@@ -97,12 +109,12 @@ def shader_seeds(seed: int) -> dict[str, int]:
     -------
     dict of str to int
         One seed in [0, 2^31) per component: ``gabor``, ``warp``, ``dots``,
-        ``strokes``, ``dither``, ``mask_warp``, ``wash``.
+        ``strokes``, ``dither``, ``mask_warp``, ``wash``, ``hatch``, ``marker``.
 
     Examples
     --------
     >>> sorted(shader_seeds(0))
-    ['dither', 'dots', 'gabor', 'mask_warp', 'strokes', 'warp', 'wash']
+    ['dither', 'dots', 'gabor', 'hatch', 'marker', 'mask_warp', 'strokes', 'warp', 'wash']
     >>> shader_seeds(0) == shader_seeds(0) and shader_seeds(0) != shader_seeds(1)
     True
     """
@@ -188,6 +200,23 @@ def _edge_distance(labels: np.ndarray) -> np.ndarray:
     return cv2.distanceTransform((~edge).astype(np.uint8), cv2.DIST_L2, 3)
 
 
+def _contour_distance(labels: np.ndarray) -> np.ndarray:
+    """Exact Euclidean distance (px) from each pixel to the nearest edge of its region.
+
+    SciPy's exact EDT (OpenCV's DIST_MASK_PRECISE differs by ulps between runs).
+    """
+    edge = label_edges(labels)
+    if not edge.any():
+        return np.zeros(labels.shape, np.float32)
+    return ndimage.distance_transform_edt(~edge).astype(np.float32)
+
+
+def _uses_contour(st: Style) -> bool:
+    """Whether a style reads ShaderInputs.contour_dist (contour hatching, dry brush)."""
+    hatch = st.hatch_strength > 0 and any(f != 0 for f in st.hatch_follow)
+    return hatch or st.drybrush_strength > 0
+
+
 def _region_blur(values: ArrayLike, labels: np.ndarray, sigma: float) -> NDArray[np.float32]:
     """Gaussian blur that does not mix regions: blur(v·m) / blur(m) per label set."""
     inside = (labels > 0).astype(np.float32)
@@ -227,6 +256,9 @@ class ShaderInputs:
         s of warp(I, s, u, α) (Eq. 11; 1 where the warp is uniform).
     wash : (H, W) ndarray of float32
         The raw low-frequency fBm of the wash (0 unless ``Style.wash_octaves``).
+    contour_dist : (H, W) ndarray of float32
+        Exact Euclidean distance to the region's own edge, px: the iso-lines the
+        contour hatching follows and the dry-brush border (0 unless a style uses them).
     seeds : dict of str to int
         The per-component seeds (:func:`shader_seeds`).
     """
@@ -242,6 +274,7 @@ class ShaderInputs:
     edge_dist: np.ndarray
     warp_noise: np.ndarray
     wash: np.ndarray
+    contour_dist: np.ndarray
     seeds: dict[str, int]
 
 
@@ -338,13 +371,14 @@ def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
             (h, w), lambda x, y: fbm(x / sc, y / sc, seeds["wash"], octaves=st.wash_octaves), sc
         )
     edge = _edge_distance(lab) if st.edge_darkening > 0 else zeros
+    contour = _contour_distance(lab) if _uses_contour(st) else zeros
     f32 = np.float32
     return ShaderInputs(
         labels=np.asarray(lab, np.int32), hue=np.asarray(H0, f32), sat=np.asarray(S0, f32),
         light=np.asarray(L0, f32), dir_unit=a, dist=np.asarray(maps["dist"], f32),
         shadow=np.asarray(shadow, f32), curv=np.asarray(curv, f32),
         edge_dist=np.asarray(edge, f32), warp_noise=np.asarray(s, f32),
-        wash=np.asarray(wash, f32), seeds=seeds,
+        wash=np.asarray(wash, f32), contour_dist=np.asarray(contour, f32), seeds=seeds,
     )
 
 
@@ -528,7 +562,8 @@ def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
                 out[name] = np.empty((h, *v.shape[1:]), v.dtype)
             out[name][y0:y1] = v
     rgb, S, L = out.pop("rgb"), out.pop("S"), out.pop("L")
-    return Layers(rgb=rgb, labels=lab, hsl=(inp.hue, S, L), components=out, seeds=inp.seeds)
+    H = out.pop("H", inp.hue)  # the palette's hue (limit_palette), else the base hue
+    return Layers(rgb=rgb, labels=lab, hsl=(H, S, L), components=out, seeds=inp.seeds)
 
 
 #: Pixels per row band of :func:`shade` (a few hundred kB per float32 temporary).
@@ -599,7 +634,8 @@ def _whole_image_layers(inp: ShaderInputs, st: Style) -> dict[str, Any]:
     whole: dict[str, Any] = {}
     # §3.4.1–2, §3.4.5: Gabor grain, read in the bands at the direction-biased, warped
     # position
-    if any(wk != 0 for wk in st.gabor_weights) and st.grain_range[0] != st.grain_range[1]:
+    if any(wk != 0 for wk in st.gabor_weights) and (
+            st.grain_range[0] != st.grain_range[1] or st.drybrush_strength > 0):
         grain = multi_gabor(
             (h, w), frequencies=st.gabor_frequencies, weights=st.gabor_weights,
             orientations=st.gabor_orientations, bandwidth=st.gabor_bandwidth,
@@ -638,6 +674,14 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
     a = inp.dir_unit[rows_]
     region = lab > 0
     H0, S0, L0 = inp.hue[rows_], inp.sat[rows_], inp.light[rows_]
+    extra: dict[str, np.ndarray] = {}
+    if st.palette_hues or st.palette_sats or st.palette_lights:
+        H0, S0, L0 = limit_palette(H0, S0, L0, hues=st.palette_hues, sats=st.palette_sats,
+                                   lights=st.palette_lights)
+        if st.palette_hues:
+            extra["H"] = H0
+    if st.value_mix > 0:
+        L0 = value_lightness(H0, S0, L0, st.value_mix, st.value_range)
     dist = inp.dist[rows_]
     yy, xx = np.mgrid[y0:y1, 0:w].astype(np.float32)
     ux, uy = direction_vectors(a)
@@ -695,6 +739,7 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
     L = L * (1 - np.float32(st.dot_strength) * dots)
     density = np.maximum(strokes, dots)
     S = S0 * np.float32(st.sat_scale) * remap(density, 0, 1, *st.sat_range)
+    L, S = _media(st, inp, rows_, comp, xx, yy, L0, L, S)
 
     if st.tooth_strength > 0 and grain is not None:
         # crayon on toothy paper: wax misses the valleys of the grain, less so where
@@ -707,6 +752,67 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
         comp["tooth"] = t
         L = L + (1 - L) * t
         S = S * (1 - t)
+    if st.drybrush_strength > 0 and grain is not None:
+        t = drybrush(grain, inp.contour_dist[rows_], strength=st.drybrush_strength,
+                     width=st.drybrush_width, threshold=st.drybrush_threshold)
+        comp["drybrush"] = t
+        L = L + (1 - L) * t
+        S = S * (1 - t)
     L = np.where(region, np.clip(L, *st.lightness_clip), 1.0).astype(np.float32)
     S = np.where(region, np.clip(S, 0, 1), 0.0).astype(np.float32)
-    return {**comp, "S": S, "L": L, "rgb": hsl_to_rgb(H0, S, L)}
+    return {**comp, **extra, "S": S, "L": L, "rgb": hsl_to_rgb(H0, S, L)}
+
+
+def _media(st: Style, inp: ShaderInputs, rows_: slice, comp: dict[str, np.ndarray],
+           xx: np.ndarray, yy: np.ndarray, L0: np.ndarray, L: np.ndarray,
+           S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The further media's layers on L and S of one band: hatching, marker, dot screens.
+
+    Per pixel like the rest of :func:`_shade_band`: the inputs are read at the band's
+    rows ``rows_``, whose pixel coordinates are ``xx``, ``yy``.
+    """
+    lab, shadow = inp.labels[rows_], inp.shadow[rows_]
+    f32 = np.float32
+    one = f32(1.0)
+    if st.hatch_strength > 0:
+        tone = np.clip(remap(shadow, 0, 1, *st.hatch_tone)
+                       + f32(st.hatch_dark) * (one - L0), 0, 1)
+        c = hatch_layer(
+            xx, yy, lab, inp.contour_dist[rows_], tone, angles=st.hatch_angles,
+            follow=st.hatch_follow, thresholds=st.hatch_thresholds, softness=st.hatch_softness,
+            spacing=st.hatch_spacing, width=st.hatch_width, jitter=st.hatch_jitter,
+            wobble=st.hatch_wobble, wobble_scale=st.hatch_wobble_scale,
+            pressure=st.hatch_pressure, pressure_scale=st.hatch_pressure_scale,
+            angle_jitter=st.hatch_angle_jitter, seed=inp.seeds["hatch"],
+        )
+        comp["hatch"] = c
+        if st.hatch_paper > 0:
+            L = L + (one - L) * f32(st.hatch_paper) * (one - c)
+        k = f32(st.hatch_strength) * c
+        L = L + (f32(st.hatch_ink) - L) * k
+        S = S * (one + f32(st.hatch_sat - 1.0) * k)
+    if st.marker_strength > 0:
+        n, across, along = marker_layer(
+            xx, yy, lab, width=st.marker_width, overlap=st.marker_overlap,
+            angle=st.marker_angle, angle_jitter=st.marker_angle_jitter,
+            jitter=st.marker_jitter, seed=inp.seeds["marker"],
+        )
+        comp["marker"] = n
+        L = L * np.power(f32(1.0 - st.marker_strength), np.clip(n - one, 0, 3))
+        L = L + (one - L) * f32(st.marker_gap) * (one - np.clip(n, 0, 1))
+        if st.marker_streak > 0:
+            fib = simplex2(across / f32(1.7), along / f32(80.0), inp.seeds["marker"] + 2)
+            L = L * (one - f32(st.marker_streak) * (f32(0.5) + f32(0.5) * fib))
+    if st.halftone_strength > 0:
+        share = remap(shadow, 0, 1, *st.halftone_tone)
+        d = screen_dots(xx, yy, share, spacing=st.halftone_spacing, angle=st.halftone_angle)
+        comp["halftone"] = d
+        L = L * (one - f32(st.halftone_strength) * d)
+    if st.benday_strength > 0:
+        d = screen_dots(xx, yy, f32(st.benday_fill), spacing=st.benday_spacing,
+                        angle=st.benday_angle)
+        comp["benday"] = d
+        t = f32(st.benday_strength) * (one - d)
+        L = L + (one - L) * t
+        S = S * (one - t)
+    return L.astype(f32), S.astype(f32)
