@@ -11,18 +11,17 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from typing import Any
 
+from . import settings as stages  # the module, read at call time: it imports the dataset
 from ._checks import Settings, check_choice, check_number, check_options
 from .color import AUTO, METHOD_OPTIONS, PLANNERS, read_palette
 from .color._image import read_rgb
 from .pipeline import _split_overrides
 from .seeds import check_seed
-from .segmentation import SEGMENTERS, SamConfig
-from .settings import (
-    SETTINGS,
-    DescribeSettings,
-    HeuristicSettings,
+from .segmentation import (  # the dataset package's generate imports this module
+    SEGMENTERS,
     LineartSettings,
     PreprocessSettings,
+    SamConfig,
     SegmentSettings,
 )
 from .styles import Style
@@ -85,11 +84,11 @@ def check_plan_options(options: Mapping[str, Any]) -> None:
     check_options(kw, METHOD_OPTIONS[method], where=f"the {method!r} planner")
     if kw.get("category") == AUTO:  # resolved per input, from its name
         kw.pop("category")
-    own = SETTINGS.get(f"plan_colors ({method})")
+    own = stages.SETTINGS.get(f"plan_colors ({method})")
     if own is not None:
         _take(kw, own)
-    if set(HeuristicSettings.names()) <= set(METHOD_OPTIONS[method]):  # vlm, user
-        _take(kw, HeuristicSettings)
+    if set(stages.HeuristicSettings.names()) <= set(METHOD_OPTIONS[method]):  # vlm, user
+        _take(kw, stages.HeuristicSettings)
     # the files every input would read: a missing or unreadable one is one error
     if kw.get("palette") is not None:
         read_palette(kw["palette"])
@@ -132,7 +131,7 @@ def check_run_options(*, segmenter: str = "lineart", colors: Mapping[str, Any] |
     check_seed(seed)
     seg, desc, sty, col = _split_overrides(dict(overrides or {}))
     check_segment_options(segmenter, seg)
-    DescribeSettings.from_options(**desc)
+    stages.DescribeSettings.from_options(**desc)
     for style in styles:
         if sty:
             style.replace(**sty)

@@ -17,13 +17,10 @@ texsketch.errors.InputError: smooth_sigma: expected a finite number, got inf
 from __future__ import annotations
 
 from ._checks import Settings
-from .color import HeuristicSettings, PaletteSettings, VlmSettings
-from .geometry import DescribeSettings
-from .segmentation import LineartSettings, PreprocessSettings, SamConfig, SegmentSettings
 
 __all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings", "SamConfig",
            "LineartSettings", "DescribeSettings", "HeuristicSettings", "VlmSettings",
-           "PaletteSettings"]
+           "PaletteSettings", "DatasetSettings"]
 
 #: Stage (function) name -> its settings class, in pipeline order.
 SETTINGS: dict[str, type[Settings]] = {
@@ -35,6 +32,7 @@ SETTINGS: dict[str, type[Settings]] = {
     "plan_colors (vlm)": VlmSettings,
     "plan_colors (palette)": PaletteSettings,
     "describe": DescribeSettings,
+    "generate": DatasetSettings,
 }
 
 

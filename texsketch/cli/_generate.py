@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from typing import TYPE_CHECKING
 
@@ -13,6 +14,7 @@ from ..dataset import (
     LAYOUTS,
     QUICKDRAW_SIZE,
     QUICKDRAW_WIDTH,
+    DatasetSettings,
     generate,
     make_cluster,
 )
@@ -33,6 +35,8 @@ EPILOG = """examples:
   texsketch generate tu-berlin/ -o data/tub --layout tu-berlin --format webdataset
   texsketch generate sketch/ -o data/ins --layout imagenet-sketch --class-map LOC_synset_mapping.txt
   texsketch generate cat.ndjson -o data/qd --limit 1000 --shuffle --size 256 --line-width 3
+  texsketch generate sketches/ -o data/train --size 256 --fit pad \
+      --splits train=0.9,val=0.05,test=0.05 --aug-rotate 5 --aug-gaps 8 --aug-jpeg 40
   texsketch generate sketches/ -o data/big --cluster slurm --cluster-jobs 10 \\
       --cluster-cores 32 --cluster-memory 64GB --cluster-walltime 04:00:00
 Re-running the same command resumes: finished inputs are checked (hashes) and skipped.
@@ -86,8 +90,9 @@ def register(sub: SubParsers) -> None:
                    help="at most N inputs (after --shuffle)")
     g.add_argument("--shuffle", action="store_true", help="shuffle inputs (seeded by --seed)")
     g.add_argument("--size", type=_positive, default=None, metavar="PX",
-                   help=default_help("long side of the normalised sketches (images: as "
-                                     "they are); the canvas of QuickDraw drawings",
+                   help=default_help("long side of the normalised sketches, or their "
+                                     "size with --fit pad|crop|resize (images: as they "
+                                     "are); the canvas of QuickDraw drawings",
                                      QUICKDRAW_SIZE))
     g.add_argument("--line-width", type=float, default=None, metavar="PX",
                    help=f"QuickDraw line width (default: {shown(QUICKDRAW_WIDTH)} px at "
@@ -149,9 +154,29 @@ def register(sub: SubParsers) -> None:
                    metavar="K", help=default_help(
                        "VLM requests in flight per worker with --colors vlm; local workers "
                        "get as many threads", _gen("vlm_concurrency")))
+    add_dataset_options(p)
     add_color_options(p)
     add_segment_options(p)
     p.set_defaults(func=run)
+
+
+#: Metavars of the DatasetSettings flags other than the augmentation amounts (A).
+_METAVARS = {"splits": "NAME=FRAC,...", "license": "SPDX"}
+
+
+def add_dataset_options(p: argparse.ArgumentParser) -> None:
+    """One flag per :class:`~texsketch.dataset.DatasetSettings` field (``aug_wobble`` →
+    ``--aug-wobble``), typed, documented and checked by the declaration.
+    """
+    g = p.add_argument_group("samples (size, splits, augmentations; docs/generate.md)")
+    for f in dataclasses.fields(DatasetSettings):
+        meta = f.metadata
+        kind = (str if meta.get("choices") or isinstance(f.default, str) else
+                int if isinstance(f.default, int) else float)
+        g.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=kind,
+                       choices=meta.get("choices"), default=S,
+                       metavar=None if meta.get("choices") else _METAVARS.get(f.name, "A"),
+                       help=DatasetSettings.help(f.name, meta["doc"]))
 
 
 def cluster_from_args(args: argparse.Namespace) -> JobQueueCluster:
@@ -175,6 +200,7 @@ def run(args: argparse.Namespace) -> int:
     colors.pop("seed", None)  # every output's colour seed derives from --seed
     seg = user_options(args, SEGMENT_OPTIONS)
     segmenter = seg.pop("method", _gen("segmenter"))
+    dataset = DatasetSettings.from_options(**user_options(args, DatasetSettings.names()))
     if "max_side" in args:
         raise InputError("--max-side: use --size (the long side of the normalised sketches)")
     # generate() checks them too; here they fail before a batch cluster is built
@@ -194,7 +220,8 @@ def run(args: argparse.Namespace) -> int:
         colors=colors, segmenter=segmenter, save_fields=args.save_fields, format=args.format,
         shard_size=args.shard_size, strict=args.strict, workers=args.workers,
         scheduler=args.scheduler, cluster=cluster, jobs=args.cluster_jobs,
-        dashboard=args.dashboard, vlm_concurrency=args.vlm_concurrency, **seg)
+        dashboard=args.dashboard, vlm_concurrency=args.vlm_concurrency, dataset=dataset,
+        **seg)
     for f in summary.failures:
         print(f"texsketch generate: failed: {f['error']}"
               + ("" if f["error"].startswith(f["source"]) else f" ({f['source']})"),

@@ -9,6 +9,7 @@ resumes where it was. See ``docs/generate.md``.
 Needs the ``dist`` extra (dask[distributed], dask-jobqueue, pyarrow, webdataset).
 """
 
+from ._augment import augment_sketch, degrade_input
 from ._cluster import CLUSTERS, make_cluster, open_client
 from ._generate import FORMATS, Summary, generate
 from ._inputs import (
@@ -23,6 +24,8 @@ from ._inputs import (
 )
 from ._jitter import JITTER, jitter_style, jitter_table
 from ._manifest import TIMING_COLUMNS
+from ._samples import fit_sketch, split_of
+from ._settings import ALIGNED_AUGMENTS, FITS, INPUT_AUGMENTS, DatasetSettings, parse_splits
 
 __all__ = [
     "generate",
@@ -43,4 +46,13 @@ __all__ = [
     "FORMATS",
     "CLUSTERS",
     "TIMING_COLUMNS",
+    "DatasetSettings",
+    "FITS",
+    "ALIGNED_AUGMENTS",
+    "INPUT_AUGMENTS",
+    "parse_splits",
+    "fit_sketch",
+    "split_of",
+    "augment_sketch",
+    "degrade_input",
 ]

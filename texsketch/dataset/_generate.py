@@ -13,9 +13,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
-from .. import __version__
+from .. import (
+    __version__,
+    _options,  # the module: texsketch.settings lists this package's settings
+)
 from .._optional import require
-from .._options import check_run_options
 from ..color import METHOD_OPTIONS
 from ..errors import InputError
 from ..io import write_text
@@ -27,8 +29,10 @@ from ._cluster import open_client
 from ._inputs import Input, discover
 from ._jitter import jitter_style
 from ._manifest import PURPOSE, merge_parts
+from ._samples import split_of
+from ._settings import DatasetSettings
 from ._task import part_path, run_task
-from ._webdataset import ShardWriter
+from ._webdataset import SplitShards
 
 if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker
     from dask_jobqueue import JobQueueCluster
@@ -42,7 +46,7 @@ __all__ = ["generate", "Summary", "FORMATS", "MANAGED"]
 #: with ``webdataset``, tar shards of it as well.
 FORMATS = ("files", "webdataset")
 #: Folders (and top-level files) of a dataset that a run owns.
-MANAGED = ("sketches", "labels", "color", "flat", "fields", "parts", "shards")
+MANAGED = ("sketches", "labels", "color", "flat", "fields", "inputs", "parts", "shards")
 
 
 @dataclass
@@ -211,6 +215,7 @@ def generate(
     jobs: int = 1,
     dashboard: bool = False,
     vlm_concurrency: int = 1,
+    dataset: DatasetSettings | None = None,
     progress: bool = True,
     log: Callable[[str], object] | None = None,
     **overrides: Any,
@@ -244,9 +249,10 @@ def generate(
         each preset per output (amount × the spreads of
         :data:`texsketch.dataset.JITTER`).
     size : int, optional
-        Long side of the normalised sketches (down- or upsampled), and the canvas of
-        rasterised QuickDraw drawings (:data:`~texsketch.dataset._inputs.QUICKDRAW_SIZE`
-        when not given).
+        N: the long side of the normalised sketches (down- or upsampled), or their
+        N × N size with ``fit="pad"|"crop"|"resize"``, and the canvas of rasterised
+        QuickDraw drawings (:data:`~texsketch.dataset._inputs.QUICKDRAW_SIZE` when not
+        given).
     line_width : float, optional
         QuickDraw line width, px.
     layout : str
@@ -285,12 +291,18 @@ def generate(
         Log the Dask dashboard address for a local cluster too.
     vlm_concurrency : int
         With ``colors="vlm"``: VLM plans in flight per worker process.
+    dataset : DatasetSettings, optional
+        Fitting, splits and augmentations of the samples
+        (:class:`~texsketch.dataset.DatasetSettings`); its fields can also be given by
+        name among ``overrides`` (``fit="pad"``, ``splits="train=0.9,val=0.1"``,
+        ``aug_wobble=2.0``).
     progress : bool
         Draw a progress line on stderr when it is a terminal.
     log : callable, optional
         Receives the run's messages (default: print to stderr).
     **overrides
-        Any :func:`texsketch.colorize` stage parameter (``min_area=``, ``sigma=``, ...).
+        Any :func:`texsketch.colorize` stage parameter (``min_area=``, ``sigma=``, ...)
+        or :class:`~texsketch.dataset.DatasetSettings` field.
 
     Returns
     -------
@@ -332,6 +344,10 @@ def generate(
     if format not in FORMATS:
         raise InputError(f"format: unknown {format!r}; valid: {', '.join(FORMATS)}")
     seed = check_seed(seed)
+    own = {k: overrides.pop(k) for k in DatasetSettings.names() if k in overrides}
+    ds = DatasetSettings.from_options(dataset, **own)
+    if ds.fit != "long" and size is None:
+        raise InputError(f"fit: {ds.fit!r} needs a size (--size N)")
     style_list = _style_list(styles)
     jitter_style(style_list[0][1], 0, style_jitter)  # validates the amount
     ckw = plan_options(colors)
@@ -339,7 +355,7 @@ def generate(
     if method not in METHOD_OPTIONS:
         raise InputError(f"colors: unknown planner {method!r}; valid: {', '.join(METHOD_OPTIONS)}")
     # unknown names and bad values fail here, once, not in every task
-    check_run_options(segmenter=segmenter, colors=ckw, styles=[st for _, st in style_list],
+    _options.check_run_options(segmenter=segmenter, colors=ckw, styles=[st for _, st in style_list],
                       seed=seed, overrides=overrides)
     if method == "vlm" and "cache_dir" not in ckw:  # a resumed run does not pay twice
         ckw["cache_dir"] = str(Path(out) / "cache" / "vlm")
@@ -366,6 +382,10 @@ def generate(
         "colors": {k: v for k, v in ckw.items() if k != "cache_dir"},  # where, not what
         "save_fields": save_fields, "overrides": overrides,
         "styles": [(label, st.params) for label, st in style_list],
+        # only what changes the files (not splits or the licence), and only when set,
+        # so a run without these options keeps its fingerprint
+        **({"dataset": {k: v for k, v in ds.changed.items() if k != "splits"}}
+           if set(ds.changed) - {"splits"} else {}),
     })
     base = {
         "out": str(out), "config": config, "seed": seed, "variants": variants,
@@ -373,6 +393,7 @@ def generate(
         "colors": ckw, "segmenter": segmenter, "save_fields": save_fields,
         "styles": style_list, "options": overrides, "vlm": method == "vlm",
         "vlm_concurrency": vlm_concurrency, "category_hint": "category" in METHOD_OPTIONS[method],
+        "dataset": ds,
     }
     tasks = [dict(base, input=vars(i).copy()) for i in found]
     per_input = len(style_list) * variants
@@ -405,7 +426,7 @@ def generate(
     stats = CardStats()
     parts = [part_path(out, i) for i in sorted(finished)]
     with contextlib.ExitStack() as stack:
-        shards = stack.enter_context(ShardWriter(out, shard_size)) \
+        shards = stack.enter_context(SplitShards(out, shard_size)) \
             if format == "webdataset" else None
 
         def on_row(row: dict[str, Any]) -> None:
@@ -413,7 +434,9 @@ def generate(
             if shards is not None:
                 shards.add(row)
 
-        merge_parts(parts, out / "manifest.parquet", on_row)
+        table = ds.split_table
+        merge_parts(parts, out / "manifest.parquet", on_row,
+                    split=(lambda key: split_of(key, table)) if table else None)
     summary = Summary(total=len(tasks), done=done, skipped=skipped, failed=len(failures),
                       outputs=outputs, seconds=time.perf_counter() - t_start, out=out,
                       failures=failures, strict=strict)

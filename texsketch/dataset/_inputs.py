@@ -398,8 +398,8 @@ def _read_drawing(inp: Input) -> list:
                          "'drawing' list)") from None
 
 
-def load_input(inp: Input, *, size: int | None = None,
-               line_width: float | None = None) -> np.ndarray:
+def load_input(inp: Input, *, size: int | None = None, line_width: float | None = None,
+               upsample: bool = True) -> np.ndarray:
     r"""The pixels of one input as a sketch (what a worker does first).
 
     Parameters
@@ -412,6 +412,9 @@ def load_input(inp: Input, *, size: int | None = None,
         are drawn on a canvas this size (default :data:`QUICKDRAW_SIZE`).
     line_width : float, optional
         Line width of a drawing, px (see :func:`rasterize_strokes`).
+    upsample : bool
+        Whether images smaller than ``size`` are upsampled to it (otherwise ``size``
+        only caps the long side).
 
     Returns
     -------
@@ -438,7 +441,7 @@ def load_input(inp: Input, *, size: int | None = None,
             raise InputError(msg if msg.startswith(inp.display) else f"{inp.display}: {msg}") \
                 from None
     img = load_sketch(inp.source, max_side=size)
-    if size and max(img.shape) < size:
+    if size and upsample and max(img.shape) < size:
         h, w = img.shape
         scale = size / max(h, w)
         img = cv2.resize(img, (max(1, round(w * scale)), max(1, round(h * scale))),

@@ -25,7 +25,7 @@ __all__ = ["manifest_schema", "TIMING_COLUMNS", "FILE_KINDS", "sha256_file", "wr
 PURPOSE = "texsketch generate"
 
 #: Files recorded per output: manifest columns ``<kind>_path`` and ``sha256_<kind>``.
-FILE_KINDS = ("sketch", "labels", "color", "flat", "fields")
+FILE_KINDS = ("sketch", "labels", "color", "flat", "fields", "input")
 #: Stages timed by :func:`texsketch.colorize` (columns ``time_<stage>``).
 STAGES = ("segment", "colors", "describe", "stylize", "composite", "total")
 #: The only columns that differ between two runs of the same configuration.
@@ -64,7 +64,8 @@ def manifest_schema() -> Any:
         ("variant", pa.int32()), ("seed", pa.int64()), ("jitter", pa.float64()),
         ("width", pa.int32()), ("height", pa.int32()), ("n_regions", pa.int32()),
         ("light_angle", pa.float64()), ("segmenter", pa.string()),
-        ("colors_method", pa.string()), ("plan", pa.string()),
+        ("colors_method", pa.string()), ("plan", pa.string()), ("split", pa.string()),
+        ("augment", pa.string()),
     ]
     for k in FILE_KINDS:
         cols += [(f"{k}_path", pa.string()), (f"sha256_{k}", pa.string())]
@@ -99,13 +100,16 @@ def read_part(path: str | Path) -> list[dict[str, Any]] | None:
 
 
 def merge_parts(parts: Iterable[Path], path: str | Path,
-                on_row: Callable[[dict[str, Any]], None] | None = None) -> int:
+                on_row: Callable[[dict[str, Any]], None] | None = None,
+                split: Callable[[str], str | None] | None = None) -> int:
     """Concatenate manifest parts into one Parquet file, streaming (one part in memory).
 
     ``parts`` are part paths in the order wanted (the run sorts them by input id; rows
-    within a part by output id). ``on_row(row)`` sees every row on the way. Returns the
+    within a part by output id). ``split(input_key)`` fills the ``split`` column (a part
+    is one input, so one split). ``on_row(row)`` sees every row on the way. Returns the
     row count. The file is written atomically: readers see the old manifest or the new.
     """
+    pa = require("pyarrow", purpose=PURPOSE)
     pq = require("pyarrow.parquet", purpose=PURPOSE)
 
     schema = manifest_schema()
@@ -113,6 +117,11 @@ def merge_parts(parts: Iterable[Path], path: str | Path,
     with atomic_path(path) as tmp, pq.ParquetWriter(tmp, schema) as writer:
         for part in parts:
             table = pq.read_table(part, schema=schema).sort_by("output_id")
+            if split is not None and table.num_rows:
+                name = split(table.column("input_key")[0].as_py())
+                i = schema.get_field_index("split")
+                table = table.set_column(i, schema.field(i),
+                                         pa.array([name] * table.num_rows, pa.string()))
             writer.write_table(table)
             n += table.num_rows
             if on_row is not None:

@@ -9,6 +9,7 @@ what the part says is skipped, so a resumed run redoes only what was lost.
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 import traceback
@@ -24,9 +25,12 @@ from ..errors import InputError
 from ..io import atomic_path, save_image
 from ..pipeline import Result, colorize
 from ..seeds import derive_seed
+from ._augment import augment_sketch, degrade_input
 from ._inputs import Input, load_input
 from ._jitter import jitter_style
 from ._manifest import FILE_KINDS, STAGES, plan_json, read_part, sha256_file, write_table
+from ._samples import fit_sketch
+from ._settings import DatasetSettings
 
 __all__ = ["run_task", "output_paths"]
 
@@ -48,12 +52,20 @@ def _pin_threads() -> None:
         cv2.setNumThreads(1)
 
 
-def output_paths(input_id: str, style: str, variant: int) -> dict[str, str]:
-    """Relative paths of one output's files (``fields`` only when saved)."""
+def output_paths(input_id: str, style: str, variant: int, *, per_variant: bool = False,
+                 degraded: bool = False) -> dict[str, str | None]:
+    """Relative paths of one output's files (``fields`` only when saved).
+
+    With aligned augmentations (``per_variant``) each variant has its own sketch and
+    label map (``sketches/ID_vK.png``); with model-input augmentations (``degraded``)
+    the degraded input is ``inputs/ID_vK.png`` (else None).
+    """
     v = f"{input_id}_v{variant}"
-    return {"sketch": f"sketches/{input_id}.png", "labels": f"labels/{input_id}.png",
+    own = v if per_variant else input_id
+    return {"sketch": f"sketches/{own}.png", "labels": f"labels/{own}.png",
             "color": f"color/{style}/{v}.png", "flat": f"flat/{style}/{v}.png",
-            "fields": f"fields/{style}/{v}.npz"}
+            "fields": f"fields/{style}/{v}.npz",
+            "input": f"inputs/{v}.png" if degraded else None}
 
 
 #: The descriptor arrays an output's ``.npz`` holds (with ``labels`` and ``light_angle``).
@@ -124,49 +136,95 @@ def run_task(task: dict) -> dict:
         return failure
 
 
+def _sketch(inp: Input, task: dict[str, Any]) -> np.ndarray:
+    """The input loaded and fitted to ``size`` (``--fit``)."""
+    size, fit = task["size"], task["dataset"].fit
+    if size is None or fit == "long" or inp.offset is not None:  # drawings are square
+        img = load_input(inp, size=size, line_width=task["line_width"])
+    elif fit == "pad":
+        img = load_input(inp, size=size)
+    else:  # crop / resize need the short side: read at most 8 N on the long side
+        img = load_input(inp, size=size * CROP_READ, upsample=False)
+    return img if size is None else fit_sketch(img, size, fit)
+
+
+#: ``--fit crop|resize`` read images with a long side of at most this × N.
+CROP_READ = 8
+
+
+class _Sample:
+    """One variant's sketch (aligned augmentations applied), its regions and model input."""
+
+    def __init__(self, sketch: np.ndarray, record: dict[str, Any]) -> None:
+        self.sketch, self.record = sketch, record
+        self.regions: Any = None
+        self.hashes: dict[str, str | None] = {}
+
+
 def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
     written: list[Path] = []
 
-    def save(rel: str, array) -> str:
-        path = out / rel
+    def save(rel: str | None, array) -> str:
+        path = out / str(rel)
         save_image(path, array)
         written.append(path)
         return sha256_file(path)
 
     try:
-        img = load_input(inp, size=task["size"], line_width=task["line_width"])
+        ds: DatasetSettings = task["dataset"]
+        img = _sketch(inp, task)
         options = dict(task["options"])
         if inp.category is not None and task["category_hint"]:
             options["category"] = inp.category
         colors = task["colors"]
         gate = _gate(task["vlm_concurrency"]) if task["vlm"] else None
-        regions = None
-        hashes: dict[str, str | None] = {}
+        samples: dict[int, _Sample] = {}
+        inputs: dict[int, tuple[str, dict[str, Any]]] = {}  # variant -> (sha256, draws)
         rows = []
         for style_name, style in task["styles"]:
             for v in range(task["variants"]):
+                aug_seed = derive_seed(task["seed"], inp.key, "augment", v)
+                key = v if ds.aligned else 0  # one segmentation serves every unchanged sketch
+                if key not in samples:
+                    samples[key] = _Sample(*augment_sketch(img, ds, aug_seed))
+                sample = samples[key]
                 seed = derive_seed(task["seed"], inp.key, style_name, v)
                 st = jitter_style(style, derive_seed(seed, "style-jitter"), task["jitter"])
                 if gate is not None:
                     with gate:
-                        res = colorize(img, style=st, seed=seed, segmenter=task["segmenter"],
-                                       colors=colors, regions=regions, **options)
+                        res = colorize(sample.sketch, style=st, seed=seed,
+                                       segmenter=task["segmenter"], colors=colors,
+                                       regions=sample.regions, **options)
                 else:
-                    res = colorize(img, style=st, seed=seed, segmenter=task["segmenter"],
-                                   colors=colors, regions=regions, **options)
-                if regions is None:  # segmentation has no seed: one per input serves all
-                    regions = res.regions
-                    if len(regions) == 0:
+                    res = colorize(sample.sketch, style=st, seed=seed,
+                                   segmenter=task["segmenter"], colors=colors,
+                                   regions=sample.regions, **options)
+                if sample.regions is None:  # segmentation has no seed: one per sketch
+                    sample.regions = res.regions
+                    if len(sample.regions) == 0:
                         raise InputError(f"{inp.display}: no closed regions found")
-                paths = output_paths(inp.id, style_name, v)
-                if not hashes:
-                    hashes["sketch"] = save(paths["sketch"], res.sketch)
-                    hashes["labels"] = save(paths["labels"], regions.labels.astype(np.uint16))
+                regions = sample.regions
+                paths = output_paths(inp.id, style_name, v, per_variant=ds.aligned,
+                                     degraded=ds.degraded)
+                hashes: dict[str, str | None] = {}
+                if not sample.hashes:
+                    sample.hashes["sketch"] = save(paths["sketch"], res.sketch)
+                    sample.hashes["labels"] = save(paths["labels"],
+                                                   regions.labels.astype(np.uint16))
+                hashes.update(sample.hashes)
+                record = dict(sample.record)
+                hashes["input"] = None
+                if ds.degraded:
+                    if v not in inputs:  # one model input per variant, shared by the styles
+                        degraded, drawn = degrade_input(res.sketch, ds, aug_seed)
+                        inputs[v] = save(paths["input"], degraded), drawn
+                    hashes["input"] = inputs[v][0]
+                    record.update(inputs[v][1])
                 hashes["color"] = save(paths["color"], res.image)
                 hashes["flat"] = save(paths["flat"], res.flat)
                 recorded: dict[str, str | None] = dict(paths)
                 if task["save_fields"]:
-                    path = out / paths["fields"]
+                    path = out / str(paths["fields"])
                     save_npz(path, {**{k: getattr(res.fields, k) for k in FIELD_ARRAYS},
                                     "labels": regions.labels,
                                     "light_angle": np.float64(res.fields.light_angle)})
@@ -175,8 +233,9 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                 else:
                     recorded["fields"] = None
                     hashes["fields"] = None
-                rows.append(_row(inp, task, style_name, v, seed, res, recorded, hashes,
-                                 __version__))
+                row = _row(inp, task, style_name, v, seed, res, recorded, hashes, __version__)
+                row["augment"] = json.dumps(record, sort_keys=True) if record else None
+                rows.append(row)
         write_table(rows, part_path(out, inp.id))
         return rows
     except BaseException:

@@ -1,9 +1,11 @@
 """WebDataset shards of a generated dataset: plain POSIX tars, one sample per output.
 
 Members of a sample share the output id as key: ``KEY.sketch.png``, ``KEY.color.png``,
-``KEY.mask.png`` (the 16-bit region label map), ``KEY.flat.png`` and ``KEY.json`` (the
-manifest row, plan decoded). Member metadata is fixed (mtime 0, uid 0, mode 0644), so the
-same dataset gives byte-identical shards.
+``KEY.mask.png`` (the 16-bit region label map), ``KEY.flat.png``, ``KEY.input.png`` (the
+degraded model input, with model-input augmentations) and ``KEY.json`` (the manifest row,
+plan and augmentations decoded). Member metadata is fixed (mtime 0, uid 0, mode 0644), so
+the same dataset gives byte-identical shards. With splits, each split has its own shards
+(``shards/SPLIT/shard-NNNNNN.tar``).
 """
 
 from __future__ import annotations
@@ -17,11 +19,11 @@ from typing import Any, Literal
 
 from ..io import atomic_path
 
-__all__ = ["ShardWriter", "SAMPLE_MEMBERS"]
+__all__ = ["ShardWriter", "SplitShards", "SAMPLE_MEMBERS"]
 
 #: Sample member extension → manifest file kind.
 SAMPLE_MEMBERS = {"sketch.png": "sketch", "color.png": "color", "mask.png": "labels",
-                  "flat.png": "flat"}
+                  "flat.png": "flat", "input.png": "input"}
 
 
 def _add(tar: tarfile.TarFile, name: str, data: bytes) -> None:
@@ -40,9 +42,9 @@ class ShardWriter:
     larger run are removed on success.
     """
 
-    def __init__(self, out: str | Path, shard_size: int) -> None:
+    def __init__(self, out: str | Path, shard_size: int, split: str | None = None) -> None:
         self.out = Path(out)
-        self.folder = self.out / "shards"
+        self.folder = self.out / "shards" / split if split else self.out / "shards"
         self.size = shard_size
         self.paths: list[Path] = []
         self._stack: contextlib.ExitStack | None = None
@@ -71,9 +73,13 @@ class ShardWriter:
             tar = self._next()
         key = row["output_id"]
         for ext, kind in SAMPLE_MEMBERS.items():
-            _add(tar, f"{key}.{ext}", (self.out / row[f"{kind}_path"]).read_bytes())
-        meta = {k: v for k, v in row.items() if not k.startswith("time_")}
+            if row.get(f"{kind}_path") is not None:
+                _add(tar, f"{key}.{ext}", (self.out / row[f"{kind}_path"]).read_bytes())
+        meta = {k: v for k, v in row.items() if not k.startswith("time_")
+                and not (k in ("split", "augment", "input_path", "sha256_input") and v is None)}
         meta["plan"] = json.loads(row["plan"])
+        if meta.get("augment") is not None:
+            meta["augment"] = json.loads(meta["augment"])
         _add(tar, f"{key}.json", json.dumps(meta, sort_keys=True).encode())
         self._count += 1
 
@@ -91,4 +97,40 @@ class ShardWriter:
             for p in self.folder.glob("shard-*.tar"):
                 if p.name not in keep:
                     p.unlink()
+        return False
+
+
+class SplitShards:
+    """One :class:`ShardWriter` per split (``shards/SPLIT/``), or one for all without
+    splits (``shards/``); shards and split folders of an earlier run that this one did not
+    write are removed on success.
+    """
+
+    def __init__(self, out: str | Path, shard_size: int) -> None:
+        self.out, self.size = Path(out), shard_size
+        self.writers: dict[str | None, ShardWriter] = {}
+
+    def add(self, row: dict[str, Any]) -> None:
+        split = row.get("split")
+        if split not in self.writers:
+            self.writers[split] = ShardWriter(self.out, self.size, split)
+        self.writers[split].add(row)
+
+    def __enter__(self) -> SplitShards:
+        return self
+
+    def __exit__(self, *exc: Any) -> Literal[False]:
+        for w in self.writers.values():
+            w.__exit__(*exc)
+        if exc[0] is not None:
+            return False
+        kept = {p for w in self.writers.values() for p in w.paths}
+        root = self.out / "shards"
+        if root.is_dir():
+            for p in sorted(root.glob("**/shard-*.tar")):
+                if p not in kept:
+                    p.unlink()
+            for d in sorted(root.iterdir()):
+                if d.is_dir() and not any(d.iterdir()):
+                    d.rmdir()
         return False
