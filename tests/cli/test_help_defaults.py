@@ -19,7 +19,7 @@ from texsketch.cli import COMMANDS, build_parser
 from texsketch.cli._demo import DEMO_OUT, DEMO_STYLES
 from texsketch.color import AUTO, plan_colors, vlm
 from texsketch.color.vlm import _planner
-from texsketch.dataset import generate, make_cluster
+from texsketch.dataset import DatasetSettings, generate, make_cluster
 from texsketch.dataset._inputs import QUICKDRAW_SIZE, QUICKDRAW_WIDTH
 from texsketch.geometry import describe
 from texsketch.pipeline import colorize
@@ -63,7 +63,8 @@ EXPECTED = {
                  "cluster_jobs": sig(generate, "jobs"),
                  "cluster_cores": sig(make_cluster, "cores"),
                  "cluster_memory": sig(make_cluster, "memory"),
-                 "size": QUICKDRAW_SIZE, "line_width": QUICKDRAW_WIDTH},
+                 "size": QUICKDRAW_SIZE, "line_width": QUICKDRAW_WIDTH,
+                 **{f.name: f.default for f in dataclasses.fields(DatasetSettings)}},
     "evaluate": {**SEGMENT, "tolerance": sig(metrics.evaluate, "tolerance"),
                  "seed": sig(metrics.summarize, "seed")},
     "bench": {k: sig(bench_colorize, k) for k in ("sizes", "repeats", "style")},

@@ -11,6 +11,7 @@ Needs the ``dist`` extra (dask[distributed], dask-jobqueue, pyarrow, webdataset)
 
 from ._augment import augment_sketch, degrade_input
 from ._cluster import CLUSTERS, make_cluster, open_client
+from ._figure import augmentation_figure, augmentation_panels
 from ._generate import FORMATS, Summary, generate
 from ._inputs import (
     LAYOUTS,
@@ -55,4 +56,6 @@ __all__ = [
     "split_of",
     "augment_sketch",
     "degrade_input",
+    "augmentation_panels",
+    "augmentation_figure",
 ]

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 from .. import __version__
 from ..io import write_text
 from ._jitter import JITTER
+from ._settings import DatasetSettings
 
 if TYPE_CHECKING:  # _generate imports this module
     from ._generate import Summary
@@ -93,11 +94,18 @@ class CardStats:
         self.categories: Counter = Counter()
         self.angles = [math.inf, -math.inf]
         self.ranges: dict = {}  # (style, parameter) -> [lo, hi] (elementwise for tuples)
+        self.splits: Counter = Counter()  # outputs per split
+        self.split_inputs: dict[str, set[str]] = {}
+        self.sizes: Counter = Counter()  # (width, height) -> outputs
 
     def add(self, row: dict) -> None:
         self.inputs.add(row["input_id"])
         self.outputs += 1
         self.per_style[row["style"]] += 1
+        self.sizes[(row["width"], row["height"])] += 1
+        if row.get("split") is not None:
+            self.splits[row["split"]] += 1
+            self.split_inputs.setdefault(row["split"], set()).add(row["input_id"])
         if row["category"] is not None:
             self.categories[row["category"]] += 1
         a = row["light_angle"]
@@ -125,8 +133,33 @@ class CardStats:
         return lines
 
 
+def _sample_lines(stats: CardStats, ds: DatasetSettings, size: int | None) -> list[str]:
+    """The card's lines on fitting, splits and augmentations (none for a default run)."""
+    text: list[str] = []
+    if ds.fit != "long" and size is not None:
+        text += ["", f"Every sample is {size} × {size} px (`--fit {ds.fit}`): the sketch is "
+                 "fitted before colorization, so every output of a sample has that size."]
+    if ds.split_table:
+        text += ["", "| split | fraction | inputs | outputs |", "|---|---|---|---|"]
+        text += [f"| `{name}` | {frac:g} | {len(stats.split_inputs.get(name, ()))} | "
+                 f"{stats.splits.get(name, 0)} |" for name, frac in ds.split_table]
+        text += ["", "Splits are a stable hash of the input key (`texsketch.dataset.split_of`)"
+                 ": every style and variant of a sketch is in one split, and adding inputs "
+                 "moves none."]
+    on = {k: v for k, v in ds.params.items() if k.startswith("aug_") and v}
+    if on:
+        amounts = ", ".join(f"`{k}` = {_fmt(v)}" for k, v in on.items())
+        text += ["", f"Augmentations ({amounts}); each sample's draws are in the manifest's "
+                 "`augment` column (JSON). " + ("Line width, wobble and the affine map act "
+                 "before colorization (the pair stays aligned). " if ds.aligned else "")
+                 + ("Dropout, gaps, noise, blur and JPEG act on the model input only "
+                    "(`inputs/ID_vK.png`)." if ds.degraded else "")]
+    return text
+
+
 def write_card(out: Path, stats: CardStats, summary: Summary, *, styles: Sequence[str],
-               variants: int, seed: int, jitter: float, fmt: str) -> None:
+               variants: int, seed: int, jitter: float, fmt: str,
+               dataset: DatasetSettings | None = None, size: int | None = None) -> None:
     cats = stats.categories
     text = [
         "# TexSketch dataset",
@@ -151,20 +184,28 @@ def write_card(out: Path, stats: CardStats, summary: Summary, *, styles: Sequenc
         top = ", ".join(f"{c} ({n})" for c, n in sorted(cats.items(), key=lambda x: (-x[1], x[0]))
                         [:20])
         text += ["", f"Categories (outputs): {top}{', ...' if len(cats) > 20 else ''}."]
+    ds = dataset or DatasetSettings()
+    text += _sample_lines(stats, ds, size)
     text += [
         "",
         "## Files",
         "",
-        "- `sketches/ID.png`: the normalised input sketch (8-bit gray, 255 = paper)",
-        "- `labels/ID.png`: the region label map (16-bit, 0 = no region)",
+        "- `sketches/ID.png`: the normalised input sketch (8-bit gray, 255 = paper)"
+        + ("; `sketches/ID_vK.png` per variant (aligned augmentations)" if ds.aligned else ""),
+        "- `labels/ID.png`: the region label map (16-bit, 0 = no region)"
+        + ("; `labels/ID_vK.png` per variant" if ds.aligned else ""),
         "- `color/STYLE/ID_vK.png`: the colored sketch; `flat/STYLE/ID_vK.png`: its flat colours",
         "- `fields/STYLE/ID_vK.npz`: the descriptor fields (when generated with "
         "`--save-fields`)",
         "- `parts/ID.parquet`: manifest rows per input (what a resumed run checks)",
     ]
+    if ds.degraded:
+        text.append("- `inputs/ID_vK.png`: the degraded model input (8-bit gray)")
     if fmt == "webdataset":
-        text.append("- `shards/shard-NNNNNN.tar`: WebDataset shards (`sketch.png`, "
-                    "`color.png`, `mask.png`, `flat.png`, `json` per sample)")
+        where = "shards/SPLIT/shard-NNNNNN.tar" if ds.split_table else "shards/shard-NNNNNN.tar"
+        text.append(f"- `{where}`: WebDataset shards (`sketch.png`, "
+                    "`color.png`, `mask.png`, `flat.png`, "
+                    + ("`input.png`, " if ds.degraded else "") + "`json` per sample)")
     text += ["", "## Style parameters", ""]
     if jitter:
         text += [f"Sampled per output around each preset (amount a = {jitter:g}); observed "

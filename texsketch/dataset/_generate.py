@@ -441,7 +441,8 @@ def generate(
                       outputs=outputs, seconds=time.perf_counter() - t_start, out=out,
                       failures=failures, strict=strict)
     write_card(out, stats, summary, styles=[label for label, _ in style_list],
-               variants=variants, seed=seed, jitter=style_jitter, fmt=format)
+               variants=variants, seed=seed, jitter=style_jitter, fmt=format, dataset=ds,
+               size=size)
     return summary
 
 

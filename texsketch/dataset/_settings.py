@@ -40,7 +40,7 @@ def parse_splits(text: str) -> tuple[tuple[str, float], ...]:
     ----------
     text : str
         Comma-separated ``name=fraction``; fractions are positive and sum to 1
-        (within 1e-6). ``""`` = no splits.
+        (within 1e-6). ``"none"`` or ``""`` = no splits.
 
     Returns
     -------
@@ -61,7 +61,7 @@ def parse_splits(text: str) -> tuple[tuple[str, float], ...]:
     ...
     texsketch.errors.InputError: splits: fractions sum to 1.1, expected 1 ('train=0.9,val=0.2')
     """
-    if not text.strip():
+    if not text.strip() or text.strip() == "none":
         return ()
     out: list[tuple[str, float]] = []
     for item in text.split(","):
@@ -109,8 +109,9 @@ class DatasetSettings(Settings):
                        doc="how size is met: 'long' = long side N, aspect kept; 'pad' = "
                        "N×N, centred on paper white; 'crop' = short side N, centre crop; "
                        "'resize' = N×N, stretched")
-    splits: str = setting("", doc="name=fraction,... (e.g. train=0.9,val=0.05,test=0.05), "
-                          "assigned by a stable hash of the input key; '' = no splits")
+    splits: str = setting("none", doc="name=fraction,... (e.g. train=0.9,val=0.05,"
+                          "test=0.05), assigned by a stable hash of the input key; none = "
+                          "no splits")
     license: str = setting("unknown", doc="licence of the dataset, for the Hugging Face "
                            "card (an SPDX id such as cc-by-4.0, or 'other')")
     aug_line_width: float = setting(0.0, 0.0, 8.0, "line width change drawn in ±a px "
