@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from typing import TYPE_CHECKING
 
@@ -161,7 +160,7 @@ def register(sub: SubParsers) -> None:
 
 
 #: Metavars of the DatasetSettings flags other than the augmentation amounts (A).
-_METAVARS = {"splits": "NAME=FRAC,...", "license": "SPDX"}
+_METAVARS = {"splits": "NAME=FRAC,...", "license": "SPDX", "fit": None}
 
 
 def add_dataset_options(p: argparse.ArgumentParser) -> None:
@@ -169,14 +168,9 @@ def add_dataset_options(p: argparse.ArgumentParser) -> None:
     ``--aug-wobble``), typed, documented and checked by the declaration.
     """
     g = p.add_argument_group("samples (size, splits, augmentations; docs/generate.md)")
-    for f in dataclasses.fields(DatasetSettings):
-        meta = f.metadata
-        kind = (str if meta.get("choices") or isinstance(f.default, str) else
-                int if isinstance(f.default, int) else float)
-        g.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=kind,
-                       choices=meta.get("choices"), default=S,
-                       metavar=None if meta.get("choices") else _METAVARS.get(f.name, "A"),
-                       help=DatasetSettings.help(f.name, meta["doc"]))
+    DatasetSettings.add_arguments(g, extra={n: {"metavar": _METAVARS.get(n, "A")}
+                                            for n in DatasetSettings.names()
+                                            if _METAVARS.get(n, "A")})
 
 
 def cluster_from_args(args: argparse.Namespace) -> JobQueueCluster:
@@ -200,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
     colors.pop("seed", None)  # every output's colour seed derives from --seed
     seg = user_options(args, SEGMENT_OPTIONS)
     segmenter = seg.pop("method", _gen("segmenter"))
-    dataset = DatasetSettings.from_options(**user_options(args, DatasetSettings.names()))
+    dataset = DatasetSettings.from_options(**DatasetSettings.options_from(args))
     if "max_side" in args:
         raise InputError("--max-side: use --size (the long side of the normalised sketches)")
     # generate() checks them too; here they fail before a batch cluster is built
