@@ -17,6 +17,11 @@ texsketch.errors.InputError: smooth_sigma: expected a finite number, got inf
 from __future__ import annotations
 
 from ._checks import Settings
+from .color import HeuristicSettings, PaletteSettings, VlmSettings
+# the module, not the package face: texsketch.dataset imports generate, which imports this
+from .dataset._settings import DatasetSettings
+from .geometry import DescribeSettings
+from .segmentation import LineartSettings, PreprocessSettings, SamConfig, SegmentSettings
 
 __all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings", "SamConfig",
            "LineartSettings", "DescribeSettings", "HeuristicSettings", "VlmSettings",
