@@ -18,8 +18,7 @@ from __future__ import annotations
 
 from ._checks import Settings
 from .color import HeuristicSettings, PaletteSettings, VlmSettings
-# the module, not the package face: texsketch.dataset imports generate, which imports this
-from .dataset._settings import DatasetSettings
+from .dataset._settings import DatasetSettings  # not the face: it imports this module
 from .geometry import DescribeSettings
 from .segmentation import LineartSettings, PreprocessSettings, SamConfig, SegmentSettings
 
