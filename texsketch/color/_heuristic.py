@@ -20,6 +20,7 @@
 
 from __future__ import annotations
 
+import bisect
 import json
 from collections.abc import Iterable, Mapping, Sequence
 from functools import lru_cache
@@ -38,7 +39,7 @@ from ._plan import ColorPlan, RegionColor
 from ._settings import DELTA_E_MIN, LIGHTNESS_RANGE, SATURATION_RANGE, HeuristicSettings
 
 if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
-    from ..segmentation import Regions
+    from ..segmentation import Region, Regions
 
 _D = HeuristicSettings
 
@@ -215,20 +216,78 @@ def shape_iou(regions: Regions, a: int, b: int) -> float:
     >>> shape_iou(Regions.from_labels(lab), 1, 2)
     1.0
     """
-    ra, rb = regions[a], regions[b]
-    ma = regions.labels[ra.slices] == a
-    mb = regions.labels[rb.slices] == b
-    size = (max(ma.shape[0], mb.shape[0]) * 2 + 3, max(ma.shape[1], mb.shape[1]) * 2 + 3)
-    ca = (ra.centroid[0] - ra.bbox[0], ra.centroid[1] - ra.bbox[1])
-    cb = (rb.centroid[0] - rb.bbox[0], rb.centroid[1] - rb.bbox[1])
-    pa = _centered(ma, ca[0], ca[1], size)
-    best = 0.0
-    for mirror in (False, True):
-        m = mb[:, ::-1] if mirror else mb
-        c = (cb[0], mb.shape[1] - 1 - cb[1]) if mirror else cb
-        pb = _centered(m, c[0], c[1], size)
-        best = max(best, float((pa & pb).sum() / max((pa | pb).sum(), 1)))
-    return best
+    return _Shape(*_shape(regions, regions[a])).iou(_Shape(*_shape(regions, regions[b])))
+
+
+def _shape(regions: Regions, r: Region) -> tuple[NDArray[np.bool_], float, float]:
+    """Region ``r``'s mask in its bounding box and its centroid in the box."""
+    return (regions.labels[r.slices] == r.id, r.centroid[0] - r.bbox[0],
+            r.centroid[1] - r.bbox[1])
+
+
+def _rows(mask: NDArray[np.bool_]) -> list[int]:
+    """Each row of ``mask`` as an integer whose bit x is pixel x."""
+    packed = np.packbits(mask, axis=1, bitorder="little")
+    return [int.from_bytes(r.tobytes(), "little") for r in packed]
+
+
+def _overlap(ra: Sequence[int], rb: Sequence[int], sy: int, sx: int) -> int:
+    """Pixels set in both bit-row masks, pixel (y, x) of ``ra`` on (y + sy, x + sx) of ``rb``."""
+    n = 0
+    for y in range(max(0, -sy), min(len(ra), len(rb) - sy)):
+        b = rb[y + sy]
+        n += (ra[y] & (b >> sx if sx >= 0 else b << -sx)).bit_count()
+    return n
+
+
+#: Bins per side of :meth:`_Shape.hist`.
+_HIST = 12
+
+
+class _Shape:
+    """A region's mask as bit rows (and mirrored), its pixel count and box centroid."""
+
+    def __init__(self, mask: NDArray[np.bool_], cy: float, cx: float) -> None:
+        self.h, self.w = mask.shape
+        self.rows = _rows(mask)
+        self.mirrored = _rows(mask[:, ::-1])
+        self.area = sum(r.bit_count() for r in self.rows)
+        self.cy, self.cx = cy, cx
+        self._mask = mask
+        self._hists: dict[int, NDArray[np.int32]] = {}
+
+    def hist(self, cell: int) -> NDArray[np.int32]:
+        """Pixel counts in ``cell``-px bins around the rounded centroid, and mirrored.
+
+        Two masks overlaid at their rounded centroids share these bins (the outer ones
+        are open-ended), so Σ min(count_a, count_b) bounds their overlap: a cheap bound
+        on the IoU for pruning (``(2, _HIST**2)``: plain, mirrored).
+        """
+        if cell not in self._hists:
+            ys, xs = np.nonzero(self._mask)
+            out = np.empty((2, _HIST * _HIST), np.int32)
+            by = np.clip((ys - int(round(self.cy))) // cell + _HIST // 2, 0, _HIST - 1)
+            for k, (x, c) in enumerate(((xs, self.cx), (self.w - 1 - xs, self.w - 1 - self.cx))):
+                bx = np.clip((x - int(round(c))) // cell + _HIST // 2, 0, _HIST - 1)
+                out[k] = np.bincount(by * _HIST + bx, minlength=_HIST * _HIST)
+            self._hists[cell] = out
+        return self._hists[cell]
+
+    def iou(self, other: _Shape) -> float:
+        """:func:`shape_iou` of this shape and ``other``.
+
+        Pasting both masks into one canvas with each centroid, rounded, at the canvas
+        centre (the canvas holds them whole) overlays pixel (y, x) of this mask on pixel
+        (y + sy, x + sx) of the other: the overlap is counted on the bit rows directly,
+        and the union is |a| + |b| − overlap.
+        """
+        best = 0.0
+        for rows, cx in ((other.rows, other.cx), (other.mirrored, other.w - 1 - other.cx)):
+            sy = int(round(other.cy)) - int(round(self.cy))
+            sx = int(round(cx)) - int(round(self.cx))
+            inter = _overlap(self.rows, rows, sy, sx)
+            best = max(best, float(inter / max(self.area + other.area - inter, 1)))
+        return best
 
 
 #: Region ids a reason names at most (a group of thousands would put every id in every
@@ -252,39 +311,81 @@ def similar_groups(regions: Regions, graph: Mapping[int, set[int]], order: Itera
     """Group regions of similar size and shape that are pairwise non-adjacent.
 
     Each region, in ``order``, joins the first group whose first member (the group's
-    representative) is similar to it — area ratio ≥ ``area_ratio`` and :func:`shape_iou`
-    ≥ ``min_iou`` — and none of whose members is its neighbour in ``graph``; otherwise it
-    starts a group.
+    representative) is similar to it — area ratio ≥ ``area_ratio``, bounding boxes
+    within 0.8 in height and width, and :func:`shape_iou` ≥ ``min_iou`` — and none of
+    whose members is its neighbour in ``graph``; otherwise it starts a group.
+
+    Notes
+    -----
+    An IoU cannot exceed the ratio of the two areas, so only the groups whose
+    representative's area is within ``max(area_ratio, min_iou)`` of the region's are
+    looked at (bisection on the sorted areas), their box ratios are tested at once, and
+    the IoU is counted on bit rows: the groups of trying every group in turn.
     """
     meta = {r.id: r for r in regions}
-    cache: dict[tuple[int, int], bool] = {}
+    shapes: dict[int, _Shape] = {}
+    hists: dict[int, tuple[NDArray[np.int32], NDArray[np.bool_]]] = {}
+    bound = max(area_ratio, min_iou)
 
-    def ratio(u: float, v: float) -> float:
-        return min(u, v) / max(u, v)
+    def shape(rid: int) -> _Shape:
+        if rid not in shapes:
+            shapes[rid] = _Shape(*_shape(regions, meta[rid]))
+        return shapes[rid]
 
-    def similar(x: int, y: int) -> bool:
-        key = (min(x, y), max(x, y))
-        if key not in cache:
-            a, b = meta[x], meta[y]
-            ha, wa = a.bbox[2] - a.bbox[0], a.bbox[3] - a.bbox[1]
-            hb, wb = b.bbox[2] - b.bbox[0], b.bbox[3] - b.bbox[1]
-            cache[key] = (
-                ratio(a.area, b.area) >= area_ratio
-                # shapes that overlap with IoU >= 0.9 have nearly equal bounding boxes
-                and ratio(ha, hb) >= 0.8
-                and ratio(wa, wb) >= 0.8
-                and shape_iou(regions, x, y) >= min_iou
-            )
-        return cache[key]
+    def ratio(u: NDArray[np.int64], v: int) -> NDArray[np.float64]:
+        return np.minimum(u, v) / np.maximum(u, v)
 
     groups: list[list[int]] = []
+    members: list[set[int]] = []
+    areas: list[int] = []  # the representatives' areas, sorted, and their groups
+    index: list[int] = []
+    rep = np.zeros((0, 3), np.int64)  # area, box height, box width of each group's first
     for rid in order:
-        for g in groups:
-            if not (graph[rid] & set(g)) and similar(rid, g[0]):
-                g.append(rid)
+        r = meta[rid]
+        area, hr, wr = r.area, r.bbox[2] - r.bbox[0], r.bbox[3] - r.bbox[1]
+        lo = bisect.bisect_left(areas, area * bound * (1 - 1e-9))
+        hi = bisect.bisect_right(areas, area / bound * (1 + 1e-9)) if bound > 0 else len(areas)
+        near = np.sort(np.asarray(index[lo:hi], np.int64))
+        if near.size:
+            a, hh, ww = rep[near].T
+            ra = ratio(a, area)
+            near = near[(ra >= bound) & (ra >= area_ratio) & (ratio(hh, hr) >= 0.8)
+                        & (ratio(ww, wr) >= 0.8)]
+        if near.size > 1:
+            # prune by an upper bound of the IoU from coarse bin counts (exact pruning:
+            # IoU = I / (|a| + |b| - I) grows with the overlap I)
+            sa = shape(rid)
+            cell = max(1, 2 ** int(np.log2(max(hr, wr, 1) / (_HIST // 2) + 1)))
+            ha = sa.hist(cell)[0]
+            if cell not in hists:
+                hists[cell] = (np.zeros((len(rep), 2, _HIST * _HIST), np.int32),
+                               np.zeros(len(rep), bool))
+            table, have = hists[cell]
+            if len(table) < len(rep):
+                table = np.concatenate([table, np.zeros((len(rep) - len(table), *table.shape[1:]),
+                                                        np.int32)])
+                have = np.concatenate([have, np.zeros(len(rep) - len(have), bool)])
+                hists[cell] = table, have
+            for g in near[~have[near]].tolist():
+                table[g] = shape(groups[g][0]).hist(cell)
+                have[g] = True
+            ub = np.minimum(table[near], ha).sum(axis=2).max(axis=1)
+            nb = rep[near, 0]
+            near = near[ub / np.maximum(sa.area + nb - ub, 1) >= min_iou]
+        for g in near.tolist():
+            if not (graph[rid] & members[g]) and shape(rid).iou(shape(groups[g][0])) >= min_iou:
+                groups[g].append(rid)
+                members[g].add(rid)
                 break
         else:
+            k = bisect.bisect_right(areas, area)
+            areas.insert(k, area)
+            index.insert(k, len(groups))
+            if len(groups) == len(rep):
+                rep = np.concatenate([rep, np.zeros((max(16, len(rep)), 3), np.int64)])
+            rep[len(groups)] = (area, hr, wr)
             groups.append([rid])
+            members.append({rid})
     return groups
 
 
