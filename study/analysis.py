@@ -48,8 +48,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import stats
 
-from texsketch._optional import require
 from texsketch.errors import InputError
+from texsketch.extras import require
 
 from .reference import criterion_keys
 

@@ -42,11 +42,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from texsketch._checks import Settings, setting
 from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 from texsketch.io import save_image, write_text
 from texsketch.seeds import check_seed
+from texsketch.settings import Settings, setting
 
 from .form import public_design, write_form
 from .reference import CRITERIA, SCALE_LABELS

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from texsketch._optional import require
+from texsketch.extras import require
 from texsketch.io import atomic_path, write_text
 
 from .reference import CRITERIA, load_reference

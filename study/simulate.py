@@ -34,9 +34,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize, stats
 
-from texsketch._optional import require
 from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
+from texsketch.extras import require
 
 from .analysis import balanced_mixed_ci, cluster_bootstrap_ci
 from .reference import criterion_keys, load_reference

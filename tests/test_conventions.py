@@ -7,6 +7,11 @@
 * Every public module declares ``__all__``; every public function and method is fully
   annotated and has a numpydoc docstring with Parameters, Returns and Examples (checked
   by numpydoc's own validator); public classes document their parameters.
+* A module imports another unit's private names only from inside that unit: a private
+  module or name (``_x``) belongs to the package or module that holds it, and only
+  modules within that one may import it (``texsketch.color._api`` may import
+  ``texsketch.color._heuristic``; ``texsketch.cli`` takes the planners from
+  ``texsketch.color``, and ``study`` uses only public ``texsketch`` names).
 * The functions that implement an equation of the paper cite it in a References section
   (:data:`PAPER_REFERENCES`, read off ``paper/texsketch.tex``: its equations are numbered
   1–17 in order of appearance).
@@ -142,6 +147,96 @@ def _inner_imports(path: str) -> list[str]:
 def test_imports_at_top(path):
     assert _inner_imports(path) == []
 
+
+
+def _module_parts(path: str) -> tuple[list[str], list[str]]:
+    """A source file's dotted name and the package its relative imports start from."""
+    parts = list(Path(path).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+        return parts, parts
+    return parts, parts[:-1]
+
+
+def private_imports(path: str, source: str) -> list[str]:
+    """Imports in ``source`` (the file ``path``) of another unit's private names.
+
+    Each dotted name imported (``from a.b import c`` imports ``a.b.c``) is cut at its
+    first private component; what precedes it is the owner, which must contain the
+    importing module. Only ``texsketch`` and ``study`` names are looked at.
+    """
+    me, package = _module_parts(path)
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom):
+            base = (package[: len(package) - node.level + 1] if node.level else [])
+            target = base + (node.module.split(".") if node.module else [])
+            names = [target + [a.name] for a in node.names]
+        elif isinstance(node, ast.Import):
+            names = [a.name.split(".") for a in node.names]
+        else:
+            continue
+        for full in names:
+            if full[0] not in ("texsketch", "study"):
+                continue
+            for i, part in enumerate(full):
+                if part.startswith("_") and not part.startswith("__"):
+                    if me[:i] != full[:i]:
+                        found.append(f"{path}:{node.lineno} {'.'.join(full)}")
+                    break
+    return found
+
+
+#: Private imports still waiting for their fix, each with the reason; every entry must
+#: still occur (test_known_private_imports_still_exist), so a fixed one is removed here.
+KNOWN_PRIVATE_IMPORTS = {
+    # #20 item 1 (settings): colorize takes a PipelineSettings and _split_overrides goes
+    "texsketch/_options.py texsketch.pipeline._split_overrides",
+}
+
+
+def _known(entry: str) -> str:
+    where, name = entry.split(" ")
+    return f"{where.split(':')[0]} {name}"
+
+
+def test_private_imports_checker_on_known_cases():
+    src = ("from ._heuristic import plan_heuristic\n"
+           "from .._checks import setting\n"
+           "from ..color._table import format_plan\n"
+           "from ..color import _table\n"
+           "import texsketch.geometry._nearest\n"
+           "from texsketch.pipeline import _split_overrides\n"
+           "from numpy import _core\n")
+
+    def flagged(path):
+        return [f.split(" ")[1] for f in private_imports(path, src)]
+
+    # inside texsketch.color: its own privates and the root package's are fine
+    assert flagged("texsketch/color/_api.py") == [
+        "texsketch.geometry._nearest", "texsketch.pipeline._split_overrides"]
+    # texsketch.cli: ._heuristic would be cli's own; color's privates are not
+    assert flagged("texsketch/cli/_colors.py") == [
+        "texsketch.color._table.format_plan", "texsketch.color._table",
+        "texsketch.geometry._nearest", "texsketch.pipeline._split_overrides"]
+    # study is outside texsketch: even the root package's privates are refused
+    study_src = ("from texsketch._checks import setting\n"
+                 "from texsketch.settings import Settings\n"
+                 "from ._helpers import table\n")
+    assert private_imports("study/design.py", study_src) == [
+        "study/design.py:1 texsketch._checks.setting"]
+
+
+@pytest.mark.parametrize("path", SOURCES)
+def test_no_private_imports_across_units(path):
+    found = private_imports(path, (ROOT / path).read_text(encoding="utf-8"))
+    assert [f for f in found if _known(f) not in KNOWN_PRIVATE_IMPORTS] == []
+
+
+def test_known_private_imports_still_exist():
+    found = {_known(f) for p in SOURCES
+             for f in private_imports(p, (ROOT / p).read_text(encoding="utf-8"))}
+    assert KNOWN_PRIVATE_IMPORTS <= found, KNOWN_PRIVATE_IMPORTS - found
 
 
 @pytest.mark.parametrize("module", PUBLIC_MODULES)

@@ -14,7 +14,7 @@ from typing import Any
 from . import settings as stages  # the module, read at call time: it imports the dataset
 from ._checks import Settings, check_choice, check_number, check_options
 from .color import AUTO, METHOD_OPTIONS, PLANNERS, read_palette
-from .color._image import read_rgb
+from .io import read_rgb
 from .pipeline import _split_overrides
 from .seeds import check_seed
 from .segmentation import (  # the dataset package's generate imports this module

@@ -19,7 +19,7 @@ from typing import Any, TypeAlias, cast
 
 import cv2
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 from PIL import Image, ImageOps, UnidentifiedImageError
 from scipy import sparse
 
@@ -28,12 +28,14 @@ from .errors import InputError
 from .memory import check_memory
 
 __all__ = ["load_sketch", "SketchSource", "save_image", "save_labels", "atomic_path", "output_set",
-           "protect", "prepare_folder", "read_image", "read_text", "write_text", "MAX_PIXELS",
-           "MAX_DECODE_BYTES"]
+           "protect", "prepare_folder", "read_image", "read_rgb", "read_labels", "ImageSource",
+           "read_text", "write_text", "MAX_PIXELS", "MAX_DECODE_BYTES"]
 
 #: What :func:`load_sketch` (and every stage that takes a sketch) accepts: an image
 #: file's path or the image as an array.
 SketchSource: TypeAlias = str | os.PathLike[str] | ArrayLike
+#: A colour image (:func:`read_rgb`): a file or an ``(H, W, 3|4)`` array.
+ImageSource: TypeAlias = str | os.PathLike[str] | ArrayLike
 
 #: Largest image (in pixels) :func:`load_sketch` decodes without ``max_side``:
 #: 64 megapixels (8192 × 8192). Larger files are refused as possible decompression
@@ -250,6 +252,129 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
         w, h = im.size
         check_memory("load", (h, w), name=str(p), extra_bytes=w * h * _pil_bytes_per_pixel(im.mode))
         return np.asarray(_pil_to_unit(ImageOps.exif_transpose(im)), np.float32)
+
+
+def _rgb8(path: Path, name: str) -> NDArray[np.uint8]:
+    """A colour file as (H, W, 3|4) uint8 through :func:`read_image` (its limits and
+    one-line errors, prefixed with ``name``); 16-bit files are rounded to 8 bits.
+    """
+    if not path.is_file():
+        raise InputError(f"{name}: no such file {str(path)!r}")
+    try:
+        img = read_image(path)
+    except InputError as e:
+        raise InputError(f"{name}: {e}") from None
+    # back to the file's 8 bits (exact: k / 255 in float32 rounds back to k)
+    u8 = np.rint(img * 255.0).astype(np.uint8)
+    if u8.ndim == 2:
+        return np.repeat(u8[..., None], 3, axis=2)
+    if u8.shape[2] == 2:  # gray + alpha
+        return np.concatenate([np.repeat(u8[..., :1], 3, axis=2), u8[..., 1:]], axis=2)
+    return u8
+
+
+def read_rgb(source: ImageSource, *, name: str = "image"
+             ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """A colour image (a reference palette image, a scribble) as RGB and alpha in [0, 1].
+
+    Parameters
+    ----------
+    source : str, path-like or array_like
+        An image file (the formats and limits of :func:`read_image`; palette, gray and
+        CMYK files are converted, EXIF orientation applied), or an ``(H, W, 3|4)`` array
+        (``uint8``, or float in [0, 1]).
+    name : str, optional
+        The parameter name used in error messages.
+
+    Returns
+    -------
+    rgb : (H, W, 3) ndarray of float64
+        RGB in [0, 1].
+    alpha : (H, W) ndarray of float64 or None
+        Opacity in [0, 1]; None when the image has no alpha channel.
+
+    Raises
+    ------
+    InputError
+        A missing, unreadable or too large file, or an array that is not RGB(A) uint8 or
+        float in [0, 1] (one line starting with ``name``).
+
+    Examples
+    --------
+    >>> rgb, alpha = read_rgb(np.array([[[255, 0, 0, 128]]], np.uint8))
+    >>> rgb.tolist(), alpha.round(3).tolist()
+    ([[[1.0, 0.0, 0.0]]], [[0.502]])
+    >>> read_rgb("/no/such.png", name="scribble")
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: scribble: no such file '/no/such.png'
+    """
+    if isinstance(source, str | os.PathLike):
+        arr = _rgb8(Path(source), name)
+    else:
+        arr = np.asarray(source)
+    if arr.ndim != 3 or arr.shape[2] not in (3, 4):
+        raise InputError(f"{name}: expected an RGB or RGBA image, got shape {arr.shape}")
+    if arr.dtype == np.uint8:
+        f = arr.astype(np.float64) / 255.0
+    elif np.issubdtype(arr.dtype, np.floating):
+        f = arr.astype(np.float64)
+        if not (np.isfinite(f).all() and f.min() >= 0.0 and f.max() <= 1.0):
+            raise InputError(f"{name}: float values must be finite and in [0, 1]")
+    else:
+        raise InputError(f"{name}: expected uint8 or float in [0, 1], got dtype {arr.dtype}")
+    alpha = f[..., 3] if f.shape[2] == 4 else None
+    return np.ascontiguousarray(f[..., :3]), alpha
+
+
+def read_labels(path: str | os.PathLike[str], *, name: str = "labels") -> NDArray[np.int32]:
+    """A label map written by :func:`save_labels` (PNG or TIFF) or saved with ``np.save``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A 16-bit PNG or 32-bit TIFF label image, or a ``.npy`` file (no pickles).
+    name : str, optional
+        The parameter name used in error messages.
+
+    Returns
+    -------
+    (H, W) ndarray of int32
+        The labels, 0 = no region.
+
+    Raises
+    ------
+    InputError
+        A missing, unreadable or too large file, or not a 2-D integer map.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = save_labels(Path(d) / "labels.png", np.array([[0, 1], [2, 300]]))
+    ...     read_labels(p).tolist()
+    [[0, 1], [2, 300]]
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{name}: no such file {str(p)!r}")
+    if p.suffix.lower() == ".npy":
+        try:
+            arr = np.load(p, allow_pickle=False)
+        except (OSError, ValueError) as e:
+            raise InputError(f"{name}: cannot read {str(p)!r} ({e})") from None
+    else:
+        try:
+            with _open_checked(p, None, downsample_hint=False) as im:
+                w, h = im.size
+                check_memory("load", (h, w), name=str(p),
+                             extra_bytes=w * h * _pil_bytes_per_pixel(im.mode))
+                arr = np.asarray(im)
+        except InputError as e:
+            raise InputError(f"{name}: {e}") from None
+    if arr.ndim != 2 or not np.issubdtype(arr.dtype, np.integer):
+        raise InputError(f"{name}: expected a 2-D integer label map, got {arr.dtype} {arr.shape}")
+    return arr.astype(np.int32)
 
 
 def _decoded_to_gray(im: Image.Image, size: tuple[int, int] | None) -> np.ndarray:

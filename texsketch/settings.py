@@ -16,15 +16,15 @@ texsketch.errors.InputError: smooth_sigma: expected a finite number, got inf
 
 from __future__ import annotations
 
-from ._checks import Settings
+from ._checks import Settings, setting
 from .color import HeuristicSettings, PaletteSettings, VlmSettings
 from .dataset._settings import DatasetSettings  # not the face: it imports this module
 from .geometry import DescribeSettings
 from .segmentation import LineartSettings, PreprocessSettings, SamConfig, SegmentSettings
 
-__all__ = ["SETTINGS", "settings_table", "SegmentSettings", "PreprocessSettings", "SamConfig",
-           "LineartSettings", "DescribeSettings", "HeuristicSettings", "VlmSettings",
-           "PaletteSettings", "DatasetSettings"]
+__all__ = ["Settings", "setting", "SETTINGS", "settings_table", "SegmentSettings",
+           "PreprocessSettings", "SamConfig", "LineartSettings", "DescribeSettings",
+           "HeuristicSettings", "VlmSettings", "PaletteSettings", "DatasetSettings"]
 
 #: Stage (function) name -> its settings class, in pipeline order.
 SETTINGS: dict[str, type[Settings]] = {

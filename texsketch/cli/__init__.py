@@ -30,7 +30,7 @@ from .. import __version__
 from .._dispatch import dispatch
 from ..errors import InputError
 
-__all__ = ["main", "build_parser", "COMMANDS", "SubParsers"]
+__all__ = ["main", "build_parser", "dispatch", "COMMANDS", "SubParsers"]
 
 #: What ``register(sub)`` of a command module receives (``add_subparsers()``'s result).
 SubParsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"

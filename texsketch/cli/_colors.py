@@ -6,11 +6,9 @@ import argparse
 import os
 import shutil
 import sys
-from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
 
 from .._options import check_plan_options
 from ..color import (
@@ -24,7 +22,7 @@ from ..color import (
 )
 from ..color.vlm import default_cache_dir
 from ..errors import InputError
-from ..io import load_sketch, output_set, protect, save_image, write_text
+from ..io import load_sketch, output_set, protect, read_labels, save_image, write_text
 from ..pipeline import colorize
 from ..seeds import input_key
 from ..segmentation import Regions, segment
@@ -121,26 +119,6 @@ def register(sub: SubParsers) -> None:
     p.set_defaults(func=run)
 
 
-def _load_labels(path: str) -> np.ndarray:
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"--labels: no such file {str(p)!r}")
-    if p.suffix.lower() == ".npy":
-        try:
-            arr = np.load(p, allow_pickle=False)
-        except (OSError, ValueError) as e:
-            raise InputError(f"--labels: cannot read {str(p)!r} ({e})") from None
-    else:
-        try:
-            with Image.open(p) as im:
-                arr = np.asarray(im)
-        except (UnidentifiedImageError, OSError) as e:
-            raise InputError(f"--labels: cannot read {str(p)!r} ({e})") from None
-    if arr.ndim != 2 or not np.issubdtype(arr.dtype, np.integer):
-        raise InputError(f"--labels: expected a 2-D integer label map, got {arr.dtype} {arr.shape}")
-    return arr.astype(np.int32)
-
-
 def _use_swatch(mode: str, stream: TextIO) -> bool:
     if mode != "auto":
         return mode == "always"
@@ -158,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"{flag} {target}: is a folder; expected a file name")
     sketch = load_sketch(args.input, **load_opts)
     if args.labels:
-        labels = _load_labels(args.labels)
+        labels = read_labels(args.labels, name="--labels")
         if labels.shape != sketch.shape:
             raise InputError(
                 f"--labels: label map {labels.shape} does not match the sketch {sketch.shape}"

@@ -38,12 +38,11 @@ from scipy.cluster.vq import kmeans2
 from skimage.color import rgb2lab
 
 from ..errors import InputError
-from ..io import read_text
+from ..io import ImageSource, read_rgb, read_text
 from ..seeds import check_seed
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._heuristic import plan_heuristic, processing_order
-from ._image import ImageSource, read_rgb
 from ._plan import ColorPlan, RegionColor
 from ._settings import REFERENCE_COLORS, HeuristicSettings, PaletteSettings
 
