@@ -192,6 +192,9 @@ def private_imports(path: str, source: str) -> list[str]:
 KNOWN_PRIVATE_IMPORTS = {
     # #20 item 1 (settings): colorize takes a PipelineSettings and _split_overrides goes
     "texsketch/_options.py texsketch.pipeline._split_overrides",
+    # a cycle: the dataset face imports _generate -> _options -> settings, so settings
+    # cannot take DatasetSettings from the half-imported face
+    "texsketch/settings.py texsketch.dataset._settings.DatasetSettings",
 }
 
 
