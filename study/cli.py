@@ -17,7 +17,7 @@ import argparse
 import sys
 from typing import NoReturn
 
-from texsketch.cli import dispatch
+from texsketch.commandline import dispatch
 from texsketch.constants import STUDY_PARTICIPANTS, STUDY_SAMPLES
 from texsketch.errors import InputError
 from texsketch.io import atomic_path

@@ -27,10 +27,10 @@ from collections.abc import Callable, Mapping
 from typing import TypeAlias
 
 from .. import __version__
-from .._dispatch import dispatch
+from ..commandline import dispatch
 from ..errors import InputError
 
-__all__ = ["main", "build_parser", "dispatch", "COMMANDS", "SubParsers"]
+__all__ = ["main", "build_parser", "COMMANDS", "SubParsers"]
 
 #: What ``register(sub)`` of a command module receives (``add_subparsers()``'s result).
 SubParsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
