@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from typing import TYPE_CHECKING
 
@@ -113,10 +114,12 @@ def register(sub: SubParsers) -> None:
     g.add_argument("--save-fields", action="store_true",
                    help="also write the descriptor fields per output (.npz)")
     g.add_argument("--format", choices=FORMATS, default=_gen("format"),
-                   help=default_help("files, or webdataset (tar shards as well)",
+                   help=default_help("files, webdataset (tar shards as well) or hf "
+                                     "(Hugging Face Parquet shards and card in hf/)",
                                      _gen("format")))
     g.add_argument("--shard-size", type=_positive, default=_gen("shard_size"), metavar="N",
-                   help=default_help("samples per webdataset shard", _gen("shard_size")))
+                   help=default_help("samples per webdataset or hf shard",
+                                     _gen("shard_size")))
     g.add_argument("--strict", action="store_true",
                    help="exit code 2 if any input failed (without it: only if all failed)")
     g = p.add_argument_group("execution (Dask)")
@@ -215,7 +218,8 @@ def run(args: argparse.Namespace) -> int:
         shard_size=args.shard_size, strict=args.strict, workers=args.workers,
         scheduler=args.scheduler, cluster=cluster, jobs=args.cluster_jobs,
         dashboard=args.dashboard, vlm_concurrency=args.vlm_concurrency, dataset=dataset,
-        **seg)
+        command=shlex.join(["texsketch", *sys.argv[1:]]) if sys.argv[1:2] == ["generate"]
+        else None, **seg)
     for f in summary.failures:
         print(f"texsketch generate: failed: {f['error']}"
               + ("" if f["error"].startswith(f["source"]) else f" ({f['source']})"),

@@ -206,6 +206,9 @@ def write_card(out: Path, stats: CardStats, summary: Summary, *, styles: Sequenc
         text.append(f"- `{where}`: WebDataset shards (`sketch.png`, "
                     "`color.png`, `mask.png`, `flat.png`, "
                     + ("`input.png`, " if ds.degraded else "") + "`json` per sample)")
+    if fmt == "hf":
+        text.append("- `hf/data/SPLIT-NNNNN-of-MMMMM.parquet`, `hf/README.md`: the Hugging "
+                    "Face export (`datasets.load_dataset(\"parquet\", data_dir=\"hf\")`)")
     text += ["", "## Style parameters", ""]
     if jitter:
         text += [f"Sampled per output around each preset (amount a = {jitter:g}); observed "

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import inspect
 import json
 import os
 import sys
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections import Counter
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
@@ -26,6 +28,7 @@ from ..seeds import check_seed
 from ..styles import load_style, preset_names
 from ._card import CardStats, write_card
 from ._cluster import open_client
+from ._hf import DEFAULT_SPLIT, HFWriter
 from ._inputs import Input, discover
 from ._jitter import jitter_style
 from ._manifest import PURPOSE, merge_parts
@@ -43,10 +46,12 @@ if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker
 __all__ = ["generate", "Summary", "FORMATS", "MANAGED"]
 
 #: Output formats: the file tree (always written: it is the resumable state) and,
-#: with ``webdataset``, tar shards of it as well.
-FORMATS = ("files", "webdataset")
+#: with ``webdataset``, tar shards of it as well; with ``hf``, Hugging Face Parquet
+#: shards and a dataset card (``hf/``).
+FORMATS = ("files", "webdataset", "hf")
 #: Folders (and top-level files) of a dataset that a run owns.
-MANAGED = ("sketches", "labels", "color", "flat", "fields", "inputs", "parts", "shards")
+MANAGED = ("sketches", "labels", "color", "flat", "fields", "inputs", "parts", "shards",
+           "hf")
 
 
 @dataclass
@@ -216,6 +221,7 @@ def generate(
     dashboard: bool = False,
     vlm_concurrency: int = 1,
     dataset: DatasetSettings | None = None,
+    command: str | None = None,
     progress: bool = True,
     log: Callable[[str], object] | None = None,
     **overrides: Any,
@@ -270,11 +276,13 @@ def generate(
         The §3.1 back end, as for :func:`texsketch.colorize`.
     save_fields : bool
         Also write the §3.3 descriptor fields per output (``.npz``).
-    format : {"files", "webdataset"}
+    format : {"files", "webdataset", "hf"}
         ``webdataset`` also writes ``shards/shard-NNNNNN.tar`` of ``shard_size``
-        samples each.
+        samples each (``shards/SPLIT/...`` with splits); ``hf`` writes
+        ``hf/data/SPLIT-NNNNN-of-MMMMM.parquet`` in the layout of the Hugging Face
+        ``datasets`` ``Image`` feature and the dataset card ``hf/README.md``.
     shard_size : int
-        Samples per WebDataset shard.
+        Samples per WebDataset or Parquet shard.
     strict : bool
         Exit code 2 on any failed input (otherwise only when all failed).
     client : distributed.Client, optional
@@ -296,6 +304,9 @@ def generate(
         (:class:`~texsketch.dataset.DatasetSettings`); its fields can also be given by
         name among ``overrides`` (``fit="pad"``, ``splits="train=0.9,val=0.1"``,
         ``aug_wobble=2.0``).
+    command : str, optional
+        The command line that started the run, for the Hugging Face card (which
+        always records the equivalent :func:`generate` call).
     progress : bool
         Draw a progress line on stderr when it is a terminal.
     log : callable, optional
@@ -399,6 +410,8 @@ def generate(
     per_input = len(style_list) * variants
     done = skipped = outputs = 0
     finished: list[str] = []  # ids of inputs whose part is complete
+    keys = {i.id: i.key for i in found}
+    per_split: Counter[str] = Counter()  # outputs per split (the HF shard counts)
     failures: list[dict] = []
     bar = _Progress(len(tasks), per_input, enabled=progress)
     threads = vlm_concurrency if method == "vlm" else 1
@@ -413,6 +426,8 @@ def generate(
                 failures.append(res)
             else:
                 finished.append(res["id"])
+                per_split[split_of(keys[res["id"]], ds.split_table) or DEFAULT_SPLIT] += \
+                    res["outputs"]
                 made = res["outputs"]
                 outputs += made
                 done += res["status"] == "done"
@@ -426,8 +441,11 @@ def generate(
     stats = CardStats()
     parts = [part_path(out, i) for i in sorted(finished)]
     with contextlib.ExitStack() as stack:
-        shards = stack.enter_context(SplitShards(out, shard_size)) \
-            if format == "webdataset" else None
+        shards: SplitShards | HFWriter | None = None
+        if format == "webdataset":
+            shards = stack.enter_context(SplitShards(out, shard_size))
+        elif format == "hf":
+            shards = stack.enter_context(HFWriter(out, shard_size, per_split, ds))
 
         def on_row(row: dict[str, Any]) -> None:
             stats.add(row)
@@ -443,7 +461,31 @@ def generate(
     write_card(out, stats, summary, styles=[label for label, _ in style_list],
                variants=variants, seed=seed, jitter=style_jitter, fmt=format, dataset=ds,
                size=size)
+    if isinstance(shards, HFWriter):
+        call = _call_text(paths or [i.key for i in given], out, {
+            "styles": ",".join(label for label, _ in style_list), "variants": variants,
+            "seed": seed, "style_jitter": style_jitter, "size": size,
+            "line_width": line_width, "layout": layout, "limit": limit, "shuffle": shuffle,
+            "colors": colors, "segmenter": segmenter, "save_fields": save_fields,
+            "format": format, "shard_size": shard_size, **ds.changed,
+            **({"splits": ds.splits} if ds.split_table else {}),
+            **({"license": ds.license} if ds.license != DatasetSettings().license else {}),
+            **overrides})
+        shards.card(styles=[label for label, _ in style_list], variants=variants, seed=seed,
+                    call=call, command=command)
     return summary
+
+
+def _call_text(inputs: Sequence[object], out: Path, params: dict[str, Any]) -> str:
+    """The :func:`generate` call with ``params`` that differ from its defaults."""
+    sig = inspect.signature(generate).parameters
+    shown = [repr([str(i) for i in inputs]), repr(str(out))]
+    for k, v in params.items():
+        if k in sig and sig[k].default is not inspect.Parameter.empty and (
+                sig[k].default == v or (k == "styles" and v == ",".join(sig[k].default))):
+            continue
+        shown.append(f"{k}={v!r}")
+    return "from texsketch.dataset import generate\n\ngenerate(" + ", ".join(shown) + ")"
 
 
 def _run_all(client: Client, tasks: list[dict[str, Any]],
