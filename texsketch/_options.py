@@ -8,12 +8,14 @@ and the planners' option lists, so nothing here restates a range or a default.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable, Mapping
 from typing import Any
 
 from . import settings as stages  # the module, read at call time: it imports the dataset
 from ._checks import Settings, check_choice, check_number, check_options
 from .color import AUTO, METHOD_OPTIONS, PLANNERS, read_palette
+from .errors import InputError
 from .io import read_rgb
 from .pipeline import _split_overrides
 from .seeds import check_seed
@@ -58,7 +60,11 @@ def check_segment_options(method: str, options: Mapping[str, Any]) -> None:
         return
     models = {k: rest.pop(k) for k in ("encoder", "decoder", "threads") if k in rest}
     if models.get("threads") is not None:  # the models themselves are read when used
-        check_number(models["threads"], "threads", lo=1, integer=True)
+        check_number(models["threads"], "threads", lo=1, hi=os.cpu_count() or 1, integer=True)
+    for what in ("encoder", "decoder"):  # ... but a missing file is refused before any work
+        src = models.get(what)
+        if isinstance(src, str | os.PathLike) and not os.path.isfile(src):
+            raise InputError(f"{what}: ONNX file {os.fspath(src)!r} does not exist")
     SamConfig.from_preset(rest.pop("preset", "sam"), **rest)
 
 

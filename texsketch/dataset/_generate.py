@@ -29,7 +29,7 @@ from ..styles import load_style, preset_names
 from ._card import CardStats, write_card
 from ._cluster import open_client
 from ._hf import DEFAULT_SPLIT, HFWriter
-from ._inputs import Input, discover
+from ._inputs import Input, check_size, discover
 from ._jitter import jitter_style
 from ._manifest import PURPOSE, merge_parts
 from ._samples import split_of
@@ -351,7 +351,7 @@ def generate(
     _check_int("vlm_concurrency", vlm_concurrency)
     _check_int("shard_size", shard_size)
     if size is not None:
-        _check_int("size", size, 8)
+        check_size(size)  # before any input is resampled to it
     if format not in FORMATS:
         raise InputError(f"format: unknown {format!r}; valid: {', '.join(FORMATS)}")
     seed = check_seed(seed)

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io import load_sketch
+from ..memory import BASELINE_BYTES, BYTES_PER_PIXEL, budget, check_memory, max_pixels
 from ..seeds import derive_seed, input_key
 
 __all__ = ["Input", "LAYOUTS", "IMAGE_EXTS", "discover", "read_class_map", "load_input",
@@ -34,6 +35,8 @@ LIST_EXTS = frozenset({".txt", ".lst", ".list"})
 LAYOUTS = ("auto", "files", "class-folders", "tu-berlin", "imagenet-sketch", "quickdraw")
 #: Long side of rasterised QuickDraw drawings when ``size`` is not given, px.
 QUICKDRAW_SIZE = 256
+#: Largest ``size`` (long side of a normalised sketch, px) of generate and the rasteriser.
+MAX_SIZE = 8192
 #: QuickDraw line width at :data:`QUICKDRAW_SIZE`, px (scaled with the size).
 QUICKDRAW_WIDTH = 3.0
 _WNID = re.compile(r"^n\d{8}$")
@@ -327,6 +330,49 @@ def discover(sources: Iterable[str | os.PathLike[str]], *, layout: str = "auto",
 
 
 # --- reading one input (in the worker) -------------------------------------------------------
+def check_size(size: object) -> int:
+    """Check a ``size`` (the long side every sketch is resampled to) before any work.
+
+    Parameters
+    ----------
+    size : int
+        The side, px.
+
+    Returns
+    -------
+    int
+        ``size``, an integer in [8, :data:`MAX_SIZE`] whose sketches the most demanding
+        stage of the pipeline processes within the memory budget.
+
+    Raises
+    ------
+    InputError
+        One line: outside the range, or (naming the largest size that fits) over the
+        budget.
+
+    Examples
+    --------
+    >>> check_size(512)
+    512
+    >>> check_size(30000)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: size: expected an integer in [8, 8192], got 30000
+    """
+    if isinstance(size, bool) or not isinstance(size, int | np.integer) \
+            or not 8 <= size <= MAX_SIZE:
+        raise InputError(f"size: expected an integer in [8, {MAX_SIZE}], got {size!r}")
+    worst = max(BYTES_PER_PIXEL, key=BYTES_PER_PIXEL.__getitem__)
+    if int(size) ** 2 > max_pixels(worst):
+        need = BASELINE_BYTES + int(size) ** 2 * BYTES_PER_PIXEL[worst]
+        fits = int(max_pixels(worst) ** 0.5)
+        raise InputError(
+            f"size: {size} px sketches need about {need / 2**30:.1f} GiB to {worst}, above "
+            f"the memory budget of {budget() / 2**30:.1f} GiB; use a size of at most {fits} "
+            "(or raise TEXSKETCH_MEMORY_BUDGET)")
+    return int(size)
+
+
 def rasterize_strokes(strokes: Iterable[Sequence[Sequence[float]]], *,
                       size: int = QUICKDRAW_SIZE, width: float | None = None,
                       margin: float = 0.06) -> np.ndarray:
@@ -354,8 +400,9 @@ def rasterize_strokes(strokes: Iterable[Sequence[Sequence[float]]], *,
     >>> img.shape, float(img.min()) < 0.1, float(img[0, -1])
     ((64, 64), True, 1.0)
     """
-    if isinstance(size, bool) or not isinstance(size, int | np.integer) or not 8 <= size <= 8192:
-        raise InputError(f"size: expected an integer in [8, 8192], got {size!r}")
+    check_size(size)
+    check_memory("load", (size, size), name=f"size {size}",
+                 extra_bytes=(4 * size) ** 2)  # the 4x supersampled canvas
     width = QUICKDRAW_WIDTH * size / QUICKDRAW_SIZE if width is None else float(width)
     if not np.isfinite(width) or width <= 0:
         raise InputError(f"line width: expected a positive number, got {width!r}")
@@ -444,6 +491,7 @@ def load_input(inp: Input, *, size: int | None = None, line_width: float | None 
     if size and upsample and max(img.shape) < size:
         h, w = img.shape
         scale = size / max(h, w)
+        check_memory("load", (round(h * scale), round(w * scale)), name=inp.display)
         img = cv2.resize(img, (max(1, round(w * scale)), max(1, round(h * scale))),
                          interpolation=cv2.INTER_CUBIC)
         img = np.clip(img, 0.0, 1.0).astype(np.float32)

@@ -269,14 +269,29 @@ def _session(model: ModelSource, what: str, threads: int | None) -> tuple[OrtSes
     return _make_session(ort, data, what, source, threads), source
 
 
+def _check_threads(threads: object) -> int | None:
+    """``threads`` if it is None or an integer in [1, the core count]; else one line."""
+    if threads is None:
+        return None
+    cores = os.cpu_count() or 1
+    if isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= cores:
+        raise InputError(f"threads: expected an integer in [1, {cores}] (the number of cores), "
+                         f"got {threads!r}")
+    return threads
+
+
+def _check_source(model: object, what: str) -> None:
+    """A model given as a path must be a file (checked for both before loading either)."""
+    if isinstance(model, str | os.PathLike) and not os.path.isfile(model):
+        raise InputError(f"{what}: ONNX file {os.fspath(model)!r} does not exist")
+
+
 def _make_session(ort: ModuleType, model: str | bytes, what: str, source: str,
                   threads: int | None) -> OrtSession:
     opts = ort.SessionOptions()
     opts.log_severity_level = 3
     if threads is not None:
-        if not isinstance(threads, int) or threads < 1:
-            raise InputError(f"threads: must be a positive integer, got {threads!r}")
-        opts.intra_op_num_threads = threads
+        opts.intra_op_num_threads = _check_threads(threads)
         opts.inter_op_num_threads = 1
     try:
         return ort.InferenceSession(model, sess_options=opts, providers=["CPUExecutionProvider"])
@@ -473,7 +488,8 @@ def load_sam_models(encoder: ModelSource | SamModels | None,
         The exported models (see the module docstring for the supported layouts).
         Sessions loaded from a path are cached by (path, mtime, size, threads).
     threads : int, optional
-        onnxruntime intra-op threads; default: onnxruntime's choice (all cores).
+        onnxruntime intra-op threads, at most the number of cores; default:
+        onnxruntime's choice (all cores).
 
     Returns
     -------
@@ -509,6 +525,9 @@ def load_sam_models(encoder: ModelSource | SamModels | None,
             "encoder: the 'sam' segmenter needs exported ONNX models: pass encoder=E.onnx and "
             "decoder=D.onnx (CLI: --sam-encoder/--sam-decoder); see docs/sam.md"
         )
+    _check_threads(threads)  # before onnxruntime starts any thread pool
+    _check_source(encoder, "encoder")
+    _check_source(decoder, "decoder")
     enc, enc_src = _session(encoder, "encoder", threads)
     dec, dec_src = _session(decoder, "decoder", threads)
 
