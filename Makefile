@@ -87,8 +87,10 @@ test-latest: browser $(BLENDER_STAMP) | $(BIN)/python
 	@echo "testing the newest releases: $(LATEST_VENV)/versions.txt"
 	$(call run_suite,$(LATEST_VENV))
 
-# Re-resolve the lock from pyproject (newest versions it allows), hashes included.
-COMPILE = $(UV) pip compile --quiet --universal --python-version 3.11 --generate-hashes
+# Re-resolve the lock from pyproject, hashes included. uv keeps the versions already pinned
+# where pyproject still allows them; `make lock UPGRADE=--upgrade` takes the newest instead.
+UPGRADE ?=
+COMPILE = $(UV) pip compile --quiet --universal --python-version 3.11 --generate-hashes $(UPGRADE)
 lock: | $(BIN)/python
 	$(COMPILE) pyproject.toml -o $(REQ)/demo.txt
 	$(COMPILE) pyproject.toml --extra all -o $(REQ)/test.txt

@@ -111,3 +111,42 @@ def test_the_checker_sees_an_undeclared_import(tmp_path):
     assert imports(bad) == {"numpy", "httpcore", "pandas"}
     assert providers()["httpcore"] & declared()["vlm"]
     assert not providers()["httpcore"] & declared()["core"]
+
+
+def _locked(path: Path) -> dict[str, list[tuple[str, str]]]:
+    """``name -> [(version, marker), ...]`` of a compiled requirements file."""
+    out: dict[str, list[tuple[str, str]]] = {}
+    for line in path.read_text().splitlines():
+        m = re.match(r"([A-Za-z0-9][A-Za-z0-9._-]*)==([^\s;\\]+)\s*(?:;\s*([^\\]+))?", line)
+        if m:
+            out.setdefault(_name(m.group(1)), []).append((m.group(2), (m.group(3) or "").strip()))
+    return out
+
+
+@pytest.mark.parametrize("lock, extras", [("demo.txt", ()), ("test.txt", ("all",))])
+def test_the_lock_holds_what_pyproject_asks(lock, extras):
+    # pyproject changed without `make lock`: the fresh machine would install something else
+    from packaging.markers import Marker
+    from packaging.requirements import Requirement
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    wanted = list(project["dependencies"])
+    pending = list(extras)
+    while pending:
+        for req in project["optional-dependencies"][pending.pop()]:
+            self_ref = re.fullmatch(r"texsketch\[(.+)\]", req.strip())
+            if self_ref:
+                pending += [e.strip() for e in self_ref.group(1).split(",")]
+            else:
+                wanted.append(req)
+    locked = _locked(ROOT / "requirements" / lock)
+    here = {"python_full_version": "3.11.7", "python_version": "3.11"}
+    problems = []
+    for req in map(Requirement, wanted):
+        pins = [v for v, marker in locked.get(_name(req.name), [])
+                if not marker or Marker(marker).evaluate(here)]
+        if not pins:
+            problems.append(f"{req.name}: not in requirements/{lock}")
+        elif not all(req.specifier.contains(v, prereleases=True) for v in pins):
+            problems.append(f"{req}: requirements/{lock} pins {', '.join(pins)}")
+    assert problems == [], "run make lock: " + "; ".join(problems)
