@@ -2,7 +2,7 @@
 
 For each bundled sample (segmented once with the default line-art back end) this prints
 
-- ``describe()`` time (default ``method="edt"`` and ``method="jfa"``),
+- ``describe()`` time (default ``nearest="edt"`` and ``nearest="jfa"``),
 - one exact ``scipy.ndimage.distance_transform_edt(..., return_indices=True)`` on the same
   image (seeds: every region's boundary set E),
 - ``jump_flood()`` on the same seeds, and how exact it is (fraction of pixels whose JFA
@@ -79,7 +79,7 @@ def main():
         desc_cpu, desc_wall, _ = timed(
             lambda r=regions: describe(r), args.repeats, (name, "describe")
         )
-        dj_cpu, dj_wall, _ = timed(lambda r=regions: describe(r, method="jfa"), args.repeats)
+        dj_cpu, dj_wall, _ = timed(lambda r=regions: describe(r, nearest="jfa"), args.repeats)
         jfa_cpu, jfa_wall, (_, d_jfa) = timed(
             lambda s=seeds: jump_flood(s), args.repeats, (name, "jfa")
         )
@@ -120,7 +120,7 @@ def main():
         f"  describe() [edt]          {med('describe') * 1e3:7.1f} ms cpu  "
         f"{med('describe_wall') * 1e3:7.1f} ms wall"
     )
-    print(f"  describe(method='jfa')    {med('describe_jfa') * 1e3:7.1f} ms cpu")
+    print(f"  describe(nearest='jfa')   {med('describe_jfa') * 1e3:7.1f} ms cpu")
     print(
         f"  jump_flood()              {med('jfa') * 1e3:7.1f} ms cpu  "
         f"{med('jfa_wall') * 1e3:7.1f} ms wall"

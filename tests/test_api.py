@@ -200,7 +200,7 @@ def test_stage_settings_defaults_are_the_functions_defaults():
         ({"light_angle": math.inf}, r"^light_angle: expected a finite number, got inf"),
         ({"d_max": -1.0}, r"^d_max: must be in \(0, 1e\+06\], got -1.0"),
         ({"curv_smooth": math.nan}, r"^curv_smooth: expected a finite number, got nan"),
-        ({"method": "fast"}, r"^method: unknown 'fast'; valid: edt, jfa"),
+        ({"nearest": "fast"}, r"^nearest: unknown 'fast'; valid: edt, jfa"),
         ({"kmeans": "sklearn"}, r"^kmeans: unknown 'sklearn'; valid: batched, opencv"),
     ],
 )

@@ -53,10 +53,10 @@ def test_ablations_remove_one_component_each():
     assert by["full"]["result"].layers.components["strokes"].max() > 0
     assert by["no strokes"]["result"].layers.components["strokes"].max() == 0
     assert by["no strokes"]["result"].regions is by["full"]["result"].regions
-    assert by["JFA (not EDT)"]["result"].fields.params["method"] == "jfa"
+    assert by["JFA (not EDT)"]["result"].fields.params["nearest"] == "jfa"
     assert by["shadow |n·L| (Eq. 7)"]["result"].fields.params["shadow"] == "abs"
     paper = by["preset: paper"]["result"]
-    assert paper.style.name == "paper" and paper.fields.params["method"] == "jfa"
+    assert paper.style.name == "paper" and paper.fields.params["nearest"] == "jfa"
     assert paper.plan is by["full"]["result"].plan
     table = ablation.ablation_table(rows)
     assert [t["variant"] for t in table] == list(variants)

@@ -83,10 +83,10 @@ def test_paper_preset_is_the_papers_equations():
     from texsketch import samples
 
     st = load_style("paper")
-    assert st.describe_options() == {"shadow": "abs", "method": "jfa", "span_radius": 0.0,
+    assert st.describe_options() == {"shadow": "abs", "nearest": "jfa", "span_radius": 0.0,
                                      "curv_smooth": 0.0, "hole_fraction": 0.0}
     r = texsketch_colorize(samples.load("fish"), style="paper")
-    assert r.fields.params["method"] == "jfa" and r.fields.params["shadow"] == "abs"
+    assert r.fields.params["nearest"] == "jfa" and r.fields.params["shadow"] == "abs"
     c = r.layers.components
     assert (c["rim"] == 1).all() and not {"tooth", "wash", "edge"} & set(c)
     # L = L₀·𝒢·M_shadow·M_curv, then the stroke and dot layers (§3.4.6)

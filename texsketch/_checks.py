@@ -32,10 +32,12 @@ import inspect
 import math
 import numbers
 from collections.abc import Callable, Iterable, Mapping
-from typing import Any, ClassVar, Self
+from typing import Any, ClassVar, Self, TypeVar
 
 from .errors import InputError
 from .seeds import MAX_SEED, check_seed  # the one seed check, re-exported
+
+F = TypeVar("F", bound=Callable[..., Any])
 
 __all__ = [
     "check_seed",
@@ -59,6 +61,7 @@ __all__ = [
     "table_rows",
     "widget_spec",
     "parameters_section",
+    "keyword_settings",
 ]
 
 def format_value(x: object) -> str:
@@ -791,6 +794,69 @@ def widget_spec(f: dataclasses.Field,
     start = value if value is not None else f.default if f.default is not None else w[3]
     label = str(f.metadata.get("symbol") or f.name.replace("_", " "))
     return (f.name, w[0], w[1], w[2], start, label)
+
+
+def keyword_settings(cls: type[Settings]) -> Callable[[F], F]:
+    """Give a stage function the keyword form of its settings class, generated from it.
+
+    The function is written as ``fn(data, settings=None, *, ..., **options)`` and builds
+    its settings with ``cls.from_options(settings, **options)``. This decorator replaces
+    ``**options`` in its signature by one keyword-only parameter per setting (the
+    declared default) and adds their entries (meaning, default, range, paper reference)
+    to the docstring's Parameters section, so the keyword form is never written out.
+
+    Parameters
+    ----------
+    cls : type of Settings
+        The settings class.
+
+    Returns
+    -------
+    callable
+        The decorator.
+
+    Examples
+    --------
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class Blur(Settings):
+    ...     \"\"\"Settings of ``smooth``.\"\"\"
+    ...     sigma: float = setting(1.0, 0.0, 8.0, "σ", units="px")
+    >>> @keyword_settings(Blur)
+    ... def smooth(x: float, settings: Blur | None = None, **options: Any) -> float:
+    ...     \"\"\"Smooth.
+    ...
+    ...     Parameters
+    ...     ----------
+    ...     x : float
+    ...         Data.
+    ...
+    ...     Returns
+    ...     -------
+    ...     float
+    ...         σ.
+    ...     \"\"\"
+    ...     return Blur.from_options(settings, **options).sigma
+    >>> list(inspect.signature(smooth).parameters), smooth(0.0, sigma=2)
+    (['x', 'settings', 'sigma'], 2.0)
+    >>> [line.strip() for line in smooth.__doc__.splitlines()][6:8]
+    ['sigma : float, default 1', 'σ, px; valid [0, 8].']
+    """
+    def wrap(fn: F) -> F:
+        sig = inspect.signature(fn)
+        params = [p for p in sig.parameters.values() if p.kind is not p.VAR_KEYWORD]
+        params += [inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default,
+                                     annotation=f.type) for f in dataclasses.fields(cls)]
+        fn.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+        doc = fn.__doc__ or ""
+        entries = parameters_section(
+            (f.name, str(f.type), f) for f in dataclasses.fields(cls)).split("\n", 2)[2]
+        indent = " " * 4
+        block = "".join(indent + line + "\n" for line in entries.splitlines())
+        at = doc.find(f"\n{indent}Returns\n{indent}-------")
+        if at >= 0:
+            fn.__doc__ = doc[:at].rstrip("\n") + "\n" + block + doc[at:]
+        return fn
+    return wrap
 
 
 @dataclasses.dataclass(frozen=True)

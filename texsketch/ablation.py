@@ -45,7 +45,7 @@ ABLATIONS: dict[str, Variant] = {
     "no strokes": ("style", {"stroke_tau": 0.0}),
     "no dots": ("style", {"dot_tau": 0.0}),
     "no quantisation": ("style", {"shadow_levels": 0, "curv_levels": 0, "dist_levels": 0}),
-    "JFA (not EDT)": ("describe", {"method": "jfa"}),
+    "JFA (not EDT)": ("describe", {"nearest": "jfa"}),
     "paper-literal fields": ("describe", {"span_radius": 0.0, "curv_smooth": 0.0,
                                           "hole_fraction": 0.0}),
     "shadow |n·L| (Eq. 7)": ("describe", {"shadow": "abs"}),
@@ -157,9 +157,8 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
                 full.sketch, style=st.replace(**changes), seed=seed, regions=full.regions,
                 plan=full.plan, fields=full.fields)
         elif stage == "describe":
-            kw = {("describe_method" if k == "method" else k): v for k, v in changes.items()}
             res = colorize(full.sketch, style=st, seed=seed, regions=full.regions,
-                           plan=full.plan, **kw)
+                           plan=full.plan, **changes)
         elif stage == "preset":
             res = colorize(full.sketch, style=changes["style"], seed=seed,
                            regions=full.regions, plan=full.plan)
@@ -260,7 +259,7 @@ def compare_nearest(regions: Regions, *, repeats: int = 3, seed: int = 0,
         best = float("inf")
         for _ in range(max(1, int(repeats))):
             t0 = time.perf_counter()
-            out[method] = describe(regions, seed=seed, method=method, **options)
+            out[method] = describe(regions, seed=seed, nearest=method, **options)
             best = min(best, time.perf_counter() - t0)
         secs[method] = best
     inside = np.asarray(regions.labels) > 0

@@ -29,6 +29,7 @@ from .io import SketchSource, load_sketch
 from .render import blender_command, render_layers
 from .seeds import check_seed, derive_seed, input_key, split_seed
 from .segmentation import Regions, SamConfig, segment, segment_lineart, segment_sam
+from .settings import DescribeSettings
 from .styles import Style, load_style
 from .stylization import Layers, stylize
 
@@ -107,7 +108,7 @@ def _split_overrides(
     """Route ``colorize(**overrides)`` to the stage whose function takes each name."""
     seg_keys = (set(keyword_names(segment, segment_lineart, segment_sam))
                 | set(SamConfig.__dataclass_fields__)) - {"method"}
-    desc_keys = set(keyword_names(describe)) - {"seed", "method"}
+    desc_keys = set(DescribeSettings.names())
     style_keys = set(Style.__dataclass_fields__)
     color_keys = set().union(*METHOD_OPTIONS.values())
     seg: dict[str, Any] = {}
@@ -117,8 +118,8 @@ def _split_overrides(
     for k, v in overrides.items():
         if k in seg_keys:
             seg[k] = v
-        elif k in desc_keys or k == "describe_method":
-            desc["method" if k == "describe_method" else k] = v
+        elif k in desc_keys:
+            desc[k] = v
         elif k in style_keys:
             sty[k] = v
         elif k.startswith("color_") or k in color_keys:

@@ -40,7 +40,7 @@ def test_describe_writes_pngs_and_npz_equal_to_the_library(tmp_path, capsys):
         np.testing.assert_array_equal(z["labels"], regions.labels)
         assert float(z["light_angle"]) == ref.light_angle
         params = json.loads(str(z["params"]))
-    assert params["seed"] == 5 and params["method"] == "edt"
+    assert params["seed"] == 5 and params["nearest"] == "edt"
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary files left
 
 
@@ -67,7 +67,7 @@ def test_describe_options_are_passed_on(tmp_path):
     with np.load(out / "tree_fields.npz") as z:
         params = json.loads(str(z["params"]))
         assert float(z["light_angle"]) == 1.25
-    assert params["method"] == "jfa" and params["sigma"] == 30.0 and params["blur"] == 3
+    assert params["nearest"] == "jfa" and params["sigma"] == 30.0 and params["blur"] == 3
     assert params["ring_radius"] == 5.0 and params["gamma"] == 0.5  # defaults untouched
 
 

@@ -46,14 +46,12 @@ COLORS = {"colors": sig(colorize, "colors"), "category": AUTO,
           "run_timeout": field(VlmSettings, "run_timeout"),
           "cache_dir": vlm.default_cache_dir(),
           "base_url": "$TEXSKETCH_VLM_BASE_URL", "model": "$TEXSKETCH_VLM_MODEL"}
-DESCRIBE = {f.name: f.default for f in dataclasses.fields(DescribeSettings)
-            if f.name != "method"}  # --nearest (dest describe_method); --segmenter is method
+DESCRIBE = {f.name: f.default for f in dataclasses.fields(DescribeSettings)}
 EXPECTED = {
     "demo": {"out": DEMO_OUT, "seed": sig(style_rows, "seed"), "styles": DEMO_STYLES},
     "segment": SEGMENT,
     "colors": {**SEGMENT, **COLORS, "seed": sig(plan_colors, "seed")},
-    "describe": {**SEGMENT, **DESCRIBE, "describe_method": field(DescribeSettings, "method"),
-                 "seed": sig(describe, "seed")},
+    "describe": {**SEGMENT, **DESCRIBE, "seed": sig(describe, "seed")},
     "colorize": {**SEGMENT, **COLORS, **{k: sig(colorize, k) for k in ("style", "seed",
                                                                        "renderer")}},
     "generate": {**SEGMENT, **COLORS,

@@ -202,11 +202,11 @@ def test_regions_are_independent(scene_labels):
 
 def test_jfa_method_agrees_with_edt(scene_labels):
     lab = scene_labels(200)
-    a, b = describe(lab, method="edt"), describe(lab, method="jfa")
+    a, b = describe(lab, nearest="edt"), describe(lab, nearest="jfa")
     m = lab > 0
     assert np.mean(np.abs(a.distance[m] - b.distance[m]) <= 1e-5) >= 0.999
     assert np.abs(a.distance - b.distance).max() <= 1.0
-    assert b.params["method"] == "jfa" and b.params["passes"] == "jfa+2"
+    assert b.params["nearest"] == "jfa" and b.params["passes"] == "jfa+2"
 
 
 def test_empty_and_edge_regions():
@@ -269,7 +269,7 @@ def test_random_partitions_stay_in_range(k):
     lab, _ = ndi.label(lab > 0) if k % 2 else (lab, None)
     lab[rng.integers(0, 90, 20), rng.integers(0, 110, 20)] = lab.max() + 1
     lab[45, 5:100] = lab.max() + 1
-    f = describe(lab.astype(np.int32), seed=k, method=("edt", "jfa")[k % 2])
+    f = describe(lab.astype(np.int32), seed=k, nearest=("edt", "jfa")[k % 2])
     for name in FIELDS01:
         a = getattr(f, name)
         assert np.isfinite(a).all() and a.min() >= 0 and a.max() <= 1, name

@@ -19,9 +19,6 @@ from ._segment import add_segment_options, checked_segment_options
 S = argparse.SUPPRESS
 _D = DescribeSettings
 
-#: Every DescribeSettings field is an option, derived from its declaration; ``method``
-#: (``--nearest``) is stored apart from ``--segmenter``'s ``method``.
-DESCRIBE_DESTS = {"method": "describe_method"}
 
 FIELD_PNGS = ("dist", "dist_global", "dist_interior", "curv", "shadow", "dir")
 
@@ -40,7 +37,7 @@ def register(sub: SubParsers) -> None:
     g = p.add_argument_group("descriptor fields (§3.3)")
     g.add_argument("--seed", type=int, default=S,
                    help=default_help("seed of the light angle", library_default(describe, "seed")))
-    _D.add_arguments(g, dests=DESCRIBE_DESTS)
+    _D.add_arguments(g)  # every setting, derived from its declaration
     add_segment_options(p)
     p.set_defaults(func=run)
 
@@ -59,7 +56,7 @@ def save_fields(fields: Fields, labels: np.ndarray, out: Path, name: str) -> Non
 
 def run(args: argparse.Namespace) -> int:
     seg_opts, load_opts = checked_segment_options(args)
-    desc_opts = _D.options_from(args, dests=DESCRIBE_DESTS)
+    desc_opts = _D.options_from(args)
     # checked once here, not once per input
     DescribeSettings.from_options(**desc_opts)
     desc_opts |= user_options(args, ("seed",))

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import keyword_settings
 from .._regions import Regions
 from ..constants import ALPHA_RANGE, HOLE_FRACTION, SIGMA
 from ..errors import InputError
@@ -176,25 +178,13 @@ def _to_regions(regions: Regions | np.ndarray) -> Regions:
     )
 
 
+@keyword_settings(DescribeSettings)
 def describe(
     regions: Regions | np.ndarray,
+    settings: DescribeSettings | None = None,
     *,
     seed: int | np.random.SeedSequence = 0,
-    light_angle: float | None = _D.light_angle,
-    sigma: float = _D.sigma,
-    gamma: float = _D.gamma,
-    ring_radius: float = _D.ring_radius,
-    pca_radius: float | None = _D.pca_radius,
-    method: str = _D.method,
-    passes: str = _D.passes,
-    blur: int = _D.blur,
-    span_radius: float = _D.span_radius,
-    d_max: float | None = _D.d_max,
-    curv_fallback: float = _D.curv_fallback,
-    curv_smooth: float = _D.curv_smooth,
-    kmeans: str = _D.kmeans,
-    shadow: str = _D.shadow,
-    hole_fraction: float = _D.hole_fraction,
+    **options: Any,
 ) -> Fields:
     """Geometric descriptor fields of every region (§3.3), computed per region independently.
 
@@ -237,52 +227,11 @@ def describe(
     ----------
     regions : Regions or (H, W) ndarray of int
         The partition (a label array is converted with ``Regions.from_labels``).
+    settings : DescribeSettings, optional
+        Every setting at once (default: the defaults); the keywords below change single
+        ones (``describe(regions, settings, sigma=30)``).
     seed : int or numpy.random.SeedSequence
         Draws α ~ U(0, 2π) when ``light_angle`` is not given (:func:`light_angle_from_seed`).
-    light_angle : float, optional
-        α in radians, overriding the seed.
-    sigma : float
-        σ of the falloff w(d) = exp(−d/σ); the paper's 60.
-    gamma : float
-        γ of the power-law contrast of M_global and M_interior; the paper's 0.5.
-    ring_radius : float
-        R of the ring intersection, pixels (paper: unspecified; default 6, see
-        ``docs/geometry.md``).
-    pca_radius : float, optional
-        Radius of the local PCA neighbourhood; default ``ring_radius``.
-    method : {"edt", "jfa"}
-        Nearest-boundary back end. ``"edt"`` (default): SciPy's exact Euclidean distance
-        transform with indices, which gives exactly the paper's d(p) = min ‖p − e‖ (Eq. 2)
-        and on a CPU is 2–3× faster than vectorised jump flooding. ``"jfa"``: the paper's
-        Jump Flooding Algorithm (:func:`~texsketch.geometry.jump_flood`), a GPU-friendly
-        approximation of it (≥ 99.97 % of region pixels exact on the bundled samples).
-    passes : str
-        JFA pass schedule, see :func:`~texsketch.geometry.jump_flood`.
-    blur : int
-        Side of the box blur in pixels (odd; 1 disables it). Paper: "small"; default 5.
-    span_radius : float
-        L_e is the largest of the Eq. 4 spans of the boundary pixels within this distance
-        of e (default 3 px; 0 gives the literal Eq. 4). On a digital contour many boundary
-        pixels are shadowed by their neighbours and own Voronoi cells only a pixel or two
-        deep, so their own L_e ≈ 1 and M_interior would show bright radial streaks.
-    d_max : float, optional
-        Normaliser of M_global: the largest possible distance on the canvas, by default
-        the canvas diagonal hypot(H − 1, W − 1).
-    curv_fallback : float
-        Curvature of boundary pixels whose ring meets the contour in fewer than two branches.
-    curv_smooth : float
-        Radius (px) of the mean of the boundary curvature along the contour before it is
-        propagated (default 2; 0 = the per-pixel values). See ``boundary_features``.
-    kmeans : {"batched", "opencv"}
-        k-means back end of the ring intersection (see ``boundary_features``).
-    shadow : {"abs", "signed"}
-        The shadow proxy: ``"abs"`` the paper's |n·L| (Eq. 7), which darkens opposite
-        sides equally (α and α + π give the same field); ``"signed"`` the half-Lambert
-        (1 + n·L)/2, light from direction L: the presets use it (``docs/geometry.md``).
-    hole_fraction : float
-        Holes with an area below this fraction of the region's are not part of its
-        boundary (default 0.05; 0 = the paper, every hole is a boundary). A deviation
-        from the paper, documented in ``docs/geometry.md``.
 
     Returns
     -------
@@ -300,7 +249,12 @@ def describe(
     -----
     Where this deviates from the paper, and the setting that restores it:
 
-    - d(p) by the exact EDT rather than JFA (``method="jfa"``);
+    - d(p) by the exact EDT rather than JFA (``nearest="jfa"``): SciPy's exact
+      Euclidean distance transform with indices gives exactly the paper's
+      d(p) = min ‖p − e‖ (Eq. 2) and on a CPU is 2–3× faster than vectorised jump
+      flooding; the paper's Jump Flooding Algorithm (:func:`~texsketch.geometry.jump_flood`)
+      is its GPU-friendly approximation (≥ 99.97 % of region pixels exact on the bundled
+      samples);
     - L_e pooled over ``span_radius`` px (0), curvature averaged along the contour over
       ``curv_smooth`` px (0), small holes not part of E (``hole_fraction=0``);
     - the direction field is propagated as the vector t·w(d) and blurred as vectors,
@@ -331,18 +285,14 @@ def describe(
     """
     regions = _to_regions(regions)
     check_memory("describe", regions.shape)
-    cfg = DescribeSettings(
-        light_angle=light_angle, sigma=sigma, gamma=gamma, ring_radius=ring_radius,
-        pca_radius=pca_radius, method=method, passes=passes, blur=blur,
-        span_radius=span_radius, d_max=d_max, curv_fallback=curv_fallback,
-        curv_smooth=curv_smooth, kmeans=kmeans, shadow=shadow, hole_fraction=hole_fraction,
-    )
+    cfg = DescribeSettings.from_options(settings, **options)
     if not isinstance(seed, np.random.SeedSequence):
         seed = check_seed(seed)
     sigma, gamma, ring_radius, blur, span_radius = (
         cfg.sigma, cfg.gamma, cfg.ring_radius, cfg.blur, cfg.span_radius)
     curv_fallback, curv_smooth, d_max = cfg.curv_fallback, cfg.curv_smooth, cfg.d_max
-    shadow, hole_fraction = cfg.shadow, cfg.hole_fraction
+    shadow, hole_fraction, method, passes = cfg.shadow, cfg.hole_fraction, cfg.nearest, cfg.passes
+    kmeans = cfg.kmeans
     pca_radius = ring_radius if cfg.pca_radius is None else cfg.pca_radius
     alpha = light_angle_from_seed(seed) if cfg.light_angle is None else cfg.light_angle
 
@@ -440,7 +390,7 @@ def describe(
         nearest[..., 1][sl][own] = nx[keep] + sl[1].start
 
     params = {
-        "method": method,
+        "nearest": method,
         "passes": passes if method == "jfa" else None,
         "sigma": float(sigma),
         "gamma": float(gamma),

@@ -260,7 +260,7 @@ def nearest_boundary(
     -----
     The default ``"edt"`` deviates from the paper's JFA on purpose: it gives exactly
     Eq. (2)'s minimum, and on a CPU it is 2–3× faster than vectorised jump flooding;
-    ``method="jfa"`` is the paper's algorithm.
+    ``nearest="jfa"`` is the paper's algorithm.
 
     References
     ----------

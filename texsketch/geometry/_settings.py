@@ -45,9 +45,10 @@ class DescribeSettings(Settings):
         None, -4 * math.pi, 4 * math.pi, "light angle α; None = drawn from the seed",
         units="rad", symbol="light α", ref="§3.3.3", optional=True, widget=(0, 6.28, 0.05, 0.8))
     sigma: float = setting(SIGMA, 0.0, 1e5, "falloff σ of w(d) = exp(−d/σ)", units="px",
-                           symbol="σ", ref="§3.3 Eq. 1", lo_open=True, widget=(5, 200, 5))
+                           symbol="σ", ref="§3.3 Eq. 1", paper=SIGMA, lo_open=True,
+                           widget=(5, 200, 5))
     gamma: float = setting(GAMMA, 0.0, 16.0, "distance contrast γ of M_global and M_interior",
-                           symbol="γ", ref="§3.3.1 Eq. 3–4", lo_open=True,
+                           symbol="γ", ref="§3.3.1 Eq. 3–4", paper=GAMMA, lo_open=True,
                            widget=(0.1, 2, 0.05))
     ring_radius: float = setting(RING_RADIUS, 1.0, MAX_RADIUS,
                                  "ring radius R of the curvature's ring intersection",
@@ -55,28 +56,39 @@ class DescribeSettings(Settings):
     pca_radius: float | None = setting(None, 1.0, MAX_RADIUS,
                                        "local PCA radius; None = ring_radius", units="px",
                                        ref="§3.3.2", optional=True)
-    method: str = setting("edt", choices=NEAREST_METHODS, flag="--nearest",
-                          doc="nearest-boundary back end (edt: exact; jfa: the paper's Jump "
-                          "Flooding)", ref="§3.3")
+    nearest: str = setting("edt", choices=NEAREST_METHODS, ref="§3.3 (JFA)", paper="jfa",
+                           doc="nearest-boundary back end: 'edt' SciPy's exact Euclidean "
+                           "distance transform (exactly Eq. 2), 'jfa' the paper's Jump "
+                           "Flooding (a GPU-friendly approximation)",
+                           why="exact Eq. 2 and 2–3× faster than JFA on a CPU")
     passes: str = setting("jfa+2", choices=tuple(JFA_PASSES), doc="JFA pass schedule",
                           ref="§3.3")
     blur: int = setting(BOX_BLUR, 1, 255, "side of the box blur; odd, 1 = off", units="px",
                         ref="§3.3", integer=True, odd=True)
-    span_radius: float = setting(SPAN_RADIUS, 0.0, 64.0, "pooling radius of L_e; 0 = off",
+    span_radius: float = setting(SPAN_RADIUS, 0.0, 64.0, "L_e pooled (max) over the boundary "
+                                 "pixels within this radius; 0 = the literal Eq. 4",
                                  units="px", symbol="span radius", ref="§3.3.1 Eq. 4",
-                                 widget=(0, 10, 0.5))
+                                 paper=0.0, widget=(0, 10, 0.5),
+                                 why="the literal L_e draws bright radial streaks")
     d_max: float | None = setting(None, 0.0, 1e6, "normaliser of M_global; None = the canvas "
                                   "diagonal", units="px", ref="§3.3.1 Eq. 3", lo_open=True,
                                   optional=True)
     curv_fallback: float = setting(CURV_FALLBACK, 0.0, 1.0,
                                    "curvature where the ring meets < 2 branches", ref="§3.3.2")
     curv_smooth: float = setting(CURV_SMOOTH, 0.0, 32.0,
-                                 "radius of the curvature mean along the contour", units="px",
-                                 symbol="curv smooth", ref="§3.3.2", widget=(0, 8, 0.5))
+                                 "radius of the curvature mean along the contour; 0 = the "
+                                 "per-pixel values", units="px", symbol="curv smooth",
+                                 ref="§3.3.2", paper=0.0, widget=(0, 8, 0.5),
+                                 why="halves the ring's pixel-grid noise (radial streaks)")
     kmeans: str = setting("batched", choices=KMEANS,
                           doc="k-means back end of the ring intersection", ref="§3.3.2")
-    shadow: str = setting("abs", choices=SHADOW_MODES, ref="§3.3.3 Eq. 7",
-                          doc="shadow proxy: 'abs' |n·L| (Eq. 7) or 'signed' (1 + n·L)/2")
+    shadow: str = setting("abs", choices=SHADOW_MODES, ref="§3.3.3 Eq. 7", paper="abs",
+                          doc="shadow proxy: 'abs' |n·L| (Eq. 7) or 'signed' half-Lambert "
+                          "(1 + n·L)/2",
+                          why="|n·L| darkens opposite sides alike; signed lights one side")
     hole_fraction: float = setting(HOLE_FRACTION, 0.0, 1.0,
                                    "holes below this fraction of a region are not its "
-                                   "boundary; 0 = the paper", ref="§3.3")
+                                   "boundary; 0 = the paper",
+                                   ref="§3.3 (E = the region's boundary)", paper=0.0,
+                                   why="seeds, eyes and buttons would ring their region "
+                                   "with shading")

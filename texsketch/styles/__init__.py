@@ -43,7 +43,7 @@ QUANTIZE_MODES = ("paper", "all")
 #: ``colorize`` passes them on, so a preset (e.g. ``paper``) fixes the fields it shades.
 DESCRIBE_PARAMS = {
     "shadow_mode": "shadow",
-    "fields_method": "method",
+    "fields_method": "nearest",
     "fields_span_radius": "span_radius",
     "fields_curv_smooth": "curv_smooth",
     "fields_hole_fraction": "hole_fraction",
