@@ -8,12 +8,8 @@ Stages with many settings declare them once in a frozen :class:`Settings` datacl
 fields carry their valid range in the metadata (:func:`setting`, as :class:`Style` does);
 :meth:`Settings.__post_init__` checks every field in one place.
 
->>> check_seed(3)
-3
->>> check_seed(3.7)
-Traceback (most recent call last):
-...
-texsketch.errors.InputError: seed: expected a non-negative integer, got 3.7
+Seeds are checked by :func:`texsketch.seeds.check_seed` (the one seed path).
+
 >>> check_number(float("nan"), "smooth_sigma", lo=0, hi=32)
 Traceback (most recent call last):
 ...
@@ -35,12 +31,10 @@ from collections.abc import Callable, Iterable, Mapping
 from typing import Any, ClassVar, Self, TypeVar
 
 from .errors import InputError
-from .seeds import MAX_SEED, check_seed  # the one seed check, re-exported
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 __all__ = [
-    "check_seed",
     "check_number",
     "check_bool",
     "check_choice",
@@ -49,7 +43,6 @@ __all__ = [
     "keyword_names",
     "setting",
     "Settings",
-    "MAX_SEED",
     "read_only",
     "range_text",
     "format_value",

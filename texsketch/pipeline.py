@@ -24,12 +24,11 @@ from .color import (
 )
 from .compositing import composite
 from .errors import InputError
-from .geometry import Fields, describe
+from .geometry import DescribeSettings, Fields, describe
 from .io import SketchSource, load_sketch
 from .render import blender_command, render_layers
 from .seeds import check_seed, derive_seed, input_key, split_seed
 from .segmentation import Regions, SamConfig, segment, segment_lineart, segment_sam
-from .settings import DescribeSettings
 from .styles import Style, load_style
 from .stylization import Layers, stylize
 

@@ -52,9 +52,9 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..._checks import check_seed
 from ..._text import printable
 from ...errors import InputError
+from ...seeds import check_seed
 from .._contrast import hsl_to_lab, min_delta_e
 from .._heuristic import plan_heuristic, processing_order
 from .._plan import ColorPlan, RegionColor
