@@ -13,6 +13,7 @@ import shutil
 import stat
 import tempfile
 import warnings
+import zlib
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any, TypeAlias, cast
@@ -182,6 +183,8 @@ def _open_checked(path: Path, max_side: int | None, *,
                         f"decode, above the ceiling of {MAX_DECODE_BYTES / 2**30:.1f} GiB "
                         "that holds even with max_side (possible decompression bomb)"
                     )
+                if im.format == "PNG":
+                    _check_png_data(path)
                 yield im
     except InputError:
         raise
@@ -190,6 +193,58 @@ def _open_checked(path: Path, max_side: int | None, *,
     except (OSError, SyntaxError, ValueError) as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise InputError(f"{name}: cannot decode the image (truncated or corrupt: {msg})") from None
+
+
+_PNG_CHANNELS = {0: 1, 2: 3, 3: 1, 4: 2, 6: 4}
+_ADAM7 = ((0, 0, 8, 8), (4, 0, 8, 8), (0, 4, 4, 8), (2, 0, 4, 4), (0, 2, 2, 4), (1, 0, 2, 2),
+          (0, 1, 1, 2))
+
+
+def _check_png_data(path: Path) -> None:
+    """Refuse a PNG whose compressed data holds fewer rows than its header says.
+
+    Pillow decodes such a file without complaint when the zlib stream is complete but
+    short (a 397-byte file claiming 30000² pixels with 10 rows), and every stage then
+    works on the padding. The stream is inflated once, in pieces, counting bytes only.
+    """
+    ihdr, z, got = None, zlib.decompressobj(), 0
+    with open(path, "rb") as f:
+        f.seek(8)
+        while len(head := f.read(8)) == 8:
+            length, kind = int.from_bytes(head[:4], "big"), head[4:]
+            if kind == b"IEND":
+                break
+            if kind not in (b"IHDR", b"IDAT"):
+                f.seek(length + 4, os.SEEK_CUR)
+                continue
+            body = f.read(length)
+            f.seek(4, os.SEEK_CUR)  # the CRC (Pillow checks it)
+            if kind == b"IHDR" and len(body) >= 13:
+                ihdr = body
+            elif kind == b"IDAT" and ihdr is not None:
+                try:
+                    chunk = z.decompress(body, 1 << 24)
+                    while chunk:
+                        got += len(chunk)
+                        chunk = z.decompress(z.unconsumed_tail, 1 << 24)
+                except zlib.error:
+                    return  # corrupt data: Pillow's decoder gives the message
+    if ihdr is None or not z.eof:
+        return  # a file cut short: Pillow's decoder says "truncated"
+    w, h = int.from_bytes(ihdr[0:4], "big"), int.from_bytes(ihdr[4:8], "big")
+    depth, ctype, interlace = ihdr[8], ihdr[9], ihdr[12]
+    bpp = depth * _PNG_CHANNELS.get(ctype, 1)
+    passes = _ADAM7 if interlace == 1 else ((0, 0, 1, 1),)
+    need = 0
+    for x0, y0, dx, dy in passes:
+        pw, ph = -(-(w - x0) // dx) if w > x0 else 0, -(-(h - y0) // dy) if h > y0 else 0
+        if pw and ph:
+            need += ph * (1 + -(-pw * bpp // 8))
+    if got < need:
+        row = 1 + -(-w * bpp // 8)
+        rows = f"about {got // row} of {h} rows" if interlace != 1 else f"{got} of {need} bytes"
+        raise InputError(f"{path}: truncated PNG: the header says {w}x{h} but the data holds "
+                         f"only {rows}")
 
 
 def _read_file(path: Path, max_side: int | None) -> np.ndarray:
