@@ -3,8 +3,8 @@
     .venv/bin/python figures/make_figures.py            # or: make figures
 
 Every figure of the paper through one entry point, ``texsketch.figures.make_figures``
-(fig_pipeline, fig_style_variants, fig_more_styles, fig_our_results, fig_comparison,
-fig_mean_rating_bars, tab_comparison, fig_ablations), each with a caption file ``<name>.txt`` stating what it was
+(fig_pipeline, fig_style_variants, fig_more_styles, fig_style_space, fig_our_results,
+fig_comparison, fig_mean_rating_bars, tab_comparison, fig_ablations), each with a caption file ``<name>.txt`` stating what it was
 made from, plus ``contact_sheet.png`` (every bundled sample, input + base / cel / watercolor,
 the demo's contact sheet).
 """

@@ -164,3 +164,50 @@ def test_new_styles_are_distinct_from_every_other_style():
         f"closer than base–cel ({bar:.3f}): "
         + ", ".join(f"{'–'.join(sorted(k))} {v}" for k, v in close.items()
                     if k not in KNOWN_CLOSE))
+
+
+def test_sampled_styles_stay_inside_their_family_and_are_reproducible():
+    from texsketch.styles import plausible_range, sample_style, sampled_parameters
+
+    for family in preset_names():
+        preset = load_style(family)
+        for k in range(5):
+            st = sample_style(np.random.default_rng(k), family)
+            assert st == sample_style(np.random.default_rng(k), family)
+            assert st.name == f"{family}~sampled"
+            changed = 0
+            for name in sampled_parameters():
+                v = getattr(st, name)
+                vals = v if isinstance(v, tuple) else (v,)
+                for x, (lo, hi) in zip(vals, plausible_range(name, family), strict=True):
+                    assert lo - 1e-12 <= x <= hi + 1e-12, (family, name, x, lo, hi)
+                changed += v != getattr(preset, name)
+            assert changed > 5, family
+            # what the sampler does not draw is the preset's (levels, modes, fields, ...)
+            for f in dataclasses.fields(Style):
+                if f.name not in sampled_parameters() and f.name not in ("name", "description"):
+                    assert getattr(st, f.name) == getattr(preset, f.name), (family, f.name)
+    # a term its family switches off stays off; a flat range stays flat
+    cel = sample_style(np.random.default_rng(3), "cel")
+    assert cel.mask_warp == 0 and cel.grain_range[0] == cel.grain_range[1]
+    assert sample_style(np.random.default_rng(3), "base").hatch_strength == 0
+
+
+def test_sampler_any_family_and_errors():
+    from texsketch.styles import plausible_range, sample_style
+
+    fams = {sample_style(np.random.default_rng(k)).name for k in range(60)}
+    assert fams == {f"{n}~sampled" for n in preset_names()}
+    with pytest.raises(InputError, match="family 'oil': unknown"):
+        sample_style(np.random.default_rng(0), "oil")
+    with pytest.raises(InputError, match="'shadow_levels': not sampled"):
+        plausible_range("shadow_levels", "base")
+
+
+def test_style_sampler_doc_is_current():
+    from pathlib import Path
+
+    from texsketch.styles import sampler_table
+
+    doc = (Path(__file__).parents[1] / "docs" / "style_sampler.md").read_text("utf-8")
+    assert sampler_table() in doc, "docs/style_sampler.md is stale: paste sampler_table()"

@@ -345,6 +345,7 @@ def setting(
     paper: Any = None,
     why: str = "",
     off: float | None = None,
+    spread: float | None = None,
 ) -> Any:
     """A :class:`Settings` field: the one declaration of a setting.
 
@@ -391,6 +392,9 @@ def setting(
         Why the default is what it is, when it is a choice.
     off : float, optional
         A value outside ``[lo, hi]`` that is also valid and switches the term off.
+    spread : float, optional
+        Half-width of the plausible range a sampler draws from around a preset's value
+        (``texsketch.styles.sample_style``), in the setting's units; None = not sampled.
 
     Returns
     -------
@@ -406,7 +410,7 @@ def setting(
     meta = {"min": lo, "max": hi, "doc": doc, "lo_open": lo_open, "integer": integer,
             "odd": odd, "choices": choices, "optional": optional, "units": units,
             "symbol": symbol, "ref": ref, "flag": flag, "widget": widget, "paper": paper,
-            "why": why, "off": off}
+            "why": why, "off": off, "spread": spread}
     return dataclasses.field(default=default, metadata=meta)
 
 

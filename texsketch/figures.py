@@ -10,6 +10,7 @@ file                       paper label
 ``fig_pipeline.png``       ``fig:pipeline``: every intermediate of one sketch
 ``fig_style_variants.png`` ``fig:style_variants``: input, base, cel, watercolor
 ``fig_more_styles.png``    the same rows in the further media (§6 future work)
+``fig_style_space.png``    24 styles drawn by the style sampler on one sketch
 ``fig_our_results.png``    ``fig:our_results``: input / colored pairs
 ``fig_comparison.png``     ``fig:comparison``: input / other methods / ours
 ``fig_mean_rating_bars``   ``fig:mean-rating-bars`` (PDF): MOS with 95 % CI
@@ -38,12 +39,15 @@ from .ablation import Variant, ablation_table, run_ablations
 from .color import ColorPlan
 from .errors import InputError
 from .io import load_sketch, save_image, write_text
-from .metrics import load_output, write_csv
+from .metrics import gram_distance, load_output, texture_statistics, write_csv
 from .pipeline import Result, colorize
+from .seeds import derive_seed
 from .segmentation import Regions
+from .styles import Style, sample_style
 from .viz import contact_sheet, panel_grid, pipeline_panels
 
 __all__ = ["make_figures", "fig_pipeline", "fig_style_variants", "fig_more_styles",
+           "fig_style_space", "sampled_styles", "style_coverage",
            "fig_our_results",
            "fig_comparison", "fig_mean_rating_bars", "fig_ablations", "load_sketches",
            "gallery", "colorize_all", "style_variants", "comparison_rows", "flat_fill",
@@ -308,6 +312,140 @@ def _variant_rows(out: str | Path, sketches: Mapping[str, Any] | None, styles: S
              sketches=list(sketches), styles=list(styles), seeds=f"{seed} + row index",
              segmenter="lineart", colors="heuristic")
     return out
+
+
+def sampled_styles(n: int, *, seed: int = 0, families: Sequence[str] | None = None
+                   ) -> list[Style]:
+    """``n`` styles from :func:`texsketch.styles.sample_style`, reproducible from ``seed``.
+
+    Style ``k`` is drawn with ``numpy.random.default_rng(derive_seed(seed, "style", k))``
+    from family ``families[k % len(families)]`` (each family in turn), or from any
+    family when ``families`` is None.
+
+    Parameters
+    ----------
+    n : int
+        How many styles.
+    seed : int, optional
+        The seed.
+    families : sequence of str, optional
+        Preset names to cycle through; default any family per draw.
+
+    Returns
+    -------
+    list of Style
+        The styles, named ``"<family>~sampled"``.
+
+    Examples
+    --------
+    >>> a = sampled_styles(3, seed=1, families=["pencil", "cel"])
+    >>> [s.name for s in a], a == sampled_styles(3, seed=1, families=["pencil", "cel"])
+    (['pencil~sampled', 'cel~sampled', 'pencil~sampled'], True)
+    """
+    fams = list(families) if families else [None]
+    return [sample_style(np.random.default_rng(derive_seed(seed, "style", k)),
+                         fams[k % len(fams)]) for k in range(n)]
+
+
+def fig_style_space(out: str | Path, *, sample: str = "teapot", n: int = 24, seed: int = 0,
+                    families: Sequence[str] | None = None, tile: int = 200) -> Path:
+    """``n`` styles of the style sampler (:func:`sampled_styles`) on one sketch.
+
+    Segmentation, colour plan and fields are computed once; each tile is one sampled
+    style with the shader seed ``seed``, so the tiles differ by their style only.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The PNG to write.
+    sample : str, optional
+        A bundled sample.
+    n : int, optional
+        Number of styles (6 per row).
+    seed : int, optional
+        The seed of the draws and of the shader.
+    families : sequence of str, optional
+        Families to cycle through; default any family per draw.
+    tile : int, optional
+        Side of a tile, px.
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = fig_style_space(f"{tmp}/space.png", sample="fish", n=2, tile=64)
+    ...     load_sketch(p).shape
+    (76, 146)
+    """
+    out = Path(out)
+    styles = sampled_styles(n, seed=seed, families=families)
+    first = colorize(load_sketch(samples.load(sample), max_side=tile), seed=seed)
+    tiles = [colorize(first.sketch, style=st, seed=seed, regions=first.regions,
+                      plan=first.plan, fields=first.fields).image for st in styles]
+    rows = [tiles[i : i + 6] for i in range(0, len(tiles), 6)]
+    save_image(out, contact_sheet(rows, tile=tile))
+    _caption(out, f"Style space: {n} styles drawn by texsketch.styles.sample_style "
+             "(row by row; their families in 'styles' below), on one sketch whose "
+             "segmentation, colour plan and fields are held fixed.",
+             sample=sample, seed=seed, families=list(families) if families else "any",
+             styles=[s.name for s in styles])
+    return out
+
+
+def style_coverage(n: int = 200, *, seed: int = 0, sample: str = "teapot", size: int = 160,
+                   families: Sequence[str] | None = None,
+                   threshold: float = 0.05) -> dict[str, Any]:
+    """How much of the style space the sampler covers: pairwise distances of ``n`` styles.
+
+    Renders :func:`sampled_styles` ``(n, seed, families)`` on one sketch (segmentation,
+    colours and fields fixed) and measures every pair's texture-statistics distance
+    (:func:`texsketch.metrics.gram_distance` of :func:`texsketch.metrics.texture_statistics`
+    over the region interiors).
+
+    Parameters
+    ----------
+    n : int, optional
+        Number of sampled styles.
+    seed : int, optional
+        The seed of the draws and of the shader.
+    sample : str, optional
+        The bundled sample rendered.
+    size : int, optional
+        Longest side of the sketch, px.
+    families : sequence of str, optional
+        Families to cycle through; default any.
+    threshold : float, optional
+        Pairs closer than this count as near-duplicates.
+
+    Returns
+    -------
+    dict
+        ``n``, ``pairs``, ``threshold``, ``near_duplicates`` (share of pairs below the
+        threshold), ``min``, ``median`` and ``p05`` of the distances, and ``distances``
+        (the condensed pairwise array).
+
+    Examples
+    --------
+    >>> c = style_coverage(4, size=64)
+    >>> c["pairs"], 0 <= c["near_duplicates"] <= 1, len(c["distances"])
+    (6, True, 6)
+    """
+    first = colorize(load_sketch(samples.load(sample), max_side=size), seed=seed)
+    grams = []
+    for st in sampled_styles(n, seed=seed, families=families):
+        r = colorize(first.sketch, style=st, seed=seed, regions=first.regions, plan=first.plan,
+                     fields=first.fields)
+        grams.append(texture_statistics(r.image, sketch=r.sketch, regions=r.regions))
+    d = np.array([gram_distance(grams[i], grams[j])
+                  for i in range(n) for j in range(i + 1, n)])
+    return {"n": n, "pairs": len(d), "threshold": threshold,
+            "near_duplicates": float(np.mean(d < threshold)), "min": float(d.min()),
+            "p05": float(np.percentile(d, 5)), "median": float(np.median(d)), "distances": d}
 
 
 def colorize_all(sketches: Mapping[str, Any], *, style: str = "base",
@@ -719,7 +857,7 @@ def fig_ablations(out: str | Path, *, sample: str = "teapot", style: str = "base
 
 #: Every figure :func:`make_figures` writes, by file name.
 FIGURES = ("fig_pipeline.png", "fig_style_variants.png", "fig_more_styles.png",
-           "fig_our_results.png",
+           "fig_style_space.png", "fig_our_results.png",
            "fig_comparison.png", "fig_mean_rating_bars.pdf", "tab_comparison.tex",
            "fig_ablations.png")
 
@@ -770,8 +908,8 @@ def make_figures(out_dir: str | Path, *, seed: int = 0, source: str | Path | Non
     Traceback (most recent call last):
     ...
     texsketch.errors.InputError: only: unknown figure 'fig_nope.png'; valid: fig_pipeline.png,
-    fig_style_variants.png, fig_more_styles.png, fig_our_results.png, fig_comparison.png,
-    fig_mean_rating_bars.pdf, tab_comparison.tex, fig_ablations.png
+    fig_style_variants.png, fig_more_styles.png, fig_style_space.png, fig_our_results.png,
+    fig_comparison.png, fig_mean_rating_bars.pdf, tab_comparison.tex, fig_ablations.png
     """
     out = Path(out_dir)
     wanted = set(FIGURES if only is None else only)
@@ -788,6 +926,8 @@ def make_figures(out_dir: str | Path, *, seed: int = 0, source: str | Path | Non
                                                             seed=seed)
     if "fig_more_styles.png" in wanted:
         done["fig_more_styles.png"] = fig_more_styles(out / "fig_more_styles.png", seed=seed)
+    if "fig_style_space.png" in wanted:
+        done["fig_style_space.png"] = fig_style_space(out / "fig_style_space.png", seed=seed)
     if "fig_our_results.png" in wanted:
         done["fig_our_results.png"] = fig_our_results(out / "fig_our_results.png",
                                                       source=source, seed=seed)

@@ -252,3 +252,23 @@ def test_exported_blend_renders_the_same_image(worker, tmp_path):
     assert p.returncode == 0, p.stderr[-2000:]
     ref = stylize(r.regions, r.plan, r.fields, r.style, seed=4)
     assert compare_images(np.load(out), ref.rgb)["ok"]
+
+
+@pytest.mark.slow
+def test_sampled_styles_parity(worker, scenes):
+    """Styles of the style sampler (issue #22), one per family, within PARITY at 128²."""
+    from texsketch.figures import sampled_styles
+
+    key = ("cat_face", 128)
+    if key not in scenes:
+        scenes[key] = _scene(*key)
+    r = scenes[key]
+    failed = []
+    for st in sampled_styles(len(preset_names()), seed=5, families=preset_names()):
+        ref = stylize(r.regions, r.plan, r.fields, st, seed=11)
+        got = render_layers(r.regions, r.plan, r.fields, st, seed=11, worker=worker,
+                            name=f"sampled-{st.name}")
+        cmp = compare_images(got.rgb, ref.rgb)
+        if not cmp["ok"]:
+            failed.append(f"{st.name}: max {cmp['max'] * 255:.2f}/255")
+    assert not failed, "; ".join(failed)

@@ -4,7 +4,8 @@ A style is data, not code: presets are TOML files next to this module
 (``base``, ``cel``, ``watercolor``, ...). A user's own TOML file works wherever a
 preset name does; it may start with ``extends = "base"`` and change only a few keys.
 TOML sections flatten into parameter prefixes: ``[gabor] frequencies = [...]`` sets
-``gabor_frequencies``.
+``gabor_frequencies``. :func:`sample_style` draws new styles inside a preset's plausible
+ranges (the ``spread`` of each sampled field).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, TypeAlias
+from typing import Any, Protocol, TypeAlias
 
 from .._checks import parameters_section, setting
 from ..constants import (
@@ -32,7 +33,9 @@ from ..constants import (
 from ..errors import InputError
 
 __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
-           "DESCRIBE_PARAMS", "HATCH_MAX", "parameter_table", "parameter_source", "preset_notes"]
+           "DESCRIBE_PARAMS", "HATCH_MAX", "parameter_table", "parameter_source", "preset_notes",
+           "sample_style", "plausible_range", "sampled_parameters", "sampler_table",
+           "FAMILIES_ANY"]
 
 #: How Q(v, L) maps v ∈ [0, 1] to L levels: ``"paper"`` is ⌊v/δ⌋·δ with δ = 1/(L − 1)
 #: (§3.4.4; the top level only at v = 1 exactly), ``"all"`` is min(⌊v·L⌋, L − 1)·δ
@@ -112,7 +115,7 @@ class Style:
     warp_alpha: float = _p(2.0, 0.0, 32.0, "α of warp(I, s, u, α)",
         why=("§3.4.2 gives the warp but no α; 2 px bends the grain along the contours without "
              "smearing it"),
-                           widget=(0, 8, 0.25))
+                           widget=(0, 8, 0.25), spread=1.0)
     warp_noise_scale: float = _p(24.0, 0.5, 1024.0, "scale of the noise s, px; 0 = uniform "
                                  "s = 1 (finer than half a pixel the float32 noise overflows)",
                                  off=0.0)
@@ -121,108 +124,112 @@ class Style:
     gabor_frequencies: tuple = _p((0.32, 0.16, 0.06), 0.01, 0.5, "F_k = 1/λ_k of Eq. 16, cycles/px",
         why="§3.4.5 gives no λ_k; 3–16 px periods read as paper tooth at 512²")
     gabor_weights: tuple = _p((0.5, 0.3, 0.2), -10.0, 10.0, "w_k of Eq. 16")
-    gabor_orientations: tuple = _p((0.0, 1.1, 2.3), -2 * math.pi, 2 * math.pi, "θ_k of Eq. 16, rad")
-    gabor_bandwidth: float = _p(0.7, 0.05, 4.0, "Gaussian width a relative to F")
+    gabor_orientations: tuple = _p((0.0, 1.1, 2.3), -2 * math.pi, 2 * math.pi, "θ_k of Eq. 16, rad",
+                            spread=0.5)
+    gabor_bandwidth: float = _p(0.7, 0.05, 4.0, "Gaussian width a relative to F", spread=0.15)
     gabor_impulses: int = _p(6, 1, 64, "Gabor impulses per lattice cell")
     gabor_follow: tuple = _p((1.0, 0.0, 0.0), 0.0, 1.0,
                              "per component: 1 = θ_k relative to the direction field")
     gabor_orientation_bins: int = _p(6, 2, 32, "orientations interpolated when following")
     grain_range: tuple = _p((0.86, 1.12), 0.0, 2.0, "remap of 𝒢 from [−1, 1]",
         why=("§3.4.6 remaps the fields 'to the desired intensity range' without giving it; ±12 % "
-             "reads as grain, not noise"))
+             "reads as grain, not noise"), spread=0.03)
     tooth_strength: float = _p(0.0, 0.0, 1.0, "paper showing through where 𝒢 is high",
                            paper=0.0, ref="§3.4.6 (no such term)",
         why="crayon: wax skips the paper's valleys (the look §5 calls crayon); not a term of Eq. L",
-                           widget=(0, 1, 0.05))
-    tooth_threshold: float = _p(0.25, -1.0, 0.95, "𝒢 above which the paper shows")
+                           widget=(0, 1, 0.05), spread=0.15)
+    tooth_threshold: float = _p(0.25, -1.0, 0.95, "𝒢 above which the paper shows", spread=0.1)
     tooth_edge_pressure: float = _p(0.6, 0.0, 1.0, "less paper near edges (more pressure)")
 
     # shading from the descriptor fields (§3.4.6), quantised (§3.4.4)
     shadow_range: tuple = _p((1.0, 0.62), 0.0, 2.0, "multiplier at M_shadow = 0 and 1",
-        why="§3.4.6 gives no range; the lit side slightly brighter, the dark side ~⅓ darker")
+        why="§3.4.6 gives no range; the lit side slightly brighter, the dark side ~⅓ darker",
+                            spread=0.06)
     shadow_levels: int = _p(4, 0, 64, "L of Q(v, L) for M_shadow; < 2 = not quantised",
         why="§3.4.4 quantises with no L given; 3–4 levels read as hand-inked tones",
                            widget=(0, 8, 1))
     curv_range: tuple = _p((1.0, 0.78), 0.0, 2.0, "multiplier at M_curv = 0 and 1",
-        why="§3.4.6 gives no range; crevices up to ~20 % darker (ink accumulates there, §3.3.2)")
+        why="§3.4.6 gives no range; crevices up to ~20 % darker (ink accumulates there, §3.3.2)",
+                            spread=0.04)
     curv_levels: int = _p(4, 0, 64, "L of Q(v, L) for M_curv; < 2 = not quantised",
         why="as shadow_levels",
                            widget=(0, 8, 1))
     rim_range: tuple = _p((0.82, 1.0), 0.0, 2.0, "multiplier at M_dist = 0 (edge) and 1",
                            paper=(1.0, 1.0), ref="§3.4.6 (no M_dist term in L)",
         why=("contour emphasis from M_dist (Algorithm 1 passes M_dist to Color); not a factor of "
-             "Eq. L"))
+             "Eq. L"), spread=0.03)
     dist_levels: int = _p(5, 0, 64, "L of Q(v, L) for M_dist; < 2 = not quantised",
         why="as shadow_levels")
     dither: float = _p(0.6, 0.0, 4.0, "dither amplitude before Q, in quantisation steps",
         why=("the paper's 'quantized dithered shading' gives no amplitude; 0.6 steps breaks the "
              "band edges into grain"),
-                           widget=(0, 2, 0.1))
+                           widget=(0, 2, 0.1), spread=0.2)
     quantize_mode: str = _p("paper", doc="Q(v, L): 'paper' ⌊v/δ⌋·δ or 'all' (every level "
                             "reachable)", paper="paper", ref="§3.4.4", choices=QUANTIZE_MODES,
                             why="the paper's Q reaches its top level only at v = 1")
     field_blur: float = _p(0.0, 0.0, 32.0, "Gaussian σ (px) on shadow/curv before Q",
                            paper=0.0, ref="§3.3 (only the small box blur)",
                            why="smooth band edges for cel",
-                           widget=(0, 12, 0.5))
+                           widget=(0, 12, 0.5), spread=1.5)
     band_edge: float = _p(0.0, 0.0, 4.0, "width (px) of the anti-aliased step between tone "
                           "bands; 0 = hard Q", paper=0.0, ref="§3.4.4",
-                          why="hard steps of Q alias into jagged band edges")
+                          why="hard steps of Q alias into jagged band edges", spread=0.5)
 
     # §3.4.3 stochastic dots
     dot_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the dot lattice", paper=TAU_P, ref="§3.4.3",
                            widget=(0, 1, 0.05))
     dot_spacing: float = _p(8.0, 2.0, 256.0, "Δ, the dot lattice step, px",
         why="§3.4.3 gives no lattice step; 8 px stipples are visible but do not fill the region",
-                           widget=(3, 32, 1))
+                           widget=(3, 32, 1), spread=2.0)
     dot_eta: float = _p(3.0, 0.0, 64.0, "η, the displacement of the dot centre q (Eq. 12), px")
     dot_r0: float = _p(1.2, 0.0, 32.0, "r_0, the base dot radius (Eq. 12), px",
-                           widget=(0.2, 4, 0.1))
+                           widget=(0.2, 4, 0.1), spread=0.3)
     dot_noise_scale: float = _p(40.0, 0.1, 4096.0, "s, the scale of the radius noise (Eq. 12), px")
     dot_strength: float = _p(0.22, 0.0, 1.0, "lightness lost under a dot at full coverage",
-                           widget=(0, 1, 0.05))
+                           widget=(0, 1, 0.05), spread=0.08)
 
     # §3.4.3 contour-aligned strokes
     stroke_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the stroke lattice", paper=TAU_P,
                            ref="§3.4.3",
                            widget=(0, 1, 0.05))
     stroke_spacing: tuple = _p((11.0, 11.0), 2.0, 512.0,
-                               "(Δx, Δy), the stroke lattice steps (Eq. 13), px")
+                               "(Δx, Δy), the stroke lattice steps (Eq. 13), px", spread=2.5)
     stroke_length: float = _p(18.0, 0.0, 512.0, "ℓ, the stroke length (Eq. 13), px",
         why="§3.4.3 gives no ℓ; short strokes of ~1.5 lattice steps",
-                           widget=(2, 60, 1))
+                           widget=(2, 60, 1), spread=5.0)
     stroke_width: float = _p(1.6, 0.0, 32.0, "stroke width, px",
-                           widget=(0.5, 4, 0.1))
+                           widget=(0.5, 4, 0.1), spread=0.4)
     stroke_eta: float = _p(4.0, 0.0, 64.0, "jitter of x_0, px")
     stroke_min_length: float = _p(0.45, 0.0, 1.0, "N(x_0, ξ) remapped to [this, 1]")
     stroke_taper: float = _p(0.6, 0.0, 1.0, "pressure falloff toward the ends")
     stroke_strength: float = _p(0.3, 0.0, 1.0, "lightness lost under a stroke at full coverage",
-                           widget=(0, 1, 0.05))
+                           widget=(0, 1, 0.05), spread=0.08)
     stroke_edge_bias: float = _p(0.5, 0.0, 1.0, "strokes fade toward the interior (M_dist)")
 
     # saturation and lightness
     sat_range: tuple = _p((1.0, 1.25), 0.0, 4.0, "S multiplier at primitive density 0, 1")
-    sat_scale: float = _p(1.0, 0.0, 4.0, "multiplier of the base saturation S")
+    sat_scale: float = _p(1.0, 0.0, 4.0, "multiplier of the base saturation S", spread=0.12)
     lightness_scale: float = _p(1.0, 0.0, 4.0, "multiplier of the final lightness",
-                           paper=1.0, ref="§3.4.6")
+                           paper=1.0, ref="§3.4.6", spread=0.04)
     lightness_clip: tuple = _p((0.04, 0.97), 0.0, 1.0, "(min, max) of the final lightness")
 
     # watercolor: warped masks, washes, pigment pooling at edges
     mask_warp: float = _p(0.0, 0.0, 64.0, "amplitude of the region-mask warp, px",
                            paper=0.0, ref="§3.5 (masks unwarped)",
         why="§5 watercolor warps the masks; Algorithm 1 itself does not",
-                           widget=(0, 12, 0.5))
+                           widget=(0, 12, 0.5), spread=1.5)
     mask_warp_scale: float = _p(36.0, 1.0, 4096.0, "feature size of the warp noise, px")
     wash_octaves: int = _p(0, 0, 8, "fBm octaves of the low-frequency wash; 0 = off",
                            paper=0, ref="§3.4.6 (no such term)",
         why="watercolor pooling (§5 'low-frequency, multi-scale noise'); not a term of Eq. L")
-    wash_scale: float = _p(90.0, 1.0, 4096.0, "feature size of the wash noise, px")
+    wash_scale: float = _p(90.0, 1.0, 4096.0, "feature size of the wash noise, px", spread=25.0)
     wash_range: tuple = _p((0.85, 1.12), 0.0, 2.0, "remap of the wash from [−1, 1]")
     edge_darkening: float = _p(0.0, 0.0, 1.0, "pigment pooling along the warped edge",
                            paper=0.0, ref="§3.4.6 (no such term)",
         why="watercolor pigment pooling at the bled edge; not a term of Eq. L",
-                           widget=(0, 1, 0.05))
-    edge_width: float = _p(3.0, 0.1, 64.0, "width of the pigment pooling at the edge, px")
+                           widget=(0, 1, 0.05), spread=0.08)
+    edge_width: float = _p(3.0, 0.1, 64.0, "width of the pigment pooling at the edge, px",
+                            spread=0.8)
 
     # §5 future work, more media (issue #22): hatching (pencil, ink), marker passes,
     # halftone and Ben-Day screens, a limited palette, value (ink wash), dry brush.
@@ -230,58 +237,63 @@ class Style:
     hatch_strength: float = _p(0.0, 0.0, 1.0, "share of the way to the hatch medium's "
                                "lightness under a line at full coverage; 0 = no hatching",
                                paper=0.0, ref="§6 future work (pencil rendering)",
-                               why="pencil and ink hatching; not a term of Eq. L")
+                               why="pencil and ink hatching; not a term of Eq. L", spread=0.1)
     hatch_angles: tuple = _p((0.785,), -2 * math.pi, 2 * math.pi,
-                             "angle of each hatch layer (up to 3), rad")
+                             "angle of each hatch layer (up to 3), rad", spread=0.35)
     hatch_follow: tuple = _p((0.0,), 0.0, 1.0, "per layer: 1 = lines parallel to the region's "
                              "contour (iso-lines of the distance to its edge), 0 = at the angle")
-    hatch_thresholds: tuple = _p((0.0,), 0.0, 1.0, "per layer: the tone above which it is drawn")
+    hatch_thresholds: tuple = _p((0.0,), 0.0, 1.0, "per layer: the tone above which it is drawn",
+                            spread=0.06)
     hatch_softness: float = _p(0.15, 0.01, 1.0, "tone range over which a layer fades in")
     hatch_tone: tuple = _p((0.2, 1.0), -1.0, 2.0, "hatch tone at M_shadow = 0 and 1")
     hatch_dark: float = _p(0.0, 0.0, 2.0, "tone added by a dark base colour: + dark·(1 − L_0)")
-    hatch_spacing: float = _p(5.0, 1.5, 64.0, "distance between hatch lines, px")
-    hatch_width: float = _p(1.0, 0.1, 16.0, "hatch line width, px")
+    hatch_spacing: float = _p(5.0, 1.5, 64.0, "distance between hatch lines, px", spread=1.0)
+    hatch_width: float = _p(1.0, 0.1, 16.0, "hatch line width, px", spread=0.25)
     hatch_jitter: float = _p(0.3, 0.0, 1.0, "random offset of each line, in spacings")
-    hatch_wobble: float = _p(0.8, 0.0, 32.0, "amplitude of the lines' waviness, px")
+    hatch_wobble: float = _p(0.8, 0.0, 32.0, "amplitude of the lines' waviness, px", spread=0.3)
     hatch_wobble_scale: float = _p(30.0, 1.0, 4096.0, "feature size of the waviness, px")
-    hatch_pressure: float = _p(0.5, 0.0, 1.0, "pressure variation along a line (1 = gaps)")
+    hatch_pressure: float = _p(0.5, 0.0, 1.0, "pressure variation along a line (1 = gaps)",
+                            spread=0.15)
     hatch_pressure_scale: float = _p(14.0, 1.0, 4096.0, "length of the pressure variation, px")
     hatch_angle_jitter: float = _p(0.0, 0.0, math.pi, "random rotation of the angles per "
                                    "region, rad")
     hatch_ink: float = _p(0.0, 0.0, 1.0, "lightness of the medium: 0 black ink, ~0.3 graphite "
-                          "(lighter than dark paint: graphite's sheen)")
+                          "(lighter than dark paint: graphite's sheen)", spread=0.06)
     hatch_sat: float = _p(0.0, 0.0, 4.0, "S multiplier under a line at full coverage")
     hatch_paper: float = _p(0.0, 0.0, 1.0, "share of the way to the paper between the lines "
-                            "(where the tone draws no line, the region stays as shaded)")
+                            "(where the tone draws no line, the region stays as shaded)",
+                            spread=0.1)
 
     marker_strength: float = _p(0.0, 0.0, 1.0, "lightness lost per extra marker pass where "
                                 "passes overlap; 0 = no marker passes", paper=0.0,
                                 ref="§6 future work (more styles)",
-                                why="marker: not a term of Eq. L")
-    marker_width: float = _p(14.0, 2.0, 256.0, "width of one marker pass, px")
+                                why="marker: not a term of Eq. L", spread=0.06)
+    marker_width: float = _p(14.0, 2.0, 256.0, "width of one marker pass, px", spread=4.0)
     marker_overlap: float = _p(0.25, 0.0, 0.9, "share of a pass the next one overlaps")
-    marker_angle: float = _p(0.6, -2 * math.pi, 2 * math.pi, "direction of the passes, rad")
+    marker_angle: float = _p(0.6, -2 * math.pi, 2 * math.pi, "direction of the passes, rad",
+                            spread=0.5)
     marker_angle_jitter: float = _p(0.4, 0.0, math.pi, "random rotation per region, rad")
-    marker_jitter: float = _p(0.3, 0.0, 1.0, "random offset of each pass, in pass spacings")
-    marker_gap: float = _p(0.6, 0.0, 1.0, "paper showing where no pass reaches")
+    marker_jitter: float = _p(0.3, 0.0, 1.0, "random offset of each pass, in pass spacings",
+                            spread=0.15)
+    marker_gap: float = _p(0.6, 0.0, 1.0, "paper showing where no pass reaches", spread=0.1)
     marker_streak: float = _p(0.06, 0.0, 0.5, "lightness variation of the felt-tip streaks "
                               "along a pass")
 
     halftone_strength: float = _p(0.0, 0.0, 1.0, "lightness lost under a shadow screen dot; "
                                   "0 = no screen", paper=0.0, ref="§6 future work (more styles)",
-                                  why="halftone/comic: not a term of Eq. L")
-    halftone_spacing: float = _p(6.0, 2.0, 64.0, "pitch of the shadow dot screen, px")
+                                  why="halftone/comic: not a term of Eq. L", spread=0.1)
+    halftone_spacing: float = _p(6.0, 2.0, 64.0, "pitch of the shadow dot screen, px", spread=1.0)
     halftone_angle: float = _p(0.785, -2 * math.pi, 2 * math.pi, "angle of the shadow screen, "
-                               "rad")
+                               "rad", spread=0.3)
     halftone_tone: tuple = _p((0.0, 0.5), 0.0, 0.9, "dot area share at M_shadow = 0 and 1")
     benday_strength: float = _p(0.0, 0.0, 1.0, "paper showing between the colour dots "
                                 "(Ben-Day); 0 = flat colour", paper=0.0,
                                 ref="§6 future work (more styles)",
-                                why="comic Ben-Day dots: not a term of Eq. L")
-    benday_spacing: float = _p(4.0, 2.0, 64.0, "pitch of the Ben-Day screen, px")
+                                why="comic Ben-Day dots: not a term of Eq. L", spread=0.1)
+    benday_spacing: float = _p(4.0, 2.0, 64.0, "pitch of the Ben-Day screen, px", spread=0.8)
     benday_angle: float = _p(0.262, -2 * math.pi, 2 * math.pi, "angle of the Ben-Day screen, "
                              "rad")
-    benday_fill: float = _p(0.55, 0.05, 0.9, "area share of the Ben-Day colour dots")
+    benday_fill: float = _p(0.55, 0.05, 0.9, "area share of the Ben-Day colour dots", spread=0.1)
 
     palette_hues: int = _p(0, 2, 360, "hues of a limited palette (base hue rounded to "
                            "360°/n steps); 0 = any hue", paper=0, ref="§3.2 (any colour)",
@@ -292,14 +304,14 @@ class Style:
                           "(Rec. 601): a value study; 0 = HSL lightness", paper=0.0,
                           ref="§3.4.6 (L_0)", why="ink wash paints values, not HSL lightness")
     value_range: tuple = _p((0.0, 1.0), 0.0, 1.0, "the value (with value_mix) remapped from "
-                            "[0, 1] to this range: diluted ink never reaches black")
+                            "[0, 1] to this range: diluted ink never reaches black", spread=0.05)
     drybrush_strength: float = _p(0.0, 0.0, 1.0, "paper showing through dry-brush gaps near "
                                   "the region's edge; 0 = none", paper=0.0,
                                   ref="§6 future work (more styles)",
-                                  why="gouache dry-brush border: not a term of Eq. L")
-    drybrush_width: float = _p(6.0, 0.5, 64.0, "width of the dry-brush border, px")
+                                  why="gouache dry-brush border: not a term of Eq. L", spread=0.1)
+    drybrush_width: float = _p(6.0, 0.5, 64.0, "width of the dry-brush border, px", spread=3.0)
     drybrush_threshold: float = _p(0.1, -1.0, 0.95, "𝒢 above which the paper shows at the "
-                                   "very edge (rising to 1 at the border's inner side)")
+                                   "very edge (rising to 1 at the border's inner side)", spread=0.1)
 
     # §3.5 compositing
     mask_sigma: float = _p(0.7, 0.0, 8.0, "anti-aliasing σ of the region masks, px",
@@ -760,3 +772,169 @@ def list_styles() -> list[tuple[str, str]]:
     base cel crosshatch gouache halftone inkwash marker paper pencil watercolor
     """
     return [(n, load_style(n).description) for n in preset_names()]
+
+
+# the style sampler (issue #22): new styles inside each family's plausible ranges --------
+#: The ``family`` that draws the family itself uniformly among the presets.
+FAMILIES_ANY = "any"
+
+
+class _Rng(Protocol):
+    def uniform(self, low: float, high: float) -> Any: ...
+
+    def integers(self, low: int, high: int) -> Any: ...
+
+
+def sampled_parameters() -> list[str]:
+    """The Style fields the sampler draws (those that declare a ``spread``).
+
+    Returns
+    -------
+    list of str
+        In field order.
+
+    Examples
+    --------
+    >>> sampled_parameters()[:3]
+    ['warp_alpha', 'gabor_orientations', 'gabor_bandwidth']
+    """
+    return [f.name for f in dataclasses.fields(Style) if f.metadata.get("spread") is not None]
+
+
+def _bounds(f: dataclasses.Field[Any]) -> tuple[float, float]:
+    lo, hi = f.metadata.get("min"), f.metadata.get("max")
+    return (-float("inf") if lo is None else float(lo), float("inf") if hi is None else float(hi))
+
+
+def _kept(value: float, f: dataclasses.Field[Any]) -> bool:
+    """A value that switches its term off: 0 at a lower bound of 0."""
+    return value == 0 and f.metadata.get("min") == 0
+
+
+def plausible_range(name: str, family: str) -> list[tuple[float, float]]:
+    """The range(s) the sampler draws ``name`` from for ``family``, one per element.
+
+    Parameters
+    ----------
+    name : str
+        A sampled parameter (:func:`sampled_parameters`).
+    family : str
+        A preset name.
+
+    Returns
+    -------
+    list of tuple of float
+        ``(lo, hi)`` per element (one for a scalar); ``lo == hi`` where the family
+        switches the term off.
+
+    Raises
+    ------
+    InputError
+        An unknown family or a parameter that is not sampled.
+
+    Examples
+    --------
+    >>> plausible_range("hatch_spacing", "pencil"), plausible_range("mask_warp", "base")
+    ([(3.0, 5.0)], [(0.0, 0.0)])
+    """
+    if family not in preset_names():
+        raise InputError(f"family {family!r}: unknown; presets: {', '.join(preset_names())}")
+    fields = {f.name: f for f in dataclasses.fields(Style)}
+    f = fields.get(name)
+    if f is None or f.metadata.get("spread") is None:
+        raise InputError(f"style parameter {name!r}: not sampled; see sampled_parameters()")
+    value = getattr(load_style(family), name)
+    values = value if isinstance(value, tuple) else (value,)
+    lo, hi = _bounds(f)
+    s = float(f.metadata["spread"])
+    return [(x, x) if _kept(x, f) else (max(lo, x - s), min(hi, x + s)) for x in values]
+
+
+def sample_style(rng: _Rng, family: str | None = None) -> Any:
+    """A complete :class:`~texsketch.styles.Style` drawn inside a family's plausible ranges.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The source of randomness (``numpy.random.default_rng(seed)``); the same state
+        gives the same style.
+    family : str, optional
+        A preset name, or ``None`` / ``"any"``: the family is drawn uniformly from the
+        presets first.
+
+    Returns
+    -------
+    Style
+        Every parameter of the family's preset, the sampled ones (:func:`sampled_parameters`)
+        drawn uniformly from :func:`plausible_range`; named ``"<family>~sampled"``.
+
+    Raises
+    ------
+    InputError
+        An unknown family.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = sample_style(np.random.default_rng(7), "pencil")
+    >>> b = sample_style(np.random.default_rng(7), "pencil")
+    >>> a == b, a.name, a.hatch_strength != 0.8, 3.0 <= a.hatch_spacing <= 5.0
+    (True, 'pencil~sampled', True, True)
+    >>> sample_style(np.random.default_rng(7), "base").mask_warp   # off in base: stays off
+    0.0
+    """
+    names = preset_names()
+    if family is None or family == FAMILIES_ANY:
+        family = names[int(rng.integers(0, len(names)))]
+    if family not in names:
+        raise InputError(f"family {family!r}: unknown; presets: {', '.join(names)} or "
+                         f"{FAMILIES_ANY!r}")
+    base = load_style(family)
+    changes: dict[str, Any] = {}
+    for f in dataclasses.fields(Style):
+        spread = f.metadata.get("spread")
+        if spread is None:
+            continue
+        value = getattr(base, f.name)
+        values = value if isinstance(value, tuple) else (value,)
+        together = len(set(values)) == 1  # equal elements move as one (a flat range)
+        u = [float(rng.uniform(-1.0, 1.0)) for _ in values]  # always drawn: stable streams
+        if together:
+            u = [u[0]] * len(values)
+        lo, hi = _bounds(f)
+        new = [x if _kept(x, f) else min(hi, max(lo, x + float(spread) * d))
+               for x, d in zip(values, u, strict=True)]
+        changes[f.name] = tuple(new) if isinstance(value, tuple) else new[0]
+    return base.replace(name=f"{family}~sampled", description=f"sampled from {family}",
+                        **changes)
+
+
+def sampler_table() -> str:
+    """Markdown: every sampled parameter, its spread and each family's plausible range.
+
+    ``docs/style_sampler.md`` holds this table; a test keeps it current.
+
+    Returns
+    -------
+    str
+        One row per sampled parameter, one column per family.
+
+    Examples
+    --------
+    >>> print(sampler_table().splitlines()[0])
+    | parameter | valid | spread | base | cel | crosshatch | gouache | halftone | inkwash | marker | paper | pencil | watercolor |
+    """  # noqa: E501
+    fams = preset_names()
+    fields = {f.name: f for f in dataclasses.fields(Style)}
+    out = ["| parameter | valid | spread | " + " | ".join(fams) + " |",
+           "|---|---|---|" + "---|" * len(fams)]
+
+    def fmt(r: list[tuple[float, float]]) -> str:
+        parts = [f"{a:g}" if a == b else f"{a:g}–{b:g}" for a, b in r]
+        return parts[0] if len(parts) == 1 else "(" + ", ".join(parts) + ")"
+
+    for name in sampled_parameters():
+        lo, hi = _bounds(fields[name])
+        out.append(f"| `{name}` | [{lo:g}, {hi:g}] | ±{fields[name].metadata['spread']:g} | "
+                   + " | ".join(fmt(plausible_range(name, fam)) for fam in fams) + " |")
+    return "\n".join(out)
