@@ -95,8 +95,8 @@ def soft_masks(
         ys = slice(max(sl[0].start - pad, 0), min(sl[0].stop + pad, h))
         xs = slice(max(sl[1].start - pad, 0), min(sl[1].stop + pad, w))
         m = (labels[ys, xs] == i).astype(np.float32)
-        if sigma > 0:
-            m = cv2.GaussianBlur(m, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)
+        if sigma > 0:  # in place: one window-sized array (the same values as a new one)
+            cv2.GaussianBlur(m, (0, 0), sigma, dst=m, borderType=cv2.BORDER_REPLICATE)
         yield i, (ys, xs), m
 
 

@@ -166,6 +166,30 @@ class ColorPlan:
             If a region of ``labels`` has no color in the plan.
         """
         labels = np.asarray(labels)
+        lut = self.hsl_lut(labels)
+        h, s, l = (np.ascontiguousarray(lut[:, c])[labels] for c in range(3))
+        return h, s, l
+
+    def hsl_lut(self, labels: ArrayLike) -> NDArray[np.float32]:
+        """The H, S, L of every label of a label map, as a lookup table.
+
+        Parameters
+        ----------
+        labels : (H, W) array_like of int
+            The region label map (0 = no region).
+
+        Returns
+        -------
+        (max label + 1, 3) ndarray of float32
+            Row i is the H (degrees), S, L of region i; 0 for label 0 and for ids that
+            do not occur. ``lut[:, c][labels]`` is :meth:`hsl_maps`' map c.
+
+        Raises
+        ------
+        InputError
+            If a region of ``labels`` has no color in the plan.
+        """
+        labels = np.asarray(labels)
         n = int(labels.max()) + 1 if labels.size else 1
         lut = np.zeros((n, 3), np.float32)
         have = np.zeros(n, bool)
@@ -178,8 +202,7 @@ class ColorPlan:
         missing = [int(i) for i in present if not have[i]]
         if missing:
             raise InputError(f"color plan: no color for region(s) {missing}")
-        h, s, l = (np.ascontiguousarray(lut[:, c])[labels] for c in range(3))
-        return h, s, l
+        return lut
 
     def flat_image(
         self, labels: ArrayLike, *, paper: tuple[float, float, float] = (1.0, 1.0, 1.0)

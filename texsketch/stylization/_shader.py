@@ -240,10 +240,6 @@ class ShaderInputs:
     ----------
     labels : (H, W) ndarray of int32
         Region id per pixel (warped for watercolor).
-    hue, sat, light : (H, W) ndarray of float32
-        The base colour H (degrees), S and L = 𝓛_0 per pixel (§3.2).
-    dir_unit : (H, W) ndarray of float32
-        a(p) = M_dir / 255 in [0, 1] (§3.4.1).
     dist : (H, W) ndarray of float32
         M_dist in [0, 1] (§3.3.1).
     shadow : (H, W) ndarray of float32
@@ -261,13 +257,23 @@ class ShaderInputs:
         contour hatching follows and the dry-brush border (0 unless a style uses them).
     seeds : dict of str to int
         The per-component seeds (:func:`shader_seeds`).
+    base_lut : (max label + 1, 3) ndarray of float32
+        H (degrees), S and L of every label (:meth:`ColorPlan.hsl_lut`): the textures
+        ``hue``, ``sat`` and ``light`` are ``base_lut[:, c][labels]``.
+    dir_angle : (H, W) ndarray, optional
+        The direction field φ that ``dir_unit`` is decoded from (unwarped styles).
+    dir_map : (H, W) ndarray of float32, optional
+        ``dir_unit`` itself, when the mask warp made it (watercolor).
+
+    Notes
+    -----
+    ``hue``, ``sat``, ``light`` (the base colour 𝓛_0 of §3.2 per pixel) and ``dir_unit``
+    (a(p) = M_dir / 255 in [0, 1], §3.4.1) are textures too, made from ``base_lut`` and
+    the direction field when read: :meth:`texture` gives any texture's rows, so the
+    shader's row bands never hold a whole-image copy of what is constant per region.
     """
 
     labels: np.ndarray
-    hue: np.ndarray
-    sat: np.ndarray
-    light: np.ndarray
-    dir_unit: np.ndarray
     dist: np.ndarray
     shadow: np.ndarray
     curv: np.ndarray
@@ -276,6 +282,71 @@ class ShaderInputs:
     wash: np.ndarray
     contour_dist: np.ndarray
     seeds: dict[str, int]
+    base_lut: np.ndarray
+    dir_angle: np.ndarray | None = None
+    dir_map: np.ndarray | None = None
+
+    @property
+    def hue(self) -> NDArray[np.float32]:
+        """The base hue H (degrees) per pixel, ``(H, W) float32``."""
+        return self.texture("hue")
+
+    @property
+    def sat(self) -> NDArray[np.float32]:
+        """The base saturation S per pixel, ``(H, W) float32``."""
+        return self.texture("sat")
+
+    @property
+    def light(self) -> NDArray[np.float32]:
+        """The base lightness L = 𝓛_0 per pixel, ``(H, W) float32``."""
+        return self.texture("light")
+
+    @property
+    def dir_unit(self) -> NDArray[np.float32]:
+        """a(p) = M_dir / 255 in [0, 1] per pixel (§3.4.1), ``(H, W) float32``."""
+        return self.texture("dir_unit")
+
+    def texture(self, name: str, rows: slice = slice(None)) -> np.ndarray:
+        """Rows ``rows`` of the texture ``name`` (any field, or hue/sat/light/dir_unit).
+
+        Parameters
+        ----------
+        name : str
+            ``hue``, ``sat``, ``light``, ``dir_unit`` or a field's name.
+        rows : slice
+            The rows (all by default).
+
+        Returns
+        -------
+        ndarray
+            The texture's rows (a view for the stored fields).
+        """
+        if name in _BASE:
+            return np.ascontiguousarray(self.base_lut[:, _BASE[name]])[self.labels[rows]]
+        if name != "dir_unit":
+            return np.asarray(getattr(self, name))[rows]
+        if self.dir_map is not None:
+            return self.dir_map[rows]
+        if self.dir_angle is None:
+            raise InputError("ShaderInputs: no direction field")
+        d = self.dir_angle[rows]
+        if d.shape[0] * max(d.shape[1], 1) <= BAND_PIXELS:
+            return _decode_angle(d)
+        out = np.empty(d.shape, np.float32)  # band by band: no whole-image temporaries
+        for y0, y1 in _bands(*d.shape):
+            out[y0:y1] = _decode_angle(d[y0:y1])
+        return out
+
+
+#: The columns of :attr:`ShaderInputs.base_lut`.
+_BASE = {"hue": 0, "sat": 1, "light": 2}
+
+
+def _decode_angle(d: np.ndarray) -> NDArray[np.float32]:
+    """a = (atan2(sin φ, cos φ) + π) / 2π: the direction angle φ as M_dir / 255."""
+    phi = np.arctan2(np.sin(d), np.cos(d)).astype(np.float32)
+    out: NDArray[np.float32] = (phi + np.float32(math.pi)) / np.float32(2 * math.pi)
+    return out
 
 
 def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike = "base", *,
@@ -349,12 +420,8 @@ def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
         del phi
     else:
         lab = labels
-        a = np.empty((h, w), np.float32)  # M_dir/255, band by band (the same per pixel)
-        for y0, y1 in _bands(h, w):
-            d = fields.dir[y0:y1]
-            phi = np.arctan2(np.sin(d), np.cos(d)).astype(np.float32)
-            a[y0:y1] = (phi + pi) / two_pi
-    H0, S0, L0 = plan.hsl_maps(lab)
+        a = None  # decoded from φ where it is read (ShaderInputs.texture)
+    lut = plan.hsl_lut(lab)
     shadow, curv = maps["shadow"], maps["curv"]
     if st.field_blur > 0:  # smooth band edges (cel): blur within each region only
         shadow, curv = (_region_blur(v, lab, st.field_blur) for v in (shadow, curv))
@@ -374,8 +441,9 @@ def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
     contour = _contour_distance(lab) if _uses_contour(st) else zeros
     f32 = np.float32
     return ShaderInputs(
-        labels=np.asarray(lab, np.int32), hue=np.asarray(H0, f32), sat=np.asarray(S0, f32),
-        light=np.asarray(L0, f32), dir_unit=a, dist=np.asarray(maps["dist"], f32),
+        labels=np.asarray(lab, np.int32), base_lut=lut, dir_map=a,
+        dir_angle=None if a is not None else np.asarray(fields.dir),
+        dist=np.asarray(maps["dist"], f32),
         shadow=np.asarray(shadow, f32), curv=np.asarray(curv, f32),
         edge_dist=np.asarray(edge, f32), warp_noise=np.asarray(s, f32),
         wash=np.asarray(wash, f32), contour_dist=np.asarray(contour, f32), seeds=seeds,
@@ -562,12 +630,12 @@ def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
                 out[name] = np.empty((h, *v.shape[1:]), v.dtype)
             out[name][y0:y1] = v
     rgb, S, L = out.pop("rgb"), out.pop("S"), out.pop("L")
-    H = out.pop("H", inp.hue)  # the palette's hue (limit_palette), else the base hue
+    H = out.pop("H")
     return Layers(rgb=rgb, labels=lab, hsl=(H, S, L), components=out, seeds=inp.seeds)
 
 
 #: Pixels per row band of :func:`shade` (a few hundred kB per float32 temporary).
-BAND_PIXELS = 1 << 17
+BAND_PIXELS = 1 << 16
 
 
 def _bands(h: int, w: int) -> list[tuple[int, int]]:
@@ -671,15 +739,13 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
     rows_ = slice(y0, y1)
     seeds = inp.seeds
     lab = inp.labels[rows_]
-    a = inp.dir_unit[rows_]
+    a = inp.texture("dir_unit", rows_)
     region = lab > 0
-    H0, S0, L0 = inp.hue[rows_], inp.sat[rows_], inp.light[rows_]
-    extra: dict[str, np.ndarray] = {}
+    H0, S0, L0 = (inp.texture(k, rows_) for k in ("hue", "sat", "light"))
     if st.palette_hues or st.palette_sats or st.palette_lights:
         H0, S0, L0 = limit_palette(H0, S0, L0, hues=st.palette_hues, sats=st.palette_sats,
                                    lights=st.palette_lights)
-        if st.palette_hues:
-            extra["H"] = H0
+    extra = {"H": H0}  # the palette's hue (limit_palette), else the base hue
     if st.value_mix > 0:
         L0 = value_lightness(H0, S0, L0, st.value_mix, st.value_range)
     dist = inp.dist[rows_]
