@@ -35,8 +35,11 @@ BYTES_PER_PIXEL = {
     "segment": 120,
     "plan_colors": 60,
     "describe": 200,
-    "stylize": 260,
-    "composite": 120,
+    "stylize": 100,
+    "composite": 40,
+    # the whole of colorize: its stages one after the other, each stage's output kept
+    # (the Result holds them all); checked before the first stage runs
+    "colorize": 140,
 }
 
 #: Peak bytes per region of the stages whose cost also grows with the region count (a
@@ -145,7 +148,7 @@ def check_memory(stage: str, shape: Sequence[int], *, name: str | None = None,
     >>> check_memory("stylize", (40000, 30000), name="big.png")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    texsketch.errors.InputError: big.png: stylize of a 30000x40000 image needs about 290.9 GiB, ...
+    texsketch.errors.InputError: big.png: stylize of a 30000x40000 image needs about 112.1 GiB, ...
     >>> check_memory("plan_colors", (2048, 2048), regions=200_000)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
