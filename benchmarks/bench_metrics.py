@@ -38,9 +38,10 @@ def timed(fn, repeats):
 
 def cases(sk, img, regions, variants):
     return {
-        "ink_kept": lambda: metrics.ink_kept(sk, img),
-        "edge_f_measure": lambda: metrics.edge_f_measure(sk, img),
+        "line_fidelity": lambda: metrics.line_fidelity(sk, img),
         "bleeding": lambda: metrics.bleeding(sk, img, regions),
+        "blotches": lambda: metrics.blotches(sk, img, regions),
+        "color_noise": lambda: metrics.color_noise(sk, img, regions),
         "white_holes": lambda: metrics.white_holes(sk, img, regions),
         "coverage": lambda: metrics.coverage(sk, img, regions),
         "colorfulness": lambda: metrics.colorfulness(img),

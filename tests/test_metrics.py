@@ -31,22 +31,10 @@ def grating(h, w, period, amp, *, vertical=True, phase=0.0):
 
 
 # sketch fidelity -----------------------------------------------------------------------
-def test_ink_kept_counts_dark_ink_pixels():
-    sk = np.ones((20, 20))
-    sk[5, :] = 0.0
-    sk[:, 5] = 0.2
-    out = fill((20, 20), WHITE)
-    assert metrics.ink_kept(sk, out) == 0.0
-    assert metrics.ink_kept(sk, np.repeat(sk[..., None], 3, 2)) == 1.0
-    out[5, :] = 0  # the row survives, the column (19 px besides the crossing) does not
-    assert metrics.ink_kept(sk, out) == pytest.approx(20 / 39)
-    assert math.isnan(metrics.ink_kept(np.ones((4, 4)), fill((4, 4), WHITE)))
-
-
-def lines_sketch(shift=0):
+def lines_sketch():
     sk = np.ones((96, 96))
     for c in (20, 50, 75):
-        sk[10:86, c + shift : c + shift + 3] = 0.0
+        sk[10:86, c : c + 3] = 0.0
     sk[40:43, 10:86] = 0.0
     return sk
 
@@ -55,23 +43,37 @@ def as_rgb(sk):
     return np.repeat((sk * 255).astype(np.uint8)[..., None], 3, axis=2)
 
 
-def test_edge_f_measure_identical_shifted_and_blank():
+def test_line_fidelity_is_the_kept_share_of_line_contrast():
     sk = lines_sketch()
-    same = metrics.edge_f_measure(sk, as_rgb(sk))
-    assert same == {"f": 1.0, "precision": 1.0, "recall": 1.0}
-    near = metrics.edge_f_measure(sk, as_rgb(lines_sketch(shift=1)), tolerance=2)
-    assert near["f"] > 0.97
-    far = metrics.edge_f_measure(sk, as_rgb(lines_sketch(shift=8)), tolerance=2)
-    assert far["recall"] < 0.5 and far["f"] < 0.5
-    blank = metrics.edge_f_measure(sk, fill(sk.shape, WHITE))
-    assert blank["recall"] == 0.0 and blank["f"] == 0.0 and blank["precision"] == 1.0
-    # texture the input does not have costs precision, not recall
+    assert metrics.line_fidelity(sk, as_rgb(sk)) == 1.0
+    # lines multiplied over any fill are kept whole (the §3.5 composite)
+    fill_rgb = fill(sk.shape, (40, 90, 200)).astype(np.float64)
+    out = (fill_rgb * sk[..., None]).astype(np.uint8)
+    assert metrics.line_fidelity(sk, out) == pytest.approx(1.0, abs=0.01)
+    # at half their darkness, half of the contrast is left; painted over, none
+    half = (fill_rgb * (0.5 + 0.5 * sk)[..., None]).astype(np.uint8)
+    assert metrics.line_fidelity(sk, half) == pytest.approx(0.5, abs=0.02)
+    assert metrics.line_fidelity(sk, fill_rgb.astype(np.uint8)) == 0.0
+    # one of the four lines erased (with its crossing): the share of ink pixels left
+    gone = out.copy()
+    gone[10:86, 75:78] = fill_rgb[10:86, 75:78]
+    ink = sk < 0.5
+    lost = ink[10:86, 75:78].sum()
+    assert metrics.line_fidelity(sk, gone) == pytest.approx(1 - lost / ink.sum(), abs=0.01)
+    assert math.isnan(metrics.line_fidelity(np.ones((8, 8)), fill((8, 8), WHITE)))
+
+
+def test_line_fidelity_ignores_texture_inside_regions():
+    sk = lines_sketch()
     rng = np.random.default_rng(0)
-    noisy = np.clip(as_rgb(sk) * 1.0 - rng.integers(0, 120, sk.shape)[..., None], 0, 255)
-    e = metrics.edge_f_measure(sk, noisy.astype(np.uint8))
-    assert e["recall"] > 0.9 and e["precision"] < 0.8
-    with pytest.raises(InputError, match="tolerance"):
-        metrics.edge_f_measure(sk, as_rgb(sk), tolerance=float("nan"))
+    textured = fill(sk.shape, (200, 160, 60)).astype(np.float64)
+    textured *= rng.uniform(0.6, 1.0, sk.shape)[..., None]  # strong grain off the lines
+    out = (textured * sk[..., None]).astype(np.uint8)
+    assert metrics.line_fidelity(sk, out) > 0.97
+    with pytest.raises(InputError, match="sigma"):
+        metrics.line_fidelity(sk, out, sigma=0)
+    with pytest.raises(InputError, match="ink"):
+        metrics.line_fidelity(sk, out, ink=1.5)
 
 
 # bleeding and artifacts ----------------------------------------------------------------
@@ -90,8 +92,65 @@ def test_bleeding_is_the_bled_share_of_the_boundary_band():
     from scipy.ndimage import distance_transform_edt
     from skimage.segmentation import find_boundaries
 
-    band = distance_transform_edt(~find_boundaries(lab2, mode="thick")) <= 6
-    assert metrics.bleeding(sk, img2, lab2, reach=6) == pytest.approx((38**2 - 32**2) / band.sum())
+    # the band is on the paper side: paper showing inside a region is a hole, not bleeding
+    band = (distance_transform_edt(~find_boundaries(lab2, mode="thick")) <= 6) & (lab2 == 0)
+    # (the 3 x 3 median filter rounds off the red square's 4 corners)
+    bled = 38**2 - 32**2 - 4
+    assert metrics.bleeding(sk, img2, lab2, reach=6) == pytest.approx(bled / band.sum())
+
+
+def test_bleeding_is_zero_on_an_uncoloured_page_and_ignores_noise_and_holes():
+    sk = lines_sketch()
+    from scipy import ndimage as ndi
+
+    lab, _ = ndi.label(sk >= 0.5)
+    assert metrics.bleeding(sk, as_rgb(sk), lab) == 0.0  # the input itself (issue #25)
+    colours = np.array([WHITE, RED, BLUE, GREEN, (250, 200, 0), (120, 0, 160)] * 3, np.uint8)
+    img = (colours[lab] * sk[..., None]).astype(np.uint8)
+    assert metrics.bleeding(sk, img, lab) == 0.0
+    rng = np.random.default_rng(2)
+    noisy = np.clip(img + rng.normal(0, 30, img.shape), 0, 255).astype(np.uint8)
+    assert metrics.bleeding(sk, noisy, lab) < 0.01
+    holed = img.copy()
+    holed[20:26, 30:36] = 255  # a hole next to a line
+    assert metrics.bleeding(sk, holed, lab) == 0.0
+
+
+def test_blotches_counts_off_colour_patches_not_holes_noise_or_shading():
+    sk = np.ones((64, 64))
+    lab = np.ones((64, 64), np.int32)
+    img = fill((64, 64), RED)
+    assert metrics.blotches(sk, img, lab) == 0.0
+    img[10:20, 10:20] = GREEN  # a 100 px blotch (the median filter rounds 4 corners off)
+    assert metrics.blotches(sk, img, lab) == pytest.approx(96 / 4096)
+    img[40:50, 40:50] = WHITE  # a hole: white_holes', not a blotch
+    img[30:34, 50:60] = (150, 0, 0)  # darker red: shading, the lightness is weighted down
+    img[5, 50] = BLUE  # one pixel: noise
+    assert metrics.blotches(sk, img, lab) == pytest.approx(96 / 4096)
+    # a patch that starts at a line is not a blotch
+    sk2 = np.ones((64, 64))
+    sk2[:, 30] = 0.0
+    lab2 = np.ones((64, 64), np.int32)
+    lab2[:, 31:] = 2
+    img2 = fill((64, 64), RED)
+    img2[:, 31:] = BLUE
+    img2[20:30, 32:40] = GREEN  # touches the line's edge
+    assert metrics.blotches(sk2, img2, lab2) == 0.0
+
+
+def test_color_noise_measures_chroma_noise_not_luminance_texture():
+    sk = np.ones((64, 64))
+    lab = np.ones((64, 64), np.int32)
+    flat = fill((64, 64), (180, 90, 60))
+    assert metrics.color_noise(sk, flat, lab) == 0.0
+    gray_grain = (grating(64, 64, 4, 0.2) * 255).astype(np.uint8)  # a*, b* = 0
+    assert metrics.color_noise(sk, gray_grain, lab) < 0.05
+    rng = np.random.default_rng(3)
+    noise = rng.normal(0, 1, flat.shape)
+    got = [metrics.color_noise(sk, np.clip(flat + a * noise, 0, 255).astype(np.uint8), lab)
+           for a in (5, 10, 20)]
+    assert 0 < got[0] < got[1] < got[2]
+    assert got[2] / got[1] == pytest.approx(2, rel=0.15)  # ∝ the noise σ
 
 
 def test_bleeding_ignores_texture_within_tolerance():
@@ -128,6 +187,20 @@ def test_coverage_is_the_colored_share_of_region_area():
 
 
 # colour ------------------------------------------------------------------------------------
+def test_colorfulness_of_the_colouring_ignores_noise_inside_regions():
+    lab, img = two_regions()
+    img[:, :32], img[:, 32:] = (200, 70, 60), (60, 80, 190)  # room for noise in gamut
+    sk = np.ones((64, 64))
+    plain = metrics.colorfulness(img, sketch=sk, regions=lab)
+    assert plain == pytest.approx(metrics.colorfulness(img))
+    rng = np.random.default_rng(4)
+    noisy = np.clip(img + rng.normal(0, 25, img.shape), 0, 255).astype(np.uint8)
+    assert metrics.colorfulness(noisy, sketch=sk, regions=lab) == pytest.approx(plain, rel=0.02)
+    assert metrics.colorfulness(noisy) > plain * 1.02
+    with pytest.raises(InputError, match="both"):
+        metrics.colorfulness(img, regions=lab)
+
+
 def test_colorfulness_known_values():
     assert metrics.colorfulness(fill((8, 8), (90, 90, 90))) == 0.0
     # flat red: μ_rg = 255, μ_yb = 127.5 → 0.3·√(255² + 127.5²)
@@ -204,11 +277,11 @@ def test_evaluate_on_a_colorized_sample_and_a_blank_output():
     res = texsketch.colorize(sk, style="cel", seed=1)
     good = metrics.evaluate(sk, res.image, res.regions)
     assert set(good) == set(metrics.METRICS)
-    assert good["ink_kept"] > 0.97 and good["coverage"] > 0.95 and good["holes"] < 0.01
-    assert good["edge_recall"] > 0.9 and good["contrast"] > 5
+    assert good["line_fidelity"] > 0.97 and good["coverage"] > 0.95 and good["holes"] < 0.01
+    assert good["bleeding"] < 0.01 and good["blotches"] < 0.01 and good["contrast"] > 5
     blank = metrics.evaluate(sk, np.full((*sk.shape, 3), 255, np.uint8), res.regions)
-    assert blank["coverage"] == 0.0 and blank["ink_kept"] == 0.0
-    assert blank["colorfulness"] == 0.0 and blank["edge_recall"] == 0.0
+    assert blank["coverage"] == 0.0 and blank["line_fidelity"] == 0.0
+    assert blank["colorfulness"] == 0.0 and blank["bleeding"] == 0.0
     # another method's output at another size is resized to the sketch first
     big = np.repeat(np.repeat(res.image, 2, axis=0), 2, axis=1)
     again = metrics.evaluate(sk, big, res.regions)

@@ -137,7 +137,7 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     >>> rows = run_ablations(sk, variants={k: ABLATIONS[k] for k in ("full", "no strokes")})
     >>> for r in rows:
     ...     print(r["name"], r["stage"], float(r["result"].layers.components["strokes"].max())
-    ...           > 0, r["ink_kept"])
+    ...           > 0, r["line_fidelity"])
     full style True 1.0
     no strokes style False 1.0
     >>> rows[1]["result"].regions is rows[0]["result"].regions

@@ -16,6 +16,8 @@ file                       paper label
 ``fig_mean_rating_bars``   ``fig:mean-rating-bars`` (PDF): MOS with 95 % CI
 ``tab_comparison.tex``     ``tab:comparison``: the MOS table
 ``fig_ablations.png``      ablation grid (+ ``tab_ablations.csv`` metrics)
+``fig_metric_validation``  metric validation: ρ cross-table and score curves
+                           (+ ``tab_metric_validation.csv``; docs/metrics.md)
 =========================  ====================================================
 """
 
@@ -35,11 +37,21 @@ from study.report import bar_chart, table_latex
 from study.simulate import simulate_study
 
 from . import __version__, samples
+from ._optional import require
 from .ablation import Variant, ablation_table, run_ablations
 from .color import ColorPlan
 from .errors import InputError
-from .io import load_sketch, save_image, write_text
-from .metrics import gram_distance, load_output, texture_statistics, write_csv
+from .io import atomic_path, load_sketch, save_image, write_text
+from .metrics import (
+    DEGRADATIONS,
+    Validation,
+    gram_distance,
+    load_output,
+    texture_statistics,
+    validate,
+    validation_set,
+    write_csv,
+)
 from .pipeline import Result, colorize
 from .seeds import derive_seed
 from .segmentation import Regions
@@ -51,7 +63,8 @@ __all__ = ["make_figures", "fig_pipeline", "fig_style_variants", "fig_more_style
            "fig_our_results",
            "fig_comparison", "fig_mean_rating_bars", "fig_ablations", "load_sketches",
            "gallery", "colorize_all", "style_variants", "comparison_rows", "flat_fill",
-           "FIGURES", "STYLE_VARIANT_SAMPLES", "COMPARISON_METHODS", "MORE_STYLES"]
+           "FIGURES", "STYLE_VARIANT_SAMPLES", "COMPARISON_METHODS", "MORE_STYLES",
+           "fig_metric_validation", "validation_figure"]
 
 STYLES = ("base", "cel", "watercolor")
 #: The further media of ``fig_more_styles`` (issue #22; the paper's §6 future work).
@@ -838,7 +851,7 @@ def fig_ablations(out: str | Path, *, sample: str = "teapot", style: str = "base
     ...     p = fig_ablations(f"{tmp}/abl.png", variants={"no dots": ABLATIONS["no dots"]},
     ...                       max_side=96)
     ...     print(p.with_name("tab_ablations.csv").read_text().split(",")[:3])
-    ['variant', 'stage', 'ink_kept']
+    ['variant', 'stage', 'line_fidelity']
     """
     out = Path(out)
     rows = run_ablations(_sample(sample, max_side), style=style, seed=seed, variants=variants)
@@ -855,11 +868,119 @@ def fig_ablations(out: str | Path, *, sample: str = "teapot", style: str = "base
     return out
 
 
+def validation_figure(v: Validation, path: str | Path) -> Path:
+    """Draw a :func:`texsketch.metrics.validate` outcome: the ρ cross-table and the curves.
+
+    Left, the mean Spearman ρ of every metric (rows) on every degradation (columns), the
+    cells a metric must track framed; right, per framed cell the score at strengths
+    0 … 5, median and interquartile band over the outputs, scaled to the median score
+    at strength 0.
+
+    Parameters
+    ----------
+    v : Validation
+        The outcome of :func:`texsketch.metrics.validate`.
+    path : str or path-like
+        The PNG to write (atomically).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    texsketch.errors.OptionalDependencyError
+        Without matplotlib.
+    """
+    matplotlib = require("matplotlib", purpose="the metric-validation figure")
+    matplotlib.use("Agg", force=False)
+    plt = require("matplotlib.pyplot", purpose="the metric-validation figure")
+    rho = np.array([[v.rho[(m, d)] for d in v.degradations] for m in v.metrics])
+    pairs = [(m, d) for m in v.metrics for d in v.targets(m)]
+    ncol = 4
+    nrow = max(1, -(-len(pairs) // ncol))
+    fig = plt.figure(figsize=(13, max(4.6, 1.7 * nrow)), dpi=110)
+    grid = fig.add_gridspec(nrow, 2 + ncol, width_ratios=[2.2, 0.5] + [1] * ncol)
+    ax = fig.add_subplot(grid[:, 0])
+    im = ax.imshow(rho, cmap="RdBu", vmin=-1, vmax=1, aspect="auto")
+    ax.set_xticks(range(len(v.degradations)), v.degradations, rotation=40, ha="right",
+                  fontsize=7)
+    ax.set_yticks(range(len(v.metrics)), v.metrics, fontsize=7)
+    for i, m in enumerate(v.metrics):
+        for j, d in enumerate(v.degradations):
+            val = rho[i, j]
+            ax.text(j, i, "-" if not np.isfinite(val) else f"{val:+.2f}", ha="center",
+                    va="center", fontsize=6, color="white" if abs(val) > 0.6 else "black")
+            if d in v.targets(m):
+                ax.add_patch(matplotlib.patches.Rectangle((j - 0.5, i - 0.5), 1, 1,
+                                                          fill=False, lw=1.6, color="k"))
+    ax.set_title(f"mean Spearman rho (strength vs score), {v.n_items} outputs", fontsize=8)
+    fig.colorbar(im, ax=ax, fraction=0.04, pad=0.02)
+    for k, (m, d) in enumerate(pairs):
+        a = fig.add_subplot(grid[k // ncol, 2 + k % ncol])
+        c = v.curves(m, d)
+        ref = np.nanmedian(c[:, 0])
+        c = c / ref if np.isfinite(ref) and ref != 0 else c
+        lv = np.arange(c.shape[1])
+        a.fill_between(lv, np.nanpercentile(c, 25, axis=0), np.nanpercentile(c, 75, axis=0),
+                       color="#9ecae1", lw=0)
+        a.plot(lv, np.nanmedian(c, axis=0), color="#08519c", lw=1.2, marker="o", ms=2)
+        a.set_title(f"{m}\n{d}", fontsize=6.5)
+        a.tick_params(labelsize=6)
+        a.set_xticks(lv)
+    fig.tight_layout()
+    out = Path(path)
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    return out
+
+
+def fig_metric_validation(out: str | Path, *, side: int = 128, seed: int = 0,
+                          validation: Validation | None = None) -> Path:
+    """The metric-validation figure and ``tab_metric_validation.csv`` (docs/metrics.md).
+
+    Runs :func:`texsketch.metrics.validate` on the bundled samples in ``base`` and
+    ``cel`` (24 outputs; a few minutes on 2 cores) unless ``validation`` is given.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The PNG; the CSV and the caption are written next to it.
+    side : int, optional
+        The sketches' longest side in px.
+    seed : int, optional
+        The seed of the outputs and of the degradations.
+    validation : Validation, optional
+        An outcome to draw instead of running the suite.
+
+    Returns
+    -------
+    Path
+        The PNG's path.
+    """
+    out = Path(out)
+    v = validation or validate(validation_set(side=side, seed=seed), seed=seed)
+    validation_figure(v, out)
+    write_csv(out.with_name("tab_metric_validation.csv"), v.table(),
+              ["metric", "degradation", "target", "rho", "rho_min", "shift"])
+    fails = v.failures()
+    _caption(out, "Metric validation: every metric on every controlled degradation at "
+             "strengths 0-5 of good outputs (the bundled samples in base and cel). Cells a "
+             "metric must track are framed; they need mean rho >= 0.9 in the expected "
+             "direction, and an off-target degradation may move a metric by at most 25 % "
+             "of its own degradation's change. " + (
+                 "All pass." if not fails else "Failing: " + "; ".join(fails)),
+             outputs=v.n_items, side=side, seed=seed, degradations=list(DEGRADATIONS))
+    return out
+
+
 #: Every figure :func:`make_figures` writes, by file name.
 FIGURES = ("fig_pipeline.png", "fig_style_variants.png", "fig_more_styles.png",
            "fig_style_space.png", "fig_our_results.png",
            "fig_comparison.png", "fig_mean_rating_bars.pdf", "tab_comparison.tex",
-           "fig_ablations.png")
+           "fig_ablations.png", "fig_metric_validation.png")
 
 
 def make_figures(out_dir: str | Path, *, seed: int = 0, source: str | Path | None = None,
@@ -909,7 +1030,8 @@ def make_figures(out_dir: str | Path, *, seed: int = 0, source: str | Path | Non
     ...
     texsketch.errors.InputError: only: unknown figure 'fig_nope.png'; valid: fig_pipeline.png,
     fig_style_variants.png, fig_more_styles.png, fig_style_space.png, fig_our_results.png,
-    fig_comparison.png, fig_mean_rating_bars.pdf, tab_comparison.tex, fig_ablations.png
+    fig_comparison.png, fig_mean_rating_bars.pdf, tab_comparison.tex, fig_ablations.png,
+    fig_metric_validation.png
     """
     out = Path(out_dir)
     wanted = set(FIGURES if only is None else only)
@@ -941,4 +1063,7 @@ def make_figures(out_dir: str | Path, *, seed: int = 0, source: str | Path | Non
         done.update({"fig_mean_rating_bars.pdf": pdf, "tab_comparison.tex": tex})
     if "fig_ablations.png" in wanted:
         done["fig_ablations.png"] = fig_ablations(out / "fig_ablations.png", seed=seed)
+    if "fig_metric_validation.png" in wanted:
+        done["fig_metric_validation.png"] = fig_metric_validation(
+            out / "fig_metric_validation.png", seed=seed)
     return done

@@ -36,9 +36,9 @@ def test_evaluate_methods_and_styles(tmp_path, capsys):
                                                          ("Blank", "-")}
     assert len(rows) == 6
     blank = [r for r in rows if r["method"] == "Blank"]
-    assert all(float(r["coverage"]) == 0 and float(r["ink_kept"]) == 0 for r in blank)
+    assert all(float(r["coverage"]) == 0 and float(r["line_fidelity"]) == 0 for r in blank)
     ours = [r for r in rows if r["method"] == "Ours"]
-    assert all(float(r["coverage"]) > 0.95 and float(r["ink_kept"]) > 0.97 for r in ours)
+    assert all(float(r["coverage"]) > 0.95 and float(r["line_fidelity"]) > 0.97 for r in ours)
     summary = read(out / "summary.csv")
     cell = next(r for r in summary if (r["method"], r["style"], r["metric"])
                 == ("Ours", "cel", "coverage"))
@@ -58,10 +58,39 @@ def test_evaluate_user_errors_exit_2(tmp_path, capsys):
     (tmp_path / "a").mkdir()
     save_image(tmp_path / "a" / "other_name.png", np.zeros((8, 8, 3), np.uint8))
     assert main(["evaluate", str(sk), str(tmp_path / "a"), "-o", str(tmp_path / "e")]) == 2
-    assert "no output matched" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "none of its 1 image(s) is named like an input" in err
+    assert "no OUTPUTS folder holds images named like the inputs" in err
     assert main(["evaluate", str(sk), str(tmp_path / "a"), "--method", "x", "--method", "y",
                  "-o", str(tmp_path / "e")]) == 2
     assert "--method" in capsys.readouterr().err
     (tmp_path / "a" / "house.png").write_text("nope")
     assert main(["evaluate", str(sk), str(tmp_path / "a"), "-o", str(tmp_path / "e")]) == 2
     assert "house.png" in capsys.readouterr().err
+
+
+def test_evaluate_the_demo_layout_skips_inputs_and_compares_pairs(tmp_path, capsys):
+    """The help's own example: ``texsketch evaluate sketches/ out/demo`` (issue #25)."""
+    sk, demo = tmp_path / "sketches", tmp_path / "demo"
+    names = ["house", "fish", "tree", "cat_face", "car", "teapot"]
+    assert main(["samples", "-o", str(sk), *names]) == 0
+    assert main(["demo", "-o", str(demo), "--styles", "base,cel", *names]) == 0
+    capsys.readouterr()
+    out = tmp_path / "eval"
+    assert main(["evaluate", str(sk), str(demo), "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert f"skipped {demo / 'input'}: holds the input sketches themselves" in err
+    assert f"skipped {demo}: none of its 1 image(s) is named like an input" in err
+    assert "no output for" not in err
+    rows = read(out / "per_image.csv")
+    assert {r["style"] for r in rows} == {"base", "cel"}
+    assert {r["style_diversity"] for r in read(out / "diversity.csv")} and all(
+        r["styles"] == "2" for r in read(out / "diversity.csv"))
+    pairs = read(out / "pairs.csv")
+    assert {(r["a"], r["b"]) for r in pairs} == {("demo/base", "demo/cel")}
+    by_metric = {r["metric"]: r for r in pairs}
+    assert set(by_metric) == set(__import__("texsketch").metrics.METRICS)
+    tex = by_metric["texture_grain"]  # base is textured, cel is flat: all 6 differ
+    assert tex["n"] == "6" and float(tex["lo"]) > 0 and float(tex["diff"]) > 0
+    assert float(tex["p"]) == pytest.approx(0.03125)  # exact two-sided, n = 6, all positive
+    assert float(tex["p_holm"]) >= float(tex["p"])

@@ -34,11 +34,20 @@ on one output and ``_summary`` aggregates many.
 
 from __future__ import annotations
 
-from ._artifacts import bleeding, coverage, white_holes
+from ._artifacts import bleeding, blotches, color_noise, coverage, white_holes
 from ._color import adjacent_contrast, colorfulness
+from ._degrade import DEGRADATIONS, LEVELS, Degradation, degrade
 from ._evaluate import HIGHER_IS_BETTER, METRICS, evaluate, load_output
-from ._fidelity import edge_f_measure, ink_kept
-from ._summary import bootstrap_ci, summarize, summary_table, write_csv
+from ._fidelity import line_fidelity
+from ._summary import (
+    PAIR_COLUMNS,
+    bootstrap_ci,
+    compare_pairs,
+    holm,
+    summarize,
+    summary_table,
+    write_csv,
+)
 from ._texture import (
     GABOR_FREQUENCIES,
     GABOR_ORIENTATIONS,
@@ -48,13 +57,15 @@ from ._texture import (
     texture_energy,
     texture_statistics,
 )
+from ._validation import COUPLINGS, Validation, ValidationItem, validate, validation_set
 
 __all__ = [
     "METRICS",
     "HIGHER_IS_BETTER",
-    "ink_kept",
-    "edge_f_measure",
+    "line_fidelity",
     "bleeding",
+    "blotches",
+    "color_noise",
     "white_holes",
     "coverage",
     "colorfulness",
@@ -72,4 +83,16 @@ __all__ = [
     "summary_table",
     "load_output",
     "write_csv",
+    "compare_pairs",
+    "holm",
+    "PAIR_COLUMNS",
+    "DEGRADATIONS",
+    "LEVELS",
+    "Degradation",
+    "degrade",
+    "COUPLINGS",
+    "ValidationItem",
+    "Validation",
+    "validation_set",
+    "validate",
 ]

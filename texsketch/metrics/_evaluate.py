@@ -11,27 +11,28 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputError
 from ..io import load_sketch, read_image
 from ..segmentation import segment
-from ._artifacts import bleeding, coverage, white_holes
+from ._artifacts import bleeding, blotches, color_noise, coverage, white_holes
 from ._color import adjacent_contrast, colorfulness
 from ._common import RegionsLike
-from ._fidelity import edge_f_measure, ink_kept
+from ._fidelity import line_fidelity
 from ._texture import texture_energy
 
 __all__ = ["METRICS", "HIGHER_IS_BETTER", "evaluate", "load_output"]
 
 #: The per-image metrics :func:`evaluate` returns, in report order.
-METRICS = ("ink_kept", "edge_f", "edge_precision", "edge_recall", "bleeding", "holes",
-           "coverage", "colorfulness", "contrast", "texture_grain", "texture_stroke")
+#: Each is validated on graded degradations (:func:`texsketch.metrics.validate`,
+#: docs/metrics.md); ``ink_kept`` and the Canny edge F-measure failed that and are retired.
+METRICS = ("line_fidelity", "bleeding", "blotches", "color_noise", "holes", "coverage",
+           "colorfulness", "contrast", "texture_grain", "texture_stroke")
 #: Direction of each metric (None: a property of the style, neither better nor worse).
-HIGHER_IS_BETTER = {"ink_kept": True, "edge_f": True, "edge_precision": True,
-                    "edge_recall": True, "bleeding": False, "holes": False, "coverage": True,
+HIGHER_IS_BETTER = {"line_fidelity": True, "bleeding": False, "blotches": False,
+                    "color_noise": False, "holes": False, "coverage": True,
                     "colorfulness": None, "contrast": True, "texture_grain": None,
                     "texture_stroke": None}
 
 
 def evaluate(sketch: ArrayLike | str | Path, image: ArrayLike,
-             regions: RegionsLike | None = None, *, ink: float = 0.5,
-             tolerance: float = 2.0) -> dict[str, float]:
+             regions: RegionsLike | None = None, *, ink: float = 0.5) -> dict[str, float]:
     """Every per-image metric of :data:`METRICS` for one output of one sketch.
 
     ``regions`` is the segmentation of the *input*, so outputs of any method are measured
@@ -48,8 +49,6 @@ def evaluate(sketch: ArrayLike | str | Path, image: ArrayLike,
         The segmentation of the input; default ``texsketch.segment(sketch)``.
     ink : float, optional
         The ink threshold of every metric.
-    tolerance : float, optional
-        The edge-matching tolerance of :func:`edge_f_measure`, in px.
 
     Returns
     -------
@@ -69,7 +68,8 @@ def evaluate(sketch: ArrayLike | str | Path, image: ArrayLike,
 
     Examples
     --------
-    A square outlined in ink and filled red, the lines kept:
+    A square outlined in ink and filled red, the lines kept (bleeding is NaN: no region
+    borders another):
 
     >>> sk = np.ones((32, 32), np.float32); sk[8:24, 8:24] = 0; sk[10:22, 10:22] = 1
     >>> lab = np.zeros((32, 32), np.int32); lab[10:22, 10:22] = 1
@@ -78,8 +78,8 @@ def evaluate(sketch: ArrayLike | str | Path, image: ArrayLike,
     >>> m = evaluate(sk, img, lab)
     >>> list(m) == list(METRICS)
     True
-    >>> m["ink_kept"], m["coverage"], m["holes"], m["bleeding"]
-    (1.0, 1.0, 0.0, 0.0)
+    >>> m["line_fidelity"], m["coverage"], m["holes"], m["bleeding"], m["blotches"]
+    (1.0, 1.0, 0.0, nan, 0.0)
     """
     s = load_sketch(sketch)
     img = np.asarray(image)
@@ -93,15 +93,15 @@ def evaluate(sketch: ArrayLike | str | Path, image: ArrayLike,
                          interpolation=cv2.INTER_AREA)
     if regions is None:
         regions = segment(s)
-    e = edge_f_measure(s, img, tolerance=tolerance)
     tex = texture_energy(s, img, regions, ink=ink)
     return {
-        "ink_kept": ink_kept(s, img, ink=ink),
-        "edge_f": e["f"], "edge_precision": e["precision"], "edge_recall": e["recall"],
+        "line_fidelity": line_fidelity(s, img, ink=ink),
         "bleeding": bleeding(s, img, regions, ink=ink),
+        "blotches": blotches(s, img, regions, ink=ink),
+        "color_noise": color_noise(s, img, regions, ink=ink),
         "holes": white_holes(s, img, regions, ink=ink),
         "coverage": coverage(s, img, regions, ink=ink),
-        "colorfulness": colorfulness(img),
+        "colorfulness": colorfulness(img, sketch=s, regions=regions, ink=ink),
         "contrast": adjacent_contrast(s, img, regions, ink=ink),
         "texture_grain": tex["grain"],
         "texture_stroke": tex["stroke"],

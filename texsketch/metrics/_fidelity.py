@@ -1,26 +1,33 @@
-"""Sketch fidelity (§4): how much of the input's lines the output keeps."""
+"""Sketch fidelity (§4): how much of the input's lines the output keeps, at the lines."""
 
 from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy import ndimage as ndi
-from skimage.feature import canny
 
 from ..errors import InputError
 from ._common import _gray01, _luma, _rgb01
 
-__all__ = ["ink_kept", "edge_f_measure"]
+__all__ = ["line_fidelity"]
 
 
-def ink_kept(sketch: ArrayLike, image: ArrayLike, *, ink: float = 0.5) -> float:
-    """Fraction of the input's ink pixels whose output luma is still dark.
+def line_fidelity(sketch: ArrayLike, image: ArrayLike, *, ink: float = 0.5,
+                  sigma: float = 2.0) -> float:
+    r"""Share of the input's line contrast the output keeps at the input's line pixels.
 
-    A pixel is ink where the sketch is below ``ink``; it is kept where the output's
-    Rec. 601 luma is below ``ink`` too. 1.0 when every line survives (the §3.5
-    compositing multiplies the lines back), 0.0 when the output paints over all of them.
+    Only the input's ink pixels (sketch < ``ink``) are measured, so texture, shading and
+    colour inside the regions cannot count against the lines. At an ink pixel p the input
+    contrast is :math:`c_{in} = 1 - s(p)` (paper = 1) and the output contrast is the
+    output luma's darkening relative to the line's surroundings,
+    :math:`c_{out} = 1 - Y(p) / \bar Y(p)`, where :math:`\bar Y` is the mean luma of the
+    non-ink pixels near p (a Gaussian-weighted mean, σ = ``sigma``, of the pixels 2 px
+    from the ink and beyond 4 px). The score is :math:`\sum c_{out} / \sum c_{in}` clipped
+    to [0, 1]: 1 when the lines are multiplied over any fill (§3.5), lower as lines are
+    eroded, blurred or painted over, 0 when they are gone.
 
     Parameters
     ----------
@@ -29,95 +36,55 @@ def ink_kept(sketch: ArrayLike, image: ArrayLike, *, ink: float = 0.5) -> float:
     image : (H, W, 3) array_like
         The output, ``uint8`` RGB or float in [0, 1].
     ink : float, optional
-        The ink threshold on both sides.
+        The ink threshold, in (0, 1).
+    sigma : float, optional
+        The σ in px of the surroundings' mean luma (> 0).
 
     Returns
     -------
     float
-        The kept fraction in [0, 1]; NaN for a sketch without ink.
+        The kept share in [0, 1]; NaN for a sketch without ink.
+
+    Raises
+    ------
+    InputError
+        ``ink`` outside (0, 1), ``sigma`` ≤ 0, or images of different sizes.
 
     References
     ----------
-    .. [1] TexSketch, §3.5 "Compositing and Post-Processing" (the lines overlaid on
+    .. [1] TexSketch, §3.5 "Compositing and Post-Processing" (the lines multiplied over
        the composite) and §4 (the sketch-fidelity criterion of the user study).
 
     Examples
     --------
-    >>> sk = np.ones((8, 8)); sk[4, :] = 0
-    >>> out = np.full((8, 8, 3), 255, np.uint8); out[4, :4] = 0
-    >>> ink_kept(sk, out)
+    A black line over a red fill is kept whole; at half its darkness, half of it:
+
+    >>> sk = np.ones((24, 24)); sk[12, :] = 0
+    >>> img = np.full((24, 24, 3), (200, 40, 40), np.uint8); img[12] = 0
+    >>> line_fidelity(sk, img)
+    1.0
+    >>> img[12] = (100, 20, 20)
+    >>> round(line_fidelity(sk, img), 3)
     0.5
+    >>> img[12] = (200, 40, 40)  # painted over
+    >>> line_fidelity(sk, img)
+    0.0
     """
+    if not 0 < ink < 1:
+        raise InputError(f"ink: expected a number in (0, 1), got {ink!r}")
+    if not (sigma > 0 and math.isfinite(sigma)):
+        raise InputError(f"sigma: expected a finite number > 0, got {sigma!r}")
     rgb = _rgb01(image)
     s = _gray01(sketch, rgb.shape[:2])
     m = s < ink
     if not m.any():
         return math.nan
-    return float(np.mean(_luma(rgb)[m] < ink))
-
-
-def edge_f_measure(sketch: ArrayLike, image: ArrayLike, *, tolerance: float = 2.0,
-                   sigma: float = 1.0) -> dict[str, float]:
-    """Edge F-measure between the input's lines and the output's edges.
-
-    Canny edges (σ = ``sigma``) of the sketch and of the output's luma are matched with a
-    distance ``tolerance`` in px (the usual boundary-benchmark relaxation [2]_):
-    precision = output edges within the tolerance of an input edge, recall = input edges
-    within the tolerance of an output edge, F = 2PR / (P + R). Recall is the fidelity of
-    the lines; precision falls with edges the input does not have (texture, bleeding).
-
-    Parameters
-    ----------
-    sketch : (H, W) array_like
-        The input sketch, float in [0, 1] (1 = paper) or ``uint8``.
-    image : (H, W, 3) array_like
-        The output, ``uint8`` RGB or float in [0, 1].
-    tolerance : float, optional
-        Largest distance in px between matched edge pixels (finite, ≥ 0).
-    sigma : float, optional
-        Gaussian σ of the Canny detector [1]_, in px.
-
-    Returns
-    -------
-    dict of str to float
-        ``{"f": F, "precision": P, "recall": R}``; all NaN when the sketch has no edges,
-        P = 1 when the output has none.
-
-    Raises
-    ------
-    InputError
-        A negative or non-finite ``tolerance``, or images of different sizes.
-
-    References
-    ----------
-    .. [1] J. Canny, "A computational approach to edge detection", IEEE TPAMI 8(6),
-       679–698, 1986.
-    .. [2] D. R. Martin, C. C. Fowlkes and J. Malik, "Learning to detect natural image
-       boundaries using local brightness, color, and texture cues", IEEE TPAMI 26(5),
-       530–549, 2004 (the BSDS boundary benchmark).
-
-    Examples
-    --------
-    A square drawn in ink, reproduced exactly, then not at all:
-
-    >>> sk = np.ones((32, 32)); sk[8:24, 8:24] = 0
-    >>> same = np.repeat((sk * 255).astype(np.uint8)[..., None], 3, axis=2)
-    >>> edge_f_measure(sk, same)
-    {'f': 1.0, 'precision': 1.0, 'recall': 1.0}
-    >>> edge_f_measure(sk, np.full((32, 32, 3), 255, np.uint8))
-    {'f': 0.0, 'precision': 1.0, 'recall': 0.0}
-    """
-    if not (tolerance >= 0 and math.isfinite(tolerance)):
-        raise InputError(f"tolerance: expected a finite number ≥ 0, got {tolerance!r}")
-    rgb = _rgb01(image)
-    s = _gray01(sketch, rgb.shape[:2])
-    e_in = canny(s, sigma=sigma)
-    e_out = canny(_luma(rgb), sigma=sigma)
-    if not e_in.any():
-        return {"f": math.nan, "precision": math.nan, "recall": math.nan}
-    d_in = ndi.distance_transform_edt(~e_in)
-    d_out = ndi.distance_transform_edt(~e_out) if e_out.any() else np.full(s.shape, np.inf)
-    p = float(np.mean(d_in[e_out] <= tolerance)) if e_out.any() else 1.0
-    r = float(np.mean(d_out[e_in] <= tolerance))
-    f = 0.0 if p + r == 0 else 2 * p * r / (p + r)
-    return {"f": f, "precision": p, "recall": r}
+    y = _luma(rgb).astype(np.float32)
+    near = ndi.binary_dilation(m, iterations=2)
+    surround = (near & ~ndi.binary_dilation(m)) | ~ndi.binary_dilation(m, iterations=4)
+    w = cv2.GaussianBlur(surround.astype(np.float32), (0, 0), sigma)
+    v = cv2.GaussianBlur(np.where(surround, y, 0).astype(np.float32), (0, 0), sigma)
+    bg = np.where(w > 1e-4, v / np.maximum(w, 1e-4), 1.0)
+    c_out = 1.0 - y[m] / np.maximum(bg[m], 1e-3)
+    c_in = 1.0 - s[m]
+    return float(np.clip(c_out.sum(dtype=np.float64) / c_in.sum(), 0.0, 1.0))

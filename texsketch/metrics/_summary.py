@@ -10,12 +10,18 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.stats import bootstrap
+from scipy.stats import bootstrap, wilcoxon
 
+from ..errors import InputError
 from ..io import write_text
 from ._evaluate import METRICS
 
-__all__ = ["bootstrap_ci", "summarize", "summary_table", "write_csv"]
+__all__ = ["bootstrap_ci", "summarize", "summary_table", "write_csv", "holm",
+           "compare_pairs", "PAIR_COLUMNS"]
+
+#: The columns of :func:`compare_pairs` rows (``pairs.csv``), in order.
+PAIR_COLUMNS = ("a", "b", "metric", "n", "mean_a", "mean_b", "diff", "lo", "hi",
+                "statistic", "p", "p_holm")
 
 def bootstrap_ci(values: Iterable[float | None], *, level: float = 0.95,
                  n_boot: int = 2000, seed: int = 0) -> tuple[float, float, float]:
@@ -191,3 +197,143 @@ def write_csv(path: str | Path, rows: Iterable[Mapping[str, Any]],
     for r in rows:
         w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     return write_text(path, buf.getvalue())
+
+
+def holm(p_values: Sequence[float]) -> list[float]:
+    """Holm's step-down adjusted p-values (family-wise error control); NaN stays NaN.
+
+    With the m finite p-values sorted, p_(i) becomes max_{j ≤ i} min(1, (m − j + 1)·p_(j))
+    [1]_ — the same values as ``statsmodels``' ``multipletests(method="holm")``.
+
+    Parameters
+    ----------
+    p_values : sequence of float
+        The raw p-values of one family of tests.
+
+    Returns
+    -------
+    list of float
+        The adjusted p-values, in the input's order.
+
+    References
+    ----------
+    .. [1] S. Holm, "A simple sequentially rejective multiple test procedure",
+       Scandinavian Journal of Statistics 6(2), 65–70, 1979.
+
+    Examples
+    --------
+    >>> holm([0.01, 0.04, 0.03, float("nan")])
+    [0.03, 0.06, 0.06, nan]
+    """
+    p = np.asarray(p_values, np.float64)
+    out = np.full(p.shape, math.nan)
+    ok = np.flatnonzero(np.isfinite(p))
+    order = ok[np.argsort(p[ok], kind="stable")]
+    m = order.size
+    running = 0.0
+    for i, k in enumerate(order):
+        running = max(running, min(1.0, (m - i) * float(p[k])))
+        out[k] = running
+    return [float(round(v, 12)) if np.isfinite(v) else math.nan for v in out]
+
+
+def _system(row: Mapping[str, Any], by: Sequence[str]) -> str:
+    return "/".join(str(row.get(k)) for k in by if row.get(k) not in (None, "-"))
+
+
+def compare_pairs(rows: Iterable[Mapping[str, Any]], *, by: Sequence[str] = ("method",),
+                  on: str = "image", metrics: Sequence[str] | None = None,
+                  reference: str | None = None, level: float = 0.95, n_boot: int = 2000,
+                  seed: int = 0) -> list[dict[str, Any]]:
+    """Paired comparison of every two methods on every metric, over the same images.
+
+    For each pair A, B and metric, the images both have a finite value for give the
+    differences d = A − B: their mean with a percentile-bootstrap interval
+    (:func:`bootstrap_ci` of d, i.e. resampling images with their pair) and a Wilcoxon
+    signed-rank test [1]_ of d (two-sided; ``scipy.stats.wilcoxon``, zero differences
+    dropped), its p-values Holm-corrected [2]_ across the metrics of the pair.
+
+    Parameters
+    ----------
+    rows : iterable of mapping
+        One row per method × image, e.g. ``texsketch evaluate``'s ``per_image.csv``.
+    by : sequence of str, optional
+        The keys naming a method (joined with ``/``; ``-`` and missing are left out),
+        e.g. ``("method", "style")``.
+    on : str, optional
+        The key that pairs rows (the image).
+    metrics : sequence of str, optional
+        The metrics; default :data:`METRICS`.
+    reference : str, optional
+        Compare every method with this one only (A = ``reference``), e.g. ``"full"``
+        for ablations; default every pair, in order of appearance.
+    level, n_boot, seed : optional
+        The interval of :func:`bootstrap_ci`.
+
+    Returns
+    -------
+    list of dict
+        One row per pair × metric with the keys of :data:`PAIR_COLUMNS`: ``n`` images,
+        ``mean_a``, ``mean_b``, ``diff`` (mean of A − B), ``lo``/``hi``, the Wilcoxon
+        ``statistic`` and ``p`` (NaN with fewer than 2 non-zero differences; 1 when all
+        are 0), ``p_holm``.
+
+    Raises
+    ------
+    InputError
+        A ``reference`` that is not one of the methods.
+
+    References
+    ----------
+    .. [1] F. Wilcoxon, "Individual comparisons by ranking methods", Biometrics
+       Bulletin 1(6), 80–83, 1945.
+    .. [2] S. Holm, "A simple sequentially rejective multiple test procedure",
+       Scandinavian Journal of Statistics 6(2), 65–70, 1979.
+
+    Examples
+    --------
+    >>> rows = [{"method": m, "image": i, "coverage": v + (0.1 if m == "a" else 0.0)}
+    ...         for m in ("a", "b") for i, v in enumerate([0.5, 0.6, 0.7, 0.8, 0.9, 0.4])]
+    >>> r = compare_pairs(rows, metrics=["coverage"])[0]
+    >>> r["a"], r["b"], r["n"], round(r["diff"], 3), round(r["lo"], 3), round(r["p"], 4)
+    ('a', 'b', 6, 0.1, 0.1, 0.0312)
+    """
+    names = list(METRICS if metrics is None else metrics)
+    table: dict[str, dict[Any, Mapping[str, Any]]] = {}
+    for r in rows:
+        table.setdefault(_system(r, by), {})[r.get(on)] = r
+    systems = list(table)
+    if reference is not None and reference not in table:
+        raise InputError(f"reference: {reference!r} is not one of the methods "
+                         f"({', '.join(systems)})")
+    pairs = ([(reference, b) for b in systems if b != reference] if reference is not None
+             else [(a, b) for i, a in enumerate(systems) for b in systems[i + 1:]])
+    out: list[dict[str, Any]] = []
+    for a, b in pairs:
+        group: list[dict[str, Any]] = []
+        for m in names:
+            va, vb = [], []
+            for key in table[a].keys() & table[b].keys():
+                x, y = table[a][key].get(m), table[b][key].get(m)
+                if x is None or y is None:
+                    continue
+                x, y = float(x), float(y)
+                if np.isfinite(x) and np.isfinite(y):
+                    va.append(x)
+                    vb.append(y)
+            d = np.asarray(va) - np.asarray(vb)
+            mean, lo, hi = bootstrap_ci(d.tolist(), level=level, n_boot=n_boot, seed=seed)
+            stat, p = math.nan, math.nan
+            if d.size and np.all(d == 0):
+                stat, p = 0.0, 1.0
+            elif np.count_nonzero(d) >= 2:
+                res = wilcoxon(d, zero_method="wilcox", alternative="two-sided")
+                stat, p = float(res.statistic), float(res.pvalue)
+            group.append({"a": a, "b": b, "metric": m, "n": int(d.size),
+                          "mean_a": float(np.mean(va)) if va else math.nan,
+                          "mean_b": float(np.mean(vb)) if vb else math.nan,
+                          "diff": mean, "lo": lo, "hi": hi, "statistic": stat, "p": p})
+        for row, ph in zip(group, holm([g["p"] for g in group]), strict=True):
+            row["p_holm"] = ph
+        out.extend(group)
+    return out

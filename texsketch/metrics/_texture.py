@@ -12,6 +12,7 @@ from scipy import ndimage as ndi
 from skimage.filters import gabor_kernel
 
 from ..errors import InputError
+from ._artifacts import _artifact_pixels
 from ._common import FloatArray, RegionsLike, _gray01, _ink, _labels, _luma, _rgb01
 
 __all__ = ["TEXTURE_SCALES", "GABOR_FREQUENCIES", "GABOR_ORIENTATIONS", "texture_energy",
@@ -23,36 +24,42 @@ TEXTURE_SCALES = {"grain": (0.7, 2.0), "stroke": (2.0, 6.0)}
 
 
 def _residual(sketch: ArrayLike, image: ArrayLike, regions: RegionsLike,
-              ink: float) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
-    """Luma with each region's mean removed, and the pixels where texture is measured.
+              ink: float
+              ) -> tuple[NDArray[np.float32], NDArray[np.bool_], NDArray[np.bool_]]:
+    """Luma with each region's median removed, and the pixels where texture is measured.
 
-    The residual is 0 on ink and outside regions; the mask holds the region pixels at
-    least 2 px from ink.
+    The residual is 0 on ink, outside regions and on the pixels the artifact metrics
+    flag (bled colour, blotches, paper-white holes: artifacts are not texture). The
+    masks are the pixels measured (the clean region pixels at least 2 px from ink) and
+    the clean pixels (the weights of the normalised convolution).
     """
     rgb = _rgb01(image)
     s = _gray01(sketch, rgb.shape[:2])
     labels = _labels(regions, rgb.shape[:2])
     y = _luma(rgb)
     inside = (labels > 0) & ~_ink(s, ink, grow=1)
+    clean = inside & ~_artifact_pixels(s, rgb, labels, ink)
     n = int(labels.max()) + 1
-    cnt = np.bincount(labels[inside], minlength=n)
-    mean = np.bincount(labels[inside], weights=y[inside], minlength=n) / np.maximum(cnt, 1)
-    z = np.where(inside, y - mean[labels], 0.0).astype(np.float32)
-    core = ndi.binary_erosion(inside, iterations=2)
-    return z, (core if core.any() else inside)
+    cnt = np.bincount(labels[clean], minlength=n)
+    mean = np.bincount(labels[clean], weights=y[clean], minlength=n) / np.maximum(cnt, 1)
+    z = np.where(clean, y - mean[labels], 0.0).astype(np.float32)
+    core = ndi.binary_erosion(inside, iterations=2) & clean
+    return z, (core if core.any() else clean), clean
 
 
 def texture_energy(sketch: ArrayLike, image: ArrayLike, regions: RegionsLike, *,
                    scales: Mapping[str, tuple[float, float]] | None = None,
                    ink: float = 0.5) -> dict[str, float]:
-    """Within-region luminance energy per scale (RMS of a band-pass, luma in [0, 1]).
+    """Within-region luminance energy per scale (robust RMS of a band-pass, luma in [0, 1]).
 
     Each region's mean luma is removed first (so the steps between regions and the lines
     do not count), ink and the pixels outside regions are set to 0, and the result is
     filtered by a difference of Gaussians G(σ_fine) − G(σ_coarse) for each
-    ``scales[name] = (σ_fine, σ_coarse)``. The energy is the RMS over region pixels at
-    least 2 px from ink. A flat fill gives 0; a grating of amplitude A gives ∝ A at its
-    scale.
+    ``scales[name] = (σ_fine, σ_coarse)`` as a normalised convolution [2]_ (the pixels
+    left out are missing data, not edges). The energy is a robust RMS, 1.4826 × the
+    median absolute response (the RMS of Gaussian texture; sparse blotches and holes move
+    it little), over region pixels at least 2 px from ink. A flat fill gives 0; a grating
+    of amplitude A gives ∝ A at its scale.
 
     Parameters
     ----------
@@ -82,6 +89,8 @@ def texture_energy(sketch: ArrayLike, image: ArrayLike, regions: RegionsLike, *,
     ----------
     .. [1] TexSketch, §3.4.5 "Gabor Noise" (the paper-grain scale) and §3.4.3
        "Stochastic Primitives" (the stroke scale).
+    .. [2] H. Knutsson and C.-F. Westin, "Normalized and differential convolution",
+       Proc. CVPR 1993, 515–523.
 
     Examples
     --------
@@ -98,15 +107,22 @@ def texture_energy(sketch: ArrayLike, image: ArrayLike, regions: RegionsLike, *,
     {'grain': 0.0, 'stroke': 0.0}
     """
     scales = dict(TEXTURE_SCALES if scales is None else scales)
-    z, core = _residual(sketch, image, regions, ink)
+    z, core, clean = _residual(sketch, image, regions, ink)
     if not core.any():
         return {k: math.nan for k in scales}
+    w = clean.astype(np.float32)
     out = {}
     for name, (s1, s2) in scales.items():
         if not 0 < s1 < s2:
             raise InputError(f"scales[{name!r}]: expected 0 < σ_fine < σ_coarse, got {(s1, s2)}")
-        band = cv2.GaussianBlur(z, (0, 0), s1) - cv2.GaussianBlur(z, (0, 0), s2)
-        out[name] = float(np.sqrt(np.mean(band[core].astype(np.float64) ** 2)))
+        # normalised convolution: the ink, the paper and the artifacts left out are
+        # missing data, not zero-valued pixels with edges around them
+        g1, g2 = (cv2.GaussianBlur(z, (0, 0), s) / np.maximum(cv2.GaussianBlur(w, (0, 0), s),
+                                                              1e-6) for s in (s1, s2))
+        band = g1 - g2
+        # a robust RMS (σ of a Gaussian = 1.4826 · median absolute value): sparse
+        # blotches and holes are artifacts, not the style's texture
+        out[name] = float(1.4826 * np.median(np.abs(band[core].astype(np.float64))))
     return out
 
 
@@ -166,7 +182,7 @@ def texture_statistics(image: ArrayLike, *, sketch: ArrayLike | None = None,
         y = _luma(_rgb01(image)).astype(np.float32)
         m = np.ones(y.shape, bool)
     else:
-        y, m = _residual(sketch, image, regions, ink)
+        y, m, _ = _residual(sketch, image, regions, ink)
     if not m.any():
         raise InputError("regions: no region pixels to measure texture on")
     feats = []
