@@ -871,10 +871,10 @@ def fig_ablations(out: str | Path, *, sample: str = "teapot", style: str = "base
 def validation_figure(v: Validation, path: str | Path) -> Path:
     """Draw a :func:`texsketch.metrics.validate` outcome: the ρ cross-table and the curves.
 
-    Left, the mean Spearman ρ of every metric (rows) on every degradation (columns), the
-    cells a metric must track framed; right, per framed cell the score at strengths
-    0 … 5, median and interquartile band over the outputs, scaled to the median score
-    at strength 0.
+    Left, every metric (rows) on every degradation (columns): the mean Spearman ρ and
+    the shift (median change at strength 5 as a share of the metric's own degradation's
+    change, the cell's colour), the cells a metric must track framed; right, per framed
+    cell the score at strengths 0 … 5, median and interquartile band over the outputs.
 
     Parameters
     ----------
@@ -892,36 +892,47 @@ def validation_figure(v: Validation, path: str | Path) -> Path:
     ------
     texsketch.errors.OptionalDependencyError
         Without matplotlib.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from texsketch.metrics import validate, validation_set
+    >>> v = validate(validation_set(side=48, styles=("cel",), names=("fish", "tree")),
+    ...              degradations=["holes"], metrics=["coverage"])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     validation_figure(v, f"{tmp}/v.png").read_bytes()[:4]
+    b'\x89PNG'
     """
     matplotlib = require("matplotlib", purpose="the metric-validation figure")
     matplotlib.use("Agg", force=False)
     plt = require("matplotlib.pyplot", purpose="the metric-validation figure")
     rho = np.array([[v.rho[(m, d)] for d in v.degradations] for m in v.metrics])
+    shift = np.array([[v.shift[(m, d)] for d in v.degradations] for m in v.metrics])
     pairs = [(m, d) for m in v.metrics for d in v.targets(m)]
     ncol = 4
     nrow = max(1, -(-len(pairs) // ncol))
-    fig = plt.figure(figsize=(13, max(4.6, 1.7 * nrow)), dpi=110)
-    grid = fig.add_gridspec(nrow, 2 + ncol, width_ratios=[2.2, 0.5] + [1] * ncol)
+    fig = plt.figure(figsize=(14, max(5.2, 1.8 * nrow)), dpi=110)
+    grid = fig.add_gridspec(nrow, 1 + ncol, width_ratios=[3.2] + [1] * ncol)
     ax = fig.add_subplot(grid[:, 0])
-    im = ax.imshow(rho, cmap="RdBu", vmin=-1, vmax=1, aspect="auto")
+    im = ax.imshow(np.clip(shift, -1, 1), cmap="RdBu", vmin=-1, vmax=1, aspect="auto")
     ax.set_xticks(range(len(v.degradations)), v.degradations, rotation=40, ha="right",
                   fontsize=7)
     ax.set_yticks(range(len(v.metrics)), v.metrics, fontsize=7)
     for i, m in enumerate(v.metrics):
         for j, d in enumerate(v.degradations):
-            val = rho[i, j]
-            ax.text(j, i, "-" if not np.isfinite(val) else f"{val:+.2f}", ha="center",
-                    va="center", fontsize=6, color="white" if abs(val) > 0.6 else "black")
+            val, sh = rho[i, j], shift[i, j]
+            txt = "-" if not np.isfinite(val) else f"ρ {val:+.2f}\n{sh:+.2f}"
+            ax.text(j, i, txt, ha="center", va="center", fontsize=5.5,
+                    color="white" if np.isfinite(sh) and abs(sh) > 0.6 else "black")
             if d in v.targets(m):
                 ax.add_patch(matplotlib.patches.Rectangle((j - 0.5, i - 0.5), 1, 1,
                                                           fill=False, lw=1.6, color="k"))
-    ax.set_title(f"mean Spearman rho (strength vs score), {v.n_items} outputs", fontsize=8)
-    fig.colorbar(im, ax=ax, fraction=0.04, pad=0.02)
+    ax.set_title(f"mean Spearman ρ (strength vs score) and shift (colour), {v.n_items} "
+                 "outputs\nframed: the metric's own degradations", fontsize=7.5)
+    fig.colorbar(im, ax=ax, fraction=0.035, pad=0.02, label="shift")
     for k, (m, d) in enumerate(pairs):
-        a = fig.add_subplot(grid[k // ncol, 2 + k % ncol])
+        a = fig.add_subplot(grid[k // ncol, 1 + k % ncol])
         c = v.curves(m, d)
-        ref = np.nanmedian(c[:, 0])
-        c = c / ref if np.isfinite(ref) and ref != 0 else c
         lv = np.arange(c.shape[1])
         a.fill_between(lv, np.nanpercentile(c, 25, axis=0), np.nanpercentile(c, 75, axis=0),
                        color="#9ecae1", lw=0)
@@ -959,6 +970,17 @@ def fig_metric_validation(out: str | Path, *, side: int = 128, seed: int = 0,
     -------
     Path
         The PNG's path.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from texsketch.metrics import validate, validation_set
+    >>> v = validate(validation_set(side=48, styles=("cel",), names=("fish", "tree")),
+    ...              degradations=["holes"], metrics=["coverage", "holes"])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = fig_metric_validation(f"{tmp}/fig.png", validation=v)
+    ...     print(p.with_name("tab_metric_validation.csv").read_text().splitlines()[1])
+    coverage,holes,-1,-1,-1,-1
     """
     out = Path(out)
     v = validation or validate(validation_set(side=side, seed=seed), seed=seed)

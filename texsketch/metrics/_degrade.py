@@ -64,7 +64,7 @@ class _Ctx:
 class Degradation:
     """One controlled degradation and what it must move.
 
-    Attributes
+    Parameters
     ----------
     name : str
         The key in :data:`DEGRADATIONS`.

@@ -68,8 +68,7 @@ def evaluate(sketch: ArrayLike | str | Path, image: ArrayLike,
 
     Examples
     --------
-    A square outlined in ink and filled red, the lines kept (bleeding is NaN: no region
-    borders another):
+    A square outlined in ink and filled red, the lines kept:
 
     >>> sk = np.ones((32, 32), np.float32); sk[8:24, 8:24] = 0; sk[10:22, 10:22] = 1
     >>> lab = np.zeros((32, 32), np.int32); lab[10:22, 10:22] = 1
@@ -79,7 +78,7 @@ def evaluate(sketch: ArrayLike | str | Path, image: ArrayLike,
     >>> list(m) == list(METRICS)
     True
     >>> m["line_fidelity"], m["coverage"], m["holes"], m["bleeding"], m["blotches"]
-    (1.0, 1.0, 0.0, nan, 0.0)
+    (1.0, 1.0, 0.0, 0.0, 0.0)
     """
     s = load_sketch(sketch)
     img = np.asarray(image)

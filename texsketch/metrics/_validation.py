@@ -60,7 +60,7 @@ def _evaluate(sketch: NDArray[np.float32], image: NDArray[np.uint8],
 class ValidationItem:
     """One good output of the validation set.
 
-    Attributes
+    Parameters
     ----------
     name : str
         The sample sketch's name.
@@ -133,7 +133,7 @@ def _rho(values: Sequence[float]) -> float:
 class Validation:
     """The outcome of :func:`validate`.
 
-    Attributes
+    Parameters
     ----------
     scores : list of dict
         One row per output × degradation × strength: ``item``, ``style``,
@@ -159,7 +159,18 @@ class Validation:
     n_items: int
 
     def targets(self, metric: str) -> dict[str, int]:
-        """``{degradation: expected direction}`` of the degradations ``metric`` must track."""
+        """The degradations ``metric`` must track, with the expected direction.
+
+        Parameters
+        ----------
+        metric : str
+            A metric name.
+
+        Returns
+        -------
+        dict of str to int
+            ``{degradation: -1 (falls) or +1 (rises)}``.
+        """
         return {d: DEGRADATIONS[d].targets[metric] for d in self.degradations
                 if metric in DEGRADATIONS[d].targets}
 
@@ -210,7 +221,20 @@ class Validation:
                 for m in self.metrics for d in self.degradations]
 
     def curves(self, metric: str, degradation: str) -> NDArray[np.float64]:
-        """``(n_items, 6)`` scores of ``metric`` at strengths 0 … 5, one row per output."""
+        """The scores of ``metric`` at strengths 0 … 5 of ``degradation``, per output.
+
+        Parameters
+        ----------
+        metric : str
+            A validated metric.
+        degradation : str
+            A degradation of the run.
+
+        Returns
+        -------
+        (n_items, 6) ndarray of float64
+            One row per output.
+        """
         rows = [r for r in self.scores if r["degradation"] == degradation]
         keys = list(dict.fromkeys((r["item"], r["style"]) for r in rows))
         out = np.full((len(keys), LEVELS[-1] + 1), np.nan)
