@@ -869,7 +869,7 @@ def fig_ablations(out: str | Path, *, sample: str = "teapot", style: str = "base
 
 
 def validation_figure(v: Validation, path: str | Path) -> Path:
-    """Draw a :func:`texsketch.metrics.validate` outcome: the ρ cross-table and the curves.
+    r"""Draw a :func:`texsketch.metrics.validate` outcome: the ρ cross-table and the curves.
 
     Left, every metric (rows) on every degradation (columns): the mean Spearman ρ and
     the shift (median change at strength 5 as a share of the metric's own degradation's
