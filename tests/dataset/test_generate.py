@@ -232,3 +232,40 @@ def test_a_dataset_inside_its_input_folder_is_not_read_back(sketch_dir, client1,
     again = generate([src], src / "data", **kw)
     assert (first.total, first.done) == (1, 1)
     assert (again.total, again.skipped, again.outputs) == (1, 1, 1)
+
+
+def test_style_sampler_draws_per_input_styles_rebuilt_from_the_manifest(sketch_dir, client1,
+                                                                       tmp_path):
+    """generate(style_sampler=..., styles_per_input=N): each input its own sampled looks,
+    every parameter in the manifest, and the row rebuilds the output exactly."""
+    from texsketch import colorize
+    from texsketch.dataset import style_from_row
+    from texsketch.io import load_sketch
+
+    kw = dict(client=client1, progress=False, size=SIZE, seed=9)
+    s = generate([sketch_dir / "house.png", sketch_dir / "fish.png"], tmp_path / "s",
+                 style_sampler="pencil,halftone", styles_per_input=3, **kw)
+    assert (s.done, s.outputs) == (2, 6)
+    rows = pq.read_table(tmp_path / "s" / "manifest.parquet").to_pylist()
+    assert sorted({r["style"] for r in rows}) == ["sampled0", "sampled1", "sampled2"]
+    styles = [style_from_row(r) for r in rows]
+    # six different looks: no two rows share their parameters
+    assert len({tuple(sorted(st.params.items(), key=str)).__repr__() for st in styles}) == 6
+    by = {(r["input_key"].rsplit("/", 1)[-1], r["style"]): st
+          for r, st in zip(rows, styles, strict=True)}
+    assert by[("house", "sampled0")].hatch_strength > 0       # family pencil
+    assert by[("house", "sampled1")].benday_strength > 0      # family halftone
+    # the row rebuilds the output: saved sketch + style_from_row + the row's seed
+    r = rows[0]
+    sk = load_sketch(tmp_path / "s" / r["sketch_path"])
+    again = colorize(sk, style=style_from_row(r), seed=r["seed"])
+    saved = np.asarray(Image.open(tmp_path / "s" / r["color_path"]).convert("RGB"))
+    assert np.array_equal(again.image, saved)
+    # the same seed draws the same styles
+    t = generate([sketch_dir / "house.png", sketch_dir / "fish.png"], tmp_path / "t",
+                 style_sampler="pencil,halftone", styles_per_input=3, **kw)
+    assert t.outputs == 6
+    rows_t = pq.read_table(tmp_path / "t" / "manifest.parquet").to_pylist()
+    assert [style_from_row(x) for x in rows_t] == styles
+    with pytest.raises(InputError, match="style_sampler: unknown family 'oil'"):
+        generate([sketch_dir], tmp_path / "x", style_sampler="pencil,oil", **kw)

@@ -24,12 +24,13 @@ from ._inputs import (
     read_class_map,
 )
 from ._jitter import JITTER, jitter_style, jitter_table
-from ._manifest import TIMING_COLUMNS
+from ._manifest import TIMING_COLUMNS, style_from_row
 from ._samples import fit_sketch, split_of
 from ._settings import ALIGNED_AUGMENTS, FITS, INPUT_AUGMENTS, DatasetSettings, parse_splits
 
 __all__ = [
     "generate",
+    "style_from_row",
     "Summary",
     "discover",
     "Input",

@@ -407,7 +407,9 @@ def generate(
         "dataset": ds,
     }
     tasks = [dict(base, input=vars(i).copy()) for i in found]
-    per_input = len(style_list) * variants
+    labels = ([f"sampled{k}" for k in range(ds.styles_per_input)] if ds.sampler_families
+              else [label for label, _ in style_list])
+    per_input = len(labels) * variants
     done = skipped = outputs = 0
     finished: list[str] = []  # ids of inputs whose part is complete
     keys = {i.id: i.key for i in found}
@@ -458,12 +460,12 @@ def generate(
     summary = Summary(total=len(tasks), done=done, skipped=skipped, failed=len(failures),
                       outputs=outputs, seconds=time.perf_counter() - t_start, out=out,
                       failures=failures, strict=strict)
-    write_card(out, stats, summary, styles=[label for label, _ in style_list],
+    write_card(out, stats, summary, styles=labels,
                variants=variants, seed=seed, jitter=style_jitter, fmt=format, dataset=ds,
                size=size)
     if isinstance(shards, HFWriter):
         call = _call_text(paths or [i.key for i in given], out, {
-            "styles": ",".join(label for label, _ in style_list), "variants": variants,
+            "styles": ",".join(labels), "variants": variants,
             "seed": seed, "style_jitter": style_jitter, "size": size,
             "line_width": line_width, "layout": layout, "limit": limit, "shuffle": shuffle,
             "colors": colors, "segmenter": segmenter, "save_fields": save_fields,
@@ -471,7 +473,7 @@ def generate(
             **({"splits": ds.splits} if ds.split_table else {}),
             **({"license": ds.license} if ds.license != DatasetSettings().license else {}),
             **overrides})
-        shards.card(styles=[label for label, _ in style_list], variants=variants, seed=seed,
+        shards.card(styles=labels, variants=variants, seed=seed,
                     call=call, command=command)
     return summary
 

@@ -15,10 +15,12 @@ from types import ModuleType
 from typing import Any
 
 from .._optional import require
+from ..errors import InputError
 from ..io import atomic_path
-from ..styles import Style
+from ..styles import Style, load_style
 
-__all__ = ["manifest_schema", "TIMING_COLUMNS", "FILE_KINDS", "sha256_file", "write_table",
+__all__ = ["manifest_schema", "style_from_row", "TIMING_COLUMNS", "FILE_KINDS", "sha256_file",
+           "write_table",
            "read_part", "merge_parts", "STAGES", "PURPOSE"]
 
 #: What needs the ``dist`` extra, the start of :func:`texsketch._optional.require`'s message.
@@ -132,3 +134,39 @@ def merge_parts(parts: Iterable[Path], path: str | Path,
 
 def plan_json(plan) -> str:
     return json.dumps(plan.to_dict(), sort_keys=True, default=str)
+
+
+def style_from_row(row: dict[str, Any]) -> Style:
+    """The exact style of one manifest row (its ``param_<name>`` columns).
+
+    With the row's ``seed`` and its saved sketch (``sketch_path``) this renders the
+    output again: ``colorize(sketch, style=style_from_row(row), seed=row["seed"])``
+    (sampled and jittered styles included).
+
+    Parameters
+    ----------
+    row : dict
+        A manifest row (e.g. ``pyarrow.parquet.read_table(...).to_pylist()[i]``).
+
+    Returns
+    -------
+    Style
+        The validated style, named after the row's ``style``.
+
+    Raises
+    ------
+    InputError
+        A row without style parameters, or with an invalid one.
+
+    Examples
+    --------
+    >>> row = {"style": "cel", **{f"param_{k}": v for k, v in load_style("cel").params.items()
+    ...                           if k not in ("name", "description")}}
+    >>> st = style_from_row(row)
+    >>> st.name, st.params == load_style("cel").replace(description="").params
+    ('cel', True)
+    """
+    params = {k.removeprefix("param_"): v for k, v in row.items() if k.startswith("param_")}
+    if not params:
+        raise InputError("row: no param_<name> columns (not a texsketch manifest row)")
+    return load_style({**params, "name": str(row.get("style") or "custom")})

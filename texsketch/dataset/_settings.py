@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 from .._checks import Settings, setting
 from ..errors import InputError
+from ..styles import FAMILIES_ANY, preset_names
 
 __all__ = ["DatasetSettings", "FITS", "ALIGNED_AUGMENTS", "INPUT_AUGMENTS", "parse_splits"]
 
@@ -131,6 +132,12 @@ class DatasetSettings(Settings):
                               "input only")
     aug_jpeg: int = setting(0, 0, 95, "JPEG re-encoding at a quality drawn in [a, 95]; "
                             "0 = off; model input only")
+    style_sampler: str = setting("none", doc="families (comma-separated presets, or 'any') "
+                                 "to draw new styles from for every input "
+                                 "(texsketch.styles.sample_style) instead of the styles "
+                                 "given; none = the styles as given")
+    styles_per_input: int = setting(1, 1, 1000, "styles drawn per input with style_sampler "
+                                    "(style k from family k mod the number of families)")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -141,6 +148,23 @@ class DatasetSettings(Settings):
                 c.isspace() for c in self.license):
             raise InputError(f"license: expected one word (an SPDX id), got {self.license!r}")
         parse_splits(self.splits)
+        _ = self.sampler_families  # validates the families
+
+    @property
+    def sampler_families(self) -> tuple[str, ...]:
+        """The families of ``style_sampler`` (``()`` when off)."""
+        if not isinstance(self.style_sampler, str):
+            raise InputError(f"style_sampler: expected text such as 'pencil,cel' or 'any', "
+                             f"got {self.style_sampler!r}")
+        if self.style_sampler.strip() == "none":
+            return ()
+        fams = tuple(f.strip() for f in self.style_sampler.split(",") if f.strip())
+        valid = set(preset_names()) | {FAMILIES_ANY}
+        bad = [f for f in fams if f not in valid]
+        if not fams or bad:
+            raise InputError(f"style_sampler: unknown family {(bad or [''])[0]!r}; valid: "
+                             f"{', '.join(sorted(valid))} or none")
+        return fams
 
     @property
     def split_table(self) -> tuple[tuple[str, float], ...]:

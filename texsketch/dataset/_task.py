@@ -25,6 +25,7 @@ from ..errors import InputError
 from ..io import atomic_path, save_image
 from ..pipeline import Result, colorize
 from ..seeds import derive_seed
+from ..styles import Style, sample_style
 from ._augment import augment_sketch, degrade_input
 from ._inputs import Input, load_input
 from ._jitter import jitter_style
@@ -181,7 +182,7 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
         samples: dict[int, _Sample] = {}
         inputs: dict[int, tuple[str, dict[str, Any]]] = {}  # variant -> (sha256, draws)
         rows = []
-        for style_name, style in task["styles"]:
+        for style_name, style in input_styles(task["styles"], ds, task["seed"], inp.key):
             for v in range(task["variants"]):
                 aug_seed = derive_seed(task["seed"], inp.key, "augment", v)
                 key = v if ds.aligned else 0  # one segmentation serves every unchanged sketch
@@ -242,6 +243,23 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
         for p in written:  # no orphans of a failed input (finished inputs are untouched)
             p.unlink(missing_ok=True)
         raise
+
+
+def input_styles(styles: list[tuple[str, Style]], ds: DatasetSettings, seed: int,
+                 key: str) -> list[tuple[str, Style]]:
+    """The ``(label, Style)`` pairs one input is rendered in.
+
+    The run's styles, or with ``ds.style_sampler`` the input's own draws: style ``k``
+    (label ``sampled<k>``) is :func:`texsketch.styles.sample_style` of family
+    ``k mod len(families)`` with ``numpy.random.default_rng(derive_seed(seed, key,
+    "style-sampler", k))``, so it is reproducible from the run's seed and the input key.
+    """
+    fams = ds.sampler_families
+    if not fams:
+        return styles
+    return [(f"sampled{k}", sample_style(
+        np.random.default_rng(derive_seed(seed, key, "style-sampler", k)), fams[k % len(fams)]))
+        for k in range(ds.styles_per_input)]
 
 
 def _row(inp: Input, task: dict[str, Any], style_name: str, v: int, seed: int, res: Result,
