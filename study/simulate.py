@@ -50,7 +50,7 @@ __all__ = [
     "like_paper_parameters",
     "simulate_study",
     "simulate_cells",
-    "coverage",
+    "ci_coverage",
 ]
 
 #: Default variance shares of the latent total: participant, sample, residual.
@@ -376,10 +376,10 @@ def simulate_cells(n_studies: int, *, participants: int, samples: int, mu: float
     return y, truth
 
 
-def coverage(n_studies: int = 500, *, participants: int = STUDY_PARTICIPANTS,
-             samples: int = STUDY_SAMPLES, mu: float = 3.4, sd_participant: float = 0.6,
-             sd_sample: float = 0.0, sd_noise: float = 1.0, fixed_samples: bool = False,
-             level: float = 0.95, n_boot: int = 1000, seed: int = 0) -> dict[str, float]:
+def ci_coverage(n_studies: int = 500, *, participants: int = STUDY_PARTICIPANTS,
+                samples: int = STUDY_SAMPLES, mu: float = 3.4, sd_participant: float = 0.6,
+                sd_sample: float = 0.0, sd_noise: float = 1.0, fixed_samples: bool = False,
+                level: float = 0.95, n_boot: int = 1000, seed: int = 0) -> dict[str, float]:
     """Coverage of the naive, clustered-bootstrap and mixed intervals over simulated studies.
 
     Each of ``n_studies`` studies is one method x criterion cell of ``participants x
@@ -426,7 +426,7 @@ def coverage(n_studies: int = 500, *, participants: int = STUDY_PARTICIPANTS,
     the nominal 95 % (``tests/study/test_study_coverage.py`` runs 1000 full-size
     studies):
 
-    >>> out = coverage(200, participants=10, samples=5, n_boot=200)
+    >>> out = ci_coverage(200, participants=10, samples=5, n_boot=200)
     >>> {k: round(v, 3) for k, v in out.items()}
     {'naive': 0.86, 'bootstrap': 0.96, 'mixed': 0.98, 'truth': 3.367, 'n_studies': 200}
     """

@@ -83,3 +83,15 @@ def test_colors_command_shows_where_the_hint_came_from(fish_files, capsys):
     assert main(["colors", str(fish_files["fruit/strawberry_simple.png"])]) == 0
     out = capsys.readouterr().out
     assert "strawberry" in out and "hint from the file name 'strawberry_simple'" in out
+
+
+@pytest.mark.parametrize("plural,singular", [("leaves", "leaf"), ("cherries", "cherry"),
+                                             ("lemons", "lemon"), ("peaches", "peach")])
+def test_a_plural_file_name_and_a_plural_category_find_the_same_colour(plural, singular):
+    """One set of plural rules: --category leaves and a file leaves.png agree."""
+    from texsketch.color import category_hint
+    from texsketch.color._lexicon import lookup_category
+
+    assert lookup_category(plural)[0][0] == singular
+    assert category_hint(f"sketches/{plural}") == (singular, f"file name {plural!r}")
+    assert category_hint(f"{plural}/01") == (singular, f"folder {plural!r}")

@@ -11,13 +11,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import samples
-from .pipeline import colorize
+from .pipeline import STAGES, colorize
 from .styles import Style
 
 __all__ = ["bench_colorize", "format_table", "scaled_sample"]
-
-#: The stages :func:`bench_colorize` times (``Result.timings`` keys), in pipeline order.
-STAGES = ("segment", "colors", "describe", "stylize", "composite", "total")
 
 
 def scaled_sample(name: str, size: int) -> NDArray[np.float32]:

@@ -41,7 +41,7 @@ from ._optional import require
 from .ablation import Variant, ablation_table, run_ablations
 from .color import ColorPlan
 from .errors import InputError
-from .io import atomic_path, load_sketch, save_image, write_text
+from .io import IMAGE_EXTS, atomic_path, load_sketch, save_image, write_text
 from .metrics import (
     DEGRADATIONS,
     Validation,
@@ -126,8 +126,7 @@ def load_sketches(source: str | Path | None = None, *,
     root = Path(source)
     if not root.is_dir():
         raise InputError(f"{root}: not a folder of sketches")
-    exts = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
-    files = sorted(p for p in root.rglob("*") if p.is_file() and p.suffix.lower() in exts)
+    files = sorted(p for p in root.rglob("*") if p.is_file() and p.suffix.lower() in IMAGE_EXTS)
     if not files:
         raise InputError(f"{root}: holds no sketch images")
     files = files[:limit] if limit else files

@@ -30,7 +30,7 @@ from .memory import check_memory
 
 __all__ = ["load_sketch", "SketchSource", "save_image", "save_labels", "atomic_path", "output_set",
            "protect", "prepare_folder", "read_image", "read_rgb", "read_labels", "ImageSource",
-           "read_text", "write_text", "MAX_PIXELS", "MAX_DECODE_BYTES"]
+           "read_text", "write_text", "MAX_PIXELS", "MAX_DECODE_BYTES", "IMAGE_EXTS"]
 
 #: What :func:`load_sketch` (and every stage that takes a sketch) accepts: an image
 #: file's path or the image as an array.
@@ -49,6 +49,9 @@ MAX_DECODE_BYTES = 1 << 30
 _STRIP_BYTES = 32 << 20
 
 _FORMATS = ("PNG", "JPEG", "TIFF", "BMP", "WEBP", "MPO")
+#: File extensions of the images the package reads and writes (PNG, JPEG, TIFF, BMP,
+#: WebP), lower case: what a folder of inputs is searched for.
+IMAGE_EXTS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp")
 
 
 def _check_array(arr: np.ndarray, name: str) -> np.ndarray:
@@ -1055,7 +1058,7 @@ def save_image(path: str | os.PathLike[str], array: ArrayLike, **save_options: A
     path = Path(path)
     arr, mode = _as_uint(array, str(path))
     ext = path.suffix.lower()
-    if ext not in (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"):
+    if ext not in IMAGE_EXTS:
         raise InputError(f"{path}: unsupported image extension {path.suffix!r}")
     if mode == "I;16" and ext not in (".png", ".tif", ".tiff"):
         raise InputError(f"{path}: 16-bit images need a .png or .tif file")

@@ -33,7 +33,10 @@ from .segmentation import Regions, SamConfig, segment, segment_lineart, segment_
 from .styles import Style, load_style
 from .stylization import Layers, stylize
 
-__all__ = ["colorize", "Result", "RENDERERS"]
+__all__ = ["colorize", "Result", "RENDERERS", "STAGES"]
+
+#: The stages :func:`colorize` times: the keys of :attr:`Result.timings`, in pipeline order.
+STAGES = ("segment", "colors", "describe", "stylize", "composite", "total")
 
 #: Stylization back ends: ``numpy`` is the mirror in ``texsketch.stylization``,
 #: ``blender`` the canonical OSL shader of ``osl/`` rendered by Cycles

@@ -36,7 +36,7 @@ from .settings import DescribeSettings
 from .styles import Style, load_style
 from .viz import direction_image, field_image, panel_grid, show
 
-__all__ = ["Param", "interactive", "frontend", "STYLE_GROUPS", "DESCRIBE_PARAMS",
+__all__ = ["Param", "interactive", "frontend", "STYLE_GROUPS", "DESCRIPTOR_GROUPS",
            "style_explorer", "descriptor_explorer"]
 
 _PURPOSE = "live notebook widgets"
@@ -326,7 +326,7 @@ def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
 #: step, label, start) are declared with the settings
 #: (:class:`~texsketch.settings.DescribeSettings`), the light angle starting at a fixed
 #: value (``describe`` derives it from the seed by default).
-DESCRIBE_PARAMS = {
+DESCRIPTOR_GROUPS = {
     group: [Param(*DescribeSettings.widget(name)) for name in names]
     for group, names in {"falloff and contrast (§3.3)": ["sigma", "gamma"],
                          "curvature (§3.3.2)": ["ring_radius", "curv_smooth"],
@@ -339,7 +339,7 @@ def descriptor_explorer(regions: Regions, *, live: bool | None = None,
     """Sliders for the §3.3 descriptor parameters and the fields they give.
 
     σ and γ of the falloff, the curvature ring radius R, span and curvature smoothing
-    and the light angle (:data:`DESCRIBE_PARAMS`); the picture shows M_dist, M_curv,
+    and the light angle (:data:`DESCRIPTOR_GROUPS`); the picture shows M_dist, M_curv,
     M_shadow and M_dir of ``regions`` for the current values.
 
     Parameters
@@ -374,10 +374,10 @@ def descriptor_explorer(regions: Regions, *, live: bool | None = None,
     inside = np.asarray(regions.labels) > 0
 
     def render(**kw: float) -> np.ndarray:
-        f = describe(regions, **kw)  # type: ignore[arg-type]  # the keywords of DESCRIBE_PARAMS
+        f = describe(regions, **kw)  # type: ignore[arg-type]  # the keywords of DESCRIPTOR_GROUPS
         return panel_grid([("M_dist", field_image(f.dist, mask=inside)),
                            ("M_curv", field_image(f.curv, mask=inside)),
                            ("M_shadow", field_image(f.shadow, mask=inside)),
                            ("M_dir", direction_image(f.dir, mask=inside))], ncol=4, tile=tile)
 
-    return interactive(render, DESCRIBE_PARAMS, title="§3.3 descriptor fields", live=live)
+    return interactive(render, DESCRIPTOR_GROUPS, title="§3.3 descriptor fields", live=live)

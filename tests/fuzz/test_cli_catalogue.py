@@ -158,7 +158,9 @@ def test_bad_style_file_is_one_error_naming_it(sk, tmp_path, capsys, content, me
     rc = main(["colorize", str(sk), "-o", str(tmp_path / "o"), "--style", str(f)])
     assert rc == 2
     line = one_line(capsys.readouterr().err, "texsketch colorize:")  # once, not per input
-    assert line.startswith(f"texsketch colorize: error: {f}: ") and message in line
+    # the file's own errors name it; an unreadable file is io.read_text's --style: 'FILE' ...
+    assert line.startswith((f"texsketch colorize: error: {f}: ",
+                            f"texsketch colorize: error: --style: '{f}' ")) and message in line
     assert tree(tmp_path / "o") == []
 
 

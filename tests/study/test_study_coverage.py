@@ -13,7 +13,7 @@ from __future__ import annotations
 import pytest
 from scipy.stats import binom
 
-from study.simulate import coverage, like_paper_parameters
+from study.simulate import ci_coverage, like_paper_parameters
 
 pytestmark = pytest.mark.slow
 
@@ -41,7 +41,7 @@ def test_tolerance_is_the_central_99_9_percent_of_the_binomial():
 def test_participant_bias_only():
     # rater leniency (sd 0.6) + noise (sd 1.0), no sketch effect: both honest intervals ~95 %,
     # the naive one (ratings as independent) far below
-    c = coverage(N, sd_participant=0.6, sd_sample=0.0, sd_noise=1.0, fixed_samples=True, seed=11)
+    c = ci_coverage(N, sd_participant=0.6, sd_sample=0.0, sd_noise=1.0, fixed_samples=True, seed=11)
     assert LO <= c["bootstrap"] <= HI, c
     assert LO <= c["mixed"] <= HI, c
     assert c["naive"] < 0.80, c
@@ -52,7 +52,8 @@ def test_random_sketch_effects():
     # sketches drawn afresh per study (sd 0.4): the estimand is the mean over sketches in
     # general. The mixed model covers it; the participant bootstrap treats the sketches as
     # fixed and under-covers; the naive interval more so.
-    c = coverage(N, sd_participant=0.6, sd_sample=0.4, sd_noise=1.0, fixed_samples=False, seed=12)
+    c = ci_coverage(N, sd_participant=0.6, sd_sample=0.4, sd_noise=1.0, fixed_samples=False,
+                    seed=12)
     assert LO <= c["mixed"] <= HI, c
     assert c["bootstrap"] < LO, c
     assert c["naive"] < c["bootstrap"], c
@@ -62,7 +63,7 @@ def test_fixed_sketch_effects():
     # the same 15 sketches in every replication: the estimand is the mean over these
     # sketches. The bootstrap covers it; the mixed model is conservative (it also allows
     # for sketch-to-sketch variation that cannot occur here).
-    c = coverage(N, sd_participant=0.6, sd_sample=0.4, sd_noise=1.0, fixed_samples=True, seed=13)
+    c = ci_coverage(N, sd_participant=0.6, sd_sample=0.4, sd_noise=1.0, fixed_samples=True, seed=13)
     assert LO <= c["bootstrap"] <= HI, c
     assert c["mixed"] >= 0.95, c
     assert c["naive"] < 0.85, c
@@ -73,7 +74,7 @@ def test_paper_like_cell():
     # naive interval has the paper's +-0.10 half-width yet covers far less than 95 %
     p = like_paper_parameters()["Ours"]["sketch_fidelity"]
     sd = p["sd"]
-    c = coverage(N, mu=p["mu"], sd_participant=sd * 0.20**0.5, sd_sample=sd * 0.06**0.5,
+    c = ci_coverage(N, mu=p["mu"], sd_participant=sd * 0.20**0.5, sd_sample=sd * 0.06**0.5,
                  sd_noise=sd * 0.74**0.5, fixed_samples=False, seed=14)
     assert c["truth"] == pytest.approx(3.70, abs=1e-6)
     assert LO <= c["mixed"] <= HI, c

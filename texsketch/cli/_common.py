@@ -12,18 +12,15 @@ from typing import Any, TextIO, TypeAlias, TypeVar
 from .._checks import format_value
 from .._text import printable
 from ..errors import InputError
-from ..io import output_set, prepare_folder, protect
+from ..io import IMAGE_EXTS, output_set, prepare_folder, protect
 
 __all__ = ["iter_inputs", "progress", "stem", "for_each_input", "user_options", "shown",
-           "library_default", "default_help", "IMAGE_EXTS"]
+           "library_default", "default_help"]
 
 
 T = TypeVar("T")
 #: ``outputs(name)``: the files an output name would produce.
 Outputs: TypeAlias = Callable[[str], Iterable[Path]]
-
-IMAGE_EXTS = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
-
 
 def iter_inputs(paths: Iterable[str | Path], problems: list[str] | None = None) -> list[Path]:
     """Expand the INPUT arguments: files as given, folders to their image files.

@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import metrics
 from ..errors import InputError
-from ..io import load_sketch
+from ..io import IMAGE_EXTS, load_sketch
 from ..metrics import load_output
 from ..segmentation import segment
 from . import COMMANDS, SubParsers
@@ -67,9 +67,6 @@ def register(sub: SubParsers) -> None:
                                      library_default(metrics.summarize, "seed")))
     add_segment_options(p)
     p.set_defaults(func=run)
-
-
-IMAGE_EXTS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp")
 
 
 def output_sets(folder: str | Path, method: str) -> dict[tuple[str, str], dict[str, Path]]:

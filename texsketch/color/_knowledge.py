@@ -30,6 +30,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..io import read_text
+from ._lexicon import singular_forms
 
 __all__ = ["Category", "Part", "KnowledgeBase", "load_knowledge", "ROLE_TAGS",
            "RELATIONS", "OBJECT", "normalize_name"]
@@ -183,7 +184,7 @@ class KnowledgeBase:
             return None
         n = normalize_name(name)
         tries = [n, normalize_name(re.sub(r"\(.*?\)", " ", n))]
-        tries += [s for t in tries[:2] for s in _singulars(t)]
+        tries += [s for t in tries[:2] for s in singular_forms(t)]
         for t in tries:
             if t in self._index:
                 key = self._index[t]
@@ -195,15 +196,6 @@ class KnowledgeBase:
                 if phrase in self._index:
                     return self.categories[self._index[phrase]], f"word {phrase!r}"
         return None
-
-
-def _singulars(name: str) -> list[str]:
-    """Candidate singulars of a name's last word (``"zorbs"`` → ``["zorb"]``)."""
-    out = []
-    for end, rep in (("ies", "y"), ("ves", "f"), ("es", ""), ("s", "")):
-        if name.endswith(end) and len(name) > len(end) + 1:
-            out.append(name[: -len(end)] + rep)
-    return out
 
 
 # --- loading and validation ----------------------------------------------------------------

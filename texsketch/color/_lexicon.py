@@ -14,7 +14,7 @@ import re
 from functools import lru_cache
 from importlib import resources
 
-__all__ = ["lexicon", "lookup_category", "normalize_category", "category_hint"]
+__all__ = ["lexicon", "lookup_category", "normalize_category", "category_hint", "singular_forms"]
 
 
 @lru_cache(maxsize=1)
@@ -38,6 +38,26 @@ def _matches(word: str) -> list[tuple[str, str]]:
     return [(n, c) for n, c in sorted(lexicon().items()) if pat.search(n)]
 
 
+#: English plural endings -> the singular's ending, tried in this order.
+_PLURALS = (("ves", "f"), ("ies", "y"), ("es", ""), ("s", ""))
+
+
+def singular_forms(word: str) -> list[str]:
+    """Candidate singulars of a word or name, by its last word (``"leaves"`` → leaf, ...).
+
+    The one set of plural rules of the package: every ending of ``-ves`` (→ ``-f``),
+    ``-ies`` (→ ``-y``), ``-es`` and ``-s`` that leaves at least two letters, in that order.
+    The callers keep the first candidate that is a known name.
+
+    >>> singular_forms("leaves"), singular_forms("cherries"), singular_forms("boxes")
+    (['leaf', 'leav', 'leave'], ['cherry', 'cherri', 'cherrie'], ['box', 'boxe'])
+    >>> singular_forms("hot dogs"), singular_forms("es")
+    (['hot dog'], [])
+    """
+    return [word[: -len(end)] + rep for end, rep in _PLURALS
+            if word.endswith(end) and len(word) > len(end) + 1]
+
+
 def lookup_category(category: str) -> list[tuple[str, str]]:
     """Color names matching a category word, exact name first, then alphabetical.
 
@@ -52,16 +72,7 @@ def lookup_category(category: str) -> list[tuple[str, str]]:
     word = normalize_category(category)
     if not word:
         return []
-    tries = [word]
-    if word.endswith("ves"):
-        tries.append(word[:-3] + "f")
-    if word.endswith("ies"):
-        tries.append(word[:-3] + "y")
-    if word.endswith("es"):
-        tries.append(word[:-2])
-    if word.endswith("s"):
-        tries.append(word[:-1])
-    for w in tries:
+    for w in [word, *singular_forms(word)]:
         found = _matches(w)
         if found:
             found.sort(key=lambda nc: (nc[0] != w, nc[0]))
@@ -72,14 +83,7 @@ def lookup_category(category: str) -> list[tuple[str, str]]:
 def _exact(word: str) -> str | None:
     """``word`` (or its singular) when it is itself a color name of the lexicon."""
     names = lexicon()
-    tries = [word]
-    if word.endswith("ies"):
-        tries.append(word[:-3] + "y")
-    if word.endswith("es"):
-        tries.append(word[:-2])
-    if word.endswith("s"):
-        tries.append(word[:-1])
-    return next((w for w in tries if w in names), None)
+    return next((w for w in [word, *singular_forms(word)] if w in names), None)
 
 
 def category_hint(key: str) -> tuple[str | None, str]:

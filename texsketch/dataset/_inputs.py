@@ -20,15 +20,13 @@ import cv2
 import numpy as np
 
 from ..errors import InputError
-from ..io import load_sketch
+from ..io import IMAGE_EXTS, load_sketch
 from ..memory import BASELINE_BYTES, BYTES_PER_PIXEL, budget, check_memory, max_pixels
 from ..seeds import derive_seed, input_key
 
-__all__ = ["Input", "LAYOUTS", "IMAGE_EXTS", "discover", "read_class_map", "load_input",
+__all__ = ["Input", "LAYOUTS", "discover", "read_class_map", "load_input",
            "rasterize_strokes"]
 
-#: Image file extensions a folder is searched for (case-insensitive).
-IMAGE_EXTS = frozenset({".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"})
 #: Extensions of list files (one input path per line, ``#`` comments).
 LIST_EXTS = frozenset({".txt", ".lst", ".list"})
 #: Folder layouts :func:`discover` understands.

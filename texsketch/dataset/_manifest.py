@@ -17,6 +17,7 @@ from typing import Any
 from .._optional import require
 from ..errors import InputError
 from ..io import atomic_path
+from ..pipeline import STAGES
 from ..styles import Style, load_style
 
 __all__ = ["manifest_schema", "style_from_row", "TIMING_COLUMNS", "FILE_KINDS", "sha256_file",
@@ -28,11 +29,9 @@ PURPOSE = "texsketch generate"
 
 #: Files recorded per output: manifest columns ``<kind>_path`` and ``sha256_<kind>``.
 FILE_KINDS = ("sketch", "labels", "color", "flat", "fields", "input")
-#: Stages timed by :func:`texsketch.colorize` (columns ``time_<stage>``).
-STAGES = ("segment", "colors", "describe", "stylize", "composite", "total")
-#: The only columns that differ between two runs of the same configuration.
+#: The only columns that differ between two runs of the same configuration: the stages
+#: :func:`texsketch.colorize` times (:data:`texsketch.pipeline.STAGES`).
 TIMING_COLUMNS = tuple(f"time_{s}" for s in STAGES)
-
 
 
 def sha256_file(path) -> str:

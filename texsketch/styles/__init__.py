@@ -31,6 +31,7 @@ from ..constants import (
     TAU_P,
 )
 from ..errors import InputError
+from ..io import read_text
 
 __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
            "DESCRIBE_PARAMS", "HATCH_MAX", "parameter_table", "parameter_source", "preset_notes",
@@ -532,19 +533,6 @@ def load_style(style: StyleLike = "base", **overrides: Any) -> Style:
     return _load(style, overrides, depth=0)
 
 
-def _read_style_file(path: Path) -> str:
-    if not path.is_file():
-        raise InputError(f"{path}: no such style file")
-    try:
-        raw = path.read_bytes()
-    except OSError as e:
-        raise InputError(f"{path}: cannot read the style file ({e.strerror})") from None
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise InputError(f"{path}: not UTF-8 text (byte {e.start}); TOML files are UTF-8") from None
-
-
 def _load(style: StyleLike, overrides: dict[str, Any], depth: int,
           folder: Path | None = None) -> Style:
     """``folder``: where a relative ``extends`` path of the including file is resolved."""
@@ -564,7 +552,7 @@ def _load(style: StyleLike, overrides: dict[str, Any], depth: int,
             text = resources.files(__name__).joinpath(f"{style}.toml").read_text("utf-8")
         elif text_path.suffix == ".toml" or text_path.exists():
             origin = str(text_path)
-            text = _read_style_file(text_path)
+            text = read_text(text_path, name="style")
             here = text_path.parent
         else:
             raise InputError(
