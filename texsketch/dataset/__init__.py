@@ -9,6 +9,7 @@ resumes where it was. See ``docs/generate.md``.
 Needs the ``dist`` extra (dask[distributed], dask-jobqueue, pyarrow, webdataset).
 """
 
+from . import decoders
 from ._augment import augment_sketch, degrade_input
 from ._cluster import CLUSTERS, make_cluster, open_client
 from ._figure import augmentation_figure, augmentation_panels
@@ -59,4 +60,5 @@ __all__ = [
     "degrade_input",
     "augmentation_panels",
     "augmentation_figure",
+    "decoders",
 ]

@@ -70,10 +70,14 @@ _WDS = '''from pathlib import Path
 
 import webdataset as wds
 
-shards = sorted(str(p) for p in Path("shards").glob("shard-*.tar"))
-dataset = wds.WebDataset(shards, shardshuffle=False).decode("rgb")
-for sample in dataset:  # (H, W, 3) float arrays in [0, 1] and the manifest row
-    sketch, color, meta = sample["sketch.png"], sample["color.png"], sample["json"]'''
+from texsketch.dataset import decoders
+
+shards = sorted(str(p) for p in Path("shards").rglob("shard-*.tar"))
+# mask_handler first: the built-in decoders would turn the 16-bit label map into 8 bits
+dataset = wds.WebDataset(shards, shardshuffle=False).decode(decoders.mask_handler, "rgb")
+for sample in dataset:  # (H, W, 3) float arrays in [0, 1], uint16 labels, the manifest row
+    sketch, color, labels = sample["sketch.png"], sample["color.png"], sample["mask.png"]
+    meta = sample["json"]'''
 
 
 def _fmt(v: object) -> str:

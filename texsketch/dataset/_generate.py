@@ -35,7 +35,7 @@ from ._manifest import PURPOSE, merge_parts
 from ._samples import split_of
 from ._settings import DatasetSettings
 from ._task import part_path, run_task
-from ._webdataset import SplitShards
+from ._webdataset import ShuffleBuffer, SplitShards
 
 if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker
     from dask_jobqueue import JobQueueCluster
@@ -449,14 +449,18 @@ def generate(
         elif format == "hf":
             shards = stack.enter_context(HFWriter(out, shard_size, per_split, ds))
 
+        feed = ShuffleBuffer(shards, ds.shuffle_buffer, seed) if shards is not None else None
+
         def on_row(row: dict[str, Any]) -> None:
             stats.add(row)
-            if shards is not None:
-                shards.add(row)
+            if feed is not None:
+                feed.add(row)
 
         table = ds.split_table
         merge_parts(parts, out / "manifest.parquet", on_row,
                     split=(lambda key: split_of(key, table)) if table else None)
+        if feed is not None:
+            feed.drain()
     summary = Summary(total=len(tasks), done=done, skipped=skipped, failed=len(failures),
                       outputs=outputs, seconds=time.perf_counter() - t_start, out=out,
                       failures=failures, strict=strict)

@@ -66,7 +66,7 @@ def manifest_schema() -> Any:
         ("width", pa.int32()), ("height", pa.int32()), ("n_regions", pa.int32()),
         ("light_angle", pa.float64()), ("segmenter", pa.string()),
         ("colors_method", pa.string()), ("plan", pa.string()), ("split", pa.string()),
-        ("augment", pa.string()),
+        ("augment", pa.string()), ("mask_bits", pa.int32()),
     ]
     for k in FILE_KINDS:
         cols += [(f"{k}_path", pa.string()), (f"sha256_{k}", pa.string())]

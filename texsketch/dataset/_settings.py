@@ -18,7 +18,8 @@ from .._checks import Settings, setting
 from ..errors import InputError
 from ..styles import FAMILIES_ANY, preset_names
 
-__all__ = ["DatasetSettings", "FITS", "ALIGNED_AUGMENTS", "INPUT_AUGMENTS", "parse_splits"]
+__all__ = ["DatasetSettings", "FITS", "MASK_BITS", "ALIGNED_AUGMENTS", "INPUT_AUGMENTS",
+           "parse_splits"]
 
 #: How ``size`` is met: the long side (aspect kept, today's default), or an N×N square.
 FITS = ("long", "pad", "crop", "resize")
@@ -29,6 +30,9 @@ ALIGNED_AUGMENTS = ("aug_line_width", "aug_wobble", "aug_rotate", "aug_scale", "
 #: Augmentations applied to the model-input side only (``inputs/ID_vK.png``); the
 #: target (colored output, mask) is the clean sketch's.
 INPUT_AUGMENTS = ("aug_dropout", "aug_gaps", "aug_noise", "aug_blur", "aug_jpeg")
+
+#: ``mask_bits`` choices: always 16-bit label maps, or 8-bit when the labels fit.
+MASK_BITS = ("16", "auto")
 
 #: Longest split name, characters.
 _MAX_NAME = 32
@@ -115,6 +119,13 @@ class DatasetSettings(Settings):
                           "no splits")
     license: str = setting("unknown", doc="licence of the dataset, for the Hugging Face "
                            "card (an SPDX id such as cc-by-4.0, or 'other')")
+    shuffle_buffer: int = setting(0, 0, 1_000_000, "shard shuffle buffer, rows: shards "
+                                  "(webdataset, hf) take rows through a seeded buffer of "
+                                  "this size, so one sketch's variants are spread; 0 = in "
+                                  "manifest order")
+    mask_bits: str = setting("16", choices=MASK_BITS, doc="label maps as 16-bit PNGs, or "
+                             "'auto': 8-bit where every label is < 256 (what every image "
+                             "decoder reads exactly); the manifest's mask_bits says which")
     aug_line_width: float = setting(0.0, 0.0, 8.0, "line width change drawn in ±a px "
                                     "(thicken > 0, thin < 0); aligned")
     aug_wobble: float = setting(0.0, 0.0, 16.0, "stroke wobble: largest displacement of a "
@@ -186,4 +197,4 @@ class DatasetSettings(Settings):
         """The settings that differ from the defaults (what a run's fingerprint holds)."""
         default = DatasetSettings()
         return {k: v for k, v in self.params.items() if getattr(default, k) != v
-                and k != "license"}
+                and k not in ("license", "shuffle_buffer")}

@@ -149,6 +149,11 @@ def _sketch(inp: Input, task: dict[str, Any]) -> np.ndarray:
     return img if size is None else fit_sketch(img, size, fit)
 
 
+def mask_bits(labels: np.ndarray, mode: str) -> int:
+    """8 or 16: the bit depth a label map is written with (``mask_bits`` setting)."""
+    return 8 if mode == "auto" and (labels.size == 0 or int(labels.max()) < 256) else 16
+
+
 #: ``--fit crop|resize`` read images with a long side of at most this × N.
 CROP_READ = 8
 
@@ -160,6 +165,7 @@ class _Sample:
         self.sketch, self.record = sketch, record
         self.regions: Any = None
         self.hashes: dict[str, str | None] = {}
+        self.bits = 16
 
 
 def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
@@ -210,8 +216,10 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                 hashes: dict[str, str | None] = {}
                 if not sample.hashes:
                     sample.hashes["sketch"] = save(paths["sketch"], res.sketch)
-                    sample.hashes["labels"] = save(paths["labels"],
-                                                   regions.labels.astype(np.uint16))
+                    sample.bits = mask_bits(regions.labels, ds.mask_bits)
+                    sample.hashes["labels"] = save(
+                        paths["labels"],
+                        regions.labels.astype(np.uint8 if sample.bits == 8 else np.uint16))
                 hashes.update(sample.hashes)
                 record = dict(sample.record)
                 hashes["input"] = None
@@ -236,6 +244,7 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                     hashes["fields"] = None
                 row = _row(inp, task, style_name, v, seed, res, recorded, hashes, __version__)
                 row["augment"] = json.dumps(record, sort_keys=True) if record else None
+                row["mask_bits"] = sample.bits
                 rows.append(row)
         write_table(rows, part_path(out, inp.id))
         return rows

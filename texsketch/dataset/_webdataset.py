@@ -17,13 +17,23 @@ import tarfile
 from pathlib import Path
 from typing import Any, Literal
 
-from ..io import atomic_path
+import numpy as np
 
-__all__ = ["ShardWriter", "SplitShards", "SAMPLE_MEMBERS"]
+from ..io import atomic_path
+from ..seeds import derive_seed
+
+__all__ = ["ShardWriter", "SplitShards", "ShuffleBuffer", "SAMPLE_MEMBERS", "QUIET"]
 
 #: Sample member extension → manifest file kind.
 SAMPLE_MEMBERS = {"sketch.png": "sketch", "color.png": "color", "mask.png": "labels",
                   "flat.png": "flat", "input.png": "input"}
+
+
+#: Manifest columns left out of a sample's JSON when they hold this value (the columns
+#: added with splits, augmentations and ``mask_bits``: shards of a run without them keep
+#: their bytes).
+QUIET: dict[str, object] = {"split": None, "augment": None, "input_path": None,
+                            "sha256_input": None, "mask_bits": 16}
 
 
 def _add(tar: tarfile.TarFile, name: str, data: bytes) -> None:
@@ -76,7 +86,7 @@ class ShardWriter:
             if row.get(f"{kind}_path") is not None:
                 _add(tar, f"{key}.{ext}", (self.out / row[f"{kind}_path"]).read_bytes())
         meta = {k: v for k, v in row.items() if not k.startswith("time_")
-                and not (k in ("split", "augment", "input_path", "sha256_input") and v is None)}
+                and not (k in QUIET and v in (None, QUIET[k]))}
         meta["plan"] = json.loads(row["plan"])
         if meta.get("augment") is not None:
             meta["augment"] = json.loads(meta["augment"])
@@ -134,3 +144,65 @@ class SplitShards:
                 if d.is_dir() and not any(d.iterdir()):
                     d.rmdir()
         return False
+
+
+class ShuffleBuffer:
+    """Rows to a shard writer through a seeded shuffle buffer, one per split.
+
+    The manifest is in input order, so without it a shard holds every variant and style
+    of a sketch side by side. A buffer of ``size`` rows emits a random one (drawn from
+    ``derive_seed(seed, "shard-shuffle", split)``) for each row added once full, and the
+    rest in a random order at :meth:`drain`; ``size`` ≥ the row count is a full shuffle,
+    0 passes rows through in order. The manifest order is deterministic, so the shards
+    are too.
+
+    Parameters
+    ----------
+    sink : object
+        Has ``add(row)`` (:class:`SplitShards`, :class:`~texsketch.dataset._hf.HFWriter`).
+    size : int
+        Rows held per split.
+    seed : int
+        The run's seed.
+
+    Examples
+    --------
+    >>> class Sink(list):
+    ...     add = list.append
+    >>> sink = Sink()
+    >>> buf = ShuffleBuffer(sink, 4, seed=0)
+    >>> for i in range(10):
+    ...     buf.add({"i": i})
+    >>> buf.drain()
+    >>> sorted(r["i"] for r in sink) == list(range(10)), [r["i"] for r in sink] != list(range(10))
+    (True, True)
+    """
+
+    def __init__(self, sink: Any, size: int, seed: int) -> None:
+        self.sink, self.size, self.seed = sink, size, seed
+        self.buffers: dict[str | None, list[dict[str, Any]]] = {}
+        self.rngs: dict[str | None, np.random.Generator] = {}
+
+    def add(self, row: dict[str, Any]) -> None:
+        """Buffer one row, passing one on when the split's buffer is full."""
+        if self.size <= 0:
+            self.sink.add(row)
+            return
+        split = row.get("split")
+        buf = self.buffers.setdefault(split, [])
+        if split not in self.rngs:
+            self.rngs[split] = np.random.default_rng(
+                derive_seed(self.seed, "shard-shuffle", split or ""))
+        if len(buf) < self.size:
+            buf.append(row)
+            return
+        i = int(self.rngs[split].integers(self.size))
+        self.sink.add(buf[i])
+        buf[i] = row
+
+    def drain(self) -> None:
+        """Pass on every buffered row, in a random order per split."""
+        for split in sorted(self.buffers, key=lambda s: s or ""):
+            buf = self.buffers.pop(split)
+            for i in self.rngs[split].permutation(len(buf)):
+                self.sink.add(buf[int(i)])
