@@ -11,6 +11,7 @@ Algorithm 1 ends with::
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Sequence
 
 import numpy as np
@@ -18,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._checks import check_field
 from .errors import InputError
-from .masks import soft_masks
+from .masks import mask_windows, soft_mask
 from .memory import check_memory
 from .styles import Style
 
@@ -134,27 +135,42 @@ def composite(
         )
     check_memory("composite", labels.shape)
     h, w = labels.shape
-    canvas = np.zeros((h, w, 3), np.float32)
-    cover = np.zeros((h, w), np.float32)
-    edges = np.zeros((h, w), np.float32)
-    for _, (ys, xs), mask in soft_masks(labels, sigma=mask_sigma):
-        # per pixel, so a large window goes in row bands (small temporaries)
-        for r0, r1 in _bands(mask.shape[0], mask.shape[1]):
-            m = mask[r0:r1]
-            rows = slice(ys.start + r0, ys.start + r1)
-            layer = rgb[rows, xs] * m[..., None]  # s_c ⊙ s
+    windows = mask_windows(labels, sigma=mask_sigma)
+    out = np.empty((h, w, 3), np.uint8)
+    ink = np.asarray(paper, np.float32)
+    masks: dict[int, np.ndarray] = {}  # the masks of the windows the bands are inside
+    # every step is per pixel and each pixel sees the regions in ascending order, as in
+    # one pass over the image: the image goes in row bands, each region's mask is made
+    # once, when the first band reaches its window, and dropped after its last row
+    bands = _bands(h, w)
+    starts = [r0 for r0, _ in bands]
+    todo: list[list[tuple[int, tuple[slice, slice]]]] = [[] for _ in bands]
+    for i, (ys, xs) in windows:  # ascending ids in every band's list
+        for k in range(bisect.bisect_right(starts, ys.start) - 1,
+                       bisect.bisect_left(starts, ys.stop)):
+            todo[k].append((i, (ys, xs)))
+    for (r0, r1), here in zip(bands, todo, strict=True):
+        canvas = np.zeros((r1 - r0, w, 3), np.float32)
+        cover = np.zeros((r1 - r0, w), np.float32)
+        edges = np.zeros((r1 - r0, w), np.float32)
+        for i, (ys, xs) in here:
+            if i not in masks:
+                masks[i] = soft_mask(labels, i, (ys, xs), sigma=mask_sigma)
+            a, b = max(ys.start, r0), min(ys.stop, r1)
+            m = masks[i][a - ys.start : b - ys.start]
+            if ys.stop <= r1:
+                del masks[i]
+            rows = slice(a - r0, b - r0)
+            layer = rgb[a:b, xs] * m[..., None]  # s_c ⊙ s
             canvas[rows, xs] = screen(canvas[rows, xs], layer)
             cover[rows, xs] += m
             # MergedBoundary: 4·m·(1 − m) peaks (= 1) on the anti-aliased edge of every mask
             edges[rows, xs] = np.maximum(edges[rows, xs], 4.0 * m * (1.0 - m))
-    out = np.empty((h, w, 3), np.uint8)
-    ink = np.asarray(paper, np.float32)
-    for r0, r1 in _bands(h, w):
-        c, cov = canvas[r0:r1], np.clip(cover[r0:r1], 0.0, 1.0)
-        c += (1.0 - cov)[..., None] * ink  # ReplaceBlack
-        c -= np.float32(boundary_strength) * (edges[r0:r1] * cov)[..., None] * c
+        cover = np.clip(cover, 0.0, 1.0)
+        canvas += (1.0 - cover)[..., None] * ink  # ReplaceBlack
+        canvas -= np.float32(boundary_strength) * (edges * cover)[..., None] * canvas
         lines = 1.0 - np.float32(line_blend) * (1.0 - sketch[r0:r1])
-        o = np.clip(c, 0.0, 1.0) * lines[..., None]
+        o = np.clip(canvas, 0.0, 1.0) * lines[..., None]
         out[r0:r1] = np.clip(np.rint(o * 255.0), 0, 255).astype(np.uint8)
     return out
 

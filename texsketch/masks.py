@@ -17,7 +17,8 @@ from scipy import ndimage as ndi
 
 from ._checks import check_number
 
-__all__ = ["label_edges", "soft_masks", "smooth_labels", "MAX_SMOOTH_SIGMA"]
+__all__ = ["label_edges", "soft_masks", "mask_windows", "soft_mask", "smooth_labels",
+           "MAX_SMOOTH_SIGMA"]
 
 #: Largest σ (px) of the soft-majority label smoothing and of the anti-aliased masks: the
 #: smoothing removes aliasing, a few pixels wide; every region is blurred in its bounding
@@ -87,17 +88,74 @@ def soft_masks(
     """
     sigma = check_number(sigma, "sigma", lo=0.0, hi=MAX_SMOOTH_SIGMA)
     labels = np.asarray(labels)
+    for i, (ys, xs) in mask_windows(labels, sigma=sigma):
+        yield i, (ys, xs), soft_mask(labels, i, (ys, xs), sigma=sigma)
+
+
+def mask_windows(labels: np.ndarray, *, sigma: float) -> list[tuple[int, tuple[slice, slice]]]:
+    """The windows of :func:`soft_masks`: each label's bounding box padded by 3σ + 1 px.
+
+    Parameters
+    ----------
+    labels : (H, W) ndarray of int
+        A label map, 0 = no region.
+    sigma : float
+        σ (px) of the masks' Gaussian (checked by the caller).
+
+    Returns
+    -------
+    list of (int, (slice, slice))
+        Each label present, ascending, with its window clipped to the image.
+
+    Examples
+    --------
+    >>> lab = np.zeros((8, 8), np.int32); lab[3:5, 3:5] = 2
+    >>> mask_windows(lab, sigma=0)
+    [(2, (slice(2, 6, None), slice(2, 6, None)))]
+    """
     h, w = labels.shape
     pad = int(np.ceil(3 * sigma)) + 1
+    out = []
     for i, sl in enumerate(ndi.find_objects(labels), start=1):
         if sl is None:
             continue
         ys = slice(max(sl[0].start - pad, 0), min(sl[0].stop + pad, h))
         xs = slice(max(sl[1].start - pad, 0), min(sl[1].stop + pad, w))
-        m = (labels[ys, xs] == i).astype(np.float32)
-        if sigma > 0:  # in place: one window-sized array (the same values as a new one)
-            cv2.GaussianBlur(m, (0, 0), sigma, dst=m, borderType=cv2.BORDER_REPLICATE)
-        yield i, (ys, xs), m
+        out.append((i, (ys, xs)))
+    return out
+
+
+def soft_mask(labels: np.ndarray, region_id: int, window: tuple[slice, slice], *,
+              sigma: float) -> np.ndarray:
+    """One mask of :func:`soft_masks`: the blurred indicator of a label in its window.
+
+    Parameters
+    ----------
+    labels : (H, W) ndarray of int
+        A label map.
+    region_id : int
+        The label.
+    window : (slice, slice)
+        Its window (:func:`mask_windows`).
+    sigma : float
+        σ (px) of the Gaussian; 0 gives the hard mask.
+
+    Returns
+    -------
+    (h, w) ndarray of float32
+        The mask in [0, 1], the shape of the window.
+
+    Examples
+    --------
+    >>> lab = np.zeros((8, 8), np.int32); lab[3:5, 3:5] = 2
+    >>> soft_mask(lab, 2, (slice(2, 6), slice(2, 6)), sigma=0).sum()
+    np.float32(4.0)
+    """
+    ys, xs = window
+    m = (labels[ys, xs] == region_id).astype(np.float32)
+    if sigma > 0:  # in place: one window-sized array (the same values as a new one)
+        cv2.GaussianBlur(m, (0, 0), sigma, dst=m, borderType=cv2.BORDER_REPLICATE)
+    return m
 
 
 def smooth_labels(labels: np.ndarray, *, sigma: float) -> np.ndarray:

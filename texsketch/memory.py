@@ -36,10 +36,10 @@ BYTES_PER_PIXEL = {
     "plan_colors": 60,
     "describe": 200,
     "stylize": 100,
-    "composite": 40,
+    "composite": 20,
     # the whole of colorize: its stages one after the other, each stage's output kept
     # (the Result holds them all); checked before the first stage runs
-    "colorize": 140,
+    "colorize": 130,
 }
 
 #: Peak bytes per region of the stages whose cost also grows with the region count (a
