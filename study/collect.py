@@ -17,11 +17,13 @@ the participant id with a secret the form does not contain,
 
 Participant ids must match ``[A-Za-z0-9_.:@-]{1,128}`` as a whole. Malformed bodies
 (wrong types, over-long numbers, deep nesting) get a 400, never a dropped
-connection. Each socket operation times out after :data:`IDLE_TIMEOUT` seconds, a
-connection lives at most :data:`CONNECTION_LIFETIME` seconds, and at most
-:data:`MAX_CONNECTIONS` are served at once (more wait in the listen backlog, and get a
-503 after :data:`ACCEPT_WAIT` seconds), so stalled clients cannot pin the server's
-threads.
+connection. One thread reads every connection's request (head and body) without
+blocking, with deadlines: the first byte within :data:`FIRST_BYTE_TIMEOUT` seconds, no
+gap longer than :data:`IDLE_TIMEOUT`, the whole request within :data:`REQUEST_TIMEOUT`
+seconds (more for a large body) and at most :data:`MAX_PENDING` such connections (the
+oldest dropped first); only complete requests reach the :data:`MAX_CONNECTIONS` worker
+threads, so slow or silent clients (slowloris) cannot delay anyone else. A connection
+lives at most :data:`CONNECTION_LIFETIME` seconds; clients that hang up are not logged.
 
 The collector runs the paper's kind of study [1]_ on a machine the experimenter
 controls; only the standard library is used.
@@ -35,14 +37,18 @@ References
 from __future__ import annotations
 
 import csv
+import io
 import json
 import re
+import selectors
 import socket
 import sqlite3
+import sys
 import threading
 import time
 import urllib.parse
 from collections.abc import Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from datetime import UTC, datetime
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
@@ -86,13 +92,20 @@ EXPORT_COLUMNS = (
 #: Participant ids: 1-128 of these characters, the whole string (``fullmatch``: a
 #: trailing newline does not pass, so ``p-1`` and ``p-1\n`` cannot count twice).
 _ID = re.compile(r"[A-Za-z0-9_.:@-]{1,128}")
-#: Connections served at once; more are answered 503 and closed at once.
+#: Requests handled at once (worker threads); only complete requests reach them.
 MAX_CONNECTIONS = 64
 #: Seconds a connection may stay idle (each socket read or write), and its whole life.
 IDLE_TIMEOUT = 10.0
 CONNECTION_LIFETIME = 60.0
-#: Seconds a new connection may wait for a free one before it is answered 503.
-ACCEPT_WAIT = 5.0
+#: Seconds a new connection may take to send its first byte, and its whole request head
+#: and body (plus one second per :data:`MIN_BODY_RATE` bytes of the body).
+FIRST_BYTE_TIMEOUT = 2.0
+REQUEST_TIMEOUT = 10.0
+MIN_BODY_RATE = 64 << 10
+#: Connections still sending their request, at most (the oldest is dropped first).
+MAX_PENDING = 1024
+#: Largest request head (request line and headers), bytes.
+MAX_HEAD_BYTES = 32 << 10
 #: Slot reservations kept in memory (oldest dropped first) for ids not yet submitted.
 MAX_RESERVATIONS = 100_000
 _MAX_RT_MS = 86_400_000
@@ -503,6 +516,13 @@ class _Handler(BaseHTTPRequestHandler):
     protocol_version = "HTTP/1.1"
     timeout = IDLE_TIMEOUT  # socket timeout of every read and write (slow clients)
 
+    def setup(self) -> None:
+        """Read the request the gatekeeper already received, not the socket."""
+        super().setup()
+        data = self.server.take_buffer(self.connection)
+        if data is not None:
+            self.rfile = io.BytesIO(data)
+
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - quiet unless asked
         if self.server.verbose:
             super().log_message(format, *args)
@@ -596,6 +616,47 @@ class _Handler(BaseHTTPRequestHandler):
                          "completion_code": code})
 
 
+_CONTENT_LENGTH = re.compile(rb"^content-length:[ \t]*(\d{1,12})[ \t]*\r?$", re.I | re.M)
+
+
+class _Pending:
+    """A connection whose request is still arriving, and its deadlines."""
+
+    def __init__(self, addr: Any, accepted: float, now: float, idle: float,
+                 server: StudyServer) -> None:
+        self.addr, self.accepted, self.last, self.idle = addr, accepted, now, idle
+        self.data = bytearray()
+        self.need: int | None = None  # total bytes of head + body, once the head is in
+        self.limit = min(server.request_timeout, server.connection_lifetime)
+        self.first = min(server.first_byte_timeout, idle)
+        self.max_bytes = server.max_bytes
+        self.too_big = False
+
+    def deadline(self) -> float:
+        """When the connection is dropped if its request is not complete by then."""
+        if not self.data:
+            return self.accepted + self.first
+        return min(self.last + self.idle, self.accepted + self.limit)
+
+    def feed(self, chunk: bytes, now: float) -> bool:
+        """Add received bytes; True once the request (head, and body if any) is complete."""
+        self.data += chunk
+        self.last = now
+        if self.need is None:
+            end = self.data.find(b"\r\n\r\n")
+            if end < 0:
+                self.too_big = len(self.data) > MAX_HEAD_BYTES
+                return False
+            head = bytes(self.data[:end])
+            m = _CONTENT_LENGTH.search(head)
+            size = int(m.group(1)) if m else 0
+            if size > self.max_bytes:  # the handler answers 413 without the body
+                size = 0
+            self.need = end + 4 + size
+            self.limit += size / MIN_BODY_RATE
+        return len(self.data) >= self.need
+
+
 def _connection(request: socket.socket | tuple[bytes, socket.socket]) -> socket.socket:
     """The socket of a ``socketserver`` request (TCP: the request itself)."""
     return request if isinstance(request, socket.socket) else request[1]
@@ -625,6 +686,9 @@ class StudyServer(ThreadingHTTPServer):
     request_queue_size = 1024
     max_connections = MAX_CONNECTIONS
     connection_lifetime = CONNECTION_LIFETIME
+    first_byte_timeout = FIRST_BYTE_TIMEOUT
+    request_timeout = REQUEST_TIMEOUT
+    max_pending = MAX_PENDING
 
     def __init__(self, study_dir: Path | str, host: str = "127.0.0.1", port: int = 8000, *,
                  max_bytes: int = MAX_BODY_BYTES, verbose: bool = False) -> None:
@@ -633,15 +697,27 @@ class StudyServer(ThreadingHTTPServer):
         self.max_bytes = int(max_bytes)
         self.verbose = verbose
         self.store = ResponseStore(self.study_dir / DB_FILE)
-        self._slots = threading.BoundedSemaphore(self.max_connections)
         self._open: dict[socket.socket, float] = {}  # socket -> time it was accepted
         self._open_lock = threading.Lock()
+        self._buffers: dict[socket.socket, bytes] = {}  # complete requests, for the handler
+        self._pending: dict[socket.socket, _Pending] = {}  # insertion order: oldest first
+        self._incoming: list[tuple[socket.socket, Any]] = []
+        self._incoming_lock = threading.Lock()
+        self._selector = selectors.DefaultSelector()
+        self._wake_r, self._wake_w = socket.socketpair()
+        self._wake_r.setblocking(False)
+        self._selector.register(self._wake_r, selectors.EVENT_READ)
+        self._closing = threading.Event()
+        self._workers = ThreadPoolExecutor(self.max_connections, "collector")
+        self._gate = threading.Thread(target=self._gatekeeper, daemon=True,
+                                      name="collector-gatekeeper")
         super().__init__((host, int(port)), _Handler)
         threading.Thread(target=self._reap, daemon=True, name="collector-reaper").start()
+        self._gate.start()
 
     def _reap(self) -> None:
         """One thread closes every connection older than :attr:`connection_lifetime`."""
-        while True:
+        while not self._closing.is_set():
             time.sleep(min(0.5, self.connection_lifetime / 4))
             now = time.monotonic()
             with self._open_lock:
@@ -654,11 +730,7 @@ class StudyServer(ThreadingHTTPServer):
 
     def process_request(self, request: socket.socket | tuple[bytes, socket.socket],
                         client_address: Any) -> None:
-        """One thread per connection, at most :attr:`max_connections` at once.
-
-        At the cap, accepting pauses (new connections wait in the listen backlog, not
-        in threads) until a connection ends or :data:`ACCEPT_WAIT` seconds pass; then
-        the new one gets a 503.
+        """Hand a new connection to the gatekeeper, which reads its request.
 
         Parameters
         ----------
@@ -667,33 +739,108 @@ class StudyServer(ThreadingHTTPServer):
         client_address : tuple
             The peer's address.
         """
-        if not self._slots.acquire(timeout=ACCEPT_WAIT):
-            try:  # still full: answer at once instead of starting a thread
-                _connection(request).sendall(
-                    b"HTTP/1.1 503 Service Unavailable\r\nContent-Length: 0\r\n"
-                    b"Retry-After: 5\r\nConnection: close\r\n\r\n")
+        with self._incoming_lock:
+            self._incoming.append((_connection(request), client_address))
+        try:
+            self._wake_w.send(b"\0")
+        except OSError:  # the wake-up pipe is full: the gatekeeper is awake anyway
+            pass
+
+    def take_buffer(self, conn: socket.socket) -> bytes | None:
+        """The request bytes the gatekeeper read from ``conn`` (once), or None.
+
+        Parameters
+        ----------
+        conn : socket.socket
+            A connection a handler is about to serve.
+
+        Returns
+        -------
+        bytes or None
+            The request head and body.
+        """
+        with self._open_lock:
+            return self._buffers.pop(conn, None)
+
+    def _gatekeeper(self) -> None:
+        """Read every connection's request without blocking; dispatch complete ones."""
+        idle = float(self.RequestHandlerClass.timeout or IDLE_TIMEOUT)  # type: ignore[attr-defined]
+        while not self._closing.is_set():
+            with self._incoming_lock:
+                new, self._incoming = self._incoming, []
+            now = time.monotonic()
+            for conn, addr in new:
+                conn.setblocking(False)
+                self._pending[conn] = _Pending(addr, now, now, idle, self)
+                self._selector.register(conn, selectors.EVENT_READ)
+                while len(self._pending) > self.max_pending:  # drop the oldest
+                    self._drop(next(iter(self._pending)))
+            deadline = min((p.deadline() for p in self._pending.values()), default=now + 1)
+            for key, _ in self._selector.select(max(0.01, min(1.0, deadline - now))):
+                if key.fileobj is self._wake_r:
+                    try:
+                        while self._wake_r.recv(4096):
+                            pass
+                    except OSError:
+                        pass
+                    continue
+                sock = key.fileobj
+                pend = self._pending.get(sock) if isinstance(sock, socket.socket) else None
+                if pend is None or not isinstance(sock, socket.socket):
+                    continue
+                try:
+                    chunk = sock.recv(65536)
+                except (BlockingIOError, InterruptedError):
+                    continue
+                except OSError:
+                    chunk = b""
+                if not chunk:  # the client hung up
+                    self._drop(sock)
+                    continue
+                if pend.feed(chunk, time.monotonic()):
+                    self._dispatch(sock, pend)
+                elif pend.too_big:
+                    self._drop(sock, reply=b"431 Request Header Fields Too Large")
+            now = time.monotonic()
+            for conn in [c for c, p in self._pending.items() if p.deadline() <= now]:
+                self._drop(conn, reply=b"408 Request Timeout" if self._pending[conn].data else b"")
+
+    def _drop(self, conn: socket.socket, *, reply: bytes = b"") -> None:
+        self._pending.pop(conn, None)
+        try:
+            self._selector.unregister(conn)
+        except (KeyError, ValueError):
+            pass
+        if reply:
+            try:  # a client that started a request learns why; a silent one gets nothing
+                conn.send(b"HTTP/1.1 " + reply + b"\r\nContent-Length: 0\r\n"
+                          b"Connection: close\r\n\r\n")
             except OSError:
                 pass
-            self.shutdown_request(request)
-            return
+        self.shutdown_request(conn)
+
+    def _dispatch(self, conn: socket.socket, pend: _Pending) -> None:
+        self._pending.pop(conn, None)
+        self._selector.unregister(conn)
+        conn.setblocking(True)
+        with self._open_lock:
+            self._buffers[conn] = bytes(pend.data)
         try:
-            super().process_request(request, client_address)
-        except BaseException:
-            self._slots.release()
-            raise
+            self._workers.submit(self.process_request_thread, conn, pend.addr)
+        except RuntimeError:  # shutting down
+            self.shutdown_request(conn)
 
     def process_request_thread(self, request: socket.socket | tuple[bytes, socket.socket],
                                client_address: Any) -> None:
-        """Serve one connection in its own thread, for at most :attr:`connection_lifetime`.
+        """Serve one complete request in a worker, for at most :attr:`connection_lifetime`.
 
         Parameters
         ----------
         request : socket.socket
-            The accepted connection.
+            The connection, whose request the gatekeeper has read.
         client_address : tuple
             The peer's address.
         """
-        # a connection lives at most connection_lifetime seconds, however slowly it talks
         conn = _connection(request)
         with self._open_lock:
             self._open[conn] = time.monotonic()
@@ -702,7 +849,46 @@ class StudyServer(ThreadingHTTPServer):
         finally:
             with self._open_lock:
                 self._open.pop(conn, None)
-            self._slots.release()
+                self._buffers.pop(conn, None)
+
+    def handle_error(self, request: socket.socket | tuple[bytes, socket.socket],
+                     client_address: Any) -> None:
+        """A client that hung up or stalled is not an error; anything else is one line.
+
+        Parameters
+        ----------
+        request : socket.socket
+            The connection.
+        client_address : tuple
+            The peer's address.
+        """
+        err = sys.exc_info()[1]
+        if isinstance(err, ConnectionError | TimeoutError):
+            return
+        print(f"collector: error serving {client_address[0]}: {type(err).__name__}: {err}",
+              file=sys.stderr)
+
+    def server_close(self) -> None:
+        """Close the listening socket, the waiting connections and the workers."""
+        super().server_close()
+        self._closing.set()
+        try:
+            self._wake_w.send(b"\0")
+        except OSError:
+            pass
+        if self._gate.is_alive():
+            self._gate.join(5)
+        for conn in list(self._pending):
+            self._drop(conn)
+        self._workers.shutdown(wait=False, cancel_futures=True)
+        with self._incoming_lock, self._open_lock:  # accepted or read, never served
+            left = [c for c, _ in self._incoming] + list(self._buffers)
+            self._incoming, self._buffers = [], {}
+        for conn in left:
+            self.shutdown_request(conn)
+        self._selector.close()
+        self._wake_r.close()
+        self._wake_w.close()
 
     @property
     def url(self) -> str:

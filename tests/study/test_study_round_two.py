@@ -74,3 +74,80 @@ def test_an_empty_id_is_still_refused(tmp_path, cell):
     else:
         with pytest.raises(InputError, match="empty values in column participant"):
             load_responses(p)
+
+
+# item 12: slowloris ----------------------------------------------------------------------------
+def _attack(srv, stop, n, mode):
+    """``n`` connections that drip a request head (or send nothing, or hang up on the
+    reply), reconnecting whenever the server drops one."""
+    import socket
+    import time
+
+    host, port = srv.server_address[:2]
+    socks: list = []
+    head = b"GET /api/ping HTTP/1.1\r\nHost: x\r\nX-Slow: "
+    while not stop.is_set():
+        while len(socks) < n:
+            try:
+                s = socket.create_connection((host, port), timeout=5)
+                s.setblocking(False)
+            except OSError:
+                break
+            if mode == "rude":  # a whole request, then gone before the answer (a reset)
+                try:
+                    s.send(b"GET /index.html HTTP/1.1\r\nHost: x\r\n\r\n")
+                    s.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, b"\1\0\0\0\0\0\0\0")
+                except OSError:
+                    pass
+                finally:
+                    s.close()
+                continue
+            socks.append([s, 0])
+        for entry in list(socks):
+            s, k = entry
+            try:
+                if mode == "drip":
+                    s.send(head[k:k + 1] if k < len(head) else b"a")
+                    entry[1] = k + 1
+                elif s.recv(1) == b"":
+                    raise OSError
+            except BlockingIOError:
+                pass
+            except OSError:  # dropped: reconnect
+                s.close()
+                socks.remove(entry)
+        time.sleep(0.3)
+    for s, _ in socks:
+        s.close()
+
+
+@pytest.mark.slow
+def test_slowloris_does_not_delay_a_real_submission(collector, study_dir, capfd):
+    import threading
+    import time
+
+    stop = threading.Event()
+    attackers = [threading.Thread(target=_attack, args=(collector, stop, n, mode), daemon=True)
+                 for n, mode in ((100, "drip"), (100, "silent"), (20, "rude"))]
+    for t in attackers:
+        t.start()
+    try:
+        time.sleep(3.0)  # 200 slow connections open, reconnecting as they are dropped
+        d = load_design(study_dir)
+        times = []
+        for k in range(3):
+            t0 = time.monotonic()
+            st, body = _post(collector, complete_submission(d, slot=k, participant=f"real-{k}"))
+            times.append(time.monotonic() - t0)
+            assert st == 200, body
+            t0 = time.monotonic()
+            assert _post(collector, b"{}")[0] in (400, 422)
+            times.append(time.monotonic() - t0)
+            time.sleep(0.5)
+    finally:
+        stop.set()
+        for t in attackers:
+            t.join(10)
+    assert max(times) < 2.0, times  # was 56-60 s or a time-out
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "BrokenPipe" not in err  # was 177 tracebacks
