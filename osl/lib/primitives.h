@@ -132,7 +132,7 @@ float ts_segment(float px, float py, float ax, float ay, float bx, float by,
 // to the direction there, tapered, clipped to the region of x0; coverage at (px, py)
 float stroke_layer(int px, int py, int lab, string tex, int width, int height,
                    float spacing_x, float spacing_y, float tau_p, float length, float stroke_width,
-                   float eta, float min_length, float taper, int seed)
+                   float eta, float min_length, float taper, float strength_min, int seed)
 {
     if (tau_p <= 0.0 || length <= 0.0 || stroke_width <= 0.0 || lab <= 0)
         return 0.0;
@@ -174,7 +174,7 @@ float stroke_layer(int px, int py, int lab, string tex, int width, int height,
                 vy = -vy;
             }
             float x1 = xm + half * vx, y1 = ym + half * vy;
-            float strength = remap(to_unit(hash2(i, j, seed + 4)), 0.0, 1.0, 0.6, 1.0);
+            float strength = remap(to_unit(hash2(i, j, seed + 4)), 0.0, 1.0, strength_min, 1.0);
             float t0, t1;
             float d0 = ts_segment(px, py, x0, y0, xm, ym, t0);
             float d1 = ts_segment(px, py, xm, ym, x1, y1, t1);

@@ -40,6 +40,41 @@ BAKED = ("mask_warp", "mask_warp_scale", "field_blur", "wash_scale", "mask_sigma
 OSL_DIR = Path(__file__).resolve().parents[2] / "osl"
 
 
+#: Per-element flags (any non-zero value is on): ints with Cycles' ``checkBox`` widget,
+#: so the Script node shows a tick box.
+_FLAGS = ("gabor_follow", "hatch_follow")
+
+#: Socket groups of the Script node, in order: (field-name prefix, label). Cycles'
+#: Script node has no panels, so the group leads each socket's label and the
+#: declarations are ordered by group.
+_GROUPS = (
+    ("dir_", "Direction"), ("warp_", "Warp"), ("gabor_", "Grain"), ("grain_", "Grain"),
+    ("tooth_", "Tooth"), ("shadow_", "Shading"), ("curv_", "Shading"), ("rim_", "Shading"),
+    ("dist_", "Shading"), ("dither", "Shading"), ("quantize_", "Shading"),
+    ("band_", "Shading"), ("dot_", "Dots"), ("stroke_", "Strokes"), ("sat_", "Colour"),
+    ("lightness_", "Colour"), ("palette_", "Palette"), ("value_", "Value"),
+    ("wash_", "Wash"), ("edge_", "Edge pooling"), ("hatch_", "Hatching"),
+    ("marker_", "Marker"), ("halftone_", "Halftone"), ("benday_", "Ben-Day"),
+    ("drybrush_", "Dry brush"),
+)
+
+
+def _group(name: str) -> tuple[int, str, str]:
+    """(group index, group label, the rest of the name) of a shader parameter."""
+    for i, (prefix, label) in enumerate(_GROUPS):
+        if name.startswith(prefix):  # a group of one prefix drops it from the label
+            alone = sum(g == label for _, g in _GROUPS) == 1
+            return i, label, name[len(prefix):] if alone else name
+    return len(_GROUPS), "", name
+
+
+def _label(name: str) -> str:
+    """The socket label: ``"Hatching: spacing"``, ``"Grain: gabor weights 2"``."""
+    _, group, rest = _group(name)
+    words = rest.replace("_", " ").strip()
+    return f"{group}: {words}" if group else words
+
+
 def _fields() -> list[dataclasses.Field[Any]]:
     return [f for f in dataclasses.fields(Style)
             if f.name not in ("name", "description") and f.name not in BAKED
@@ -84,7 +119,7 @@ def style_params(style: StyleLike) -> dict[str, int | float]:
             size, pad = _PADDED[f.name]
             vals = list(v) + [pad] * (size - len(v))
             for k, x in enumerate(vals):
-                out[f"{f.name}_{k}"] = float(x)
+                out[f"{f.name}_{k}"] = int(x != 0) if f.name in _FLAGS else float(x)
         elif isinstance(v, str):  # a choice: its index (quantize_mode "paper" 0, "all" 1)
             out[f.name] = int(f.metadata["choices"].index(v))
         elif isinstance(v, tuple):
@@ -129,11 +164,22 @@ def param_block() -> str:
         One declaration per line, with the default, ``help`` and ``min``/``max``
         metadata of the :class:`~texsketch.styles.Style` field.
 
+    Each declaration carries the metadata Cycles' Script node reads (its
+    ``cycles/osl.py``): ``label`` (the socket's name: group and parameter, the
+    declarations ordered by group, as the node has no panels) and ``widget`` —
+    ``checkBox`` for the flags (a tick box) and ``mapper`` with ``options`` for a choice.
+    ``help`` and ``min``/``max`` are written too: Cycles 5.0 applies them to OSL camera
+    properties, not to Script node sockets (other OSL hosts read them). The derived Gabor
+    constants stay visible: ``widget "null"`` hides a socket's value and Cycles then
+    renders the ``.oso`` default instead of the value set (measured: pencil and gouache
+    break parity).
+
     Examples
     --------
     >>> decl, meta = param_block().splitlines()[5].split(" [[ ")
-    >>> decl, meta.split(", ")[1:]
-    ('    float dir_offset = 0.5', ['float min = 0.0', 'float max = 4.0 ]],'])
+    >>> decl, meta.split(", ")[0], meta.split(", ")[2:]
+    ('    float dir_offset = 0.5', 'string label = "Direction: offset"', \
+['float min = 0.0', 'float max = 4.0 ]],'])
     """
     defaults = style_params(Style())
     meta = {f.name: f.metadata for f in _fields()}
@@ -143,7 +189,7 @@ def param_block() -> str:
              "// range. Do not edit.",
              "// (one declaration per line, each ending with a comma: included inside the",
              "// shader's parameter list)"]
-    for name, v in defaults.items():
+    for name, v in sorted(defaults.items(), key=lambda kv: _group(kv[0])[0]):
         kind = "int" if isinstance(v, int) else "float"
         base = name if (name in meta or name in _DERIVED_HELP) else name.rsplit("_", 1)[0]
         if base in meta:
@@ -157,7 +203,16 @@ def param_block() -> str:
             doc, lo, hi = _DERIVED_HELP[base], None, None
         if name != base:
             doc = f"{doc} [{name.rsplit('_', 1)[1]}]"
-        items = [f'string help = "{doc}"']
+        items = [f'string label = "{_label(name)}"', f'string help = "{doc}"']
+        widget = ""
+        if base in _FLAGS:
+            widget, lo, hi = "checkBox", None, None
+        elif base in meta and meta[base].get("choices"):
+            widget = "mapper"
+            items.append('string options = "' + "|".join(
+                f"{c}:{i}" for i, c in enumerate(meta[base]["choices"])) + '"')
+        if widget:
+            items.append(f'string widget = "{widget}"')
         if lo is not None:
             items.append(f"{kind} min = {_osl_number(lo, kind)}")
         if hi is not None:

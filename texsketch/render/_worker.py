@@ -153,7 +153,8 @@ class CyclesScene:
         values.update(width=w, height=h)
         for name, path in req.get("textures", {}).items():
             values[name] = write_exr(np.load(path), path[:-4] + ".exr")
-        sockets = self.script.inputs
+        # by identifier (the OSL parameter name); a socket's name is its label
+        sockets = {s.identifier: s for s in self.script.inputs}
         for name, v in values.items():
             if name not in sockets:
                 raise KeyError(f"shader has no parameter {name!r}")

@@ -188,6 +188,8 @@ class Style:
     dot_noise_scale: float = _p(40.0, 0.1, 4096.0, "s, the scale of the radius noise (Eq. 12), px")
     dot_strength: float = _p(0.22, 0.0, 1.0, "lightness lost under a dot at full coverage",
                            widget=(0, 1, 0.05), spread=0.08)
+    dot_r_min: float = _p(0.35, 0.0, 1.0, "smallest radius factor: 𝒩 of r = r_0·𝒩 remapped "
+                          "from [−1, 1] to [this, 1] (Eq. 12 would give negative radii)")
 
     # §3.4.3 contour-aligned strokes
     stroke_tau: float = _p(TAU_P, 0.0, 1.0, "τ_p of the stroke lattice", paper=TAU_P,
@@ -206,6 +208,8 @@ class Style:
     stroke_strength: float = _p(0.3, 0.0, 1.0, "lightness lost under a stroke at full coverage",
                            widget=(0, 1, 0.05), spread=0.08)
     stroke_edge_bias: float = _p(0.5, 0.0, 1.0, "strokes fade toward the interior (M_dist)")
+    stroke_strength_min: float = _p(0.6, 0.0, 1.0, "each stroke's pressure is drawn in "
+                                    "[this, 1] (hash of its lattice cell)")
 
     # saturation and lightness
     sat_range: tuple = _p((1.0, 1.25), 0.0, 4.0, "S multiplier at primitive density 0, 1")
@@ -225,6 +229,8 @@ class Style:
         why="watercolor pooling (§5 'low-frequency, multi-scale noise'); not a term of Eq. L")
     wash_scale: float = _p(90.0, 1.0, 4096.0, "feature size of the wash noise, px", spread=25.0)
     wash_range: tuple = _p((0.85, 1.12), 0.0, 2.0, "remap of the wash from [−1, 1]")
+    wash_gain: float = _p(1.6, 0.1, 8.0, "gain of the wash fBm before its clip to [−1, 1] "
+                          "(fBm rarely leaves ±0.6)")
     edge_darkening: float = _p(0.0, 0.0, 1.0, "pigment pooling along the warped edge",
                            paper=0.0, ref="§3.4.6 (no such term)",
         why="watercolor pigment pooling at the bled edge; not a term of Eq. L",

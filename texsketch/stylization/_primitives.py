@@ -402,7 +402,7 @@ def dot_layer(
     eta: float = Style.dot_eta,
     r0: float = Style.dot_r0,
     noise_scale: float = Style.dot_noise_scale,
-    r_min: float = 0.35,
+    r_min: float = Style.dot_r_min,
     seed: int = 0,
 ) -> F32:
     """Stochastic dot stippling (§3.4.3).
@@ -494,6 +494,7 @@ def stroke_layer(
     eta: float = Style.stroke_eta,
     min_length: float = Style.stroke_min_length,
     taper: float = Style.stroke_taper,
+    strength_min: float = Style.stroke_strength_min,
     seed: int = 0,
 ) -> F32:
     """Contour-aligned strokes (§3.4.3).
@@ -525,6 +526,8 @@ def stroke_layer(
         𝒩(x_0, ξ) is remapped from [−1, 1] to [min_length, 1].
     taper : float
         Pressure falloff toward both ends (0 = none, 1 = zero at the ends).
+    strength_min : float
+        Each stroke's strength is drawn in [strength_min, 1] from the hash of its cell.
     seed : int
         ξ; ``seed + 1 .. seed + 4`` seed the jitter, length and strength.
 
@@ -585,7 +588,7 @@ def stroke_layer(
     x1, y1 = xm + half * vx, ym + half * vy
     f32 = np.float32
     x0, y0, xm, ym, x1, y1 = (v.astype(f32) for v in (x0, y0, xm, ym, x1, y1))
-    strength = remap(to_unit(hash2(I[sel], J[sel], seed + 4)), 0, 1, 0.6, 1.0)
+    strength = remap(to_unit(hash2(I[sel], J[sel], seed + 4)), 0, 1, strength_min, 1.0)
 
     def seg(px, py, ax, ay, bx, by):
         ex, ey = (bx - ax)[:, None], (by - ay)[:, None]

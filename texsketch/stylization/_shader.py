@@ -343,7 +343,7 @@ _BASE = {"hue": 0, "sat": 1, "light": 2}
 
 
 def _decode_angle(d: np.ndarray) -> NDArray[np.float32]:
-    """a = (atan2(sin φ, cos φ) + π) / 2π: the direction angle φ as M_dir / 255."""
+    """A = (atan2(sin φ, cos φ) + π) / 2π: the direction angle φ as M_dir / 255."""
     phi = np.arctan2(np.sin(d), np.cos(d)).astype(np.float32)
     out: NDArray[np.float32] = (phi + np.float32(math.pi)) / np.float32(2 * math.pi)
     return out
@@ -718,11 +718,11 @@ def _whole_image_layers(inp: ShaderInputs, st: Style) -> dict[str, Any]:
     whole["strokes"] = stroke_layer(
         lab, a, spacing=st.stroke_spacing, tau_p=st.stroke_tau, length=st.stroke_length,
         width=st.stroke_width, eta=st.stroke_eta, min_length=st.stroke_min_length,
-        taper=st.stroke_taper, seed=seeds["strokes"],
+        taper=st.stroke_taper, strength_min=st.stroke_strength_min, seed=seeds["strokes"],
     )
     whole["dots"] = dot_layer(
         lab, spacing=st.dot_spacing, tau_p=st.dot_tau, eta=st.dot_eta, r0=st.dot_r0,
-        noise_scale=st.dot_noise_scale, seed=seeds["dots"],
+        noise_scale=st.dot_noise_scale, r_min=st.dot_r_min, seed=seeds["dots"],
     )
     return whole
 
@@ -787,7 +787,7 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
 
     L = L0 * comp["grain"] * comp["shadow"] * comp["curv"] * comp["rim"]
     if st.wash_octaves > 0:
-        comp["wash"] = remap(np.clip(inp.wash[rows_] * np.float32(1.6), -1, 1), -1, 1,
+        comp["wash"] = remap(np.clip(inp.wash[rows_] * np.float32(st.wash_gain), -1, 1), -1, 1,
                              *st.wash_range)
         L = L * comp["wash"]
     if st.edge_darkening > 0:
