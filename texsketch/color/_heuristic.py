@@ -422,6 +422,77 @@ def _category_color(category: str, rng: np.random.Generator, saturation: tuple[f
     return name, code, (h, s_c, l_c)
 
 
+def _settings_record(cfg: HeuristicSettings) -> dict[str, object]:
+    """The settings a plan's ``params`` record, as JSON values."""
+    return {"contrast": cfg.contrast, "saturation": list(cfg.saturation),
+            "lightness": list(cfg.lightness), "tones": int(cfg.tones),
+            "share_similar": bool(cfg.share_similar), "gap": int(cfg.gap)}
+
+
+def _draw_palette(rng: np.random.Generator, scheme: str | None, base_hue: float | None,
+                  tones: int, saturation: tuple[float, float], lightness: tuple[float, float]
+                  ) -> tuple[str, float, list[HSL], str, NDArray[np.bool_]]:
+    """Step 1: the palette drawn from ``rng`` (:func:`make_palette`), its description and
+    which colours of the fallback grid (:func:`_grid`) lie within 30° of its anchor hues.
+    """
+    scheme, base_hue, palette = make_palette(
+        rng, scheme=scheme, base_hue=base_hue, tones=tones,
+        saturation=saturation, lightness=lightness,
+    )
+    if scheme.startswith("curated:"):
+        concept = f"curated palette {scheme[len('curated:'):]!r}"
+        anchors = np.unique([h for h, _, _ in palette])
+    else:
+        concept = f"{scheme} palette around {base_hue:.0f}°"
+        anchors = np.array([(base_hue + o) % 360.0 for o in SCHEMES[scheme]])
+    grid_hsl, _ = _grid(saturation, lightness)
+    near_anchor = _hue_distance(grid_hsl[:, 0:1], anchors[None, :]).min(axis=1) <= 30.0
+    return scheme, base_hue, palette, concept, near_anchor
+
+
+def _off_palette(grid_hsl: NDArray[np.float64], grid_lab: NDArray[np.float64],
+                 dgrid: NDArray[np.float64], near_anchor: NDArray[np.bool_], contrast: float,
+                 *, target: NDArray[np.float64]
+                 ) -> tuple[HSL, NDArray[np.float64], float, str, bool]:
+    """The grid colour for a group no palette colour fits (step 4's fallback).
+
+    Among the grid colours at least ``contrast`` from the neighbours (``dgrid``), those
+    near the palette's anchor hues first, the one nearest ``target`` (the least-used
+    palette colour); when none qualifies, the grid colour farthest from the neighbours.
+    Returns ``(hsl, lab, ΔE to the neighbours, how it was chosen, contrast met)``.
+    """
+    feasible = dgrid >= contrast
+    pool = np.flatnonzero(feasible & near_anchor)
+    tag = "grid color near the palette's hues"
+    if not pool.size:
+        pool = np.flatnonzero(feasible)
+        tag = "grid color outside the palette's hues"
+    met = bool(pool.size)
+    if met:
+        k = int(pool[np.argmin(delta_e(grid_lab[pool], target[None]))])
+    else:
+        k = int(np.argmax(dgrid))
+        tag = "best available grid color"
+    gh, gs, gl = (float(v) for v in grid_hsl[k])
+    return ((gh, gs, gl), grid_lab[k], float(dgrid[k]),
+            f"{tag} (no palette color met the contrast bound)", met)
+
+
+def _rationale(how: str, d: float, colored_neigh: Sequence[int], group: Sequence[int],
+               category: str | None, *, unknown: bool) -> str:
+    """The rationale of a group's colour: how it was chosen, the contrast reached, sharing."""
+    parts = [how]
+    if colored_neigh:
+        parts.append(f"ΔE00 ≥ {d:.1f} to neighbour(s) {_id_list(colored_neigh)}")
+    else:
+        parts.append("no colored neighbour yet")
+    if len(group) > 1:
+        parts.append(f"shared by similar regions {_id_list(group)}")
+    if unknown:
+        parts.append(f"category {category!r} is not in the color lexicon")
+    return "; ".join(parts)
+
+
 def plan_heuristic(
     regions: Regions,
     *,
@@ -511,19 +582,10 @@ def plan_heuristic(
     if category:
         cat = _category_color(category, cat_rng, saturation, lightness)
     base_hue = cat[2][0] if cat else None
-    scheme, base_hue, palette = make_palette(
-        pal_rng, scheme=scheme, base_hue=base_hue, tones=tones,
-        saturation=saturation, lightness=lightness,
-    )
+    scheme, base_hue, palette, concept, near_anchor = _draw_palette(
+        pal_rng, scheme, base_hue, tones, saturation, lightness)
     pal_lab = hsl_to_lab(np.array(palette))
-    if scheme.startswith("curated:"):
-        concept = f"curated palette {scheme[len('curated:'):]!r}"
-        anchors = np.unique([h for h, _, _ in palette])
-    else:
-        concept = f"{scheme} palette around {base_hue:.0f}°"
-        anchors = np.array([(base_hue + o) % 360.0 for o in SCHEMES[scheme]])
     grid_hsl, grid_lab = _grid(saturation, lightness)
-    near_anchor = _hue_distance(grid_hsl[:, 0:1], anchors[None, :]).min(axis=1) <= 30.0
 
     graph = regions.adjacency(gap=gap)
     order = processing_order(regions)
@@ -560,68 +622,33 @@ def plan_heuristic(
                 how = f"palette color {k + 1} of {len(palette)}"
             else:
                 dgrid = min_delta_e(grid_lab, nlab)
-                feasible = dgrid >= contrast
-                if not feasible.any() and len(group) > 1:
+                if not (dgrid >= contrast).any() and len(group) > 1:
                     queue[:0] = [[m] for m in group]  # too constrained together: split
                     continue
-                target = pal_lab[int(np.argmin(usage))]
-                pool = np.flatnonzero(feasible & near_anchor)
-                tag = "grid color near the palette's hues"
-                if not pool.size:
-                    pool = np.flatnonzero(feasible)
-                    tag = "grid color outside the palette's hues"
-                if pool.size:
-                    k = int(pool[np.argmin(delta_e(grid_lab[pool], target[None]))])
-                else:
-                    k = int(np.argmax(dgrid))
-                    tag = "best available grid color"
+                hsl, lab, d, how, met = _off_palette(
+                    grid_hsl, grid_lab, dgrid, near_anchor, contrast,
+                    target=pal_lab[int(np.argmin(usage))])
+                if not met:
                     violations.append(group)
-                gh, gs, gl = (float(v) for v in grid_hsl[k])
-                hsl = (gh, gs, gl)
-                lab, d = grid_lab[k], float(dgrid[k])
-                how = f"{tag} (no palette color met the contrast bound)"
-        parts = [how]
-        if colored_neigh:
-            parts.append(f"ΔE00 ≥ {d:.1f} to neighbour(s) {_id_list(colored_neigh)}")
-        else:
-            parts.append("no colored neighbour yet")
-        if len(group) > 1:
-            parts.append(f"shared by similar regions {_id_list(group)}")
-        if category and cat is None and dominant in group:
-            parts.append(f"category {category!r} is not in the color lexicon")
+        why = _rationale(how, d, colored_neigh, group, category,
+                         unknown=bool(category and cat is None and dominant in group))
         for m in group:
             assigned[m] = (hsl, lab)
-            obj = f"region {m}"
-            if m == dominant:
-                obj += " (largest)"
-                if cat is not None:
-                    obj = f"{category} (category hint; largest region)"
+            hint = cat[0] if (cat is not None and m == dominant) else None
+            obj = f"region {m}" + (" (largest)" if m == dominant else "")
             out[m] = RegionColor(
-                region_id=m,
-                h=float(hsl[0]) % 360.0,
-                s=float(hsl[1]),
-                l=float(hsl[2]),
-                identified_object=obj,
-                palette_concept=f"lexicon: {cat[0]}" if (cat is not None and m == dominant)
-                else concept,
-                rationale="; ".join(parts),
-                source="heuristic",
+                region_id=m, h=float(hsl[0]) % 360.0, s=float(hsl[1]), l=float(hsl[2]),
+                identified_object=obj if hint is None
+                else f"{category} (category hint; largest region)",
+                palette_concept=concept if hint is None else f"lexicon: {hint}",
+                rationale=why, source="heuristic",
             )
     out.update(fixed)
     colors = tuple(out[r] for r in order if r in out)
     params = {
-        "seed": int(seed),
-        "scheme": scheme,
-        "base_hue": round(base_hue, 3),
-        "category": category,
-        "category_color": cat[0] if cat else None,
-        "contrast": contrast,
-        "saturation": list(saturation),
-        "lightness": list(lightness),
-        "tones": int(tones),
-        "share_similar": bool(share_similar),
-        "gap": int(gap),
-        "order": "largest first",
+        "seed": int(seed), "scheme": scheme, "base_hue": round(base_hue, 3),
+        "category": category, "category_color": cat[0] if cat else None,
+        **_settings_record(cfg), "order": "largest first",
         "contrast_violations": [sorted(g) for g in violations],
     }
     return ColorPlan(colors=colors, method="heuristic", params=params)
