@@ -35,11 +35,12 @@ BYTES_PER_PIXEL = {
     "segment": 120,
     "plan_colors": 60,
     "describe": 200,
-    "stylize": 100,
+    "stylize": 130,
     "composite": 20,
     # the whole of colorize: its stages one after the other, each stage's output kept
-    # (the Result holds them all); checked before the first stage runs
-    "colorize": 130,
+    # (the Result holds them all); checked before the first stage runs. Measured
+    # 115-129 for base and 132-175 for watercolor (mask warp) at 4096²-1024²
+    "colorize": 180,
 }
 
 #: Peak bytes per region of the stages whose cost also grows with the region count (a
@@ -148,7 +149,7 @@ def check_memory(stage: str, shape: Sequence[int], *, name: str | None = None,
     >>> check_memory("stylize", (40000, 30000), name="big.png")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    texsketch.errors.InputError: big.png: stylize of a 30000x40000 image needs about 112.1 GiB, ...
+    texsketch.errors.InputError: big.png: stylize of a 30000x40000 image needs about 145.6 GiB, ...
     >>> check_memory("plan_colors", (2048, 2048), regions=200_000)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...

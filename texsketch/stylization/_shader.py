@@ -180,9 +180,11 @@ def warp_maps(labels: np.ndarray, maps: Mapping[str, ArrayLike], *, amplitude: f
     dx = _lowres_noise((h, w), lambda x, y: fbm(x / scale, y / scale, seed, octaves=2), scale)
     dy = _lowres_noise((h, w), lambda x, y: fbm(x / scale, y / scale, seed + 1, octaves=2),
                        scale)
-    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
-    mx = xx + np.float32(amplitude) * dx
-    my = yy + np.float32(amplitude) * dy
+    # p + A·(dx, dy), the pixel coordinates broadcast from one row and one column
+    mx = np.arange(w, dtype=np.float32)[None, :] + np.float32(amplitude) * dx
+    del dx
+    my = np.arange(h, dtype=np.float32)[:, None] + np.float32(amplitude) * dy
+    del dy
     lab = cv2.remap(labels.astype(np.float32), mx, my, cv2.INTER_NEAREST,
                     borderMode=cv2.BORDER_CONSTANT, borderValue=0).astype(np.int32)
     # pigment bleeds out over the paper and into neighbours, but the paper never opens
