@@ -4,8 +4,10 @@
 // G(q) = sum_i w_i K(x_i - q) over the impulses x_i of the 3x3 lattice cells around the
 // pixel q (cells are at least the kernel radius wide, so no impulse within reach is
 // missed), K(d) = exp(-pi a^2 |d|^2) cos(2 pi F (d . omega)), zero where |d|^2 > r^2.
-// The derived quantities (a, cell size, floor(r^2), 3 sigma) come from the one Python
-// mapping (texsketch.render.shader_params) so both renderers use identical integers.
+// The derived quantities (a, cell size, floor(r^2), 3 sigma) are computed from F, the
+// bandwidth and the impulse count by gabor_geometry, the formulas of
+// texsketch.stylization.gabor_geometry (float32 here, float64 there: the integers agree
+// unless the radius is within float rounding of an integer).
 #ifndef TEXSKETCH_GABOR_H
 #define TEXSKETCH_GABOR_H
 #include "hash.h"
@@ -42,6 +44,21 @@ float gabor_sum(int qx, int qy, float frequency, float theta, float a, int cell,
 // one component G_k at pixel q, divided by three analytic standard deviations and
 // clipped to [-1, 1]; with `follow`, oriented by phi + theta and interpolated between
 // `bins` orientations in [0, pi) as the NumPy mirror does
+// a = bandwidth F; radius where the envelope falls below 5 %; cell = ceil(radius);
+// r2max = floor(radius^2); scale = 3 analytic standard deviations of G
+void gabor_geometry(float frequency, float bandwidth, int impulses, output float a,
+                    output int cell, output int r2max, output float scale)
+{
+    a = bandwidth * frequency;
+    float radius = sqrt(-log(0.05) / M_PI) / a;
+    cell = max(1, (int)ceil(radius));
+    r2max = (int)floor(radius * radius);
+    float density = (float)impulses / (cell * cell);
+    float sd = sqrt(density * (1.0 + exp(-2.0 * M_PI * frequency * frequency / (a * a))) /
+                    (4.0 * a * a));
+    scale = 3.0 * sd;
+}
+
 float gabor_component(int qx, int qy, float phi, float frequency, float theta, int follow,
                       int bins, float a, int cell, int r2max, float scale, int impulses,
                       int seed)

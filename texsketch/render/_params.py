@@ -3,10 +3,12 @@
 Parameter names are the ``Style`` field names; a choice (a string such as
 ``quantize_mode``) becomes the index of its value among the choices; a tuple field becomes
 one scalar per element (``grain_range_0``, ``grain_range_1``; Blender's script node has no array
-sockets), the Gabor components are padded to :data:`GABOR_MAX` with zero weights, and
-each component's derived constants (``gabor_a_k``, ``gabor_cell_k``, ``gabor_r2max_k``,
-``gabor_scale_k``) come from :func:`texsketch.stylization.gabor_geometry`, the function
-the NumPy mirror uses. The parameter block of ``osl/texsketch.osl``
+sockets), and the Gabor components are padded to :data:`GABOR_MAX` with zero weights.
+Each component's derived constants (a, cell, ⌊r²⌋, scale, and the weight norm) are
+computed in the shader from ``gabor_frequencies_k``, ``gabor_bandwidth`` and
+``gabor_impulses`` (``osl/lib/gabor.h`` ``gabor_geometry``, the formulas of
+:func:`texsketch.stylization.gabor_geometry`), so editing a frequency in Blender keeps
+the envelope consistent. The parameter block of ``osl/texsketch.osl``
 (``osl/lib/style_params.h``) is generated from the same fields, defaults and ranges:
 ``python -m texsketch.render --write-params`` rewrites it, and a test checks it is current.
 """
@@ -20,7 +22,6 @@ from typing import Any
 from .._checks import field_text
 from ..errors import InputError
 from ..styles import DESCRIBE_PARAMS, HATCH_MAX, Style, StyleLike, load_style
-from ..stylization import gabor_geometry
 
 __all__ = ["GABOR_MAX", "BAKED", "style_params", "param_block", "write_param_block", "OSL_DIR"]
 
@@ -94,7 +95,7 @@ def style_params(style: StyleLike) -> dict[str, int | float]:
     dict of str to int or float
         One entry per parameter of ``osl/texsketch.osl`` (the seeds excepted): the
         style's shader fields (a tuple as ``name_0``, ``name_1``, ...; a choice as the
-        index of its value) and the derived Gabor constants.
+        index of its value).
 
     Raises
     ------
@@ -104,8 +105,8 @@ def style_params(style: StyleLike) -> dict[str, int | float]:
     Examples
     --------
     >>> p = style_params("base")
-    >>> p["quantize_mode"], p["grain_range_0"], p["gabor_weights_3"], p["gabor_cell_0"]
-    (1, 0.88, 0.0, 5)
+    >>> p["quantize_mode"], p["grain_range_0"], p["gabor_weights_3"], p["gabor_follow_0"]
+    (1, 0.88, 0.0, 1)
     """
     st = load_style(style)
     out: dict[str, int | float] = {}
@@ -129,23 +130,9 @@ def style_params(style: StyleLike) -> dict[str, int | float]:
             out[f.name] = int(v)
         else:
             out[f.name] = float(v)
-    for k in range(GABOR_MAX):
-        geo = gabor_geometry(out[f"gabor_frequencies_{k}"], st.gabor_bandwidth, st.gabor_impulses)
-        out[f"gabor_a_{k}"] = float(geo["a"])
-        out[f"gabor_cell_{k}"] = int(geo["cell"])
-        out[f"gabor_r2max_{k}"] = int(geo["r2max"])
-        out[f"gabor_scale_{k}"] = float(geo["scale"])
-    out["gabor_norm"] = float(sum(abs(x) for x in st.gabor_weights) or 1.0)
     return out
 
 
-_DERIVED_HELP = {
-    "gabor_a": "derived: Gaussian width a = bandwidth * F of component k",
-    "gabor_cell": "derived: impulse lattice cell of component k, px",
-    "gabor_r2max": "derived: floor(r^2), the kernel's squared truncation radius",
-    "gabor_scale": "derived: three analytic standard deviations of component k",
-    "gabor_norm": "derived: sum of |w_k|",
-}
 
 
 def _osl_number(v: float, kind: str) -> str:
@@ -169,10 +156,9 @@ def param_block() -> str:
     declarations ordered by group, as the node has no panels) and ``widget`` —
     ``checkBox`` for the flags (a tick box) and ``mapper`` with ``options`` for a choice.
     ``help`` and ``min``/``max`` are written too: Cycles 5.0 applies them to OSL camera
-    properties, not to Script node sockets (other OSL hosts read them). The derived Gabor
-    constants stay visible: ``widget "null"`` hides a socket's value and Cycles then
-    renders the ``.oso`` default instead of the value set (measured: pencil and gouache
-    break parity).
+    properties, not to Script node sockets (other OSL hosts read them). (``widget
+    "null"`` hides a socket's value, and Cycles then renders the ``.oso`` default
+    instead of the value set: no parameter uses it.)
 
     Examples
     --------
@@ -191,23 +177,20 @@ def param_block() -> str:
              "// shader's parameter list)"]
     for name, v in sorted(defaults.items(), key=lambda kv: _group(kv[0])[0]):
         kind = "int" if isinstance(v, int) else "float"
-        base = name if (name in meta or name in _DERIVED_HELP) else name.rsplit("_", 1)[0]
-        if base in meta:
-            m = meta[base]
-            doc = (text[base] or base.replace("_", " ")).replace('"', "'")
-            lo, hi = m.get("min"), m.get("max")
-            if m.get("choices"):
-                doc = f"{doc}; " + ", ".join(f"{i} = {c}" for i, c in enumerate(m["choices"]))
-                lo, hi = 0, len(m["choices"]) - 1
-        else:
-            doc, lo, hi = _DERIVED_HELP[base], None, None
+        base = name if name in meta else name.rsplit("_", 1)[0]
+        m = meta[base]
+        doc = (text[base] or base.replace("_", " ")).replace('"', "'")
+        lo, hi = m.get("min"), m.get("max")
+        if m.get("choices"):
+            doc = f"{doc}; " + ", ".join(f"{i} = {c}" for i, c in enumerate(m["choices"]))
+            lo, hi = 0, len(m["choices"]) - 1
         if name != base:
             doc = f"{doc} [{name.rsplit('_', 1)[1]}]"
         items = [f'string label = "{_label(name)}"', f'string help = "{doc}"']
         widget = ""
         if base in _FLAGS:
             widget, lo, hi = "checkBox", None, None
-        elif base in meta and meta[base].get("choices"):
+        elif m.get("choices"):
             widget = "mapper"
             items.append('string options = "' + "|".join(
                 f"{c}:{i}" for i, c in enumerate(meta[base]["choices"])) + '"')
