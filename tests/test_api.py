@@ -108,7 +108,7 @@ def test_segment_refuses_bad_options_by_name(kwargs, match):
 
 
 def test_planner_options_are_the_back_ends_keyword_parameters():
-    from texsketch.color import plan_heuristic, plan_palette, plan_user, plan_vlm
+    from texsketch.color import plan_heuristic, plan_palette, plan_semantic, plan_user, plan_vlm
 
     def kw(f):
         return {p.name for p in inspect.signature(f).parameters.values()
@@ -118,8 +118,9 @@ def test_planner_options_are_the_back_ends_keyword_parameters():
     assert set(METHOD_OPTIONS["palette"]) == kw(plan_palette)
     assert set(METHOD_OPTIONS["vlm"]) == kw(plan_vlm) | kw(plan_heuristic)
     assert set(METHOD_OPTIONS["user"]) == kw(plan_user) | kw(plan_heuristic)
+    assert set(METHOD_OPTIONS["semantic"]) == kw(plan_semantic) | kw(plan_heuristic)
     regions = Regions.from_labels(np.ones((4, 4), np.int32))
-    with pytest.raises(InputError, match=r"^bogus: not an option of the 'heuristic' planner"):
+    with pytest.raises(InputError, match=r"^bogus: not an option of the 'semantic' planner"):
         plan_colors(None, regions, bogus=1)
 
 

@@ -60,12 +60,20 @@ def test_cli_batch_gives_different_palettes_and_same_bytes(fish_files, tmp_path)
 
 
 def test_category_from_file_name_and_folder(fish_files):
+    # the default (semantic) planner: a category of the knowledge base
     r = texsketch.colorize(fish_files["fruit/strawberry_simple.png"])
+    assert r.plan.method == "semantic" and r.plan.params["category"] == "strawberry"
+    assert r.plan.params["category_from"] == "file name 'strawberry_simple'"
+    assert r.plan.colors[0].identified_object.startswith("strawberry ")
+    assert "category from the file name" in r.plan.colors[0].rationale
+    assert texsketch.colorize(fish_files["lemon/12.png"]).plan.params["category"] == "lemon"
+    assert texsketch.colorize(fish_files["a/fish.png"]).plan.params["category"] == "fish"
+    # the heuristic planner: a colour word of the lexicon
+    r = texsketch.colorize(fish_files["fruit/strawberry_simple.png"], colors="heuristic")
     assert r.plan.params["category"] == "strawberry"
     assert r.plan.params["category_from"] == "file name 'strawberry_simple'"
     top = [c for c in r.plan if "category hint" in c.identified_object]
     assert len(top) == 1 and "hint from the file name" in top[0].rationale
-    assert texsketch.colorize(fish_files["lemon/12.png"]).plan.params["category"] == "lemon"
     # an explicit category wins; no match changes nothing
     r = texsketch.colorize(fish_files["fruit/strawberry_simple.png"], category="banana")
     assert r.plan.params["category"] == "banana" and "category_from" not in r.plan.params
@@ -82,7 +90,7 @@ def test_category_from_file_name_and_folder(fish_files):
 def test_colors_command_shows_where_the_hint_came_from(fish_files, capsys):
     assert main(["colors", str(fish_files["fruit/strawberry_simple.png"])]) == 0
     out = capsys.readouterr().out
-    assert "strawberry" in out and "hint from the file name 'strawberry_simple'" in out
+    assert "strawberry" in out and "category from the file name 'strawberry_simple'" in out
 
 
 @pytest.mark.parametrize("plural,singular", [("leaves", "leaf"), ("cherries", "cherry"),

@@ -14,7 +14,7 @@ from typing import Any
 
 from . import settings as stages  # the module, read at call time: it imports the dataset
 from ._checks import Settings, check_choice, check_number, check_options
-from .color import AUTO, METHOD_OPTIONS, PLANNERS, read_palette
+from .color import AUTO, DEFAULT_METHOD, METHOD_OPTIONS, PLANNERS, read_palette
 from .errors import InputError
 from .io import read_rgb
 from .pipeline import _split_overrides
@@ -82,7 +82,7 @@ def check_plan_options(options: Mapping[str, Any]) -> None:
         An unknown planner or option, or a bad value, naming it.
     """
     kw = dict(options)
-    method = kw.pop("method", "heuristic")
+    method = kw.pop("method", DEFAULT_METHOD)
     check_choice(method, "method", PLANNERS, "color planner")
     if "seed" in kw:
         check_seed(kw.pop("seed"))

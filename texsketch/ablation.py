@@ -51,6 +51,7 @@ ABLATIONS: dict[str, Variant] = {
     "shadow |n·L| (Eq. 7)": ("describe", {"shadow": "abs"}),
     "shadow signed": ("describe", {"shadow": "signed"}),
     "preset: paper": ("preset", {"style": "paper"}),
+    "colors: heuristic (no knowledge)": ("colors", {"method": "heuristic"}),
     "colors: palette": ("colors", {"method": "palette",
                                    "palette": ["#e63946", "#f1c453", "#2a9d8f", "#457b9d",
                                                "#8d6a9f", "#f4a261"]}),
@@ -91,7 +92,7 @@ def available_ablations(*, sam_models: Mapping[str, Any] | None = None,
 
 def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
                   variants: Mapping[str, Variant] | None = None,
-                  metrics: bool = True) -> list[dict[str, Any]]:
+                  metrics: bool = True, category: str | None = None) -> list[dict[str, Any]]:
     """Colorize ``sketch`` once per variant, re-running only the stages a variant changes.
 
     The full run comes first; a variant reuses every stage before the one it changes
@@ -112,6 +113,9 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     metrics : bool, optional
         Measure every image with :func:`texsketch.metrics.evaluate` on the full run's
         regions.
+    category : str, optional
+        What the sketch shows (the colour planner's ``category``), for the runs that plan
+        colours with the default planner.
 
     Returns
     -------
@@ -146,7 +150,7 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     variants = ABLATIONS if variants is None else variants
     st = load_style(style)
     t0 = time.perf_counter()
-    full = colorize(sketch, style=st, seed=seed)
+    full = colorize(sketch, style=st, seed=seed, category=category)
     t_full = time.perf_counter() - t0
     out = []
     for name, (stage, changes) in variants.items():
@@ -167,7 +171,8 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
                            fields=full.fields, colors=dict(changes))
         elif stage == "segment":
             kw = dict(changes)
-            res = colorize(full.sketch, style=st, seed=seed, segmenter=kw.pop("method"), **kw)
+            res = colorize(full.sketch, style=st, seed=seed, segmenter=kw.pop("method"),
+                           category=category, **kw)
         else:
             raise InputError(f"variants[{name!r}]: unknown stage {stage!r}")
         secs = t_full if res is full else time.perf_counter() - t0

@@ -39,7 +39,7 @@ from study.simulate import simulate_study
 from . import __version__, samples
 from ._optional import require
 from .ablation import Variant, ablation_table, run_ablations
-from .color import ColorPlan
+from .color import DEFAULT_METHOD, ColorPlan
 from .errors import InputError
 from .io import IMAGE_EXTS, atomic_path, load_sketch, save_image, write_text
 from .metrics import (
@@ -173,20 +173,20 @@ def fig_pipeline(out: str | Path, *, sample: str = "cat_face", style: str = "bas
     fig.png ['  sample: house', '  max_side: 96', '  style: base']
     """
     out = Path(out)
-    res = colorize(_sample(sample, max_side), style=style, seed=seed)
+    res = colorize(_sample(sample, max_side), style=style, seed=seed, category=sample)
     save_image(out, panel_grid(pipeline_panels(res), ncol=5, tile=220))
     extra = {} if max_side is None else {"max_side": max_side}
     _caption(out, "TexSketch pipeline (fig:pipeline): every intermediate of one run of "
              "colorize(): regions (§3.1), colour plan (§3.2), descriptor fields (§3.3), shader "
              "components and stylized layer (§3.4), composite (§3.5).",
              sample=sample, **extra, style=style, seed=seed,
-             segmenter=res.provenance["segmenter"], colors=res.plan.method,
+             segmenter=res.provenance["segmenter"], colors=res.plan.method, category=sample,
              light_angle=round(res.fields.light_angle, 4))
     return out
 
 
-def style_variants(sketch: Any, *, styles: Sequence[str] = STYLES,
-                   seed: int = 0) -> dict[str, Result]:
+def style_variants(sketch: Any, *, styles: Sequence[str] = STYLES, seed: int = 0,
+                   category: str | None = None) -> dict[str, Result]:
     """One sketch in several styles with segmentation, colours and fields held fixed.
 
     The first style's run provides the shared stages; the others re-run only the
@@ -200,6 +200,9 @@ def style_variants(sketch: Any, *, styles: Sequence[str] = STYLES,
         The styles, the first one run in full.
     seed : int, optional
         The seed of every run.
+    category : str, optional
+        What the sketch shows (the colour planner's ``category``; a bundled sample's
+        name is its category).
 
     Returns
     -------
@@ -218,7 +221,7 @@ def style_variants(sketch: Any, *, styles: Sequence[str] = STYLES,
     >>> list(res), res["cel"].regions is res["base"].regions
     (['base', 'cel'], True)
     """
-    first = colorize(sketch, style=styles[0], seed=seed)
+    first = colorize(sketch, style=styles[0], seed=seed, category=category)
     out = {styles[0]: first}
     for st in styles[1:]:
         out[st] = colorize(first.sketch, style=st, seed=seed, regions=first.regions,
@@ -315,14 +318,14 @@ def _variant_rows(out: str | Path, sketches: Mapping[str, Any] | None, styles: S
     out = Path(out)
     sketches = sketches or {n: samples.load(n) for n in STYLE_VARIANT_SAMPLES}
     rows = []
-    for k, sk in enumerate(sketches.values()):
-        res = style_variants(sk, styles=styles, seed=seed + k)
+    for k, (name, sk) in enumerate(sketches.items()):
+        res = style_variants(sk, styles=styles, seed=seed + k, category=name)
         rows.append([sk, *(r.image for r in res.values())])
     save_image(out, contact_sheet(rows, titles=["input", *styles], tile=240))
     _caption(out, f"{title}: each row is one sketch; segmentation, colour plan and "
              "descriptor fields are computed once and held fixed, only the style changes.",
              sketches=list(sketches), styles=list(styles), seeds=f"{seed} + row index",
-             segmenter="lineart", colors="heuristic")
+             segmenter="lineart", colors=DEFAULT_METHOD, category="the sketch's name")
     return out
 
 
@@ -487,7 +490,8 @@ def colorize_all(sketches: Mapping[str, Any], *, style: str = "base",
     >>> [r.seed for r in colorize_all(sk, seed=3)]
     [3, 4]
     """
-    return [colorize(sk, style=style, seed=seed + k) for k, sk in enumerate(sketches.values())]
+    return [colorize(sk, style=style, seed=seed + k, category=name)
+            for k, (name, sk) in enumerate(sketches.items())]
 
 
 def gallery(results: Iterable[Result], *, pairs_per_row: int = 3,
@@ -573,7 +577,7 @@ def fig_our_results(out: str | Path, *, source: str | Path | None = None, style:
     _caption(out, "Results (fig:our_results): input / colored sketch pairs.",
              sketches=list(sketches), source=str(source) if source else "bundled samples",
              style=style, seeds=f"{seed} + sketch index", segmenter="lineart",
-             colors="heuristic")
+             colors=DEFAULT_METHOD, category="the sketch's name")
     return out
 
 
@@ -665,7 +669,7 @@ def comparison_rows(sketches: Mapping[str, Any], *, others: Mapping[str, str | P
     else:
         titles += ["flat fill (baseline)", "ours (base)", "ours (watercolor)"]
     for k, (name, sk) in enumerate(sketches.items()):
-        res = style_variants(sk, styles=(style, "watercolor"), seed=seed + k)
+        res = style_variants(sk, styles=(style, "watercolor"), seed=seed + k, category=name)
         row = [sk]
         if others:
             for method, folder in others.items():
@@ -736,7 +740,7 @@ def fig_comparison(out: str | Path, *, others: Mapping[str, str | Path] | None =
     save_image(out, contact_sheet(rows, titles=titles, tile=220))
     _caption(out, f"Qualitative comparison (fig:comparison); {note}.",
              sketches=list(sketches), columns=titles, seeds=f"{seed} + row index",
-             segmenter="lineart", colors="heuristic")
+             segmenter="lineart", colors=DEFAULT_METHOD, category="the sketch's name")
     return out
 
 
@@ -853,7 +857,8 @@ def fig_ablations(out: str | Path, *, sample: str = "teapot", style: str = "base
     ['variant', 'stage', 'line_fidelity']
     """
     out = Path(out)
-    rows = run_ablations(_sample(sample, max_side), style=style, seed=seed, variants=variants)
+    rows = run_ablations(_sample(sample, max_side), style=style, seed=seed, variants=variants,
+                         category=sample)
     save_image(out, panel_grid([(r["name"], r["result"].image) for r in rows], ncol=4,
                                tile=240))
     # timings vary from run to run; they are in notebook 07, not in the regenerated table

@@ -15,6 +15,7 @@ import numpy as np
 from . import __version__
 from ._checks import check_choice, keyword_names, read_only
 from .color import (
+    DEFAULT_METHOD,
     METHOD_OPTIONS,
     ColorPlan,
     note_category_hint,
@@ -166,7 +167,7 @@ def colorize(
     style: str | os.PathLike[str] | Style | Mapping[str, Any] = "base",
     seed: int = 0,
     segmenter: str = "lineart",
-    colors: str | Mapping[str, Any] = "heuristic",
+    colors: str | Mapping[str, Any] = DEFAULT_METHOD,
     renderer: str = "numpy",
     regions: Regions | None = None,
     plan: ColorPlan | None = None,
@@ -192,7 +193,8 @@ def colorize(
     segmenter : {"lineart", "sam"}
         The §3.1 back end (:func:`texsketch.segment`'s ``method``).
     colors : str or dict
-        A ``plan_colors`` method (``"heuristic"``, ``"vlm"``, ``"palette"``, ``"user"``),
+        A ``plan_colors`` method (``"semantic"``, the default, ``"heuristic"``, ``"vlm"``,
+        ``"palette"``, ``"user"``),
         a CLI spec such as ``"palette:colors.txt"``, or a dict of ``plan_colors``
         keyword arguments.
     renderer : {"numpy", "blender"}
@@ -216,8 +218,10 @@ def colorize(
         descriptors (``sigma``, ``gamma``, ``light_angle``, ``ring_radius``, ...), colours
         (``palette``, ``category``, ...) or style (``stroke_length``, ...).
         ``category="auto"`` (the default for a path or a given ``input_id``) takes the
-        hint from the input's file stem and folder (:func:`texsketch.color.category_hint`)
-        for the heuristic planner; an explicit ``category`` wins, no match changes nothing.
+        category from the input's file stem and folder: a category of the knowledge base
+        for the semantic planner (``cat_face.png`` → cat), a colour word of the lexicon
+        for the heuristic one (:func:`texsketch.color.resolve_category`); an explicit
+        ``category`` wins, no match changes nothing.
 
     Returns
     -------

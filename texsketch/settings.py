@@ -18,12 +18,14 @@ from __future__ import annotations
 
 from ._checks import Settings, setting
 from .color import HeuristicSettings, PaletteSettings, VlmSettings
+from .color._settings import ColorSettings, SemanticSettings
 from .dataset._settings import DatasetSettings  # not the face: it imports this module
 from .geometry import DescribeSettings
 from .segmentation import LineartSettings, PreprocessSettings, SamConfig, SegmentSettings
 
 __all__ = ["Settings", "setting", "SETTINGS", "settings_table", "SegmentSettings",
            "PreprocessSettings", "SamConfig", "LineartSettings", "DescribeSettings",
+           "ColorSettings", "SemanticSettings",
            "HeuristicSettings", "VlmSettings", "PaletteSettings", "DatasetSettings"]
 
 #: Stage (function) name -> its settings class, in pipeline order.
@@ -32,6 +34,8 @@ SETTINGS: dict[str, type[Settings]] = {
     "segment": SegmentSettings,
     "segment (lineart)": LineartSettings,
     "segment (sam)": SamConfig,
+    "plan_colors": ColorSettings,
+    "plan_colors (semantic)": SemanticSettings,
     "plan_colors (heuristic)": HeuristicSettings,
     "plan_colors (vlm)": VlmSettings,
     "plan_colors (palette)": PaletteSettings,

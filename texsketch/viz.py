@@ -291,11 +291,12 @@ def plan_records(plan: ColorPlan | Iterable[RegionColor]) -> list[dict[str, Any]
     Examples
     --------
     >>> from texsketch import colorize, load_sketch, samples
-    >>> res = colorize(load_sketch(samples.load("house"), max_side=96))
+    >>> res = colorize(load_sketch(samples.load("house"), max_side=96), category="house")
     >>> plan_records(res.plan)[0]  # doctest: +NORMALIZE_WHITESPACE
-    {'region': 3, 'hex': '#c066b8', 'H': 305.2, 'S': 0.417, 'L': 0.577,
-     'object': 'region 3 (largest)', 'palette': 'triadic palette around 303°',
-     'rationale': 'palette color 1 of 12; no colored neighbour yet', 'source': 'heuristic'}
+    {'region': 3, 'hex': '#88c1e7', 'H': 204.0, 'S': 0.661, 'L': 0.72, 'object': 'house wall',
+     'palette': 'knowledge: light blue', 'rationale': "role main (1.00); 'object' = the
+     object's 'light blue' (#b4d8f0, weight 1 of 1); a shade of it (the drawn colour was
+     too close to the paper or a neighbour); ΔE00 23.1 to the paper", 'source': 'semantic'}
     """
     return [{"region": c.region_id, "hex": c.hex, "H": round(c.h, 1), "S": round(c.s, 3),
              "L": round(c.l, 3), "object": c.identified_object, "palette": c.palette_concept,
@@ -374,7 +375,7 @@ def pipeline_panels(result: Result) -> list[tuple[str, np.ndarray]]:
     >>> res = colorize(load_sketch(samples.load("house"), max_side=96))
     >>> panels = pipeline_panels(res)
     >>> [name for name, _ in panels]  # doctest: +NORMALIZE_WHITESPACE
-    ['input sketch', '§3.1 regions (4)', '§3.2 colour plan (heuristic)', '§3.3 M_dist',
+    ['input sketch', '§3.1 regions (4)', '§3.2 colour plan (semantic)', '§3.3 M_dist',
      '§3.3 M_curv', '§3.3 M_shadow (light 1.61 rad)', '§3.3 M_dir', '§3.4 grain factor',
      '§3.4 shadow factor', '§3.4 curv factor', '§3.4 rim factor', '§3.4 strokes',
      '§3.4 dots', '§3.4 stylized (base)', '§3.5 composite']

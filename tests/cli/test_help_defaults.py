@@ -25,7 +25,13 @@ from texsketch.geometry import describe
 from texsketch.pipeline import colorize
 from texsketch.segmentation import segment
 from texsketch.segmentation._sam_amg import SamConfig
-from texsketch.settings import DescribeSettings, HeuristicSettings, SegmentSettings, VlmSettings
+from texsketch.settings import (
+    DescribeSettings,
+    HeuristicSettings,
+    SegmentSettings,
+    SemanticSettings,
+    VlmSettings,
+)
 from texsketch.viz import style_rows
 
 
@@ -42,6 +48,7 @@ SEGMENT = {"method": sig(segment, "method"), "min_area": field(SegmentSettings, 
            "points_per_side": field(SamConfig, "points_per_side")}
 COLORS = {"colors": sig(colorize, "colors"), "category": AUTO,
           "contrast": field(HeuristicSettings, "contrast"),
+          "knowledge": field(SemanticSettings, "knowledge"),
           "timeout": field(VlmSettings, "timeout"),
           "run_timeout": field(VlmSettings, "run_timeout"),
           "cache_dir": vlm.default_cache_dir(),

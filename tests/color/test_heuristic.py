@@ -1,11 +1,13 @@
 import json
 import socket
+from functools import partial
 
 import numpy as np
 import pytest
 from color_shapes import ciede, face, grid, voronoi
 
-from texsketch.color import hex_to_rgb, plan_colors, rgb_to_hsl
+from texsketch.color import hex_to_rgb, rgb_to_hsl
+from texsketch.color import plan_colors as _plan_colors
 from texsketch.color._contrast import delta_e
 from texsketch.color._heuristic import (
     DELTA_E_MIN,
@@ -18,6 +20,9 @@ from texsketch.color._heuristic import (
 )
 from texsketch.errors import InputError
 from texsketch.segmentation import Regions
+
+#: This file tests the harmony planner (no longer the default: ``semantic`` is).
+plan_colors = partial(_plan_colors, method="heuristic")
 
 
 def largest_first(labels):
@@ -226,7 +231,8 @@ def test_empty_partition_gives_empty_plan():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"method": "crayon"}, r"method: unknown color planner 'crayon'; valid: heuristic, vlm"),
+        ({"method": "crayon"},
+         r"method: unknown color planner 'crayon'; valid: semantic, heuristic, vlm"),
         ({"palete": ["#fff"]}, r"palete: not an option of the 'heuristic' planner"),
         ({"seed": -1}, r"seed: expected a non-negative integer, got -1"),
         ({"seed": "x"}, r"seed: expected a non-negative integer, got 'x'"),

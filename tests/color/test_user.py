@@ -298,7 +298,7 @@ def test_parse_colors_option(spec, want):
 @pytest.mark.parametrize(
     ("spec", "match"),
     [
-        ("", "expected heuristic, vlm, palette:FILE"),
+        ("", "expected semantic, heuristic, vlm, palette:FILE"),
         ("rainbow", "unknown planner 'rainbow'"),
         ("heuristic:x", "'heuristic' takes no argument"),
         ("palette:", "'palette' needs an argument, e.g. 'palette:FILE'"),

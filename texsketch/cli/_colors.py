@@ -26,7 +26,7 @@ from ..io import load_sketch, output_set, protect, read_labels, save_image, writ
 from ..pipeline import colorize
 from ..seeds import input_key
 from ..segmentation import Regions, segment
-from ..settings import HeuristicSettings, VlmSettings
+from ..settings import HeuristicSettings, SemanticSettings, VlmSettings
 from . import COMMANDS, SubParsers
 from ._common import default_help, library_default, user_options
 from ._segment import add_segment_options, checked_segment_options
@@ -34,8 +34,8 @@ from ._segment import add_segment_options, checked_segment_options
 S = argparse.SUPPRESS
 
 #: Heuristic planner options the command exposes (dest names = library keywords).
-PLAN_OPTIONS = ("category", "scheme", "contrast", "base_url", "model", "timeout", "run_timeout",
-                "cache_dir")
+PLAN_OPTIONS = ("category", "knowledge", "scheme", "contrast", "base_url", "model", "timeout",
+                "run_timeout", "cache_dir")
 
 
 def add_color_options(p: argparse.ArgumentParser) -> None:
@@ -43,14 +43,17 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("colors (§3.2)")
     g.add_argument(
         "--colors", default=library_default(colorize, "colors"), metavar="SPEC",
-        help=default_help("heuristic | vlm | palette:FILE | reference:IMAGE | user:FILE | "
-                          "scribble:IMAGE", library_default(colorize, "colors")),
+        help=default_help("semantic | heuristic | vlm | palette:FILE | reference:IMAGE | "
+                          "user:FILE | scribble:IMAGE", library_default(colorize, "colors")),
     )
     g.add_argument("--category", default=S, metavar="NAME",
-                   help=default_help("class name hint for the largest region, e.g. banana "
-                                     f"(heuristic); {AUTO}: a color word of the file name or "
-                                     "its folder (strawberry_simple.png -> strawberry), none "
-                                     "if no word is a color", AUTO))
+                   help=default_help("what the sketch shows, e.g. cat (semantic: a category "
+                                     "of the knowledge base, synonyms and plurals too; "
+                                     "heuristic: a colour word); "
+                                     f"{AUTO}: from the file name or its folder (cat_face.png "
+                                     "-> cat; heuristic: strawberry_simple.png -> "
+                                     "strawberry), none if it names nothing known", AUTO))
+    SemanticSettings.add_arguments(g, ["knowledge"], extra={"knowledge": {"metavar": "FILE"}})
     g.add_argument("--scheme", default=S, metavar="NAME",
                    help="force a palette (heuristic): analogous, complementary, "
                    "split-complementary, triadic, tetradic, curated or curated:NAME")
@@ -70,7 +73,8 @@ def plan_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     """``plan_colors`` keyword arguments from the parsed options."""
     kw = parse_colors_option(args.colors)
     allowed = METHOD_OPTIONS[kw["method"]]
-    flags = {"category": "--category", "scheme": "--scheme", "contrast": "--contrast",
+    flags = {"category": "--category", "knowledge": "--knowledge", "scheme": "--scheme",
+             "contrast": "--contrast",
              "base_url": "--vlm-url", "model": "--vlm-model", "timeout": "--vlm-timeout",
              "run_timeout": "--vlm-run-timeout",
              "cache_dir": "--vlm-cache"}
@@ -95,7 +99,8 @@ def register(sub: SubParsers) -> None:
         "show 24-bit color, source and rationale.",
         epilog="examples:\n"
         "  texsketch colors sketch.png --seed 3\n"
-        "  texsketch colors sketch.png --category banana\n"
+        "  texsketch colors sketch.png --category cat\n"
+        "  texsketch colors sketch.png --category cat --knowledge my_categories.toml\n"
         "  texsketch colors sketch.png --colors reference:photo.jpg\n"
         "  texsketch colors sketch.png --colors vlm --vlm-url http://localhost:8000/v1 "
         "--vlm-model Qwen/Qwen2.5-VL-7B-Instruct\n",

@@ -14,21 +14,28 @@ from ..seeds import check_seed
 from ._heuristic import plan_heuristic
 from ._image import SketchSource, as_sketch
 from ._plan import ColorPlan
+from ._semantic import plan_semantic
+from ._settings import PLANNER_NAMES, ColorSettings
 from ._user import plan_palette, plan_user
 from .vlm import plan_vlm
 
 if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
     from ..segmentation import Regions
 
-__all__ = ["plan_colors", "parse_colors_option", "PLANNERS", "METHOD_OPTIONS"]
+__all__ = ["plan_colors", "parse_colors_option", "PLANNERS", "METHOD_OPTIONS",
+           "DEFAULT_METHOD"]
 
 #: Planner back ends: ``plan_colors``'s ``method`` name -> the back-end function.
 PLANNERS: dict[str, Callable[..., ColorPlan]] = {
+    "semantic": plan_semantic,
     "heuristic": plan_heuristic,
     "vlm": plan_vlm,
     "palette": plan_palette,
     "user": plan_user,
 }
+assert tuple(PLANNERS) == PLANNER_NAMES  # one list of planners (texsketch.color._settings)
+#: The default planner (its one home: :class:`ColorSettings`).
+DEFAULT_METHOD: str = ColorSettings.method
 
 #: Arguments ``plan_colors`` passes itself (not user options).
 _INTERNAL = ("seed", "exclude")
@@ -37,7 +44,7 @@ _HEURISTIC_OPTIONS = tuple(n for n in keyword_names(plan_heuristic) if n not in 
 #: signatures; those taking ``**heuristic_options`` also take the heuristic's.
 METHOD_OPTIONS = {
     name: tuple(n for n in keyword_names(fn) if n not in _INTERNAL)
-    + (_HEURISTIC_OPTIONS if name in ("vlm", "user") else ())
+    + (_HEURISTIC_OPTIONS if name in ("semantic", "vlm", "user") else ())
     for name, fn in PLANNERS.items()
 }
 
@@ -64,7 +71,7 @@ def plan_colors(
     sketch: SketchSource | None,
     regions: Regions,
     *,
-    method: str = "heuristic",
+    method: str = DEFAULT_METHOD,
     seed: int = 0,
     **options: Any,
 ) -> ColorPlan:
@@ -82,8 +89,13 @@ def plan_colors(
         ``"vlm"`` planner looks at it; the others accept None.
     regions : Regions
         The partition from :func:`texsketch.segmentation.segment`.
-    method : {"heuristic", "vlm", "palette", "user"}
-        ``"heuristic"`` (default, offline): harmonious palette per seed, adjacent regions
+    method : {"semantic", "heuristic", "vlm", "palette", "user"}
+        ``"semantic"`` (default, offline): the ``category``'s object and part colours
+        from the knowledge base (``knowledge=`` merges a user file over it), matched to
+        part roles inferred from the region tree and shapes, drawn by weight from the
+        seed; contrast and lightness guarantees of ``"heuristic"``; what it knows nothing
+        about is coloured by ``"heuristic"``.
+        ``"heuristic"`` (offline): harmonious palette per seed, adjacent regions
         contrasting (CIEDE2000), similar regions sharing, optional ``category`` hint.
         ``"vlm"``: the paper's vision-language model over an OpenAI-compatible server
         (``base_url``, ``model``, ``api_key``, ``timeout``, ``cache_dir``, ...); regions the
@@ -99,8 +111,8 @@ def plan_colors(
         end is accepted when its value is None (so a pipeline can pass
         ``category=None`` whatever the method); any other option the chosen back end
         does not take raises :class:`InputError`. The back ends document them:
-        :func:`plan_heuristic`, :func:`plan_vlm`, :func:`plan_palette` and
-        :func:`plan_user`.
+        :func:`plan_semantic`, :func:`plan_heuristic`, :func:`plan_vlm`,
+        :func:`plan_palette` and :func:`plan_user`.
 
     Returns
     -------
@@ -131,8 +143,11 @@ def plan_colors(
     >>> from texsketch.segmentation import Regions
     >>> lab = np.zeros((8, 8), np.int32); lab[:, :4] = 1; lab[:, 4:] = 2
     >>> plan = plan_colors(None, Regions.from_labels(lab), seed=1)
-    >>> [c.region_id for c in plan], plan[1].source
+    >>> [c.region_id for c in plan], plan[1].source  # no category: harmony fallback
     ([1, 2], 'heuristic')
+    >>> plan = plan_colors(None, Regions.from_labels(lab), category="sun", seed=1)
+    >>> plan[1].identified_object, plan[1].source
+    ('sun body', 'semantic')
     >>> plan_colors(None, Regions.from_labels(lab), method="palette",
     ...             palette=["#e63946", "#457b9d"])[2].hex
     '#457b9d'
@@ -156,6 +171,7 @@ def plan_colors(
 
 #: ``--colors`` spec prefix → (method, keyword of the argument).
 _SPECS = {
+    "semantic": ("semantic", None),
     "heuristic": ("heuristic", None),
     "vlm": ("vlm", None),
     "palette": ("palette", "palette"),
@@ -171,7 +187,8 @@ def parse_colors_option(spec: str) -> dict[str, str]:
     Parameters
     ----------
     spec : str
-        ``heuristic | vlm | palette:FILE | reference:IMAGE | user:FILE | scribble:IMAGE``;
+        ``semantic | heuristic | vlm | palette:FILE | reference:IMAGE | user:FILE |
+        scribble:IMAGE``;
         ``palette:`` also takes an inline comma-separated list
         (``palette:#e63946,#457b9d``).
 
@@ -215,4 +232,5 @@ _ARG = {"palette": "FILE", "reference": "IMAGE", "user": "FILE", "scribble": "IM
 
 
 def _spec_help() -> str:
-    return "heuristic, vlm, palette:FILE, reference:IMAGE, user:FILE or scribble:IMAGE"
+    return ("semantic, heuristic, vlm, palette:FILE, reference:IMAGE, user:FILE or "
+            "scribble:IMAGE")

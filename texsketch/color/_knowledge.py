@@ -36,7 +36,7 @@ __all__ = ["Category", "Part", "KnowledgeBase", "load_knowledge", "ROLE_TAGS",
            "RELATIONS", "OBJECT", "normalize_name"]
 
 #: Geometric tags a role may join with ``+`` (computed by ``texsketch.color._roles``).
-ROLE_TAGS = ("main", "inside", "nested", "top", "bottom", "side", "pair", "ring",
+ROLE_TAGS = ("main", "inside", "nested", "outside", "top", "bottom", "side", "pair", "ring",
              "ring_center", "long", "round", "ground", "sky", "base", "big", "small",
              "tiny", "center", "below_pair", "piece", "tip")
 #: Relations a role may name to another part of the same category (``in:eye``).
@@ -190,7 +190,7 @@ class KnowledgeBase:
                 key = self._index[t]
                 return self.categories[key], ("name" if t == key else f"synonym {t!r}")
         words = [w for w in re.split(r"[^a-z]+", n) if w]
-        for k in range(len(words) - 1, 0, -1):
+        for k in range(len(words), 0, -1):  # all the words too: "lemon_3" → lemon
             for i in reversed(range(len(words) - k + 1)):
                 phrase = " ".join(words[i:i + k])
                 if phrase in self._index:

@@ -97,13 +97,13 @@ PART_ROLES: dict[str, list[str]] = {
     "head": ["main+round", "top+big", "main"],
     "face": ["in:head+big", "main+round", "main"],
     "hair": ["above:face", "above:head", "top"],
-    "ear": ["pair+top", "pair+beside:head", "pair+beside:face", "pair+side"],
+    "ear": ["pair+top+outside", "pair+beside:head", "pair+beside:face", "pair+side+outside"],
     "inner ear": ["in:ear"],
-    "eye": ["pair+in:face", "pair+in:head", "pair+inside", "pair+nested", "round+small+inside"],
+    "eye": ["pair+in:face", "pair+in:head", "pair+inside", "pair+nested"],
     "pupil": ["in:eye"],
-    "nose": ["center+below_pair", "center+small+inside"],
+    "nose": ["center+below_pair+small", "center+below_pair", "center+small+inside"],
     "mouth": ["center+below_pair", "center+inside", "bottom+inside"],
-    "muzzle": ["center+inside+big"],
+    "muzzle": ["center+below_pair+bottom+inside", "center+inside+big"],
     "neck": ["below:head", "below:face"],
     "shirt": ["main"],
     "collar": ["in:shirt+center", "below:neck"],
@@ -116,13 +116,14 @@ PART_ROLES: dict[str, list[str]] = {
     "beak": ["side+small", "center+small"],
     "fin": ["top", "bottom", "side+small"],
     "stripe": ["piece"],
-    "spot": ["inside+small", "nested+small"],
+    "spot": ["nested+small", "inside+small+round", "inside+tiny"],
     "shell": ["main", "top+big"],
     "antenna": ["top+long"],
-    "trunk": ["bottom+long", "bottom", "long"],
-    "crown": ["main", "piece", "top", "beside:crown"],
-    "fruit": ["in:crown+small", "inside+small+round", "nested+round"],
-    "leaf": ["side", "long", "beside:stem"],
+    "trunk": ["in:trunk", "bottom+long", "bottom+center", "bottom", "long"],
+    "crown": ["main", "beside:crown", "below:crown+big", "above:crown", "piece", "top"],
+    "fruit": ["in:crown+small", "small+round+beside:crown", "small+round+below:crown",
+              "inside+small+round", "nested+round", "small+round"],
+    "leaf": ["beside:stem", "top+long", "side+long", "top+outside", "side"],
     "stem": ["long", "bottom+long", "top+small"],
     "petal": ["ring", "piece"],
     "center": ["ring_center", "in:center", "in:petal", "center+round"],
@@ -130,7 +131,7 @@ PART_ROLES: dict[str, list[str]] = {
     "wall": ["main"],
     "roof": ["top"],
     "chimney": ["above:roof", "top+small"],
-    "door": ["inside+bottom", "bottom+inside"],
+    "door": ["inside+bottom", "bottom+center"],
     "knob": ["in:door", "nested+tiny"],
     "window": ["piece", "pair+inside", "pair", "nested+round", "inside+small", "in:roof"],
     "wheel": ["pair+bottom", "bottom+round", "round+pair"],
@@ -178,7 +179,7 @@ PART_ROLES: dict[str, list[str]] = {
     "blush": ["inside+small"],
     "crust": ["piece+long", "top+long", "long"],
     "fat": ["inside+small", "long"],
-    "cone": ["bottom", "below:body", "bottom+long"],
+    "cone": ["piece+bottom", "below:body", "bottom", "bottom+long"],
     "stick": ["bottom+long", "long", "bottom"],
     "candle": ["top+long", "top+small", "piece"],
     "sleeve": ["inside+big", "inside"],
@@ -200,7 +201,7 @@ PART_ROLES: dict[str, list[str]] = {
     "basket": ["bottom+small", "below:body"],
     "log": ["bottom", "long"],
     "plate": ["base", "bottom+big", "ground"],
-    "box": ["main", "base"],
+    "box": ["base", "bottom+big", "bottom"],
     "fry": ["top", "piece", "above:box"],
     "sole": ["bottom+long", "bottom"],
     "lace": ["inside+small", "piece"],
@@ -234,7 +235,8 @@ PART_ROLES: dict[str, list[str]] = {
 #: Roles of a part name that differ in one family (a person's head is not the main region:
 #: the clothes are).
 FAMILY_ROLES: dict[str, dict[str, list[str]]] = {
-    "person": {"head": ["top+big", "above:shirt"], "face": ["top+big", "in:head+big"]},
+    "person": {"head": ["top+big"], "face": ["top+big", "in:head+big"]},
+    "fish": {"eye": ["pair+inside", "nested+small", "inside+small"]},
 }
 
 # --- colour option helpers --------------------------------------------------------------
@@ -269,7 +271,7 @@ BRIGHT = ("red 2, orange 2, yellow 2, green 2, blue 2, purple 1, pink 1, turquoi
 DARKEYE = "black 3, dark brown 2"
 
 
-def mammal(fur: str = FUR, *, eye: str = "amber 2, green 2, brown 2, hair black 1",
+def mammal(fur: str = FUR, *, eye: str = "amber 3, green 3, golden yellow 1, brown 1",
            nose: str = "pink 2, black 2, dark brown 1", **extra: str) -> dict[str, str]:
     """Parts of a furry animal."""
     return {"body": "object", "head": "object", "ear": "object", "inner ear":
@@ -314,10 +316,10 @@ def reptile(**extra: str) -> dict[str, str]:
 
 
 def vehicle(**extra: str) -> dict[str, str]:
-    return {"body": "object", "window": GLASS, "wheel": "rubber 3, black 2, charcoal 1",
+    return {"body": "object", "wheel": "rubber 3, black 2, charcoal 1",
             "hub": "silver 3, chrome 2, light grey 1", "light": "pale yellow 3, yellow 2, "
-            "white 1", "door": "object", "stripe": "white 2, black 1, yellow 1",
-            "detail": "dark grey 2, silver 1, black 1", **extra}
+            "white 1", "window": GLASS, "door": "object", "stripe": "white 2, black 1, "
+            "yellow 1", "detail": "dark grey 2, silver 1, black 1", **extra}
 
 
 def building(**extra: str) -> dict[str, str]:
@@ -344,27 +346,23 @@ def tree(**extra: str) -> dict[str, str]:
 
 def flower(**extra: str) -> dict[str, str]:
     return {"petal": "object", "center": "yellow 3, golden yellow 2, brown 2, dark brown 1, "
-            "orange 1", "stem": "green 3, leaf green 2, dark green 1", "leaf": "leaf green 3, "
-            "green 3, dark green 2", "pot": "terracotta 4, brown 1, white 1, blue 1",
+            "orange 1", "pot": "terracotta 4, brown 1, white 1, blue 1", "stem": "green 3, "
+            "leaf green 2, dark green 1", "leaf": "leaf green 3, green 3, dark green 2",
             "ground": "grass green 2, soil 1", **extra}
 
 
 def food(**extra: str) -> dict[str, str]:
-    return {"body": "object", "filling": "object", "topping": "object", "stem":
-            "brown 2, green 2", "leaf": "leaf green 3, green 2", "seed": "dark brown 2, "
-            "black 1, cream 1", "label": "white 2, red 1, cream 1", "plate": "white 2, "
-            "off-white 1", **extra}
+    """Parts of a food (fruits list their own stem and leaf)."""
+    return {"body": "object", "filling": "object", "topping": "object", "seed":
+            "dark brown 2, black 1, cream 1", "label": "white 2, red 1, cream 1", "plate":
+            "white 2, off-white 1", **extra}
 
 
 def thing(**extra: str) -> dict[str, str]:
-    """Parts of a made object (handles, lids, screens, labels)."""
-    return {"body": "object", "handle": "object", "lid": "object", "screen":
-            "screen 3, charcoal 1, dark blue 1", "button": "dark grey 2, red 1, white 1, "
-            "black 1", "label": "white 2, cream 1", "cap": "object", "base": "object",
-            "blade": METAL, "glass": GLASS, "light": "pale yellow 3, yellow 2",
-            "liquid": "water blue 1", "frame": "object", "key": "white 2, black 2, "
-            "light grey 1", "strap": "black 2, brown 2", "string": "white 1, light grey 1",
-            "detail": "dark grey 2, silver 1, gold 1", **extra}
+    """Parts of a made object (handle, lid, cap, base, buttons, label)."""
+    return {"body": "object", "handle": "object", "lid": "object", "cap": "object",
+            "base": "object", "button": "dark grey 2, red 1, white 1, black 1",
+            "label": "white 2, cream 1", "detail": "dark grey 2, silver 1, gold 1", **extra}
 
 
 def scene(**extra: str) -> dict[str, str]:
@@ -582,13 +580,13 @@ sandwich; food; bread crust 3, toast 2; sandwiches, sub sandwich; filling=leaf g
 hamburger; food; bread crust 3, caramel 2; burger, burgers, hamburgers, cheeseburger; filling=chocolate 2, brown 2, leaf green 1, cheese yellow 1, tomato red 1; seed=cream 3; leaf=leaf green 3
 hot dog; food; bread crust 3, caramel 2; hot-dog, hotdog, hot dogs, sausage, frankfurter; filling=rust 3, brick red 2, tomato red 1; topping=mustard 3, tomato red 2
 pizza; food; cheese yellow 3, golden yellow 2, amber 1; pizzas, pizza slice, slice of pizza; crust=bread crust 3, toast 1; topping=tomato red 3, red 2, dark green 1, black 1; piece=object
-fries; food; fries yellow 4, golden yellow 2; french fries, chips, frites, box of fries, fries box; body=red 4, tomato red 2, brown 1; box=red 4, tomato red 2, brown 1; fry=fries yellow 4, golden yellow 2; piece=fries yellow 4, golden yellow 2; filling=fries yellow 4, golden yellow 2; label=golden yellow 2, white 1
+fries; food; fries yellow 4, golden yellow 2; french fries, chips, frites, box of fries, fries box; plate=-; box=red 4, tomato red 2, brown 1; fry=object; piece=object; label=golden yellow 2, white 1
 steak; food; brown 3, chestnut 2, dark red 1; steaks, meat, beef; fat=cream 2, off-white 1
 cookie; food; cookie brown 4, caramel 2, tan 1; cookies, biscuit, biscuits; spot=chocolate 4; piece=chocolate 3
 donut; food; bread crust 3, caramel 2; doughnut, donuts, doughnuts; topping=pink 3, chocolate 3, white 1, lavender 1; spot=red 1, blue 1, yellow 1, green 1, white 1; piece=red 1, blue 1, yellow 1, white 1
 cake; food; cream 3, pink 2, chocolate 2, white 1, light pink 1; cakes, cupcake, muffin, pie, tart; topping=white 2, pink 2, chocolate 1, cherry red 1; candle=light blue 2, pink 2, yellow 1; flame=flame orange 3, yellow 2; filling=strawberry red 1, chocolate 1, cream 1; piece=object
 pancakes; food; pancake 4, caramel 2, golden yellow 1; pancake, pancakes berries, stack of pancakes, waffles, waffle, crepes; topping=golden yellow 2, amber 2, butter 2; fruit=blueberry blue 3, strawberry red 3, eggplant 1; plate=white 3, off-white 1
-ice cream; food; pink 3, cream 3, chocolate 2, mint 2, strawberry red 1, lemon yellow 1; ice-cream, icecream, ice cream cone, ice-cream-cone, ice creams, gelato, sundae, cone; cone=caramel 3, tan 2, bread crust 2; topping=cherry red 2, chocolate 2; piece=object
+ice cream; food; pink 3, cream 3, chocolate 2, mint 2, strawberry red 1, lemon yellow 1; ice-cream, icecream, ice cream cone, ice-cream-cone, ice creams, gelato, sundae, cone; plate=-; cone=caramel 3, tan 2, bread crust 2; topping=cherry red 2, chocolate 2; piece=object
 popsicle; food; red 2, orange 2, pink 2, purple 1, lemon yellow 1, lime green 1; popsicles, ice lolly, ice pop; stick=wood 3, tan 2
 lollipop; food; red 2, pink 2, orange 1, purple 1, yellow 1, turquoise 1; lollipops, lolly, candy, sucker; stick=white 3, off-white 1; stripe=white 2, object 1
 pretzel; food; bread crust 3, caramel 2, chestnut 1; pretzels; seed=white 3
@@ -874,6 +872,9 @@ def build() -> dict[str, Any]:
             pname, _, pspec = item.partition("=")
             mine[pname.strip()] = pspec.strip()
         parts_spec.update(mine)
+        for pname in [p for p, v in mine.items() if v == "-"]:  # "part=-": not this one's
+            del parts_spec[pname]
+            del mine[pname]
         if not colors:  # a person's colours are the clothes, a body part's its skin
             colors = mine.get("body") or mine.get("shirt") or parts_spec.get("shirt") or fur
         obj = _options(colors or BRIGHT, f"{name}: colours")

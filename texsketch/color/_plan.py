@@ -16,7 +16,7 @@ from ._convert import hsl_to_rgb, rgb_to_hex
 __all__ = ["RegionColor", "ColorPlan", "SOURCES"]
 
 #: Which back end made a choice.
-SOURCES = ("vlm", "heuristic", "palette", "user", "fallback")
+SOURCES = ("vlm", "semantic", "heuristic", "palette", "user", "fallback")
 
 
 @dataclass(frozen=True)

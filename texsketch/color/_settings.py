@@ -17,7 +17,8 @@ from dataclasses import dataclass
 from .._checks import Settings, check_number, setting
 from ..errors import InputError
 
-__all__ = ["HeuristicSettings", "VlmSettings", "PaletteSettings", "DELTA_E_MIN",
+__all__ = ["ColorSettings", "SemanticSettings", "HeuristicSettings", "VlmSettings",
+           "PaletteSettings", "PLANNER_NAMES", "DELTA_E_MIN",
            "SATURATION_RANGE", "LIGHTNESS_RANGE", "RESPONSE_FORMATS", "PALETTE_ORDERS",
            "REFERENCE_COLORS"]
 
@@ -44,6 +45,50 @@ def _pair(name: str, rng: Sequence[float], lo: float = 0.0,
     return a, b
 
 
+#: The §3.2 planners' names, the default first.
+PLANNER_NAMES = ("semantic", "heuristic", "vlm", "palette", "user")
+
+
+@dataclass(frozen=True)
+class ColorSettings(Settings):
+    """Stage settings of §3.2 (:func:`texsketch.color.plan_colors`): which planner.
+
+    The one home of the colour-method default, read by ``plan_colors``, ``colorize``,
+    ``generate`` and the command line.
+    """
+
+    where = "plan_colors"
+
+    method: str = setting(PLANNER_NAMES[0], choices=PLANNER_NAMES,
+                          doc="colour planner: 'semantic' (category knowledge, offline), "
+                          "'heuristic' (harmony), 'vlm' (the paper's model), 'palette', "
+                          "'user'", ref="§3.2")
+
+
+@dataclass(frozen=True)
+class SemanticSettings(Settings):
+    """Settings of the semantic planner (``texsketch.color._semantic.plan_semantic``).
+
+    It also takes :class:`HeuristicSettings` (the category hint, the contrast and
+    lightness guarantees, the harmony fallback's palette).
+    """
+
+    where = "the 'semantic' planner"
+
+    knowledge: str | None = setting(None, doc="a JSON/TOML category file merged over the "
+                                    "shipped knowledge base (docs/color.md)", optional=True,
+                                    flag="--knowledge")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        v = self.knowledge
+        if v is not None and not isinstance(v, str):
+            if hasattr(v, "__fspath__"):
+                object.__setattr__(self, "knowledge", str(v))
+            else:
+                raise InputError(f"knowledge: expected a file path, got {v!r}")
+
+
 @dataclass(frozen=True)
 class HeuristicSettings(Settings):
     """Settings of the offline planner (``texsketch.color._heuristic.plan_heuristic``)."""
@@ -52,7 +97,8 @@ class HeuristicSettings(Settings):
 
     scheme: str | None = setting(None, doc="harmony scheme, 'curated' or 'curated:NAME'",
                                  optional=True)
-    category: str | None = setting(None, doc="class name hint (lexicon)", optional=True)
+    category: str | None = setting(None, doc="class name hint (knowledge base; the "
+                                   "heuristic planner's lexicon)", optional=True)
     contrast: float = setting(DELTA_E_MIN, 0.0, 100.0,
                               "minimum CIEDE2000 between adjacent regions", units="ΔE00")
     saturation: tuple[float, float] = setting(SATURATION_RANGE, 0.0, 1.0,

@@ -20,7 +20,7 @@ from .. import (
     _options,  # the module: texsketch.settings lists this package's settings
 )
 from .._optional import require
-from ..color import METHOD_OPTIONS
+from ..color import DEFAULT_METHOD, METHOD_OPTIONS
 from ..errors import InputError
 from ..io import write_text
 from ..pipeline import plan_options
@@ -207,7 +207,7 @@ def generate(
     class_map: Mapping[str, str] | str | os.PathLike[str] | None = None,
     limit: int | None = None,
     shuffle: bool = False,
-    colors: str | Mapping[str, Any] = "heuristic",
+    colors: str | Mapping[str, Any] = DEFAULT_METHOD,
     segmenter: str = "lineart",
     save_fields: bool = False,
     format: str = "files",
@@ -362,7 +362,7 @@ def generate(
     style_list = _style_list(styles)
     jitter_style(style_list[0][1], 0, style_jitter)  # validates the amount
     ckw = plan_options(colors)
-    method = ckw.get("method", "heuristic")
+    method = ckw.get("method", DEFAULT_METHOD)
     if method not in METHOD_OPTIONS:
         raise InputError(f"colors: unknown planner {method!r}; valid: {', '.join(METHOD_OPTIONS)}")
     # unknown names and bad values fail here, once, not in every task

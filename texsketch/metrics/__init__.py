@@ -19,6 +19,11 @@ metric                 what it measures                                     bett
 ``texture_stroke``     within-region luminance energy, stroke scale         (style)
 =====================  ===================================================  ============
 
+``semantic_plausibility`` (semantic correctness) needs to know what the sketch shows:
+the share of region area whose colour family (``COLOR_FAMILIES``, CIELCh ranges) is
+acceptable — by hand labels, or by the category knowledge base for the part each
+region's geometry is matched to (``acceptable_families``).
+
 \* watercolor bleeds on purpose: compare bleeding within a style, not across styles.
 ``style_diversity`` compares the style variants of one sketch (Gram matrices of Gabor
 responses). ``summarize`` gives a mean and a 95 % bootstrap interval per group.
@@ -28,6 +33,7 @@ Images are ``(H, W, 3) uint8`` RGB (or float in [0, 1]); sketches ``(H, W)`` flo
 
 The metrics live in one module per criterion: ``_fidelity`` (ink kept, edge F),
 ``_artifacts`` (bleeding, holes, coverage), ``_color`` (colourfulness, contrast),
+``_semantic`` (colour families, semantic plausibility),
 ``_texture`` (texture energy and statistics, style diversity); ``_evaluate`` runs them all
 on one output and ``_summary`` aggregates many.
 """
@@ -39,6 +45,7 @@ from ._color import adjacent_contrast, colorfulness
 from ._degrade import DEGRADATIONS, LEVELS, Degradation, degrade
 from ._evaluate import HIGHER_IS_BETTER, METRICS, evaluate, load_output
 from ._fidelity import line_fidelity
+from ._semantic import COLOR_FAMILIES, acceptable_families, color_family, semantic_plausibility
 from ._summary import (
     PAIR_COLUMNS,
     bootstrap_ci,
@@ -70,6 +77,10 @@ __all__ = [
     "coverage",
     "colorfulness",
     "adjacent_contrast",
+    "semantic_plausibility",
+    "acceptable_families",
+    "color_family",
+    "COLOR_FAMILIES",
     "TEXTURE_SCALES",
     "texture_energy",
     "GABOR_FREQUENCIES",

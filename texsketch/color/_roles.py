@@ -1,0 +1,579 @@
+"""Part roles from geometry (§3.2, ``semantic`` planner).
+
+From a partition alone — containment, adjacency, relative size, position, elongation and
+shape — each region gets geometric *tags* with a confidence in (0, 1]:
+
+``main``
+    the main body: the largest unit that no other region contains;
+``inside`` / ``nested`` / ``outside``
+    inside the main region / inside another region / inside none (the smallest region whose filled
+    outline holds ≥ 90 % of it is its parent; or, for a shape drawn against its
+    container's outline, the region ringing ≥ 60 % of its border whose box holds it);
+``top`` / ``bottom`` / ``side``
+    where it lies relative to its parent (the main region for a free region);
+``pair``
+    one of two similar, non-adjacent units mirrored about the parent's vertical axis
+    (eyes, ears, wheels, windows);
+``ring`` / ``ring_center``
+    one of ≥ 4 similar units at a similar distance around a centre (petals), and the
+    unit at that centre;
+``long``, ``round``, ``big``, ``small``, ``tiny``
+    elongation ≥ 2.5 (principal axes), circularity, area relative to the main region;
+``center`` / ``below_pair``
+    on the parent's vertical axis / below a pair of the same parent (nose, mouth);
+``ground``, ``sky``, ``base``, ``tip``
+    a wide thin strip low down; an isolated region high up (sun, moon); the lowest free
+    unit, wider than tall (pot, stand); a small unit touching the end of a long one;
+``piece``
+    one of ≥ 2 similar adjacent regions of the same parent (the panes of a window, the
+    stripes of a fish, a pie's lattice): they form one *unit*, tagged as a whole.
+
+:func:`match_parts` then gives each unit the part of a category whose role (tags joined
+by ``+``, or relations ``in:PART``, ``above:PART``, ``below:PART``, ``beside:PART``) it
+fits best.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy import ndimage as ndi
+from skimage.measure import regionprops
+
+from ._knowledge import Category
+
+if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
+    from ..segmentation import Regions
+
+__all__ = ["Unit", "infer_units", "match_parts", "PartMatch"]
+
+
+@dataclass
+class Unit:
+    """One region, or the pieces of one part taken together, with its geometric tags.
+
+    Parameters
+    ----------
+    ids : tuple of int
+        Region ids (several for pieces).
+    area : int
+        Pixels.
+    bbox : (int, int, int, int)
+        ``(y0, x0, y1, x1)`` of the union.
+    centroid : (float, float)
+        ``(y, x)``.
+    parent : int or None
+        Index of the containing unit, None for a free unit.
+    depth : int
+        Number of containing units.
+    tags : dict
+        ``{tag: confidence}``.
+    elongation : float
+        Ratio of the principal axes (≥ 1).
+    roundness : float
+        Circularity ``4πA/P²`` in [0, 1].
+    neighbours : set of int
+        Indices of the adjacent units.
+    axes : (float, float)
+        Major and minor principal axis lengths, px (0 for a unit of pieces).
+    """
+
+    ids: tuple[int, ...]
+    area: int
+    bbox: tuple[int, int, int, int]
+    centroid: tuple[float, float]
+    parent: int | None = None
+    depth: int = 0
+    tags: dict[str, float] = field(default_factory=dict)
+    elongation: float = 1.0
+    roundness: float = 0.0
+    neighbours: set[int] = field(default_factory=set)
+    axes: tuple[float, float] = (0.0, 0.0)
+
+    @property
+    def height(self) -> int:
+        """Bounding-box height, px."""
+        return self.bbox[2] - self.bbox[0]
+
+    @property
+    def width(self) -> int:
+        """Bounding-box width, px."""
+        return self.bbox[3] - self.bbox[1]
+
+
+def _ratio(a: float, b: float) -> float:
+    return min(a, b) / max(a, b) if max(a, b) > 0 else 1.0
+
+
+def _similar(a: Unit, b: Unit, tol: float = 0.6) -> bool:
+    """Similar size and shape: the principal axes (rotation-free) or else the boxes."""
+    if _ratio(a.area, b.area) < tol:
+        return False
+    if min(a.axes + b.axes) > 0:
+        return _ratio(a.axes[0], b.axes[0]) >= tol and _ratio(a.axes[1], b.axes[1]) >= tol
+    return _ratio(a.height, b.height) >= tol and _ratio(a.width, b.width) >= tol
+
+
+def _parents(regions: Regions) -> dict[int, int | None]:
+    """Each region's smallest container (≥ 90 % of it inside the container's holes)."""
+    lab = regions.labels
+    area = {r.id: r.area for r in regions}
+    inside: dict[int, list[int]] = {r.id: [] for r in regions}
+    for r in regions:
+        m = lab[r.slices] == r.id
+        holes = ndi.binary_fill_holes(m) & ~m
+        if not holes.any():
+            continue
+        ids, counts = np.unique(lab[r.slices][holes], return_counts=True)
+        for i, c in zip(ids.tolist(), counts.tolist(), strict=True):
+            if i and i != r.id and c >= 0.9 * area[i]:
+                inside[i].append(r.id)
+    # a shape drawn against its container's outline (an inner ear touching the ear's
+    # edge) is no hole of it: inside the container's box and ringed by it for the most part
+    for r in regions:
+        if inside[r.id]:
+            continue
+        y0, x0, y1, x1 = r.bbox
+        win = lab[max(y0 - 4, 0):y1 + 4, max(x0 - 4, 0):x1 + 4]
+        ring = ndi.binary_dilation(win == r.id, iterations=3) & (win != r.id) & (win > 0)
+        ids, counts = np.unique(win[ring], return_counts=True)
+        if not counts.size:
+            continue
+        j, c = int(ids[np.argmax(counts)]), int(counts.max())
+        q = regions[j]
+        if (c >= 0.6 * counts.sum() and q.area >= 1.3 * r.area and q.bbox[0] <= y0 + 2
+                and q.bbox[1] <= x0 + 2 and q.bbox[2] >= y1 - 2 and q.bbox[3] >= x1 - 2):
+            inside[r.id].append(j)
+    return {i: (min(c, key=lambda k: area[k]) if c else None) for i, c in inside.items()}
+
+
+def _shape(regions: Regions) -> dict[int, tuple[float, float, float, float]]:
+    """``{id: (elongation, roundness, major, minor)}``: principal axes and perimeter."""
+    out = {}
+    for p in regionprops(regions.labels):
+        major = float(p.axis_major_length)
+        minor = max(float(p.axis_minor_length), 1.0)
+        perim = max(float(p.perimeter), 1.0)
+        out[int(p.label)] = (major / minor, min(1.0, 4.0 * np.pi * p.area / perim ** 2),
+                             major, minor)
+    return out
+
+
+def _union(units: Sequence[Unit], ids: Sequence[int]) -> Unit:
+    us = [units[i] for i in ids]
+    area = sum(u.area for u in us)
+    cy = sum(u.centroid[0] * u.area for u in us) / area
+    cx = sum(u.centroid[1] * u.area for u in us) / area
+    bbox = (min(u.bbox[0] for u in us), min(u.bbox[1] for u in us),
+            max(u.bbox[2] for u in us), max(u.bbox[3] for u in us))
+    ids_all = tuple(sorted(i for u in us for i in u.ids))
+    elong = max(bbox[2] - bbox[0], bbox[3] - bbox[1]) / max(
+        min(bbox[2] - bbox[0], bbox[3] - bbox[1]), 1)
+    return Unit(ids_all, area, bbox, (cy, cx), elongation=float(elong),
+                roundness=float(np.mean([u.roundness for u in us])))
+
+
+def infer_units(regions: Regions, graph: Mapping[int, set[int]]) -> list[Unit]:
+    """Group pieces into units and tag every unit (see the module docstring).
+
+    Parameters
+    ----------
+    regions : Regions
+        The partition.
+    graph : dict
+        ``{id: neighbour ids}`` (:meth:`Regions.adjacency`).
+
+    Returns
+    -------
+    list of Unit
+        Units largest first; each region is in exactly one.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from texsketch.segmentation import Regions
+    >>> lab = np.zeros((40, 40), np.int32); lab[4:36, 4:36] = 1
+    >>> lab[10:16, 10:16] = 2; lab[10:16, 24:30] = 3
+    >>> units = infer_units(Regions.from_labels(lab), Regions.from_labels(lab).adjacency())
+    >>> [(u.ids, sorted(u.tags)) for u in units][:2]  # doctest: +NORMALIZE_WHITESPACE
+    [((1,), ['main']), ((2,), ['inside', 'pair', 'round', 'small', 'top'])]
+    """
+    parent_of = _parents(regions)
+    shape = _shape(regions)
+    singles = []
+    for r in regions:
+        el, rd, major, minor = shape.get(r.id, (1.0, 0.0, 0.0, 0.0))
+        singles.append(Unit((r.id,), r.area, r.bbox, r.centroid, elongation=el,
+                            roundness=rd, axes=(major, minor)))
+    idx = {u.ids[0]: k for k, u in enumerate(singles)}
+    # rings first, on single regions (petals are pieces too, merged below)
+    by_par: dict[int | None, list[int]] = {}
+    for k, u in enumerate(singles):
+        by_par.setdefault(parent_of[u.ids[0]], []).append(k)
+    for ks in by_par.values():
+        _rings(singles, ks)
+
+    # pieces: similar adjacent regions with the same parent, clearly smaller than it
+    comp = list(range(len(singles)))
+
+    def root(k: int) -> int:
+        while comp[k] != k:
+            comp[k] = comp[comp[k]]
+            k = comp[k]
+        return k
+
+    for u in singles:
+        a = u.ids[0]
+        for b in graph.get(a, ()):
+            if b <= a or b not in idx:
+                continue
+            v = singles[idx[b]]
+            if parent_of[a] == parent_of[b] and _similar(u, v, 0.8):
+                par = parent_of[a]
+                if par is None or u.area < 0.5 * regions[par].area:
+                    comp[root(idx[a])] = root(idx[b])
+    groups: dict[int, list[int]] = {}
+    for k in range(len(singles)):
+        groups.setdefault(root(k), []).append(k)
+    for members in list(groups.values()):  # a hub touching every piece is no piece
+        if len(members) >= 5:
+            ids = {singles[k].ids[0] for k in members}
+            for k in list(members):
+                deg = len(graph.get(singles[k].ids[0], set()) & ids)
+                if deg >= max(4, 0.8 * (len(members) - 1)):
+                    members.remove(k)
+                    groups[-1 - k] = [k]
+    units: list[Unit] = []
+    region_unit: dict[int, int] = {}
+    for members in groups.values():
+        un = _union(singles, members) if len(members) > 1 else singles[members[0]]
+        if len(members) > 1:
+            un.tags["piece"] = 1.0
+            if all("ring" in singles[k].tags for k in members):
+                un.tags["ring"] = 0.9
+        units.append(un)
+    units.sort(key=lambda u: (-u.area, u.ids))
+    for k, un in enumerate(units):
+        for i in un.ids:
+            region_unit[i] = k
+    # containment between units
+    for un in units:
+        pars = {q for i in un.ids if (q := parent_of[i]) is not None}
+        if pars:
+            p = min(pars, key=lambda i: regions[i].area)
+            if region_unit[p] != region_unit[un.ids[0]]:
+                un.parent = region_unit[p]
+    for un in units:
+        d, up, seen = 0, un.parent, set()
+        while up is not None and up not in seen:
+            seen.add(up)
+            d += 1
+            up = units[up].parent
+        un.depth = d
+    neigh: list[set[int]] = [set() for _ in units]
+    for k, un in enumerate(units):
+        for i in un.ids:
+            for j in graph.get(i, ()):
+                if j in region_unit and region_unit[j] != k:
+                    neigh[k].add(region_unit[j])
+    for k, un in enumerate(units):
+        un.neighbours = neigh[k]
+    _tag(units, neigh)
+    return units
+
+
+def _tag(units: list[Unit], neigh: list[set[int]]) -> None:
+    free = [k for k, u in enumerate(units) if u.parent is None]
+    if not free:
+        return
+    fy0 = min(u.bbox[0] for u in units)
+    fy1 = max(u.bbox[2] for u in units)
+    fh = max(fy1 - fy0, 1)
+    strips = {k for k in free if units[k].width >= 10 * max(units[k].height, 1)
+              and units[k].centroid[0] > fy0 + 0.65 * fh}
+    candidates = [k for k in free if k not in strips] or free
+    main = max(candidates, key=lambda k: (units[k].area, -k))
+    m = units[main]
+    second = max((units[k].area for k in candidates if k != main), default=0)
+    m.tags["main"] = 1.0 if m.area >= 1.5 * second else 0.75
+    for k in strips:
+        units[k].tags["ground"] = 0.9
+    lowest = max(u.bbox[2] for u in units)
+    for k, u in enumerate(units):
+        ref = units[u.parent] if u.parent is not None else m
+        if k != main:
+            if u.parent == main:
+                u.tags["inside"] = 1.0
+            elif u.parent is not None:
+                u.tags["nested"] = 1.0
+            else:
+                u.tags["outside"] = 1.0
+            ry0, rx0, ry1, rx1 = ref.bbox
+            rh, rw = max(ry1 - ry0, 1), max(rx1 - rx0, 1)
+            cy, cx = u.centroid
+            if cy < ry0 + 0.3 * rh:
+                u.tags["top"] = 0.9 if cy < ry0 else 0.7
+            if cy > ry1 - 0.3 * rh:
+                u.tags["bottom"] = 0.9 if cy > ry1 else 0.7
+            if cx < rx0 + 0.2 * rw or cx > rx1 - 0.2 * rw:
+                u.tags["side"] = 0.9 if (cx < rx0 or cx > rx1) else 0.7
+            if abs(cx - ref.centroid[1]) <= 0.1 * rw:
+                u.tags["center"] = 0.8
+            rel = u.area / max(m.area, 1)
+            if rel >= 0.2:
+                u.tags["big"] = 0.9
+            if rel < 0.06:
+                u.tags["small"] = 0.9
+            if rel < 0.01:
+                u.tags["tiny"] = 0.9
+            if u.parent is None and not neigh[k] and cy < fy0 + 0.45 * fh and rel < 0.35:
+                u.tags["sky"] = 0.9  # isolated: not a part of the main body
+                for t in ("top", "bottom", "side", "center"):
+                    u.tags.pop(t, None)
+            if (u.parent is None and k not in strips and u.bbox[2] >= lowest - 0.03 * fh
+                    and u.width >= 1.3 * u.height and neigh[k]):
+                u.tags["base"] = 0.9
+        if "ring" in u.tags:
+            u.tags.pop("pair", None)
+        if u.elongation >= 2.5:
+            u.tags["long"] = min(0.85, 0.6 + (u.elongation - 2.5) / 10)
+        if u.roundness >= 0.75 and u.elongation < 1.5:
+            u.tags["round"] = u.roundness
+    # pairs: similar, non-adjacent, mirrored about the parent's axis
+    by_parent: dict[int | None, list[int]] = {}
+    for k, u in enumerate(units):
+        if k != main:
+            by_parent.setdefault(u.parent, []).append(k)
+    for par, ks in by_parent.items():
+        ref = units[par] if par is not None else m
+        axis, rw = ref.centroid[1], max(ref.width, 1)
+        paired: set[int] = set()
+        for i, a in enumerate(ks):
+            for b in ks[i + 1:]:
+                if a in paired or b in paired or b in neigh[a]:
+                    continue
+                ua, ub = units[a], units[b]
+                if not _similar(ua, ub, 0.6):
+                    continue
+                dy = abs(ua.centroid[0] - ub.centroid[0])
+                mid = (ua.centroid[1] + ub.centroid[1]) / 2
+                if dy <= 0.25 * max(ua.height, ub.height) + 3 and abs(mid - axis) <= 0.12 * rw \
+                        and abs(ua.centroid[1] - ub.centroid[1]) > 0.5 * min(ua.width, ub.width):
+                    conf = 0.6 + 0.4 * _ratio(ua.area, ub.area)
+                    ua.tags["pair"] = ub.tags["pair"] = conf
+                    paired |= {a, b}
+                    for k in ks:  # below a pair of eyes on the axis: nose, mouth
+                        uk = units[k]
+                        lower = uk.centroid[0] > max(ua.centroid[0], ub.centroid[0])
+                        if par is not None and k not in (a, b) and lower \
+                                and abs(uk.centroid[1] - mid) <= 0.12 * rw:
+                            uk.tags["below_pair"] = 0.8
+    for k, u in enumerate(units):
+        if "small" in u.tags:
+            if any("long" in units[j].tags for j in neigh[k]):
+                u.tags["tip"] = 0.6
+
+
+def _rings(units: list[Unit], ks: list[int]) -> None:
+    """Tag ≥ 4 similar units spread round a common centre as ``ring``."""
+    if len(ks) < 4:
+        return
+    areas = np.array([units[k].area for k in ks], float)
+    for k0 in ks:
+        a0 = units[k0].area
+        grp = [k for k, a in zip(ks, areas, strict=True)
+               if 0.6 <= a / a0 <= 1.0 / 0.6 and _similar(units[k], units[k0], 0.6)]
+        if len(grp) < 4:
+            continue
+        pts = np.array([units[k].centroid for k in grp])
+        c = pts.mean(axis=0)
+        r = np.hypot(*(pts - c).T)
+        keep = (r >= 0.5 * np.median(r)) & (r <= 1.6 * np.median(r))  # drop hub, strays
+        grp = [k for k, ok in zip(grp, keep, strict=True) if ok]
+        if len(grp) < 4:
+            continue
+        pts = pts[keep]
+        c = pts.mean(axis=0)
+        r = np.hypot(*(pts - c).T)
+        if r.mean() <= 0 or r.std() / r.mean() > 0.25:
+            continue
+        ang = np.sort(np.arctan2(pts[:, 0] - c[0], pts[:, 1] - c[1]))
+        gaps = np.diff(np.concatenate([ang, ang[:1] + 2 * np.pi]))
+        if gaps.max() > 2 * np.pi / 3:
+            continue
+        for k in grp:
+            units[k].tags["ring"] = 0.9
+        # the unit at the centre (any depth): the flower's heart
+        best = None
+        for k, u in enumerate(units):
+            if k in grp:
+                continue
+            d = float(np.hypot(u.centroid[0] - c[0], u.centroid[1] - c[1]))
+            if d <= 0.5 * r.mean() and (best is None or u.area > units[best].area):
+                best = k
+        if best is not None:
+            units[best].tags["ring_center"] = 0.9
+        return
+
+
+# --- matching units to a category's parts ------------------------------------------------
+@dataclass(frozen=True)
+class PartMatch:
+    """The part a unit was matched to.
+
+    Parameters
+    ----------
+    part : str
+        The category's part name.
+    role : str
+        The role alternative that matched (``"pair+top"``).
+    confidence : float
+        The smallest confidence of the alternative's terms.
+    """
+
+    part: str
+    role: str
+    confidence: float
+
+
+def _relation(units: list[Unit], k: int, rel: str, target: set[int]) -> float:
+    u = units[k]
+    if rel == "in":
+        return 1.0 if u.parent in target else 0.0
+    near = u.neighbours & target
+    for j in near:
+        v = units[j]
+        dy = u.centroid[0] - v.centroid[0]
+        dx = abs(u.centroid[1] - v.centroid[1])
+        if rel == "above" and dy < -0.25 * v.height:
+            return 0.9
+        if rel == "below" and dy > 0.25 * v.height:
+            return 0.9
+        if rel == "beside" and dx > 0.3 * v.width and abs(dy) <= 0.6 * v.height:
+            return 0.9
+    return 0.0
+
+
+#: How much a tag says about which part a unit is (relations count 3, other tags 1).
+_WEIGHT = {"main": 2.0, "pair": 2.0, "round": 0.5, "big": 0.5, "small": 0.5, "tiny": 0.5}
+
+
+def _score(units: list[Unit], k: int, alt: str,
+           assigned: Mapping[str, set[int]]) -> tuple[float, float]:
+    """``(specificity, confidence)`` of a role alternative for unit ``k`` (0, 0 = no)."""
+    conf, spec = 1.0, 0.0
+    for term in alt.split("+"):
+        rel, sep, part = term.partition(":")
+        if sep:
+            c = _relation(units, k, rel, assigned.get(part, set()))
+            spec += 3.0
+        else:
+            c = units[k].tags.get(term, 0.0)
+            spec += _WEIGHT.get(term, 1.0)
+        if c <= 0:
+            return 0.0, 0.0
+        conf = min(conf, c)
+    return spec, conf
+
+
+def match_parts(units: list[Unit], category: Category) -> dict[int, PartMatch]:
+    """Match units to a category's parts.
+
+    Units are taken by containment depth, then largest first, so a relation
+    (``in:eye``) names a part already matched. Each unit takes the part whose role
+    alternative scores highest: its specificity (a tag counts 1, ``main`` and ``pair``
+    2, the size and shape tags ``round``, ``big``, ``small``, ``tiny`` 0.5, a relation
+    3), less 0.01 per earlier alternative of the same part, plus a
+    twentieth of its confidence (the smallest of its terms'); ties go to the part listed
+    first. Then every
+    unit is revisited with all the others' matches known (a collar ``below:neck`` where
+    the neck comes later in the order), until nothing changes (at most three rounds).
+    Last, a unit still unmatched that is similar in size and shape to a matched unit of
+    the same parent next to it (or sharing a neighbour with it) takes that part, its
+    role ``like ROLE`` at 0.8 of the confidence: one more petal, one more fry.
+
+    Parameters
+    ----------
+    units : list of Unit
+        From :func:`infer_units`.
+    category : Category
+        The category whose parts to match.
+
+    Returns
+    -------
+    dict
+        ``{unit index: PartMatch}`` for the units that matched a part.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from texsketch.segmentation import Regions
+    >>> from texsketch.color import load_knowledge
+    >>> lab = np.zeros((40, 40), np.int32); lab[4:36, 4:36] = 1
+    >>> lab[10:16, 10:16] = 2; lab[10:16, 24:30] = 3
+    >>> regions = Regions.from_labels(lab)
+    >>> units = infer_units(regions, regions.adjacency())
+    >>> m = match_parts(units, load_knowledge().find("cat")[0])
+    >>> [(units[k].ids, p.part) for k, p in sorted(m.items())]
+    [((1,), 'body'), ((2,), 'eye'), ((3,), 'eye')]
+    """
+    order = sorted(range(len(units)), key=lambda k: (units[k].depth, -units[k].area, k))
+    parts = list(category.parts.values())
+    out: dict[int, PartMatch] = {}
+
+    has_main = any("main" in alt.split("+") for p in parts for alt in p.roles)
+
+    def best(k: int, assigned: Mapping[str, set[int]]) -> PartMatch | None:
+        top, pick = None, None
+        only_main = has_main and "main" in units[k].tags  # the main body is the main part
+        for part in parts:
+            for ai, alt in enumerate(part.roles):
+                if only_main and "main" not in alt.split("+"):
+                    continue
+                spec, conf = _score(units, k, alt, assigned)
+                if spec <= 0:
+                    continue
+                s = spec + 0.05 * conf - 0.01 * ai
+                if top is None or s > top + 1e-9:
+                    top, pick = s, PartMatch(part.name, alt, round(float(conf), 2))
+                break  # the first alternative of a part that fits is its best
+        return pick
+
+    def parts_of(m: Mapping[int, PartMatch]) -> dict[str, set[int]]:
+        got: dict[str, set[int]] = {}
+        for j, pm in m.items():
+            got.setdefault(pm.part, set()).add(j)
+        return got
+
+    for k in order:  # first pass: in order, relations to what is matched so far
+        pm = best(k, parts_of(out))
+        if pm is not None:
+            out[k] = pm
+    for _ in range(3):  # then revisit with every match known, until nothing changes
+        changed = False
+        for k in order:
+            others = {j: pm for j, pm in out.items() if j != k}
+            pm = best(k, parts_of(others))
+            if pm != out.get(k):
+                changed = True
+                if pm is None:
+                    out.pop(k, None)
+                else:
+                    out[k] = pm
+        if not changed:
+            break
+    # a unit like a matched one beside it (one more petal, one more fry) is that part too
+    for k in order:
+        if k in out:
+            continue
+        u = units[k]
+        like = [j for j in out if units[j].parent == u.parent and _similar(units[j], u, 0.5)
+                and (j in u.neighbours or u.neighbours & units[j].neighbours)]
+        if like:
+            j = max(like, key=lambda j: (out[j].confidence, -j))
+            out[k] = PartMatch(out[j].part, f"like {out[j].role}",
+                               round(0.8 * out[j].confidence, 2))
+    return out
