@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import check_seed
+from ..seeds import check_seed
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._heuristic import _grid, _hue_distance, plan_heuristic, processing_order
