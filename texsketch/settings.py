@@ -17,8 +17,13 @@ texsketch.errors.InputError: smooth_sigma: expected a finite number, got inf
 from __future__ import annotations
 
 from ._checks import Settings, setting
-from .color import HeuristicSettings, PaletteSettings, VlmSettings
-from .color._settings import ColorSettings, SemanticSettings
+from .color import (
+    ColorSettings,
+    HeuristicSettings,
+    PaletteSettings,
+    SemanticSettings,
+    VlmSettings,
+)
 from .dataset._settings import DatasetSettings  # not the face: it imports this module
 from .geometry import DescribeSettings
 from .segmentation import LineartSettings, PreprocessSettings, SamConfig, SegmentSettings

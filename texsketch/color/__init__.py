@@ -11,9 +11,10 @@ from ._api import DEFAULT_METHOD, METHOD_OPTIONS, PLANNERS, parse_colors_option,
 from ._convert import hex_to_rgb, hsl_to_rgb, rgb_to_hex, rgb_to_hsl
 from ._heuristic import DELTA_E_MIN, SCHEMES, plan_heuristic
 from ._hint import AUTO, note_category_hint, resolve_category
-from ._knowledge import Category, KnowledgeBase, Part, load_knowledge
+from ._knowledge import OBJECT, Category, KnowledgeBase, Part, load_knowledge
 from ._lexicon import category_hint
 from ._plan import SOURCES, ColorPlan, RegionColor
+from ._roles import PartMatch, Unit, infer_units, match_parts
 from ._semantic import plan_semantic
 from ._settings import (
     PALETTE_ORDERS,
@@ -53,6 +54,11 @@ __all__ = [
     "format_plan",
     "category_hint",
     "load_knowledge",
+    "OBJECT",
+    "infer_units",
+    "match_parts",
+    "Unit",
+    "PartMatch",
     "KnowledgeBase",
     "Category",
     "Part",

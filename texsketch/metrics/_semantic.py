@@ -18,9 +18,16 @@ from numpy.typing import ArrayLike
 from scipy import ndimage as ndi
 from skimage.color import rgb2lab
 
-from ..color import ColorPlan, hex_to_rgb, hsl_to_rgb, load_knowledge, rgb_to_hsl
-from ..color._knowledge import OBJECT
-from ..color._roles import infer_units, match_parts
+from ..color import (
+    OBJECT,
+    ColorPlan,
+    hex_to_rgb,
+    hsl_to_rgb,
+    infer_units,
+    load_knowledge,
+    match_parts,
+    rgb_to_hsl,
+)
 from ..errors import InputError
 from ..segmentation import Regions
 from ._common import RegionsLike, _labels, _rgb01
