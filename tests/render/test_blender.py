@@ -7,6 +7,7 @@ instead of skipping). Vocabulary of OSL's test suite: failthresh, failpercent, h
 """
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -272,3 +273,20 @@ def test_sampled_styles_parity(worker, scenes):
         if not cmp["ok"]:
             failed.append(f"{st.name}: max {cmp['max'] * 255:.2f}/255")
     assert not failed, "; ".join(failed)
+
+
+def test_a_program_that_is_not_blender_is_named(monkeypatch, tmp_path):
+    """TEXSKETCH_BLENDER pointing at another program: one line naming it and the handshake."""
+    true = shutil.which("true")
+    if true is None:
+        pytest.skip("no 'true' program")
+    monkeypatch.setenv("TEXSKETCH_BLENDER", true)
+    with BlenderWorker() as w, pytest.raises(BlenderError) as e:
+        w.start()
+    msg = str(e.value)
+    assert "\n" not in msg and true in msg and "handshake" in msg and "exited (code 0)" in msg
+
+
+def test_a_missing_shader_is_one_line(worker, tmp_path):
+    with pytest.raises(BlenderError, match="no such OSL shader"):
+        worker.compile(tmp_path / "gone" / "texsketch.osl")

@@ -15,6 +15,7 @@ import atexit
 import json
 import os
 import queue
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -157,7 +158,20 @@ class BlenderWorker:
         self._answers = queue.Queue()
         threading.Thread(target=self._read, args=(self.proc, self._answers),
                          daemon=True).start()
-        msg = self._wait("starting Blender", 300.0)
+        try:
+            msg = self._answers.get(timeout=300.0)
+        except queue.Empty:
+            msg = {"ok": False, "error": f"{shlex.join(cmd)} did not answer within 300 s"}
+        if msg is None or (msg.get("ok") and not msg.get("ready")):
+            code = self.proc.poll()
+            tail = self._tail()
+            self.close()
+            raise BlenderError(
+                f"renderer 'blender': {shlex.join(cmd[:1])} "
+                + (f"exited (code {code})" if code is not None else "is running")
+                + " without the texsketch worker's handshake: it is not Blender's Python "
+                "with bpy (.venv-blender) nor a Blender executable (TEXSKETCH_BLENDER), or it "
+                "did not run texsketch/render/_worker.py" + (f" ({tail})" if tail else ""))
         if not msg.get("ok"):
             self.close()
             raise BlenderError(f"renderer 'blender': {msg.get('error')}")
@@ -299,6 +313,9 @@ class BlenderWorker:
 
     def _compile(self, source: Path | str, what: str | None) -> Path:
         source = Path(source).resolve()
+        if not source.is_file():
+            raise BlenderError(f"{source}: no such OSL shader (the renderer needs the osl/ "
+                               "folder of the texsketch source tree)")
         stamp = (source.stat().st_mtime_ns, *(p.stat().st_mtime_ns
                                                for p in sorted(source.parent.glob("lib/*.h"))))
         key = (str(source), stamp)
