@@ -637,7 +637,7 @@ def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
 
 
 #: Pixels per row band of :func:`shade` (a few hundred kB per float32 temporary).
-BAND_PIXELS = 1 << 16
+BAND_PIXELS = 1 << 15
 
 
 def _bands(h: int, w: int) -> list[tuple[int, int]]:
