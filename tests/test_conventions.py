@@ -293,3 +293,17 @@ def test_paper_functions_cite_the_paper(name):
     refs = _references(obj)
     missing = [c for c in PAPER_REFERENCES[name] if c not in refs]
     assert not missing, f"References of {name} should cite {missing}"
+
+
+_PRIVATE_REF = re.compile(r"\btexsketch(?:\.[a-z]\w*)*\._[a-z]\w*")
+
+
+@pytest.mark.parametrize("name,obj", PUBLIC, ids=[n for n, _ in PUBLIC])
+def test_public_docstrings_point_to_public_names(name, obj):
+    """Users are sent to public functions and classes, never into a private module.
+
+    A doctest's exception line shows where the class is defined, as Python prints it.
+    """
+    lines = [x for x in (inspect.getdoc(obj) or "").splitlines()
+             if not re.match(r"\s*texsketch[\w.]*\.[A-Z]\w*: ", x)]
+    assert _PRIVATE_REF.findall("\n".join(lines)) == []

@@ -91,7 +91,7 @@ class SemanticSettings(Settings):
 
 @dataclass(frozen=True)
 class HeuristicSettings(Settings):
-    """Settings of the offline planner (``texsketch.color._heuristic.plan_heuristic``)."""
+    """Settings of the offline planner (:func:`texsketch.color.plan_heuristic`)."""
 
     where = "the 'heuristic' planner"
 
@@ -142,7 +142,7 @@ class VlmSettings(Settings):
 
 @dataclass(frozen=True)
 class PaletteSettings(Settings):
-    """Settings of the palette planner (``texsketch.color._user.plan_palette``).
+    """Settings of the palette planner (:func:`texsketch.color.plan_palette`).
 
     The palette itself (``palette=`` or ``reference=``) is the planner's input, not a
     setting.

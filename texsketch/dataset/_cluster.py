@@ -77,7 +77,7 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
     InputError
         An unknown ``kind``, a count that is not a positive integer, more processes
         than cores, or an option the batch system refuses; a missing ``dist`` extra
-        (:class:`~texsketch._optional.MissingDependency`).
+        (:class:`~texsketch.extras.MissingDependency`).
 
     Examples
     --------

@@ -257,7 +257,7 @@ def generate(
     size : int, optional
         N: the long side of the normalised sketches (down- or upsampled), or their
         N × N size with ``fit="pad"|"crop"|"resize"``, and the canvas of rasterised
-        QuickDraw drawings (:data:`~texsketch.dataset._inputs.QUICKDRAW_SIZE` when not
+        QuickDraw drawings (:data:`~texsketch.dataset.QUICKDRAW_SIZE` when not
         given).
     line_width : float, optional
         QuickDraw line width, px.

@@ -116,7 +116,7 @@ def split_of(key: str, splits: Sequence[tuple[str, float]]) -> str | None:
         The input key (:func:`texsketch.seeds.input_key`).
     splits : sequence of (str, float)
         ``(name, fraction)`` in order, fractions summing to 1
-        (:func:`~texsketch.dataset._settings.parse_splits`).
+        (:func:`~texsketch.dataset.parse_splits`).
 
     Returns
     -------

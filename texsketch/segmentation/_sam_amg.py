@@ -636,7 +636,7 @@ def generate_masks(image: np.ndarray, models: SamModels,
     image : (H, W) or (H, W, 3) ndarray
         Float in [0, 1] (a grayscale sketch is replicated to RGB) or uint8 RGB.
     models : SamModels
-        From :func:`~texsketch.segmentation._sam_models.load_sam_models`.
+        From :func:`~texsketch.segmentation.load_sam_models`.
     config : SamConfig, optional
         Default: SAM's settings.
 

@@ -358,7 +358,7 @@ def plan_vlm(
         headers); ``base_url``, ``api_key`` and ``timeout`` are then its own.
     **heuristic_options
         Options of the offline planner, used for the fallback colors
-        (:class:`~texsketch.color._settings.HeuristicSettings`).
+        (:class:`~texsketch.color.HeuristicSettings`).
 
     Returns
     -------
