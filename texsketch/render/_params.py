@@ -151,6 +151,8 @@ def param_block() -> str:
         One declaration per line, with the default, ``help`` and ``min``/``max``
         metadata of the :class:`~texsketch.styles.Style` field.
 
+    Notes
+    -----
     Each declaration carries the metadata Cycles' Script node reads (its
     ``cycles/osl.py``): ``label`` (the socket's name: group and parameter, the
     declarations ordered by group, as the node has no panels) and ``widget`` —
