@@ -1010,8 +1010,15 @@ def serve(study_dir: Path | str, *, host: str = "127.0.0.1", port: int = 8000,
 
 def _ingest_csv(store: ResponseStore, design: dict[str, Any], path: Path) -> int:
     """Store the CSV a form downloaded when it had no collector; returns submissions stored."""
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.DictReader(f))
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+    except UnicodeDecodeError as e:
+        raise InputError(f"--include {path}: not UTF-8 text (byte {e.start})") from None
+    except csv.Error as e:  # e.g. a field over the csv module's 128 KiB limit
+        raise InputError(f"--include {path}: not a readable CSV ({e})") from None
+    except OSError as e:
+        raise InputError(f"--include {path}: cannot read ({e.strerror or e})") from None
     by_pid: dict[str, list[dict[str, str]]] = {}
     for r in rows:
         by_pid.setdefault(r.get("participant", ""), []).append(r)
@@ -1033,8 +1040,10 @@ def _ingest_csv(store: ResponseStore, design: dict[str, Any], path: Path) -> int
                               for r in rs if r["criterion"] == "attention"],
             }
             clean = validate_submission(sub, design)
-        except (KeyError, ValueError) as e:
-            raise InputError(f"--include {path}: participant {pid!r}: {e}") from None
+        except (KeyError, ValueError, TypeError) as e:  # TypeError: a short row's None
+            why = f"missing column {e}" if isinstance(e, KeyError) else str(e)[:200] \
+                if not isinstance(e, TypeError) else "a row has fewer fields than the header"
+            raise InputError(f"--include {path}: participant {pid!r}: {why}") from None
         n += store.store(clean) == "stored"
     return n
 

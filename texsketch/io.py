@@ -8,6 +8,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import errno
+import json
 import os
 import shutil
 import stat
@@ -30,7 +31,7 @@ from .memory import check_memory
 
 __all__ = ["load_sketch", "SketchSource", "save_image", "save_labels", "atomic_path", "output_set",
            "protect", "prepare_folder", "read_image", "read_rgb", "read_labels", "ImageSource",
-           "read_text", "write_text", "MAX_PIXELS", "MAX_DECODE_BYTES", "IMAGE_EXTS"]
+           "read_text", "write_text", "parse_json", "MAX_PIXELS", "MAX_DECODE_BYTES", "IMAGE_EXTS"]
 
 #: What :func:`load_sketch` (and every stage that takes a sketch) accepts: an image
 #: file's path or the image as an array.
@@ -987,6 +988,68 @@ def read_text(path: str | os.PathLike[str], *, name: str) -> str:
         return data.decode("utf-8")
     except UnicodeDecodeError as e:
         raise InputError(f"{name}: {str(p)!r} is not UTF-8 text (byte {e.start})") from None
+
+
+#: Deepest nesting :func:`parse_json` accepts (palettes and colour maps are 2-3 deep).
+MAX_JSON_DEPTH = 32
+
+
+def _depth(value: Any, limit: int) -> int:
+    """Nesting depth of a decoded JSON value, counted without recursion (up to ``limit + 1``)."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, dict | list):
+            deepest = max(deepest, d)
+            if d > limit:
+                break
+            stack.extend((x, d + 1) for x in (v.values() if isinstance(v, dict) else v))
+    return deepest
+
+
+def parse_json(text: str, *, name: str, max_depth: int = MAX_JSON_DEPTH) -> Any:
+    """Decode a user's JSON (a palette, a colour map), or fail in one line naming it.
+
+    Parameters
+    ----------
+    text : str
+        The JSON text.
+    name : str
+        The input's name for the message (an option and file, e.g. ``"colors 'c.json'"``).
+    max_depth : int, optional
+        Deepest nesting of arrays and objects accepted.
+
+    Returns
+    -------
+    object
+        The decoded value.
+
+    Raises
+    ------
+    InputError
+        Not JSON, nested deeper than ``max_depth`` (Python's decoder would hit its
+        recursion limit), or a number too long to convert (over 4300 digits).
+
+    Examples
+    --------
+    >>> parse_json('{"1": "#ff0000"}', name="colors")
+    {'1': '#ff0000'}
+    >>> parse_json("[" * 100 + "]" * 100, name="palette")
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: palette: JSON nested deeper than 32 levels
+    """
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError(f"{name}: not valid JSON ({e.msg}, line {e.lineno})") from None
+    except RecursionError:
+        raise InputError(f"{name}: JSON nested deeper than {max_depth} levels") from None
+    except ValueError as e:  # e.g. an integer of more than sys.get_int_max_str_digits()
+        raise InputError(f"{name}: not usable JSON ({str(e).splitlines()[0][:120]})") from None
+    if _depth(data, max_depth) > max_depth:
+        raise InputError(f"{name}: JSON nested deeper than {max_depth} levels")
+    return data
 
 
 def write_text(path: str | os.PathLike[str], text: str) -> Path:

@@ -25,7 +25,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import re
 from collections import deque
@@ -38,7 +37,7 @@ from scipy.cluster.vq import kmeans2
 from skimage.color import rgb2lab
 
 from ..errors import InputError
-from ..io import ImageSource, read_rgb, read_text
+from ..io import ImageSource, parse_json, read_rgb, read_text
 from ..seeds import check_seed
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
@@ -165,13 +164,21 @@ def read_palette(palette: PaletteSource, *, name: str = "palette") -> list[HSL]:
         p = Path(palette)
         if p.is_file():
             text = read_text(p, name=name)
-            try:
-                data = json.loads(text)
-            except json.JSONDecodeError:
+            if text.lstrip()[:1] not in ("[", "{"):
                 items = _read_text_palette(text, f"{name} {str(p)!r}")
             else:
+                data = parse_json(text, name=f"{name} {str(p)!r}")
                 items = data.get("colors", data) if isinstance(data, dict) else data
-                if items and isinstance(items[0], dict) and "hex" in items[0]:
+                if isinstance(items, dict):
+                    raise InputError(f"{name} {str(p)!r}: expected a list of colors or a saved "
+                                     "color plan ({\"colors\": [...]})")
+                if isinstance(items, list) and any(isinstance(c, dict) and "hex" in c
+                                                   for c in items):
+                    bad = [i for i, c in enumerate(items)
+                           if not (isinstance(c, dict) and "hex" in c)]
+                    if bad:
+                        raise InputError(f"{name} {str(p)!r}: colors[{bad[0]}] has no 'hex' "
+                                         "(a saved color plan lists one per region)")
                     items = [c["hex"] for c in items]  # a saved ColorPlan
         elif isinstance(palette, str) and ("," in palette or palette.strip().startswith("#")):
             items = [c for c in re.split(r",(?![^()]*\))", palette) if c.strip()]
@@ -384,14 +391,14 @@ def _read_user_colors(
         p = Path(colors)
         if not p.is_file():
             raise InputError(f"colors: no such file {str(p)!r}")
-        try:
-            data = json.loads(read_text(p, name="colors"))
-        except json.JSONDecodeError as e:
-            raise InputError(
-                f"colors: {str(p)!r} is not valid JSON ({e.msg}, line {e.lineno})"
-            ) from None
+        data = parse_json(read_text(p, name="colors"), name=f"colors {str(p)!r}")
         src = str(p)
+    where = f"colors {src!r}" if src else "colors"
     if isinstance(data, dict) and isinstance(data.get("colors"), list):  # a saved ColorPlan
+        for i, c in enumerate(data["colors"]):
+            if not isinstance(c, dict) or "region_id" not in c:
+                raise InputError(f"{where}: colors[{i}] is not an entry of a saved color plan "
+                                 "(an object with 'region_id' and 'h', 's', 'l')")
         data = {c["region_id"]: c for c in data["colors"]}
     if not isinstance(data, dict):
         raise InputError("colors: expected a mapping {region_id: color}")
@@ -402,6 +409,10 @@ def _read_user_colors(
         except (TypeError, ValueError):
             raise InputError(f"colors: region id {key!r} is not an integer") from None
         if isinstance(val, dict) and "region_id" in val:
+            missing = [k for k in "hsl" if k not in val]
+            if missing:
+                raise InputError(f"{where}: colors[{rid}]: the saved color has no "
+                                 f"{missing[0]!r}")
             out[rid] = (parse_color({k: val[k] for k in "hsl"}, name=f"colors[{rid}]"), val)
         else:
             out[rid] = (parse_color(val, name=f"colors[{rid}]"), None)

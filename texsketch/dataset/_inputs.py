@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 
 from ..errors import InputError
-from ..io import IMAGE_EXTS, load_sketch
+from ..io import IMAGE_EXTS, load_sketch, parse_json
 from ..memory import BASELINE_BYTES, BYTES_PER_PIXEL, budget, check_memory, max_pixels
 from ..seeds import derive_seed, input_key
 
@@ -117,10 +117,7 @@ def read_class_map(path: str | os.PathLike[str]) -> dict[str, str]:
     text = p.read_text("utf-8", errors="replace")
     out: dict[str, str] = {}
     if p.suffix.lower() == ".json":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as e:
-            raise InputError(f"{p}: invalid JSON ({e.msg}, line {e.lineno})") from None
+        data = parse_json(text, name=str(p))
         if not isinstance(data, dict):
             raise InputError(f"{p}: expected a JSON object mapping wnid to name")
         for k, v in data.items():
@@ -169,7 +166,7 @@ def _quickdraw(path: Path) -> list[Input]:
                 rec = json.loads(line)
                 word = str(rec["word"])
                 key = f"{word}/{rec.get('key_id', f'{path.stem}-{n}')}"
-            except (ValueError, KeyError, TypeError):  # reported by the worker that reads it
+            except (ValueError, KeyError, TypeError, RecursionError):  # the worker reports it
                 word, key = None, f"{path.stem}/line{n}"
             out.append(Input(key=key, source=str(path), category=word, offset=start))
     return out
@@ -438,7 +435,7 @@ def _read_drawing(inp: Input) -> list:
     try:
         rec = json.loads(line)
         return rec["drawing"]
-    except (ValueError, KeyError, TypeError):
+    except (ValueError, KeyError, TypeError, RecursionError):
         raise InputError(f"{inp.display}: not a QuickDraw record (expected JSON with a "
                          "'drawing' list)") from None
 

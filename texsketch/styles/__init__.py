@@ -506,6 +506,10 @@ def _read_toml(text: str, origin: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise InputError(f"{origin}: invalid TOML ({e})") from None
+    except RecursionError:  # tomllib recurses into nested inline tables and arrays
+        raise InputError(f"{origin}: invalid TOML (nested too deeply)") from None
+    except ValueError as e:  # e.g. an integer of more than 4300 digits
+        raise InputError(f"{origin}: invalid TOML ({str(e).splitlines()[0][:120]})") from None
 
 
 def load_style(style: StyleLike = "base", **overrides: Any) -> Style:
