@@ -67,7 +67,7 @@ class ColorSettings(Settings):
 
 @dataclass(frozen=True)
 class SemanticSettings(Settings):
-    """Settings of the semantic planner (``texsketch.color._semantic.plan_semantic``).
+    """Settings of the semantic planner (:func:`texsketch.color.plan_semantic`).
 
     It also takes :class:`HeuristicSettings` (the category hint, the contrast and
     lightness guarantees, the harmony fallback's palette).

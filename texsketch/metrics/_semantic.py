@@ -116,8 +116,8 @@ def acceptable_families(regions: Regions, category: str, *, knowledge: str | Non
     """Colour families acceptable for each region, from the category knowledge base.
 
     Each region's geometric role is matched to a part of the category as the ``semantic``
-    planner does (:mod:`texsketch.color._roles`); its acceptable families are those of the
-    part's colour options (``object``: the object's options) and of their shades (HSL
+    planner does (:func:`texsketch.color.match_parts`); its acceptable families are those
+    of the part's colour options (``object``: the object's options) and of their shades (HSL
     lightness ± ``spread``: a darker orange ear is still an orange cat's ear). A region
     no part matches accepts any family of the category's options.
 
