@@ -310,3 +310,24 @@ def test_load_output_reads_colour_composites_alpha_and_resizes(tmp_path):
         metrics.load_output(tmp_path / "bad.png")
     with pytest.raises(InputError, match="no such file"):
         metrics.load_output(tmp_path / "missing.png")
+
+
+def test_holm_matches_statsmodels_and_pairs_are_paired():
+    from statsmodels.stats.multitest import multipletests
+
+    rng = np.random.default_rng(5)
+    p = rng.uniform(0, 0.2, 9).tolist()
+    assert metrics.holm(p) == pytest.approx(multipletests(p, method="holm")[1].tolist())
+    # a per-image offset that swamps the method difference: the pairing removes it
+    base = rng.uniform(0, 1, 8)
+    rows = [{"method": m, "image": i, "coverage": b + (0.01 if m == "a" else 0.0),
+             "holes": b} for m in ("a", "b") for i, b in enumerate(base)]
+    by = {r["metric"]: r for r in metrics.compare_pairs(rows, metrics=["coverage", "holes"])}
+    cov = by["coverage"]
+    assert cov["n"] == 8 and cov["diff"] == pytest.approx(0.01)
+    assert cov["lo"] == pytest.approx(0.01) and cov["hi"] == pytest.approx(0.01)
+    assert cov["p"] == pytest.approx(2 / 2**8)  # exact: all 8 differences positive
+    assert by["holes"]["p"] == 1.0 and by["holes"]["diff"] == 0.0
+    assert cov["p_holm"] == pytest.approx(min(1.0, 2 * cov["p"]))
+    with pytest.raises(InputError, match="reference"):
+        metrics.compare_pairs(rows, reference="c")

@@ -13,19 +13,22 @@ the changed stage and the ones after it are recomputed, and returns each image w
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from . import samples
 from .errors import InputError
 from .geometry import describe
-from .metrics import METRICS, evaluate
+from .io import load_sketch
+from .metrics import METRICS, compare_pairs, evaluate, summarize
 from .pipeline import Result, colorize
 from .segmentation import Regions
 from .styles import Style, load_style
 
-__all__ = ["ABLATIONS", "available_ablations", "run_ablations", "ablation_table",
+__all__ = ["ABLATIONS", "ABLATION_SAMPLES", "available_ablations", "run_ablations",
+           "ablation_table", "ablation_study", "ablation_summary", "ablation_pairs",
            "compare_nearest"]
 
 #: One variant: the first stage it changes and what it changes there.
@@ -213,6 +216,121 @@ def ablation_table(rows: list[dict[str, Any]], *,
     keys = list(METRICS if metrics is None else metrics)
     return [{"variant": r["name"], "stage": r["stage"], "seconds": round(r["seconds"], 3),
              **{k: r.get(k) for k in keys}} for r in rows]
+
+
+#: The sketches of :func:`ablation_study` by default: clean and freehand, few to many regions.
+ABLATION_SAMPLES = ("teapot", "house", "fish", "cat_face", "car", "flower_freehand")
+
+
+def ablation_study(sketches: Mapping[str, Any] | Sequence[str] | None = None, *,
+                   style: str | Style = "base", seed: int = 0,
+                   variants: Mapping[str, Variant] | None = None,
+                   max_side: int | None = 256) -> list[dict[str, Any]]:
+    """:func:`run_ablations` on several sketches: the rows for intervals and paired tests.
+
+    Parameters
+    ----------
+    sketches : mapping of str to sketch, or sequence of sample names, optional
+        ``{name: anything load_sketch accepts}`` or bundled sample names; default
+        :data:`ABLATION_SAMPLES` (six).
+    style : str or Style, optional
+        The style of every full run.
+    seed : int, optional
+        The seed of every run.
+    variants : mapping of str to (str, mapping), optional
+        Default :data:`ABLATIONS`.
+    max_side : int, optional
+        Longest side the sketches are scaled to (None: as given).
+
+    Returns
+    -------
+    list of dict
+        Per sketch and variant: ``image`` (the sketch's name), ``variant``, ``stage``,
+        ``result``, ``seconds`` and every metric of :data:`texsketch.metrics.METRICS`.
+
+    Examples
+    --------
+    >>> rows = ablation_study(["fish", "tree"], max_side=64,
+    ...                       variants={k: ABLATIONS[k] for k in ("full", "no strokes")})
+    >>> [(r["image"], r["variant"]) for r in rows]
+    [('fish', 'full'), ('fish', 'no strokes'), ('tree', 'full'), ('tree', 'no strokes')]
+    """
+    if sketches is None:
+        sketches = ABLATION_SAMPLES
+    named = (dict(sketches) if isinstance(sketches, Mapping)
+             else {n: samples.load(n) for n in sketches})
+    out = []
+    for name, sk in named.items():
+        for r in run_ablations(load_sketch(sk, max_side=max_side), style=style, seed=seed,
+                               variants=variants):
+            row = {k: v for k, v in r.items() if k not in ("name", "changes")}
+            out.append({"image": name, "variant": r["name"], **row})
+    return out
+
+
+def ablation_summary(rows: Sequence[Mapping[str, Any]], *,
+                     metrics: Sequence[str] | None = None, seed: int = 0
+                     ) -> list[dict[str, Any]]:
+    """Mean and 95 % bootstrap interval over the sketches of every metric, per variant.
+
+    Parameters
+    ----------
+    rows : sequence of mapping
+        :func:`ablation_study`'s rows.
+    metrics : sequence of str, optional
+        Default :data:`texsketch.metrics.METRICS`.
+    seed : int, optional
+        The bootstrap's seed.
+
+    Returns
+    -------
+    list of dict
+        :func:`texsketch.metrics.summarize` rows grouped by ``variant``.
+
+    Examples
+    --------
+    >>> rows = [{"variant": "full", "image": i, "coverage": v} for i, v in enumerate([1, .9])]
+    >>> [(r["variant"], r["n"], r["mean"]) for r in ablation_summary(rows, metrics=["coverage"])]
+    [('full', 2, 0.95)]
+    """
+    return summarize(rows, by=("variant",), metrics=metrics, seed=seed)
+
+
+def ablation_pairs(rows: Sequence[Mapping[str, Any]], *, reference: str = "full",
+                   metrics: Sequence[str] | None = None, seed: int = 0
+                   ) -> list[dict[str, Any]]:
+    """Every variant against ``reference`` over the same sketches, per metric.
+
+    :func:`texsketch.metrics.compare_pairs` with A = ``reference``: the mean paired
+    difference full − variant, its bootstrap interval, the Wilcoxon signed-rank p-value and
+    its Holm correction across the metrics of the pair.
+
+    Parameters
+    ----------
+    rows : sequence of mapping
+        :func:`ablation_study`'s rows.
+    reference : str, optional
+        The variant every other one is compared with.
+    metrics : sequence of str, optional
+        Default :data:`texsketch.metrics.METRICS`.
+    seed : int, optional
+        The bootstrap's seed.
+
+    Returns
+    -------
+    list of dict
+        Rows with the keys of :data:`texsketch.metrics.PAIR_COLUMNS`.
+
+    Examples
+    --------
+    >>> rows = [{"variant": v, "image": i, "coverage": c - (v == "x") * 0.1}
+    ...         for v in ("full", "x") for i, c in enumerate([1.0, 0.9, 0.8])]
+    >>> p = ablation_pairs(rows, metrics=["coverage"])[0]
+    >>> p["a"], p["b"], p["n"], round(p["diff"], 3)
+    ('full', 'x', 3, 0.1)
+    """
+    return compare_pairs(rows, by=("variant",), on="image", metrics=metrics,
+                         reference=reference, seed=seed)
 
 
 def compare_nearest(regions: Regions, *, repeats: int = 3, seed: int = 0,

@@ -21,7 +21,8 @@ from .pipeline import Result, colorize
 from .segmentation import Regions
 from .styles import Style
 
-__all__ = ["contact_sheet", "to_rgb8", "style_rows", "png_bytes", "field_image", "direction_image",
+__all__ = ["difference_image", "contact_sheet", "to_rgb8", "style_rows", "png_bytes",
+           "field_image", "direction_image",
            "swatches", "plan_records", "panel_grid", "pipeline_panels", "show",
            "region_overlay"]
 
@@ -203,6 +204,49 @@ def field_image(values: ArrayLike, *, vmin: float = 0.0, vmax: float = 1.0,
     if mask is not None:
         rgb[~np.asarray(mask, bool)] = 255
     return rgb
+
+
+def difference_image(image: ArrayLike, reference: ArrayLike, *, gain: float = 4.0,
+                     cmap: str = "inferno") -> RGB8:
+    """Where two images differ: the per-pixel colour difference, amplified and colour-mapped.
+
+    The difference is the largest absolute channel difference (0–255), times ``gain``,
+    shown with ``cmap`` (black = equal). Ablations that are invisible at thumbnail size
+    show up here.
+
+    Parameters
+    ----------
+    image, reference : (H, W, 3) array_like
+        The two images (``uint8`` or float in [0, 1]); same size.
+    gain : float, optional
+        The amplification (> 0); 4 maps a difference of 64/255 to the top of the map.
+    cmap : str, optional
+        An OpenCV colour map name (see :func:`field_image`).
+
+    Returns
+    -------
+    (H, W, 3) ndarray of uint8
+        The picture.
+
+    Raises
+    ------
+    InputError
+        Images of different sizes or a ``gain`` ≤ 0.
+
+    Examples
+    --------
+    >>> a = np.zeros((1, 3, 3), np.uint8); b = a.copy(); b[0, 1] = 16; b[0, 2] = 255
+    >>> d = difference_image(a, b)
+    >>> d[0, 0].tolist(), bool(d[0, 1].sum() > d[0, 0].sum()), d[0, 2].tolist()
+    ([0, 0, 4], True, [252, 255, 164])
+    """
+    if not gain > 0:
+        raise InputError(f"gain: expected a number > 0, got {gain!r}")
+    a, b = to_rgb8(image).astype(np.int16), to_rgb8(reference).astype(np.int16)
+    if a.shape != b.shape:
+        raise InputError(f"image: shape {a.shape} differs from the reference's {b.shape}")
+    d = np.abs(a - b).max(axis=2) * float(gain) / 255.0
+    return field_image(d, vmin=0.0, vmax=1.0, cmap=cmap)
 
 
 def direction_image(angle: ArrayLike, *, mask: ArrayLike | None = None) -> RGB8:

@@ -121,18 +121,21 @@ def summarize(rows: Iterable[Mapping[str, Any]], *, by: Sequence[str] = ("method
 
 
 def summary_table(summary: Sequence[Mapping[str, Any]], *,
-                  metrics: Sequence[str] | None = None) -> str:
+                  metrics: Sequence[str] | None = None, intervals: bool = False) -> str:
     """A plain-text table of :func:`summarize` output: one row per group.
 
-    Each cell is the mean of a metric (``[lo, hi]`` omitted; they are in the CSV), ``-``
-    where it is missing or not finite.
+    Each cell is the mean of a metric, with ``intervals`` followed by its interval
+    ``[lo, hi]``; ``-`` where it is missing or not finite.
 
     Parameters
     ----------
     summary : sequence of mapping
-        The rows of :func:`summarize` (grouped by ``method`` and/or ``style``).
+        The rows of :func:`summarize` (grouped by any keys, e.g. ``method`` and
+        ``style``).
     metrics : sequence of str, optional
         The columns, in order; default every metric of ``summary``.
+    intervals : bool, optional
+        Show each mean's bootstrap interval after it.
 
     Returns
     -------
@@ -147,15 +150,29 @@ def summary_table(summary: Sequence[Mapping[str, Any]], *,
     method  coverage  holes
     a       0.500     0.000
     b       0.750     -
+    >>> rows = [{"variant": "full", "coverage": v} for v in (0.5, 0.6, 0.7)]
+    >>> print(summary_table(summarize(rows, by=("variant",), metrics=["coverage"]),
+    ...                     intervals=True))
+    variant  coverage
+    full     0.600 [0.500, 0.700]
     """
-    keys = [k for k in ("method", "style") if summary and k in summary[0]]
-    groups: dict[tuple[Any, ...], dict[str, float]] = {}
+    stats = {"metric", "n", "mean", "lo", "hi"}
+    keys = [k for k in summary[0] if k not in stats] if summary else []
+    groups: dict[tuple[Any, ...], dict[str, Mapping[str, Any]]] = {}
     for r in summary:
-        groups.setdefault(tuple(r.get(k) for k in keys), {})[r["metric"]] = r["mean"]
+        groups.setdefault(tuple(r.get(k) for k in keys), {})[r["metric"]] = r
     cols = list(metrics) if metrics else list(dict.fromkeys(r["metric"] for r in summary))
     head = [*keys, *cols]
-    body = [[*map(str, g), *(f"{v[c]:.3f}" if c in v and np.isfinite(v[c]) else "-"
-                             for c in cols)] for g, v in groups.items()]
+
+    def cell(r: Mapping[str, Any] | None) -> str:
+        if r is None or not np.isfinite(r["mean"]):
+            return "-"
+        if not intervals:
+            return f"{r['mean']:.3f}"
+        lo, hi = (f"{r[k]:.3f}" if np.isfinite(r[k]) else "-" for k in ("lo", "hi"))
+        return f"{r['mean']:.3f} [{lo}, {hi}]"
+
+    body = [[*map(str, g), *(cell(v.get(c)) for c in cols)] for g, v in groups.items()]
     width = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=True)]
     lines = ["  ".join(str(x).ljust(w) for x, w in zip(row, width, strict=True)).rstrip()
              for row in [head, *body]]
