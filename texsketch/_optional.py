@@ -35,6 +35,7 @@ EXTRAS = {
     "dask_jobqueue": "dist",
     "pyarrow": "dist",
     "webdataset": "dist",
+    "datasets": "notebooks",
     "matplotlib": "notebooks",
     "pandas": "notebooks",
     "ipywidgets": "notebooks",

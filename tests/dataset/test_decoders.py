@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from texsketch.dataset import decoders, generate
+from texsketch.dataset import decoders, generate, read_webdataset
 from texsketch.io import save_image
 
 pq = pytest.importorskip("pyarrow.parquet")
@@ -99,3 +99,11 @@ def test_shuffle_buffer_spreads_a_sketchs_outputs_deterministically(sketch_dir, 
     inputs = [k.split("/")[1] for k in keys]
     runs = sum(a != b for a, b in zip(inputs, inputs[1:], strict=False)) + 1
     assert runs > 3  # not three blocks of one sketch each
+
+
+def test_read_webdataset_decodes_masks_and_rows(grid):
+    base, _ = grid
+    (sample,) = list(read_webdataset(base / "out"))
+    gc.collect()
+    assert sample["mask.png"].dtype == np.uint16 and sample["mask.png"].max() > 255
+    assert sample["json"]["output_id"] == sample["__key__"]

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from texsketch.dataset import generate
+from texsketch.dataset import generate, pair_sheet, read_hf, read_webdataset
+from texsketch.errors import InputError
 
 pq = pytest.importorskip("pyarrow.parquet")
 datasets = pytest.importorskip("datasets")
@@ -117,3 +118,15 @@ def test_rerun_rewrites_identical_shards_and_drops_stale_ones(hf, client1):
     img = t.column("color")[0].as_py()
     with Image.open(io.BytesIO(img["bytes"])) as im:
         assert im.size == (48, 48) and img["path"].startswith("color/base/")
+
+
+def test_read_hf_and_its_errors(hf, tmp_path):
+    base, _ = hf
+    ds = read_hf(base / "out", cache_dir=str(tmp_path / "c3"))
+    assert sum(len(ds[s]) for s in ds) == 6
+    sheet = pair_sheet(ds["train"], n=2, tile=32)
+    assert sheet.shape[1] == 4 * 32 + 5 * 6  # sketch, model input, colored, mask
+    with pytest.raises(InputError, match="no Hugging Face export"):
+        read_hf(tmp_path)
+    with pytest.raises(InputError, match="no WebDataset shards"):
+        next(read_webdataset(base / "out"))

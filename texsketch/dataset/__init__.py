@@ -26,6 +26,7 @@ from ._inputs import (
 )
 from ._jitter import JITTER, jitter_style, jitter_table
 from ._manifest import TIMING_COLUMNS, style_from_row
+from ._read import label_image, pair_sheet, read_hf, read_webdataset
 from ._samples import fit_sketch, split_of
 from ._settings import ALIGNED_AUGMENTS, FITS, INPUT_AUGMENTS, DatasetSettings, parse_splits
 
@@ -61,4 +62,8 @@ __all__ = [
     "augmentation_panels",
     "augmentation_figure",
     "decoders",
+    "read_webdataset",
+    "read_hf",
+    "label_image",
+    "pair_sheet",
 ]
