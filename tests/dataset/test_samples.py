@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from texsketch.cli import main
+from texsketch.cli import build_parser, main
 from texsketch.dataset import (
     ALIGNED_AUGMENTS,
     INPUT_AUGMENTS,
@@ -289,3 +289,26 @@ def test_cli_dataset_flags_errors_are_one_line(capsys, tmp_path):
     assert main(["generate", str(tmp_path), "-o", str(tmp_path / "o"),
                  "--aug-jpeg", "120"]) == 2
     assert "--aug-jpeg: must be in [0, 95], got 120" in capsys.readouterr().err
+
+
+def test_subset_seed_keeps_the_subset_when_the_seed_changes(sketch_dir, client1, tmp_path):
+    run = dict(client=client1, progress=False, size=48, limit=1, shuffle=True, subset_seed=9)
+    chosen = set()
+    for seed in (0, 1, 2):
+        generate([sketch_dir], tmp_path / f"s{seed}", seed=seed, **run)
+        rows = pq.read_table(tmp_path / f"s{seed}" / "manifest.parquet").to_pylist()
+        chosen.add(rows[0]["input_id"] if rows else None)
+    assert len(chosen) == 1
+
+
+def test_rate_counts_only_work_done(fitted, client1):
+    base, first = fitted
+    assert first.made == first.outputs == 12
+    again = generate([base / "src"], base / "out", client=client1, **RUN)
+    assert again.made == 0 and again.line().endswith("0.00 outputs/s)")
+
+
+def test_the_cluster_directive_example_parses():
+    args = build_parser().parse_args(["generate", "x", "-o", "y", "--cluster", "slurm",
+                                      "--cluster-directive=--gres=tmp:10G"])
+    assert args.cluster_directive == ["--gres=tmp:10G"]

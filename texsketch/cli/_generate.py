@@ -88,7 +88,11 @@ def register(sub: SubParsers) -> None:
                    help="folder name (wnid) → class name: LOC_synset_mapping.txt or JSON")
     g.add_argument("--limit", type=_positive, default=None, metavar="N",
                    help="at most N inputs (after --shuffle)")
-    g.add_argument("--shuffle", action="store_true", help="shuffle inputs (seeded by --seed)")
+    g.add_argument("--shuffle", action="store_true",
+                   help="shuffle inputs (seeded by --subset-seed, else --seed)")
+    g.add_argument("--subset-seed", type=int, default=None, metavar="N",
+                   help="seed of --shuffle's order, so of --limit's subset; without it "
+                   "--seed, so changing the style seed changes the subset")
     g.add_argument("--size", type=_positive, default=None, metavar="PX",
                    help=default_help("long side of the normalised sketches, or their "
                                      "size with --fit pad|crop|resize (images: as they "
@@ -141,7 +145,9 @@ def register(sub: SubParsers) -> None:
     g.add_argument("--cluster-account", default=None, metavar="NAME", help="account / project")
     g.add_argument("--cluster-walltime", default=None, metavar="HH:MM:SS", help="time limit")
     g.add_argument("--cluster-directive", action="append", default=[], metavar="TEXT",
-                   help="extra #SBATCH/#PBS directive (repeatable), e.g. --gres=tmp:10G")
+                   help="extra #SBATCH/#PBS directive (repeatable), e.g. "
+                   "--cluster-directive=--gres=tmp:10G (with '=': the value starts with "
+                   "dashes)")
     g.add_argument("--cluster-prologue", action="append", default=[], metavar="CMD",
                    help="shell line before each worker starts (repeatable), e.g. "
                    "'source ~/venv/bin/activate'")
@@ -215,6 +221,7 @@ def run(args: argparse.Namespace) -> int:
         args.inputs, args.out, styles=args.styles, variants=args.variants, seed=args.seed,
         style_jitter=args.style_jitter, size=args.size, line_width=args.line_width,
         layout=args.layout, class_map=args.class_map, limit=args.limit, shuffle=args.shuffle,
+        subset_seed=args.subset_seed,
         colors=colors, segmenter=segmenter, save_fields=args.save_fields, format=args.format,
         shard_size=args.shard_size, strict=args.strict, workers=args.workers,
         scheduler=args.scheduler, cluster=cluster, jobs=args.cluster_jobs,

@@ -78,13 +78,17 @@ class Summary:
         One record per failed input: ``id``, ``key``, ``source`` and ``error``.
     strict : bool
         Whether any failure makes the exit code 2 (see :attr:`exit_code`).
+    made : int
+        Outputs colorized by this run (not the skipped ones): the rate counts these.
 
     Examples
     --------
     >>> s = Summary(total=3, done=2, skipped=0, failed=1, outputs=4, seconds=2.0,
-    ...             out=Path("data"))
+    ...             out=Path("data"), made=4)
     >>> s.line()
     '2 done, 0 skipped, 1 failed of 3 inputs; 4 outputs in data (2.0 s, 2.00 outputs/s)'
+    >>> Summary(**{**vars(s), "skipped": 2, "done": 0, "made": 0}).line()[-22:]
+    '(2.0 s, 0.00 outputs/s)'
     >>> s.exit_code, Summary(**{**vars(s), "strict": True}).exit_code
     (0, 2)
     """
@@ -98,6 +102,7 @@ class Summary:
     out: Path
     failures: list[dict[str, Any]] = field(default_factory=list)
     strict: bool = False
+    made: int = 0
 
     @property
     def exit_code(self) -> int:
@@ -114,36 +119,46 @@ class Summary:
         str
             Counts, the folder, the time and the rate.
         """
-        rate = self.outputs / self.seconds if self.seconds > 0 else 0.0
+        rate = self.made / self.seconds if self.seconds > 0 else 0.0
         return (f"{self.done} done, {self.skipped} skipped, {self.failed} failed of "
                 f"{self.total} inputs; {self.outputs} outputs in {self.out} "
                 f"({self.seconds:.1f} s, {rate:.2f} outputs/s)")
 
 
 class _Progress:
-    """done/total, rate and ETA on one terminal line (silent when not a terminal)."""
+    """done/total, rate and ETA on one terminal line (silent when not a terminal).
+
+    The rate and the ETA count only work done (not skipped inputs) and start when the
+    workers are up (:meth:`start`), not while a cluster starts.
+    """
 
     def __init__(self, total: int, per_input: int, stream: TextIO | None = None,
                  enabled: bool = True) -> None:
         self.total, self.per_input = total, per_input
         self.stream = stream or sys.stderr
         self.on = enabled and self.stream.isatty()
-        self.n = self.made = 0
+        self.n = self.n_done = self.made = 0
         self.t0 = time.perf_counter()
 
-    def update(self, made: int) -> None:
+    def start(self) -> None:
+        """Start the clock (the workers are up)."""
+        self.t0 = time.perf_counter()
+
+    def update(self, made: int, done: bool = True) -> None:
         self.n += 1
-        self.made += made
+        self.n_done += done
+        self.made += made if done else 0
         if not self.on:
             return
         dt = max(time.perf_counter() - self.t0, 1e-9)
-        rate = self.n / dt
-        eta = (self.total - self.n) / rate if rate > 0 else 0.0
-        done = int(30 * self.n / max(self.total, 1))
-        m, s = divmod(int(eta), 60)
-        self.stream.write(f"\rgenerate [{'#' * done}{'.' * (30 - done)}] {self.n}/{self.total} "
-                          f"inputs, {self.made / dt:.2f} outputs/s, ETA {m // 60}:{m % 60:02d}:"
-                          f"{s:02d} ")
+        if self.n_done:
+            m, s = divmod(int((self.total - self.n) * dt / self.n_done), 60)
+            eta = f"{m // 60}:{m % 60:02d}:{s:02d}"
+        else:
+            eta = "-:--:--"
+        bar = int(30 * self.n / max(self.total, 1))
+        self.stream.write(f"\rgenerate [{'#' * bar}{'.' * (30 - bar)}] {self.n}/{self.total} "
+                          f"inputs, {self.made / dt:.2f} outputs/s, ETA {eta} ")
         self.stream.flush()
 
     def close(self) -> None:
@@ -207,6 +222,7 @@ def generate(
     class_map: Mapping[str, str] | str | os.PathLike[str] | None = None,
     limit: int | None = None,
     shuffle: bool = False,
+    subset_seed: int | None = None,
     colors: str | Mapping[str, Any] = DEFAULT_METHOD,
     segmenter: str = "lineart",
     save_fields: bool = False,
@@ -268,7 +284,10 @@ def generate(
     limit : int, optional
         At most this many inputs (after ``shuffle``).
     shuffle : bool
-        Shuffle the inputs (seeded by ``seed``) before ``limit``.
+        Shuffle the inputs (seeded by ``subset_seed``) before ``limit``.
+    subset_seed : int, optional
+        The seed of ``shuffle``'s order (so of ``limit``'s subset); default ``seed``.
+        Give it to change the style seed without changing the subset.
     colors : str or mapping
         As for :func:`texsketch.colorize`; categories from the layout are passed as
         the ``category`` hint to the planners that take it.
@@ -382,7 +401,8 @@ def generate(
         found = given[:limit] if limit else given
     else:  # a dataset inside an input folder is not its own input on a re-run
         found = discover(paths, layout=layout, class_map=class_map, limit=limit,
-                         shuffle=shuffle, seed=seed, exclude=out)
+                         shuffle=shuffle, exclude=out,
+                         seed=seed if subset_seed is None else check_seed(subset_seed))
     out.mkdir(parents=True, exist_ok=True)
     swept = _sweep(out)
     if swept:
@@ -410,7 +430,7 @@ def generate(
     labels = ([f"sampled{k}" for k in range(ds.styles_per_input)] if ds.sampler_families
               else [label for label, _ in style_list])
     per_input = len(labels) * variants
-    done = skipped = outputs = 0
+    done = skipped = outputs = made_here = 0
     finished: list[str] = []  # ids of inputs whose part is complete
     keys = {i.id: i.key for i in found}
     per_split: Counter[str] = Counter()  # outputs per split (the HF shard counts)
@@ -422,6 +442,7 @@ def generate(
         link = getattr(c, "dashboard_link", None)
         if link and (client is not None or scheduler or cluster or dashboard):
             log(f"texsketch generate: Dask dashboard at {link}")
+        bar.start()
         for res in _run_all(c, tasks):
             made = 0
             if res["status"] == "failed":
@@ -434,7 +455,8 @@ def generate(
                 outputs += made
                 done += res["status"] == "done"
                 skipped += res["status"] == "skipped"
-            bar.update(made)
+                made_here += made if res["status"] == "done" else 0
+            bar.update(made, done=res["status"] == "done")
     bar.close()
     failures.sort(key=lambda f: f["id"])
     write_text(out / "failures.jsonl",
@@ -463,7 +485,7 @@ def generate(
             feed.drain()
     summary = Summary(total=len(tasks), done=done, skipped=skipped, failed=len(failures),
                       outputs=outputs, seconds=time.perf_counter() - t_start, out=out,
-                      failures=failures, strict=strict)
+                      failures=failures, strict=strict, made=made_here)
     write_card(out, stats, summary, styles=labels,
                variants=variants, seed=seed, jitter=style_jitter, fmt=format, dataset=ds,
                size=size)
