@@ -222,6 +222,8 @@ STYLE_GROUPS: dict[str, list[str]] = {
     "strokes (§3.4.3)": ["stroke_tau", "stroke_length", "stroke_width", "stroke_strength"],
     "dots (§3.4.3)": ["dot_tau", "dot_spacing", "dot_r0", "dot_strength"],
     "watercolor (§5)": ["mask_warp", "edge_darkening"],
+    "further media (§6)": ["hatch_strength", "hatch_spacing", "marker_strength",
+                           "halftone_strength", "benday_strength", "drybrush_strength"],
 }
 
 

@@ -244,7 +244,9 @@ class Style:
     hatch_strength: float = _p(0.0, 0.0, 1.0, "share of the way to the hatch medium's "
                                "lightness under a line at full coverage; 0 = no hatching",
                                paper=0.0, ref="§6 future work (pencil rendering)",
-                               why="pencil and ink hatching; not a term of Eq. L", spread=0.1)
+                               why="pencil and ink hatching; not a term of Eq. L",
+                               widget=(0, 1, 0.05),
+                           spread=0.1)
     hatch_angles: tuple = _p((0.785,), -2 * math.pi, 2 * math.pi,
                              "angle of each hatch layer (up to 3), rad", spread=0.35)
     hatch_follow: tuple = _p((0.0,), 0.0, 1.0, "per layer: 1 = lines parallel to the region's "
@@ -254,7 +256,9 @@ class Style:
     hatch_softness: float = _p(0.15, 0.01, 1.0, "tone range over which a layer fades in")
     hatch_tone: tuple = _p((0.2, 1.0), -1.0, 2.0, "hatch tone at M_shadow = 0 and 1")
     hatch_dark: float = _p(0.0, 0.0, 2.0, "tone added by a dark base colour: + dark·(1 − L_0)")
-    hatch_spacing: float = _p(5.0, 1.5, 64.0, "distance between hatch lines, px", spread=1.0)
+    hatch_spacing: float = _p(5.0, 1.5, 64.0, "distance between hatch lines, px",
+    widget=(2, 16, 0.5),
+                           spread=1.0)
     hatch_width: float = _p(1.0, 0.1, 16.0, "hatch line width, px", spread=0.25)
     hatch_jitter: float = _p(0.3, 0.0, 1.0, "random offset of each line, in spacings")
     hatch_wobble: float = _p(0.8, 0.0, 32.0, "amplitude of the lines' waviness, px", spread=0.3)
@@ -274,7 +278,8 @@ class Style:
     marker_strength: float = _p(0.0, 0.0, 1.0, "lightness lost per extra marker pass where "
                                 "passes overlap; 0 = no marker passes", paper=0.0,
                                 ref="§6 future work (more styles)",
-                                why="marker: not a term of Eq. L", spread=0.06)
+                                why="marker: not a term of Eq. L", widget=(0, 1, 0.05),
+                           spread=0.06)
     marker_width: float = _p(14.0, 2.0, 256.0, "width of one marker pass, px", spread=4.0)
     marker_overlap: float = _p(0.25, 0.0, 0.9, "share of a pass the next one overlaps")
     marker_angle: float = _p(0.6, -2 * math.pi, 2 * math.pi, "direction of the passes, rad",
@@ -288,7 +293,8 @@ class Style:
 
     halftone_strength: float = _p(0.0, 0.0, 1.0, "lightness lost under a shadow screen dot; "
                                   "0 = no screen", paper=0.0, ref="§6 future work (more styles)",
-                                  why="halftone/comic: not a term of Eq. L", spread=0.1)
+                                  why="halftone/comic: not a term of Eq. L", widget=(0, 1, 0.05),
+                           spread=0.1)
     halftone_spacing: float = _p(6.0, 2.0, 64.0, "pitch of the shadow dot screen, px", spread=1.0)
     halftone_angle: float = _p(0.785, -2 * math.pi, 2 * math.pi, "angle of the shadow screen, "
                                "rad", spread=0.3)
@@ -296,7 +302,8 @@ class Style:
     benday_strength: float = _p(0.0, 0.0, 1.0, "paper showing between the colour dots "
                                 "(Ben-Day); 0 = flat colour", paper=0.0,
                                 ref="§6 future work (more styles)",
-                                why="comic Ben-Day dots: not a term of Eq. L", spread=0.1)
+                                why="comic Ben-Day dots: not a term of Eq. L", widget=(0, 1, 0.05),
+                           spread=0.1)
     benday_spacing: float = _p(4.0, 2.0, 64.0, "pitch of the Ben-Day screen, px", spread=0.8)
     benday_angle: float = _p(0.262, -2 * math.pi, 2 * math.pi, "angle of the Ben-Day screen, "
                              "rad")
@@ -315,7 +322,9 @@ class Style:
     drybrush_strength: float = _p(0.0, 0.0, 1.0, "paper showing through dry-brush gaps near "
                                   "the region's edge; 0 = none", paper=0.0,
                                   ref="§6 future work (more styles)",
-                                  why="gouache dry-brush border: not a term of Eq. L", spread=0.1)
+                                  why="gouache dry-brush border: not a term of Eq. L",
+                                  widget=(0, 1, 0.05),
+                           spread=0.1)
     drybrush_width: float = _p(6.0, 0.5, 64.0, "width of the dry-brush border, px", spread=3.0)
     drybrush_threshold: float = _p(0.1, -1.0, 0.95, "𝒢 above which the paper shows at the "
                                    "very edge (rising to 1 at the border's inner side)", spread=0.1)
