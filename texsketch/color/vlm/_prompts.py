@@ -224,7 +224,7 @@ def region_image(sketch: ArrayLike, mask: ArrayLike, *, max_side: int = _D.max_s
 
 
 def png_data_url(rgb: np.ndarray) -> tuple[str, bytes]:
-    """A picture as the ``data:image/png;base64,...`` URL sent, and its PNG bytes.
+    r"""A picture as the ``data:image/png;base64,...`` URL sent, and its PNG bytes.
 
     Parameters
     ----------
