@@ -113,3 +113,20 @@ def test_viz_panels_and_images():
     assert {r["region"] for r in rec} == {c.region_id for c in res.plan}
     img = viz.field_image(np.array([[0.0, 1.0]]), mask=np.array([[True, False]]))
     assert img[0, 1].tolist() == [255, 255, 255] and img[0, 0].tolist() != [255, 255, 255]
+
+
+def test_comparison_marks_a_missing_output_and_goes_on(tmp_path):
+    """One missing file of another method is 'missing' in the grid, not an error (#25)."""
+    import numpy as np
+
+    from texsketch import figures, load_sketch, samples, viz
+    from texsketch.io import save_image
+
+    sketches = {n: load_sketch(samples.load(n), max_side=64) for n in ("fish", "tree")}
+    save_image(tmp_path / "deco" / "fish.png", np.full((64, 64, 3), 200, np.uint8))
+    titles, rows, note = figures.comparison_rows(sketches, others={"SketchDeco": tmp_path / "deco"})
+    assert titles == ["input", "SketchDeco", "ours"]
+    assert rows[0][1] is not None and rows[1][1] is None
+    assert "missing (shown as 'missing', not measured): SketchDeco for 'tree'" in note
+    sheet = viz.contact_sheet(rows, titles=titles, tile=64)
+    assert sheet.shape[0] > 2 * 64

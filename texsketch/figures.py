@@ -620,7 +620,8 @@ def flat_fill(sketch: np.ndarray, regions: Regions, plan: ColorPlan) -> NDArray[
 
 def comparison_rows(sketches: Mapping[str, Any], *, others: Mapping[str, str | Path] | None = None,
                     style: str = "base",
-                    seed: int = 0) -> tuple[list[str], list[list[np.ndarray]], str]:
+                    seed: int = 0
+                    ) -> tuple[list[str], list[list[np.ndarray | None]], str]:
     """Rows of ``fig:comparison``: the column titles, the image rows and a note.
 
     Parameters
@@ -640,12 +641,14 @@ def comparison_rows(sketches: Mapping[str, Any], *, others: Mapping[str, str | P
     -------
     tuple
         ``(titles, rows, note)``: the column titles, one list of images per sketch and
-        a sentence saying where the other columns came from.
+        a sentence saying where the other columns came from. A method's output that is
+        missing for a sketch is ``None`` in its row (:func:`texsketch.viz.contact_sheet`
+        draws it as "missing") and is named in the note.
 
     Raises
     ------
     InputError
-        A method's folder is missing or has no output for a sketch.
+        A method's folder is missing.
 
     References
     ----------
@@ -660,7 +663,8 @@ def comparison_rows(sketches: Mapping[str, Any], *, others: Mapping[str, str | P
     (['input', 'flat fill (baseline)', 'ours (base)', 'ours (watercolor)'], 4)
     """
     titles = ["input"]
-    rows = []
+    rows: list[list[np.ndarray | None]] = []
+    missing = []
     if others:
         for name, folder in others.items():
             if not Path(folder).is_dir():
@@ -670,12 +674,14 @@ def comparison_rows(sketches: Mapping[str, Any], *, others: Mapping[str, str | P
         titles += ["flat fill (baseline)", "ours (base)", "ours (watercolor)"]
     for k, (name, sk) in enumerate(sketches.items()):
         res = style_variants(sk, styles=(style, "watercolor"), seed=seed + k, category=name)
-        row = [sk]
+        row: list[np.ndarray | None] = [np.asarray(sk)]
         if others:
             for method, folder in others.items():
                 found = sorted(Path(folder).glob(f"{Path(name).name}.*"))
                 if not found:
-                    raise InputError(f"{method}: no output for {name!r} in {folder}")
+                    missing.append(f"{method} for {name!r}")
+                    row.append(None)
+                    continue
                 row.append(load_output(found[0], shape=np.asarray(sk).shape))
             row.append(res[style].image)
         else:
@@ -687,6 +693,8 @@ def comparison_rows(sketches: Mapping[str, Any], *, others: Mapping[str, str | P
                                                                 others.items())
             if others else "no other methods' outputs given: a flat-fill baseline and our "
             "styles stand in for SketchDeco and ColorizeDiffusionXL")
+    if missing:
+        note += "; missing (shown as 'missing', not measured): " + ", ".join(missing)
     return titles, rows, note
 
 

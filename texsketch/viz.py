@@ -55,17 +55,20 @@ def to_rgb8(image: ArrayLike) -> RGB8:
     return a[..., :3]
 
 
-def contact_sheet(rows: Iterable[Iterable[ArrayLike]], *, titles: Sequence[str] | None = None,
+def contact_sheet(rows: Iterable[Iterable[ArrayLike | None]], *,
+                  titles: Sequence[str] | None = None,
                   tile: int = 256, gap: int = 6) -> RGB8:
     """Lay out a grid of images (a list of rows) as one ``uint8`` RGB picture.
 
     Each image is fitted into a ``tile × tile`` cell (area interpolation when shrunk,
-    bilinear when enlarged, aspect kept, centred on white).
+    bilinear when enlarged, aspect kept, centred on white); ``None`` is a missing image,
+    drawn as a gray cell saying "missing".
 
     Parameters
     ----------
-    rows : iterable of iterable of array_like
-        The rows of images (anything :func:`to_rgb8` accepts); rows may differ in length.
+    rows : iterable of iterable of array_like or None
+        The rows of images (anything :func:`to_rgb8` accepts, or None for a missing
+        one); rows may differ in length.
     titles : sequence of str, optional
         Column labels, drawn in a 24-px header strip.
     tile : int, optional
@@ -83,6 +86,8 @@ def contact_sheet(rows: Iterable[Iterable[ArrayLike]], *, titles: Sequence[str] 
     >>> sheet = contact_sheet([[np.zeros((8, 8)), np.ones((8, 4, 3))]], tile=16, gap=2)
     >>> sheet.shape
     (20, 38, 3)
+    >>> int(contact_sheet([[None]], tile=16, gap=2)[10, 10, 0])  # the missing cell
+    220
     """
     grid = [list(r) for r in rows]
     ncol = max(len(r) for r in grid)
@@ -92,6 +97,12 @@ def contact_sheet(rows: Iterable[Iterable[ArrayLike]], *, titles: Sequence[str] 
     sheet = np.full((H, W, 3), 255, np.uint8)
     for r, row in enumerate(grid):
         for c, img in enumerate(row):
+            if img is None:
+                y, x = head + gap + r * (tile + gap), gap + c * (tile + gap)
+                sheet[y : y + tile, x : x + tile] = 220
+                cv2.putText(sheet, "missing", (x + 6, y + tile // 2), cv2.FONT_HERSHEY_SIMPLEX,
+                            0.5, (90, 90, 90), 1, cv2.LINE_AA)
+                continue
             a = to_rgb8(img)
             h, w = a.shape[:2]
             s = tile / max(h, w)
