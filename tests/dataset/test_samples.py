@@ -312,3 +312,14 @@ def test_the_cluster_directive_example_parses():
     args = build_parser().parse_args(["generate", "x", "-o", "y", "--cluster", "slurm",
                                       "--cluster-directive=--gres=tmp:10G"])
     assert args.cluster_directive == ["--gres=tmp:10G"]
+
+
+def test_a_folder_named_like_an_image_is_a_recorded_failure(sketch_dir, client1, tmp_path):
+    src = tmp_path / "src"
+    (src / "dir.png").mkdir(parents=True)
+    (src / "house.png").write_bytes((sketch_dir / "house.png").read_bytes())
+    s = generate([src], tmp_path / "out", client=client1, progress=False, size=48)
+    assert (s.done, s.failed) == (1, 1)
+    (fail,) = [json.loads(x) for x in (tmp_path / "out" / "failures.jsonl").read_text()
+               .splitlines()]
+    assert fail["source"].endswith("dir.png") and "director" in fail["error"].lower()

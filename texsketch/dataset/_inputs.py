@@ -143,8 +143,12 @@ def read_class_map(path: str | os.PathLike[str]) -> dict[str, str]:
 
 
 def _images(folder: Path) -> list[Path]:
+    """Image files under ``folder``, and folders named like one (``dir.png/``): those
+    are inputs too, so that the worker records them in ``failures.jsonl`` instead of the
+    run dropping them silently.
+    """
     return sorted(q for q in folder.rglob("*")
-                  if q.suffix.lower() in IMAGE_EXTS and q.is_file()
+                  if q.suffix.lower() in IMAGE_EXTS and (q.is_file() or q.is_dir())
                   and not any(part.startswith(".") for part in q.relative_to(folder).parts))
 
 
