@@ -86,7 +86,7 @@ def test_stage_reuse_for_ablations(results, fish):
     # give the cel image of base's field settings
     assert swapped.fields is r.fields
     same = texsketch.colorize(fish, style="cel", seed=1,
-                              fields_hole_fraction=r.style.fields_hole_fraction)
+                              hole_fraction=r.style.describe.hole_fraction)
     assert np.array_equal(swapped.image, same.image)
 
 

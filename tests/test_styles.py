@@ -1,6 +1,5 @@
 """§5 styles: presets, validation, user TOML files."""
 
-import dataclasses
 
 import numpy as np
 import pytest
@@ -67,8 +66,8 @@ def test_frozen():
 
 
 def test_string_parameters_are_checked():
-    with pytest.raises(InputError, match="'shadow_mode': expected one of 'abs', 'signed'"):
-        load_style("base", shadow_mode="lambert")
+    with pytest.raises(InputError, match=r"\[describe\] shadow: unknown 'lambert'; valid: abs"):
+        load_style("base", describe_shadow="lambert")
     with pytest.raises(InputError, match="'quantize_mode'"):
         load_style("base", quantize_mode=3)
 
@@ -76,15 +75,16 @@ def test_string_parameters_are_checked():
 def test_presets_light_one_side_and_paper_keeps_abs():
     for name in preset_names():
         expected = "abs" if name == "paper" else "signed"
-        assert load_style(name).shadow_mode == expected, name
+        assert load_style(name).describe.shadow == expected, name
 
 
 def test_paper_preset_is_the_papers_equations():
     from texsketch import samples
 
     st = load_style("paper")
-    assert st.describe_options() == {"shadow": "abs", "nearest": "jfa", "span_radius": 0.0,
-                                     "curv_smooth": 0.0, "hole_fraction": 0.0}
+    d = st.describe
+    assert (d.shadow, d.nearest, d.span_radius, d.curv_smooth, d.hole_fraction) == (
+        "abs", "jfa", 0.0, 0.0, 0.0)
     r = texsketch_colorize(samples.load("fish"), style="paper")
     assert r.fields.params["nearest"] == "jfa" and r.fields.params["shadow"] == "abs"
     c = r.layers.components
@@ -105,16 +105,17 @@ def test_every_parameter_of_every_preset_has_a_source_and_the_doc_is_current():
 
     for name in preset_names():
         st, notes = load_style(name), preset_notes(name)
-        for f in dataclasses.fields(Style):
-            if f.name in ("name", "description"):
+        for flat in Style.flat_fields():
+            if flat in ("name", "description"):
                 continue
-            src, why = parameter_source(st, f.name, notes)
-            assert src in ("paper", "chosen") and why, (name, f.name)
+            src, why = parameter_source(st, flat, notes)
+            assert src in ("paper", "chosen") and why, (name, flat)
     # the paper preset's deviations from the paper are only values the paper does not give
     st = load_style("paper")
-    for f in dataclasses.fields(Style):
+    values = st.flat_params()
+    for name, f in Style.flat_fields().items():
         if f.metadata.get("paper") is not None:
-            assert getattr(st, f.name) == f.metadata["paper"], f.name
+            assert values[name] == f.metadata["paper"], name
     doc = Path(__file__).parents[1] / "docs" / "style_parameters.md"
     assert doc.read_text("utf-8") == parameter_table() + "\n", (
         "docs/style_parameters.md is stale: texsketch styles --table > docs/style_parameters.md")

@@ -38,7 +38,7 @@ Variant = tuple[str, Mapping[str, Any]]
 #: ``style`` (shader parameters), ``describe`` (descriptor options, over the style's own),
 #: ``preset`` (another style with its own field settings, e.g. ``paper``: the paper's
 #: equations only), ``colors`` or ``segment`` (back ends). Of the two shadow variants one
-#: equals ``full`` (the style's ``shadow_mode``); both are listed so any style is covered.
+#: equals ``full`` (the style's ``describe.shadow``); both are listed so any style is covered.
 ABLATIONS: dict[str, Variant] = {
     "full": ("style", {}),
     "no shadow": ("style", {"shadow_range": (1.0, 1.0)}),

@@ -31,7 +31,7 @@ from .memory import check_memory
 from .render import blender_command, render_layers
 from .seeds import check_seed, derive_seed, input_key, split_seed
 from .segmentation import Regions, SamConfig, segment, segment_lineart, segment_sam
-from .styles import Style, load_style
+from .styles import RENAMED, Style, load_style
 from .stylization import Layers, stylize
 
 __all__ = ["colorize", "Result", "RENDERERS", "STAGES"]
@@ -113,7 +113,7 @@ def _split_overrides(
     seg_keys = (set(keyword_names(segment, segment_lineart, segment_sam))
                 | set(SamConfig.__dataclass_fields__)) - {"method"}
     desc_keys = set(DescribeSettings.names())
-    style_keys = set(Style.__dataclass_fields__)
+    style_keys = set(Style.flat_fields()) | set(RENAMED)
     color_keys = set().union(*METHOD_OPTIONS.values())
     seg: dict[str, Any] = {}
     desc: dict[str, Any] = {}
@@ -299,7 +299,7 @@ def colorize(
     if fields is None:
         # the style fixes the fields it is shaded from (shadow proxy, holes, ...);
         # describe() keywords given by name win
-        fields = describe(regions, seed=s_light, **(st.describe_options() | desc_kw))
+        fields = describe(regions, st.describe, seed=s_light, **desc_kw)
     t["describe"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if renderer == "blender":

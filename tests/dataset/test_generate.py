@@ -77,8 +77,8 @@ def test_manifest_records_files_params_and_provenance(runs):
         assert r["output_id"] == f"{r['input_id']}/{r['style']}/v{r['variant']}"
         plan = json.loads(r["plan"])
         assert len(plan["colors"]) == r["n_regions"] > 0
-        Style(**{k[6:]: tuple(v) if isinstance(v, list) else v
-                 for k, v in r.items() if k.startswith("param_")})  # every parameter, valid
+        Style().replace(**{k[6:]: tuple(v) if isinstance(v, list) else v
+                           for k, v in r.items() if k.startswith("param_")})  # all, valid
         assert r["texsketch_version"]
     labels = np.asarray(Image.open(root / rows[0]["labels_path"]))
     assert labels.dtype == np.uint16 and labels.shape == (SIZE, SIZE)

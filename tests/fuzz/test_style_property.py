@@ -29,7 +29,7 @@ def random_style(rng):
     n_gabor = int(rng.integers(1, 5))
     values = {}
     for f in dataclasses.fields(Style):
-        if f.name in ("name", "description"):
+        if f.name in ("name", "description", "describe"):  # describe: DescribeSettings' own
             continue
         choices = f.metadata.get("choices")
         if choices:

@@ -52,6 +52,8 @@ def _param_type(pa: ModuleType, f: dataclasses.Field) -> Any:
         return pa.float64()
     if isinstance(d, tuple):
         return pa.list_(pa.float64())
+    if d is None and f.metadata.get("min") is not None:  # an optional number
+        return pa.int64() if f.metadata.get("integer") else pa.float64()
     return pa.string()
 
 
@@ -72,8 +74,8 @@ def manifest_schema() -> Any:
         cols += [(f"{k}_path", pa.string()), (f"sha256_{k}", pa.string())]
     cols += [(c, pa.float64()) for c in TIMING_COLUMNS]
     cols += [("texsketch_version", pa.string()), ("config", pa.string())]
-    cols += [(f"param_{f.name}", _param_type(pa, f)) for f in dataclasses.fields(Style)
-             if f.name not in ("name", "description")]
+    cols += [(f"param_{name}", _param_type(pa, f)) for name, f in Style.flat_fields().items()
+             if name not in ("name", "description")]
     return pa.schema(cols)
 
 

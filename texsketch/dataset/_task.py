@@ -288,7 +288,7 @@ def _row(inp: Input, task: dict[str, Any], style_name: str, v: int, seed: int, r
         row[f"sha256_{k}"] = hashes[k]
     for s in STAGES:
         row[f"time_{s}"] = float(res.timings.get(s, 0.0))
-    for k, val in res.style.params.items():
+    for k, val in res.style.flat_params().items():
         if k not in ("name", "description"):
             row[f"param_{k}"] = list(val) if isinstance(val, tuple) else val
     return row

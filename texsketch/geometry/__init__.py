@@ -2,29 +2,13 @@
 
 ``describe(regions)`` computes every field of §3.3 for every region and returns
 :class:`Fields`; the building blocks are public for ablations and checks.
+
+The submodules load on first use (``lazy_loader``, as scikit-image does; the names and
+their types are in ``__init__.pyi``), so a module that needs only
+:class:`DescribeSettings` (the style presets, ``texsketch styles``) does not pay for
+NumPy, SciPy and OpenCV.
 """
 
-from ._boundary import BoundaryFeatures, boundary_features, curvature_from_angle
-from ._describe import describe, falloff, fill_small_holes, light_angle_from_seed
-from ._fields import Fields
-from ._nearest import JFA_PASSES, NEAREST_METHODS, inner_boundary, jump_flood, nearest_boundary
-from ._settings import KMEANS, MAX_RADIUS, DescribeSettings
+import lazy_loader
 
-__all__ = [
-    "describe",
-    "DescribeSettings",
-    "NEAREST_METHODS",
-    "JFA_PASSES",
-    "KMEANS",
-    "MAX_RADIUS",
-    "Fields",
-    "jump_flood",
-    "nearest_boundary",
-    "inner_boundary",
-    "boundary_features",
-    "BoundaryFeatures",
-    "curvature_from_angle",
-    "falloff",
-    "light_angle_from_seed",
-    "fill_small_holes",
-]
+__getattr__, __dir__, __all__ = lazy_loader.attach_stub(__name__, __file__)

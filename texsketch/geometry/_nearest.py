@@ -8,22 +8,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage as ndi
 
 from ..errors import InputError
+from ._settings import JFA_PASSES, NEAREST_METHODS
 
 __all__ = ["inner_boundary", "jump_flood", "nearest_boundary", "JFA_PASSES", "NEAREST_METHODS"]
-
-#: Nearest-seed back ends of :func:`nearest_boundary` and :func:`texsketch.geometry.describe`.
-NEAREST_METHODS = ("edt", "jfa")
-
-#: Pass schedules of :func:`jump_flood`: extra steps before / after the halving sequence
-#: N/2, N/4, ..., 1 (Rong & Tan 2006; "1+JFA" and "JFA+2" are the usual error-reducing variants).
-JFA_PASSES = {
-    "jfa": ((), ()),
-    "1+jfa": ((1,), ()),
-    "jfa+1": ((), (1,)),
-    "jfa+2": ((), (2, 1)),
-    "1+jfa+2": ((1,), (2, 1)),
-}
-
 
 def _as_bool_image(a: ArrayLike, name: str) -> NDArray[np.bool_]:
     arr = np.asarray(a)

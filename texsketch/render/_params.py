@@ -21,7 +21,7 @@ from typing import Any
 
 from .._checks import field_text
 from ..errors import InputError
-from ..styles import DESCRIBE_PARAMS, HATCH_MAX, Style, StyleLike, load_style
+from ..styles import HATCH_MAX, NESTED, Style, StyleLike, load_style
 
 __all__ = ["GABOR_MAX", "BAKED", "style_params", "param_block", "write_param_block", "OSL_DIR"]
 
@@ -79,7 +79,7 @@ def _label(name: str) -> str:
 def _fields() -> list[dataclasses.Field[Any]]:
     return [f for f in dataclasses.fields(Style)
             if f.name not in ("name", "description") and f.name not in BAKED
-            and f.name not in DESCRIBE_PARAMS]  # §3.3 settings: they shape the baked fields
+            and f.name not in NESTED]  # §3.3 settings: they shape the baked fields
 
 
 def style_params(style: StyleLike) -> dict[str, int | float]:

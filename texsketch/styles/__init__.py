@@ -23,18 +23,15 @@ from typing import Any, Protocol, TypeAlias
 
 from .._checks import parameters_section, setting
 from ..constants import (
-    CURV_SMOOTH,
     DIR_SAMPLE_OFFSET,
-    HOLE_FRACTION,
-    SHADOW_MODES,
-    SPAN_RADIUS,
     TAU_P,
 )
 from ..errors import InputError
+from ..geometry import DescribeSettings
 from ..io import read_text
 
 __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
-           "DESCRIBE_PARAMS", "HATCH_MAX", "parameter_table", "parameter_source", "preset_notes",
+           "RENAMED", "NESTED", "HATCH_MAX", "parameter_table", "parameter_source", "preset_notes",
            "sample_style", "plausible_range", "sampled_parameters", "sampler_table",
            "FAMILIES_ANY"]
 
@@ -43,15 +40,20 @@ __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "Q
 #: (L equal-width bins, every level reachable).
 QUANTIZE_MODES = ("paper", "all")
 
-#: Style parameters that are §3.3 ``describe()`` settings: style name → describe keyword.
-#: ``colorize`` passes them on, so a preset (e.g. ``paper``) fixes the fields it shades.
-DESCRIBE_PARAMS = {
-    "shadow_mode": "shadow",
-    "fields_method": "nearest",
-    "fields_span_radius": "span_radius",
-    "fields_curv_smooth": "curv_smooth",
-    "fields_hole_fraction": "hole_fraction",
+#: The §3.3 ``describe()`` settings a style fixes are its ``describe`` field, a
+#: :class:`~texsketch.geometry.DescribeSettings` (TOML: a ``[describe]`` table, flat
+#: ``describe_<name>``). The copies they replaced, by their old names, for the one-line
+#: error a style file that still uses them gets.
+RENAMED = {
+    "shadow_mode": "describe_shadow",
+    "fields_method": "describe_nearest",
+    "fields_span_radius": "describe_span_radius",
+    "fields_curv_smooth": "describe_curv_smooth",
+    "fields_hole_fraction": "describe_hole_fraction",
 }
+
+#: Style fields that hold a stage's settings object, by the prefix of their flat names.
+NESTED = {"describe": DescribeSettings}
 
 #: Hatch layers the shader has parameters for (``hatch_angles`` and its companions).
 HATCH_MAX = 3
@@ -91,24 +93,8 @@ class Style:
     description: str = _p("", doc="one line describing the look")
 
     # §3.3 descriptor fields the style is shaded from (passed to describe())
-    shadow_mode: str = _p("abs", doc="shadow proxy: 'abs' |n·L| (Eq. 7) or 'signed' "
-                          "half-Lambert (1 + n·L)/2", paper="abs", ref="§3.3.3 Eq. 7",
-                          why="|n·L| darkens opposite sides alike; signed lights one side",
-                          choices=SHADOW_MODES)
-    fields_method: str = _p("edt", doc="nearest boundary: 'jfa' (the paper) or exact 'edt'",
-                            paper="jfa", ref="§3.3 (JFA)", choices=("edt", "jfa"),
-                            why="exact Eq. 2 and 2–3× faster than JFA on a CPU")
-    fields_span_radius: float = _p(SPAN_RADIUS, 0.0, 32.0, "L_e pooled over this radius, px",
-                                   paper=0.0, ref="§3.3.1 Eq. 4",
-                                   why="the literal L_e draws bright radial streaks")
-    fields_curv_smooth: float = _p(CURV_SMOOTH, 0.0, 32.0, "curvature averaged along the "
-                                   "contour, px", paper=0.0, ref="§3.3.2",
-                                   why="halves the ring's pixel-grid noise (radial streaks)")
-    fields_hole_fraction: float = _p(HOLE_FRACTION, 0.0, 1.0, "holes smaller than this "
-                                     "fraction of a region are not its boundary", paper=0.0,
-                                     ref="§3.3 (E = the region's boundary)",
-                                     why="seeds, eyes and buttons would ring their region "
-                                     "with shading")
+    describe: DescribeSettings = _p(DescribeSettings(), doc="the §3.3 describe() settings "
+                                    "the style is shaded from (TOML: a [describe] table)")
 
     # §3.4.1 direction-field sampling and §3.4.2 warping
     dir_offset: float = _p(DIR_SAMPLE_OFFSET, 0.0, 4.0, "p' = p − offset·u(p)",
@@ -345,6 +331,11 @@ class Style:
                 if not isinstance(v, str):
                     raise InputError(f"style parameter {f.name!r}: expected a string, got {v!r}")
                 continue
+            if f.name in NESTED:
+                if not isinstance(v, NESTED[f.name]):
+                    raise InputError(f"style parameter {f.name!r}: expected a "
+                                     f"{NESTED[f.name].__name__}, got {v!r}")
+                continue
             _check(f, v)
         n = len(self.hatch_angles)
         if n > HATCH_MAX:
@@ -354,16 +345,6 @@ class Style:
             if len(getattr(self, k)) != n:
                 raise InputError(f"style parameter {k!r}: expected {n} numbers (one per "
                                  f"hatch_angles layer), got {len(getattr(self, k))}")
-
-    def describe_options(self) -> dict[str, Any]:
-        """The §3.3 ``describe()`` keywords this style fixes (see :data:`DESCRIBE_PARAMS`).
-
-        Returns
-        -------
-        dict of str to object
-            ``describe()`` keyword → value, e.g. ``{"shadow": "abs", "method": "edt", ...}``.
-        """
-        return {kw: getattr(self, name) for name, kw in DESCRIBE_PARAMS.items()}
 
     @property
     def params(self) -> dict[str, Any]:
@@ -389,10 +370,68 @@ class Style:
         InputError
             An unknown parameter or an invalid value, naming it.
         """
+        changes = dict(changes)
+        for prefix, cls in NESTED.items():
+            inner = {k.removeprefix(f"{prefix}_"): changes.pop(k) for k in list(changes)
+                     if k.startswith(f"{prefix}_")}
+            given = changes.pop(prefix, None)
+            if given is None and not inner:
+                continue
+            if isinstance(given, Mapping):
+                inner = dict(given) | inner
+                given = None
+            elif given is not None and not isinstance(given, cls):
+                raise InputError(f"style parameter {prefix!r}: expected a {cls.__name__} or a "
+                                 f"table of its settings, got {given!r}")
+            base = given or getattr(self, prefix)
+            try:
+                changes[prefix] = base.replace(**inner) if inner else base
+            except InputError as e:
+                raise InputError(f"style parameter [{prefix}] {e}") from None
+        old = sorted(set(changes) & set(RENAMED))
+        if old:
+            table, _, key = RENAMED[old[0]].partition("_")
+            raise InputError(f"style parameter {old[0]!r}: now {key!r} in the [{table}] table "
+                             f"({RENAMED[old[0]]})")
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
         if unknown:
             raise InputError(f"style parameter {unknown[0]!r}: unknown; see `texsketch styles`")
         return dataclasses.replace(self, **{k: _coerce(self, k, v) for k, v in changes.items()})
+
+    @classmethod
+    def flat_fields(cls) -> dict[str, dataclasses.Field[Any]]:
+        """Every parameter's declaration by its flat name (``describe_nearest`` for the
+        ``nearest`` of the ``[describe]`` table), in declaration order.
+
+        Returns
+        -------
+        dict of str to dataclasses.Field
+            Flat name -> field (of this class, or of the nested settings class).
+        """
+        out: dict[str, dataclasses.Field[Any]] = {}
+        for f in dataclasses.fields(cls):
+            if f.name in NESTED:
+                out.update({f"{f.name}_{g.name}": g for g in dataclasses.fields(NESTED[f.name])})
+            else:
+                out[f.name] = f
+        return out
+
+    def flat_params(self) -> dict[str, Any]:
+        """Every parameter's value by its flat name (see :meth:`flat_fields`).
+
+        Returns
+        -------
+        dict of str to object
+            Flat name -> value (for tables, manifests and the TOML keys).
+        """
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.name in NESTED:
+                out.update({f"{f.name}_{k}": x for k, x in dataclasses.asdict(v).items()})
+            else:
+                out[f.name] = v
+        return out
 
     def to_toml(self) -> str:
         """The style as a TOML document that :func:`load_style` reads back.
@@ -402,9 +441,12 @@ class Style:
         str
             One ``key = value`` line per parameter.
         """
-        lines = []
+        lines, tables = [], []
         for k, v in self.params.items():
-            if isinstance(v, str):
+            if isinstance(v, dict):  # a stage's settings: a [table] after the flat keys
+                tables.append(f"\n[{k}]\n" + Style(name=self.name).replace(
+                    **{f"{k}_{a}": b for a, b in v.items()})._table(k))
+            elif isinstance(v, str):
                 lines.append(f"{k} = {_toml_string(v)}")
             elif isinstance(v, bool):
                 lines.append(f"{k} = {'true' if v else 'false'}")
@@ -412,7 +454,16 @@ class Style:
                 lines.append(f"{k} = [{', '.join(repr(float(x)) for x in v)}]")
             else:
                 lines.append(f"{k} = {v!r}")
-        return "\n".join(lines) + "\n"
+        return "\n".join(lines) + "\n" + "".join(tables)
+
+    def _table(self, prefix: str) -> str:
+        """The ``key = value`` lines of a nested settings field (``None`` values left out)."""
+        out = []
+        for k, v in dataclasses.asdict(getattr(self, prefix)).items():
+            if v is None:
+                continue
+            out.append(f"{k} = {_toml_string(v) if isinstance(v, str) else _toml_value(v)}")
+        return "\n".join(out) + "\n"
 
 
 def _style_doc() -> str:
@@ -426,6 +477,15 @@ Style.__doc__ = _style_doc()
 
 #: Anything :func:`load_style` accepts: a preset name, a ``.toml`` path, a Style or a dict.
 StyleLike: TypeAlias = Style | str | os.PathLike[str] | Mapping[str, Any]
+
+
+def _toml_value(v: Any) -> str:
+    """A TOML number, boolean or array."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, tuple | list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(v)
 
 
 def _toml_string(v: str) -> str:
@@ -596,7 +656,7 @@ def _load(style: StyleLike, overrides: dict[str, Any], depth: int,
     except InputError as e:
         msg = str(e)
         raise InputError(msg if msg.startswith(origin) else f"{origin}: {msg}") from None
-    fields = {f.name for f in dataclasses.fields(Style)}
+    fields = set(Style.flat_fields()) | set(RENAMED)
     for k in data:
         if k not in fields:
             raise InputError(f"{origin}: unknown style parameter {k!r}")
@@ -647,10 +707,10 @@ def preset_notes(name: str) -> dict[str, str]:
         data = _preset_data(cur)
         chain.append(data)
         cur = data.get("extends")
-    fields = {f.name for f in dataclasses.fields(Style)}
+    fields = set(Style.flat_fields())
     notes: dict[str, str] = {}
     for data in reversed(chain):
-        own = dict(data.get("why", {}))
+        own = _flatten(dict(data.get("why", {})))
         flat = _flatten({k: v for k, v in data.items() if k != "why"})
         for k in flat:
             notes.pop(k, None)
@@ -697,11 +757,11 @@ def parameter_source(style: Style, name: str,
     --------
     >>> parameter_source(load_style("base"), "dot_tau")
     ('paper', '§3.4.3')
-    >>> parameter_source(load_style("base"), "fields_method")[0]
+    >>> parameter_source(load_style("base"), "describe_nearest")[0]
     'chosen'
     """
-    f = {x.name: x for x in dataclasses.fields(Style)}[name]
-    md, v = f.metadata, getattr(style, name)
+    f = Style.flat_fields()[name]
+    md, v = f.metadata, style.flat_params()[name]
     note = (notes or {}).get(name, "")
     if note.startswith("paper:"):
         return "paper", note.removeprefix("paper:").strip()
@@ -755,12 +815,13 @@ def parameter_table(names: Iterable[str] | None = None) -> str:
         st, notes = load_style(n), preset_notes(n)
         out += [f"### `{n}`", "", st.description, "",
                 "| parameter | value | source | why |", "|---|---|---|---|"]
-        for f in dataclasses.fields(Style):
-            if f.name in ("name", "description"):
+        values = st.flat_params()
+        for name in Style.flat_fields():
+            if name in ("name", "description"):
                 continue
-            src, why = parameter_source(st, f.name, notes)
+            src, why = parameter_source(st, name, notes)
             why = why.replace("|", "\\|")
-            out.append(f"| `{f.name}` | {_fmt(getattr(st, f.name))} | {src} | {why} |")
+            out.append(f"| `{name}` | {_fmt(values[name])} | {src} | {why} |")
         out.append("")
     return "\n".join(out)
 
