@@ -793,10 +793,12 @@ def parameter_table(names: Iterable[str] | None = None) -> str:
 
     Examples
     --------
-    >>> for line in parameter_table(["paper"]).splitlines()[16:18]:
+    >>> for line in parameter_table(["paper"]).splitlines()[21:22] + [
+    ...         line for line in parameter_table(["paper"]).splitlines()[16:]
+    ...         if line.startswith("| `describe_shadow`")]:
     ...     print(line)
-    | `shadow_mode` | abs | paper | §3.3.3 Eq. 7 |
-    | `fields_method` | jfa | paper | §3.3 (JFA) |
+    | `describe_nearest` | jfa | paper | §3.3 (JFA) |
+    | `describe_shadow` | abs | paper | §3.3.3 Eq. 7 |
     """
     names = list(names or preset_names())
     out = [
