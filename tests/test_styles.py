@@ -1,6 +1,8 @@
 """§5 styles: presets, validation, user TOML files."""
 
 
+import dataclasses
+
 import numpy as np
 import pytest
 
