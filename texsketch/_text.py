@@ -6,9 +6,11 @@ import re
 
 __all__ = ["printable"]
 
-# C0 controls but tab, DEL, C1 controls, and the bidirectional overrides and isolates
-# that can reorder what a terminal shows
-_UNSAFE = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+# C0 controls but tab, DEL, C1 controls, the bidirectional overrides and isolates that
+# can reorder what a terminal shows, zero-width characters that hide text (U+200B-U+200D,
+# U+2060, U+FEFF) and lone surrogates (file names that are not UTF-8)
+_UNSAFE = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f\u061c\u200b-\u200f\u202a-\u202e"
+                     "\u2060-\u2069\ufeff\ud800-\udfff]")
 
 
 def printable(text: object) -> str:
@@ -25,8 +27,9 @@ def printable(text: object) -> str:
     Returns
     -------
     str
-        C0 controls but tab, DEL, C1 controls and the bidirectional overrides and
-        isolates as ``\xNN`` / ``\uNNNN`` escapes; everything else unchanged.
+        C0 controls but tab, DEL, C1 controls, the bidirectional overrides and
+        isolates, zero-width characters and lone surrogates as ``\xNN`` / ``\uNNNN``
+        escapes; everything else unchanged.
 
     Examples
     --------

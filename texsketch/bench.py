@@ -11,6 +11,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import samples
+from ._checks import check_number
+from .errors import InputError
+from .memory import check_memory
 from .pipeline import STAGES, colorize
 from .styles import Style
 
@@ -79,6 +82,12 @@ def bench_colorize(*, sizes: Iterable[int] = (512, 1024), repeats: int = 5,
     ...     [*STAGES, "cpu_per_run", "wall_per_run", "runs"])
     ([128], 1, True)
     """
+    sizes = [int(check_number(v, "sizes", lo=16, hi=8192, integer=True)) for v in sizes]
+    if not sizes:
+        raise InputError("sizes: expected at least one size")
+    repeats = int(check_number(repeats, "repeats", lo=1, hi=1000, integer=True))
+    for size in sizes:  # every size before any work, against the most demanding stage
+        check_memory("stylize", (size, size), name=f"sizes: {size}")
     names = list(names or samples.names())
     out: dict[int, dict[str, float]] = {}
     for size in sizes:

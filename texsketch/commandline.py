@@ -9,6 +9,7 @@ escaped), Ctrl-C is 130, a closed pipe is quiet.
 from __future__ import annotations
 
 import argparse
+import io
 import os
 import sys
 import warnings
@@ -56,6 +57,10 @@ def dispatch(parser: argparse.ArgumentParser, argv: Sequence[str] | None, prog: 
     >>> print(err.getvalue(), end="")
     demo run: error: sketch.png: no such file
     """
+    for stream in (sys.stdout, sys.stderr):
+        # a file name that is not UTF-8 (surrogate-escaped) prints as \udce9, not a crash
+        if isinstance(stream, io.TextIOWrapper):
+            stream.reconfigure(errors="backslashreplace")
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

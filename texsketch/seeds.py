@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import hashlib
 import numbers
+import os
 from pathlib import Path
 from typing import Any
 
@@ -135,7 +136,9 @@ def _key_words(key: str | bytes | int | np.integer) -> list[int]:
             raise InputError(f"derive_seed: key {key!r} is negative")
         data = b"i" + int(key).to_bytes(16, "little")
     else:
-        data = b"s" + (key.encode("utf-8") if isinstance(key, str) else bytes(key))
+        # os.fsencode: UTF-8 for text, and the original bytes of a file name that is not
+        # UTF-8 (decoded with surrogate escapes), which .encode("utf-8") refuses
+        data = b"s" + (os.fsencode(key) if isinstance(key, str) else bytes(key))
     digest = hashlib.sha256(data).digest()
     return [int.from_bytes(digest[i:i + 4], "little") for i in range(0, 16, 4)]
 
