@@ -141,3 +141,10 @@ def test_tiny_and_non_square_inputs():
     s[5:26, 5] = s[5:26, 79] = 0
     r = texsketch.colorize(s, min_area=10)
     assert len(r.regions) == 1 and r.image.shape == (30, 90, 3)
+
+
+def test_renamed_options_name_their_new_name(fish):
+    with pytest.raises(InputError, match=r"^colorize: 'describe_method' is now 'nearest'$"):
+        texsketch.colorize(fish, describe_method="jfa")
+    with pytest.raises(InputError, match=r"'fields_method': now 'nearest' in the \[describe\]"):
+        texsketch.colorize(fish, fields_method="jfa")

@@ -106,6 +106,11 @@ class Result:
         return np.clip(np.rint(rgb * 255), 0, 255).astype(np.uint8)
 
 
+#: ``colorize`` keywords that were renamed (issue #20: one name per setting), old -> new;
+#: an old one is a one-line error naming the new one.
+RENAMED_OPTIONS = {"describe_method": "nearest"}
+
+
 def _split_overrides(
     overrides: Mapping[str, Any],
 ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]:
@@ -126,6 +131,8 @@ def _split_overrides(
             desc[k] = v
         elif k in style_keys:
             sty[k] = v
+        elif k in RENAMED_OPTIONS:
+            raise InputError(f"colorize: {k!r} is now {RENAMED_OPTIONS[k]!r}")
         elif k.startswith("color_") or k in color_keys:
             col[k.removeprefix("color_")] = v
         else:
