@@ -24,7 +24,8 @@
    to the same colour), else another of the category's own colours; with
    no known category, an isolated round region high up is a sun and a wide strip at the
    bottom is the ground, and everything else is coloured by the harmony planner
-   (``heuristic``, with the choices above fixed), the rationale saying so.
+   (``heuristic``, with the choices above fixed), the rationale saying so and the
+   object named by its geometric role (``"main body"``, ``"one of a pair"``).
 """
 
 from __future__ import annotations
@@ -150,6 +151,23 @@ def _stripes(unit: Unit, regions: Regions) -> list[int]:
     axis = 1 if unit.width >= unit.height else 0
     ordered = sorted(unit.ids, key=lambda i: cs[i][axis])
     return ordered[1::2]
+
+
+#: Names of the geometric roles for regions no category part names, most telling first.
+_ROLE_NAMES = (("main", "main body"), ("sky", "isolated shape high up"),
+               ("ground", "ground strip"), ("ring", "one of a ring"),
+               ("ring_center", "centre of a ring"), ("pair", "one of a pair"),
+               ("piece", "piece of a part"), ("base", "base"), ("long", "long part"),
+               ("nested", "inside a part"), ("inside", "inside the body"),
+               ("top", "top part"), ("bottom", "bottom part"), ("side", "side part"))
+
+
+def _generic_role(unit: Unit | None) -> str:
+    """A region's geometric role in words (the colour table's object column)."""
+    for tag, name in _ROLE_NAMES:
+        if unit is not None and tag in unit.tags:
+            return name
+    return "region"
 
 
 def plan_semantic(
@@ -340,10 +358,15 @@ def plan_semantic(
         # an unknown category may still be a colour word of the heuristic's lexicon
         hp = plan_heuristic(regions, seed=seed, exclude=fixed_all,
                             **{**h.params, "category": None if found else h.category})
+        unit_of = {i: u for u in units for i in u.ids}
         for rc in hp:
             if rc.region_id in rest:
                 why = f"semantic: {fallback or 'no part matched'}; harmony fallback"
-                out[rc.region_id] = dataclasses.replace(rc, rationale=f"{why}; {rc.rationale}")
+                obj = rc.identified_object  # a lexicon hint's name is kept
+                if obj.startswith("region "):
+                    obj = _generic_role(unit_of.get(rc.region_id))
+                out[rc.region_id] = dataclasses.replace(
+                    rc, identified_object=obj, rationale=f"{why}; {rc.rationale}")
         violations += hp.params.get("contrast_violations", [])
     out.update(fixed)
     colors = tuple(out[r] for r in order if r in out)
