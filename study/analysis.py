@@ -812,7 +812,10 @@ def mos_table(df: pd.DataFrame, methods: Sequence[str], *,
     rows : list of dict
         One per cell: ``method, criterion, mean, sd, n, participants, samples`` and
         ``ci = {"naive": {lo, hi}, "bootstrap": {lo, hi, n_boot}, "mixed": {lo, hi, se,
-        df, var_participant, var_sample, var_residual, converged, warnings}}``.
+        df, var_participant, var_sample, var_residual, converged, warnings}}``; where
+        the mixed model cannot be fitted (a singular fit on a small pilot) ``mixed`` is
+        the bootstrap interval with ``fallback: "bootstrap"`` and a ``reason``, and one
+        warning says so.
 
     Raises
     ------
@@ -840,6 +843,7 @@ def mos_table(df: pd.DataFrame, methods: Sequence[str], *,
     criteria = list(criteria or [c for c in criterion_keys() if c in set(df["criterion"])])
     seeds = np.random.SeedSequence(int(seed)).spawn(len(methods) * len(criteria))
     rows = []
+    fell: list[str] = []
     for i, (m, crit) in enumerate((m, c) for m in methods for c in criteria):
         cell = df[(df["method"] == m) & (df["criterion"] == crit)]
         if len(cell) < 2:
@@ -849,7 +853,15 @@ def mos_table(df: pd.DataFrame, methods: Sequence[str], *,
         g = cell.groupby("participant")["rating"].agg(["sum", "count"])
         blo, bhi = cluster_bootstrap_ci(g["sum"].to_numpy(), g["count"].to_numpy(),
                                         n_boot=n_boot, level=level, seed=seeds[i])
-        mixed = mixedlm_ci(cell, level=level)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", RuntimeWarning)  # e.g. sqrt of a negative SE²
+                mixed = mixedlm_ci(cell, level=level)
+        except (np.linalg.LinAlgError, InputError, ValueError, RuntimeWarning) as e:
+            # a small pilot (3 participants, 2 sketches) can make the REML fit singular
+            mixed = {"lo": float(blo), "hi": float(bhi), "fallback": "bootstrap",
+                     "reason": " ".join(str(e).split())[:120] or type(e).__name__}
+            fell.append(f"{m} / {crit}")
         rows.append({
             "method": m, "criterion": crit, "mean": mean, "sd": float(x.std(ddof=1)),
             "n": int(x.size), "participants": int(cell["participant"].nunique()),
@@ -860,6 +872,10 @@ def mos_table(df: pd.DataFrame, methods: Sequence[str], *,
                 "mixed": {k: v for k, v in mixed.items() if k != "mean"},
             },
         })
+    if fell:
+        warnings.warn(f"mixed model: cannot be fitted for {len(fell)} of {len(rows)} cells "
+                      f"(e.g. {fell[0]}; too few participants or sketches); their 'mixed' "
+                      "interval is the clustered bootstrap's", stacklevel=2)
     return rows
 
 

@@ -151,3 +151,27 @@ def test_slowloris_does_not_delay_a_real_submission(collector, study_dir, capfd)
     assert max(times) < 2.0, times  # was 56-60 s or a time-out
     err = capfd.readouterr().err
     assert "Traceback" not in err and "BrokenPipe" not in err  # was 177 tracebacks
+
+
+# item 17: a small pilot -----------------------------------------------------------------------
+@pytest.mark.slow
+def test_a_small_pilot_falls_back_to_the_bootstrap(tmp_path, capsys):
+    import subprocess
+    import sys
+
+    from study.simulate import simulate_study
+
+    csv_path = tmp_path / "pilot.csv"
+    simulate_study(participants=3, samples=2, seed=0).to_csv(csv_path, index=False)
+    # the mixed model's fit is singular here: LinAlgError, and no report
+    p = subprocess.run([sys.executable, "-m", "study", "analyze", str(csv_path), "-o",
+                        str(tmp_path / "r"), "--ci", "mixed", "--bootstrap", "200"],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    err = p.stderr
+    assert "Traceback" not in err
+    notes = [ln for ln in err.splitlines() if "mixed model: cannot be fitted" in ln]
+    assert len(notes) == 1 and "clustered bootstrap" in notes[0]
+    results = json.loads((tmp_path / "r" / "results.json").read_text())
+    cells = [c for c in results["mos"] if c["ci"]["mixed"].get("fallback") == "bootstrap"]
+    assert cells and all(c["ci"]["mixed"]["lo"] == c["ci"]["bootstrap"]["lo"] for c in cells)
