@@ -134,6 +134,12 @@ KNOWN_CLOSE = frozenset(frozenset(p) for p in (
     ("gouache", "inkwash"),     # 0.49
     ("crosshatch", "pencil"),   # 0.44: both hatch lines
     ("gouache", "pencil"),      # 0.44
+    # below the bar since the semantic planner became the default (its calmer, related
+    # colours lower every colour-driven texture statistic; measured 0.30, 0.42, 0.47
+    # against a bar of 0.489)
+    ("base", "gouache"),
+    ("gouache", "paper"),
+    ("halftone", "pencil"),
 ))
 
 

@@ -16,17 +16,16 @@ import numpy as np
 import pytest
 
 from texsketch import colorize, samples
-from texsketch.styles import Style
+from texsketch.styles import HATCH_MAX, LAYER_TUPLES, Style
 
 #: Tuples that describe the Gabor components: they share one length.
-GABOR_TUPLES = ("gabor_frequencies", "gabor_weights", "gabor_orientations", "gabor_follow")
-FIXED_SUFFIXES = ("_range", "_spacing", "_clip")
 
 
 def random_style(rng):
     """A Style with every parameter drawn inside its declared range (choices, bools,
     tuples of the declared length; the Gabor tuples share one length)."""
     n_gabor = int(rng.integers(1, 5))
+    n_hatch = int(rng.integers(1, HATCH_MAX + 1))  # hatch_angles and its companions
     values = {}
     for f in dataclasses.fields(Style):
         if f.name in ("name", "description", "describe"):  # describe: DescribeSettings' own
@@ -37,12 +36,12 @@ def random_style(rng):
         elif isinstance(f.default, bool):
             values[f.name] = bool(rng.integers(2))
         elif isinstance(f.default, tuple):
-            if f.name.endswith(FIXED_SUFFIXES):
+            if f.name not in LAYER_TUPLES:
                 n = len(f.default)
-            elif f.name in GABOR_TUPLES:
+            elif f.name.startswith("gabor_"):
                 n = n_gabor
             else:
-                n = int(rng.integers(1, 5))
+                n = n_hatch
             integer = bool(f.default) and all(isinstance(x, int) for x in f.default)
             values[f.name] = tuple(_draw(f, rng, integer) for _ in range(n))
         elif isinstance(f.default, int):

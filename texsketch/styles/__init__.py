@@ -31,7 +31,7 @@ from ..geometry import DescribeSettings
 from ..io import read_text
 
 __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
-           "RENAMED", "NESTED", "HATCH_MAX", "parameter_table", "parameter_source", "preset_notes",
+           "RENAMED", "NESTED", "HATCH_MAX", "LAYER_TUPLES", "parameter_table", "parameter_source", "preset_notes",
            "sample_style", "plausible_range", "sampled_parameters", "sampler_table",
            "FAMILIES_ANY"]
 
@@ -57,6 +57,11 @@ NESTED = {"describe": DescribeSettings}
 
 #: Hatch layers the shader has parameters for (``hatch_angles`` and its companions).
 HATCH_MAX = 3
+
+#: List parameters with one entry per Gabor component or hatch layer (any length, the
+#: members of one group alike); every other list parameter has its default's length.
+LAYER_TUPLES = ("gabor_frequencies", "gabor_weights", "gabor_orientations", "gabor_follow",
+                "hatch_angles", "hatch_follow", "hatch_thresholds")
 
 #: Marks a parameter the paper gives no value for.
 NO_PAPER = None
@@ -517,7 +522,7 @@ def _check(f: dataclasses.Field[Any], v: Any) -> None:
         if not isinstance(v, tuple) or not v:
             raise InputError(f"style parameter {name!r}: expected a list of numbers, got {v!r}")
         fixed = (len(f.default) if isinstance(f.default, tuple)
-                 and name.endswith(("_range", "_spacing", "_clip")) else None)
+                 and name not in LAYER_TUPLES else None)
         if fixed and len(v) != fixed:
             raise InputError(f"style parameter {name!r}: expected {fixed} numbers, got {len(v)}")
     for x in values:
