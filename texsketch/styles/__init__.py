@@ -31,7 +31,8 @@ from ..geometry import DescribeSettings
 from ..io import read_text
 
 __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
-           "RENAMED", "NESTED", "HATCH_MAX", "LAYER_TUPLES", "parameter_table", "parameter_source", "preset_notes",
+           "RENAMED", "NESTED", "HATCH_MAX", "LAYER_TUPLES", "parameter_table", "parameter_source",
+           "preset_notes",
            "sample_style", "plausible_range", "sampled_parameters", "sampler_table",
            "FAMILIES_ANY"]
 
