@@ -21,8 +21,9 @@ from collections.abc import Sequence
 
 from .errors import InputError
 
-__all__ = ["MEMORY_BUDGET", "BYTES_PER_PIXEL", "BYTES_PER_REGION", "BYTES_PER_SPLAT_PIXEL",
-           "BASELINE_BYTES", "budget", "check_memory", "check_primitives", "max_pixels"]
+__all__ = ["MEMORY_BUDGET", "BYTES_PER_PIXEL", "COLORIZE_TEXTURE_BYTES_PER_PIXEL",
+           "BYTES_PER_REGION", "BYTES_PER_SPLAT_PIXEL", "BASELINE_BYTES", "budget",
+           "texture_bytes", "check_memory", "check_primitives", "max_pixels"]
 
 #: Default peak-RSS budget of one process on one image: 2 GiB.
 MEMORY_BUDGET = 2 << 30
@@ -32,16 +33,22 @@ BASELINE_BYTES = 320 << 20
 #: ``benchmarks/bench_memory.py`` prints the current figures).
 BYTES_PER_PIXEL = {
     "load": 24,
-    "segment": 120,
+    "segment": 80,
     "plan_colors": 60,
-    "describe": 200,
-    "stylize": 130,
+    "describe": 100,
+    "stylize": 80,
     "composite": 20,
     # the whole of colorize: its stages one after the other, each stage's output kept
-    # (the Result holds them all); checked before the first stage runs. Measured
-    # 115-129 for base and 132-175 for watercolor (mask warp) at 4096²-1024²
-    "colorize": 180,
+    # (the Result holds them all), checked before the first stage runs; the fixed part
+    # is in the baseline. Measured for base/cel: 128, 115, 102 B/px at 1024², 2048²,
+    # 4096² (pencil, crosshatch 121 and 109 at 2048²)
+    "colorize": 105,
 }
+#: Further bytes per pixel of stylize and of colorize for a style with whole-image
+#: textures beyond the base preset's (mask warp, wash, edge pooling, dry brush:
+#: watercolor, inkwash, marker, gouache): colorize measured 133-141 B/px at 2048², 175
+#: for watercolor at 1024² (stylize 124).
+COLORIZE_TEXTURE_BYTES_PER_PIXEL = 40
 
 #: Peak bytes per region of the stages whose cost also grows with the region count (a
 #: drawing with thousands of tiny cells costs far more than its pixels say): measured
@@ -57,6 +64,34 @@ BYTES_PER_REGION = {
 BYTES_PER_SPLAT_PIXEL = {"dots": 64, "strokes": 96}
 
 _UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30}
+
+
+def texture_bytes(style: object, shape: Sequence[int]) -> int:
+    """The extra bytes of a style's whole-image textures on an image of ``shape``.
+
+    Parameters
+    ----------
+    style : Style
+        The style (its ``mask_warp``, ``wash_octaves``, ``edge_darkening`` and
+        ``drybrush_strength``).
+    shape : sequence of int
+        The image's ``(H, W, ...)``.
+
+    Returns
+    -------
+    int
+        H·W·:data:`COLORIZE_TEXTURE_BYTES_PER_PIXEL` when the style makes any of those
+        textures, else 0: the ``extra_bytes`` of the stylize and colorize checks.
+
+    Examples
+    --------
+    >>> from texsketch.styles import load_style
+    >>> [texture_bytes(load_style(s), (100, 100)) for s in ("base", "watercolor")]
+    [0, 400000]
+    """
+    textured = any(float(getattr(style, k, 0) or 0) > 0 for k in
+                   ("mask_warp", "wash_octaves", "edge_darkening", "drybrush_strength"))
+    return int(shape[0]) * int(shape[1]) * COLORIZE_TEXTURE_BYTES_PER_PIXEL if textured else 0
 
 
 def budget() -> int:
@@ -149,7 +184,7 @@ def check_memory(stage: str, shape: Sequence[int], *, name: str | None = None,
     >>> check_memory("stylize", (40000, 30000), name="big.png")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    texsketch.errors.InputError: big.png: stylize of a 30000x40000 image needs about 145.6 GiB, ...
+    texsketch.errors.InputError: big.png: stylize of a 30000x40000 image needs about 89.7 GiB, ...
     >>> check_memory("plan_colors", (2048, 2048), regions=200_000)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...

@@ -27,7 +27,7 @@ from .compositing import composite
 from .errors import InputError
 from .geometry import DescribeSettings, Fields, describe
 from .io import SketchSource, load_sketch
-from .memory import check_memory
+from .memory import check_memory, texture_bytes
 from .render import blender_command, render_layers
 from .seeds import check_seed, derive_seed, input_key, split_seed
 from .segmentation import Regions, SamConfig, segment, segment_lineart, segment_sam
@@ -279,7 +279,8 @@ def colorize(
     img = load_sketch(sketch)
     # the whole run's peak (every stage's output is kept in the Result), before any stage
     check_memory("colorize", img.shape,
-                 name=str(sketch) if isinstance(sketch, str | os.PathLike) else None)
+                 name=str(sketch) if isinstance(sketch, str | os.PathLike) else None,
+                 extra_bytes=texture_bytes(st, img.shape))
     named = input_id is not None or isinstance(sketch, str | Path)
     if input_id is None:
         input_id = input_key(sketch if isinstance(sketch, str | Path) else img)

@@ -23,7 +23,7 @@ from ..color import ColorPlan, hsl_to_rgb
 from ..errors import InputError
 from ..geometry import Fields
 from ..masks import label_edges, smooth_labels
-from ..memory import check_memory
+from ..memory import check_memory, texture_bytes
 from ..seeds import check_seed, split_seed
 from ..styles import Style, StyleLike, load_style
 from ._hash import hash2, to_unit
@@ -400,7 +400,7 @@ def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
     seed = check_seed(seed)
     st = load_style(style)
     labels = np.asarray(regions.labels)
-    check_memory("stylize", labels.shape)
+    check_memory("stylize", labels.shape, extra_bytes=texture_bytes(st, labels.shape))
     if fields.shape != labels.shape:
         raise InputError(f"fields: shape {fields.shape} does not match regions {labels.shape}")
     h, w = labels.shape
