@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from PIL import Image, ImageOps, UnidentifiedImageError
 from scipy import sparse
 
-from ._text import printable
+from ._text import printable, read_text
 from .errors import InputError
 from .memory import check_memory
 
@@ -932,62 +932,6 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-
-
-#: Largest text input read by :func:`read_text` (palettes, colour maps, lists): 64 MiB.
-MAX_TEXT_BYTES = 64 << 20
-
-
-def read_text(path: str | os.PathLike[str], *, name: str) -> str:
-    r"""Read a user's UTF-8 text file (palette, colour map, list), or fail in one line.
-
-    Parameters
-    ----------
-    path : str or path-like
-        The file.
-    name : str
-        The input's name for the message (a parameter or option, e.g. ``"palette"``).
-
-    Returns
-    -------
-    str
-        The file's text.
-
-    Raises
-    ------
-    InputError
-        ``"<name>: '<path>' ..."`` when the file is missing, unreadable, larger than
-        :data:`MAX_TEXT_BYTES` or not UTF-8 text (e.g. an image given as a palette).
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> d = Path(tempfile.mkdtemp())
-    >>> _ = (d / "p.txt").write_bytes(b"#e63946\n")
-    >>> read_text(d / "p.txt", name="palette")
-    '#e63946\n'
-    >>> _ = (d / "p.png").write_bytes(b"\x89PNG\r\n\x1a\n")
-    >>> read_text(d / "p.png", name="palette")  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    texsketch.errors.InputError: palette: '.../p.png' is not UTF-8 text (byte 0)
-    >>> import shutil; shutil.rmtree(d)
-    """
-    p = Path(path)
-    try:
-        size = p.stat().st_size
-        if size > MAX_TEXT_BYTES:
-            raise InputError(f"{name}: {str(p)!r} is {size} bytes, more than the "
-                             f"{MAX_TEXT_BYTES} a text input may have")
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{name}: no such file {str(p)!r}") from None
-    except OSError as e:
-        raise InputError(f"{name}: cannot read {str(p)!r} ({e.strerror or e})") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise InputError(f"{name}: {str(p)!r} is not UTF-8 text (byte {e.start})") from None
 
 
 #: Deepest nesting :func:`parse_json` accepts (palettes and colour maps are 2-3 deep).

@@ -22,13 +22,13 @@ from pathlib import Path
 from typing import Any, Protocol, TypeAlias
 
 from .._checks import parameters_section, setting
+from .._text import read_text
 from ..constants import (
     DIR_SAMPLE_OFFSET,
     TAU_P,
 )
 from ..errors import InputError
 from ..geometry import DescribeSettings
-from ..io import read_text
 
 __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "QUANTIZE_MODES",
            "RENAMED", "NESTED", "HATCH_MAX", "LAYER_TUPLES", "parameter_table", "parameter_source",
