@@ -22,6 +22,16 @@ from .errors import InputError
 __all__ = ["dispatch"]
 
 
+def _check_paths(args: argparse.Namespace) -> None:
+    """No argument may hold a NUL byte (no file name can), and ``-o`` may not be empty."""
+    for key, value in vars(args).items():
+        for v in value if isinstance(value, list | tuple) else [value]:
+            if isinstance(v, str) and "\0" in v:
+                raise InputError(f"{key}: {printable(v)!r} contains a NUL byte")
+    if getattr(args, "out", None) == "":
+        raise InputError("-o: the output path is empty")
+
+
 def dispatch(parser: argparse.ArgumentParser, argv: Sequence[str] | None, prog: str) -> int:
     """Parse ``argv`` and run the chosen command; user errors → one line, exit code 2.
 
@@ -72,6 +82,7 @@ def dispatch(parser: argparse.ArgumentParser, argv: Sequence[str] | None, prog: 
         print(f"{prog} {args.command}: warning: {printable(message)}", file=file or sys.stderr)
 
     try:
+        _check_paths(args)
         with warnings.catch_warnings():
             warnings.showwarning = show
             return int(args.func(args) or 0)

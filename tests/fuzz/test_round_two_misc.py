@@ -3,6 +3,7 @@ bench command's options."""
 
 import os
 
+import numpy as np
 import pytest
 
 from texsketch import samples
@@ -58,3 +59,38 @@ def test_zero_width_characters_are_escaped():
     assert printable("sky\u200bblue\u200d\u2060\ufeff") == "sky\\u200bblue\\u200d\\u2060\\ufeff"
     assert printable("caf\udce9") == "caf\\udce9"
     assert printable("plain é and tab\t") == "plain é and tab\t"
+
+
+# item 14: output paths and names ---------------------------------------------------------------
+def test_evaluate_output_errors_are_one_line(tmp_path, capsys):
+    src = tmp_path / "in"
+    save_image(src / "house.png", samples.load("house"))
+    outs = tmp_path / "m"
+    save_image(outs / "house.png", np.stack([samples.load("house")] * 3, axis=-1))
+    (tmp_path / "f.png").write_text("keep")
+    assert main(["evaluate", str(src), str(outs), "-o", str(tmp_path / "f.png")]) == 2
+    line = one_line(capsys.readouterr().err, "texsketch evaluate: error:")
+    assert line.endswith(f"{tmp_path / 'f.png'}: exists and is not a folder")
+    assert main(["evaluate", str(src), str(outs), "-o", "/proc/x"]) == 2
+    assert "/proc/x" in one_line(capsys.readouterr().err, "texsketch evaluate: error:")
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["segment", "in\0x.png", "-o", "o"], "inputs: 'in\\\\x00x.png' contains a NUL byte"),
+    (["segment", "x.png", "-o", "o\0"], "contains a NUL byte"),
+    (["segment", "x.png", "-o", ""], "-o: the output path is empty"),
+])
+def test_nul_bytes_and_empty_outputs(tmp_path, capsys, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    assert message in one_line(capsys.readouterr().err, "texsketch segment: error:")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_cluster_directive_cannot_inject_a_line():
+    pytest.importorskip("dask_jobqueue")
+    from texsketch.dataset._cluster import make_cluster
+    from texsketch.errors import InputError
+
+    with pytest.raises(InputError, match="--cluster-directive: .* holds a line break"):
+        make_cluster("slurm", job_directives=["--gres=tmp:10G\nrm -rf ~"])

@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import metrics
 from ..errors import InputError
-from ..io import IMAGE_EXTS, load_sketch
+from ..io import IMAGE_EXTS, load_sketch, prepare_folder
 from ..metrics import load_output
 from ..segmentation import segment
 from . import COMMANDS, SubParsers
@@ -125,6 +125,7 @@ def usable_sets(sets: dict[tuple[str, str], dict[str, Path]], inputs: dict[str, 
 
 
 def run(args: argparse.Namespace) -> int:
+    out = prepare_folder(args.out)  # first: one line for a file in the way or /proc/x
     names = args.methods or [Path(o).name for o in args.outputs]
     if len(names) != len(args.outputs):
         raise InputError(f"--method: {len(names)} name(s) for {len(args.outputs)} OUTPUTS "
@@ -142,8 +143,6 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("no OUTPUTS folder holds images named like the inputs "
                          "(see texsketch evaluate -h)")
     seg_opts, _ = checked_segment_options(args)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     rows, diversity, missing = [], [], {k: 0 for k in sets}
 
     def work(path: Path, name: str) -> None:

@@ -103,8 +103,8 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
     kw: dict[str, object] = {
         "cores": cores, "memory": memory, "processes": processes,
         "job_script_prologue": [f"export {k}={v}" for k, v in THREAD_ENV.items()]
-        + list(prologue),
-        "job_extra_directives": list(job_directives),
+        + _one_line_each(prologue, "--cluster-prologue"),
+        "job_extra_directives": _one_line_each(job_directives, "--cluster-directive"),
         # the scheduler runs here, on the submit host: its dashboard on any free port (the
         # run prints the address), never on a fixed one that another cluster may hold
         "scheduler_options": {"dashboard_address": ":0"}}
@@ -117,6 +117,15 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
         return cls(**kw)
     except (ValueError, TypeError) as e:
         raise InputError(f"--cluster {kind}: {e}") from None
+
+
+def _one_line_each(lines: Iterable[str], flag: str) -> list[str]:
+    """Job-script lines as given, refusing any that would inject another line."""
+    out = list(lines)
+    for text in out:
+        if "\n" in text or "\r" in text:
+            raise InputError(f"{flag}: {text[:60]!r} holds a line break; give one line per flag")
+    return out
 
 
 @contextlib.contextmanager
