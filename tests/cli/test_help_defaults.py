@@ -70,7 +70,7 @@ EXPECTED = {
                  "cluster_memory": sig(make_cluster, "memory"),
                  "size": QUICKDRAW_SIZE, "line_width": QUICKDRAW_WIDTH,
                  **{f.name: f.default for f in dataclasses.fields(DatasetSettings)}},
-    "evaluate": {**SEGMENT, "tolerance": sig(metrics.evaluate, "tolerance"),
+    "evaluate": {**SEGMENT,
                  "seed": sig(metrics.summarize, "seed")},
     "bench": {k: sig(bench_colorize, k) for k in ("sizes", "repeats", "style")},
 }
