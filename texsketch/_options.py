@@ -9,11 +9,13 @@ and the planners' option lists, so nothing here restates a range or a default.
 from __future__ import annotations
 
 import os
+import urllib.parse
 from collections.abc import Iterable, Mapping
 from typing import Any
 
 from . import settings as stages  # the module, read at call time: it imports the dataset
 from ._checks import Settings, check_choice, check_number, check_options
+from ._text import printable
 from .color import AUTO, DEFAULT_METHOD, METHOD_OPTIONS, PLANNERS, read_palette
 from .errors import InputError
 from .io import read_rgb
@@ -68,6 +70,23 @@ def check_segment_options(method: str, options: Mapping[str, Any]) -> None:
     SamConfig.from_preset(rest.pop("preset", "sam"), **rest)
 
 
+def _check_url(url: object, name: str) -> str:
+    """An ``http(s)://host[:port]/path`` URL without control characters, or one line."""
+    bad = InputError(f"{name}: {printable(url)!r} is not an http(s) URL "
+                     "(like http://localhost:8000/v1)")
+    if not isinstance(url, str) or any(c.isspace() or ord(c) < 32 or ord(c) == 127
+                                       for c in url):
+        raise bad
+    try:
+        parts = urllib.parse.urlsplit(url)
+        parts.port  # noqa: B018 - raises ValueError for a port that is not a number
+    except ValueError:
+        raise bad from None
+    if parts.scheme not in ("http", "https") or not parts.hostname:
+        raise bad
+    return url
+
+
 def check_plan_options(options: Mapping[str, Any]) -> None:
     """Check ``plan_colors(**options)``'s settings without a sketch.
 
@@ -95,6 +114,8 @@ def check_plan_options(options: Mapping[str, Any]) -> None:
         _take(kw, own)
     if set(stages.HeuristicSettings.names()) <= set(METHOD_OPTIONS[method]):  # vlm, user
         _take(kw, stages.HeuristicSettings)
+    if kw.get("base_url") is not None:
+        _check_url(kw["base_url"], "base_url")
     # the files every input would read: a missing or unreadable one is one error
     if kw.get("palette") is not None:
         read_palette(kw["palette"])

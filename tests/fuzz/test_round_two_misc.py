@@ -94,3 +94,14 @@ def test_a_cluster_directive_cannot_inject_a_line():
 
     with pytest.raises(InputError, match="--cluster-directive: .* holds a line break"):
         make_cluster("slurm", job_directives=["--gres=tmp:10G\nrm -rf ~"])
+
+
+# item 18: a malformed --vlm-url ----------------------------------------------------------------
+@pytest.mark.parametrize("url", ["http://[::1", "http://x\r/v1", "ftp://host/v1", "http://h:port/"])
+def test_a_malformed_vlm_url_is_one_line(tmp_path, capsys, url):
+    save_image(tmp_path / "house.png", samples.load("house"))
+    assert main(["colors", str(tmp_path / "house.png"), "--colors", "vlm", "--vlm-model", "m",
+                 "--vlm-url", url]) == 2
+    line = one_line(capsys.readouterr().err, "texsketch colors: error:")
+    assert line.startswith("texsketch colors: error: --vlm-url: ") and "is not an http(s) URL" \
+        in line
