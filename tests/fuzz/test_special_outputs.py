@@ -117,3 +117,17 @@ def test_an_input_is_never_overwritten_under_another_name(house, tmp_path, capsy
 def test_long_valid_name_still_gets_a_temporary_file(tmp_path):
     name = "x" * 250 + ".txt"  # 254 bytes: valid, but not with a long temporary prefix
     assert write_text(tmp_path / name, "ok").read_text() == "ok"
+
+
+def test_special_entries_in_an_input_folder_are_reported(house, tmp_path, capsys):
+    d = house.parent
+    os.mkfifo(d / "pipe.png")
+    (d / "gone.png").symlink_to("nowhere.png")
+    (d / "l1.png").symlink_to("l2.png")
+    (d / "l2.png").symlink_to("l1.png")
+    assert main(["segment", str(d), "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    for name, why in (("pipe.png", "not a regular file"), ("gone.png", "a dangling symlink"),
+                      ("l1.png", "symlink loop")):
+        assert one_line(err, f"texsketch segment: skipped: {d / name}: ").find(why) > 0
+    assert (tmp_path / "o" / "house_labels.png").exists()

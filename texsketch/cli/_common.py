@@ -25,14 +25,22 @@ Outputs: TypeAlias = Callable[[str], Iterable[Path]]
 def iter_inputs(paths: Iterable[str | Path], problems: list[str] | None = None) -> list[Path]:
     """Expand the INPUT arguments: files as given, folders to their image files.
 
-    A folder without image files is reported in ``problems`` (one line each) and
-    skipped, so the other inputs are still processed; without ``problems`` it raises.
+    A folder without image files, and in a folder an image name that is a FIFO, a
+    device, a dangling symlink or a symlink loop, are reported in ``problems`` (one line
+    each) and skipped, so the other inputs are still processed; without ``problems`` an
+    empty folder raises.
     """
     out: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            found = sorted(q for q in p.iterdir()
-                           if q.suffix.lower() in IMAGE_EXTS and q.is_file())
+            named = sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_EXTS)
+            found = [q for q in named if q.is_file()]
+            if problems is not None:  # an image name that is no file: say so, not skip quietly
+                for q in named:
+                    if not q.is_file() and not q.is_dir():
+                        why = ("a dangling symlink or a symlink loop" if q.is_symlink()
+                               else "not a regular file (a FIFO, socket or device)")
+                        problems.append(f"{q}: {why}")
             if not found:
                 msg = f"{p}: the folder holds no image files"
                 if problems is None:
