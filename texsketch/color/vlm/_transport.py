@@ -33,6 +33,7 @@ from typing import Any
 from urllib.parse import urlsplit
 
 from ..._optional import require
+from ...errors import InputError
 
 __all__ = [
     "ChatClient",
@@ -294,16 +295,29 @@ class ChatClient:
     headers : mapping of str to str, optional
         More request headers (e.g. an organisation or a gateway's key).
 
+    Raises
+    ------
+    InputError
+        ``base_url`` is not an http(s) URL with a host.
+
     Examples
     --------
     >>> with ChatClient("http://localhost:8000/v1", timeout=5) as c:
     ...     c.url
     'http://localhost:8000/v1/chat/completions'
-    """
+    >>> ChatClient("localhost:8000/v1")
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: base_url: expected an http(s) URL such as http://localhost:8000/v1, got 'localhost:8000/v1'
+    """  # noqa: E501
 
     def __init__(self, base_url: str, api_key: str = "EMPTY", *, timeout: float = 60.0,
                  headers: Mapping[str, str] | None = None) -> None:
         httpcore: Any = require("httpcore", purpose=_PURPOSE)
+        parts = urlsplit(str(base_url))
+        if parts.scheme not in ("http", "https") or not parts.hostname:
+            raise InputError(f"base_url: expected an http(s) URL such as "
+                             f"http://localhost:8000/v1, got {str(base_url)!r}")
         self.base_url = str(base_url).rstrip("/")
         self.url = f"{self.base_url}/chat/completions"
         self.timeout = float(timeout)
