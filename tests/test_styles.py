@@ -220,3 +220,12 @@ def test_style_sampler_doc_is_current():
 
     doc = (Path(__file__).parents[1] / "docs" / "style_sampler.md").read_text("utf-8")
     assert sampler_table() in doc, "docs/style_sampler.md is stale: paste sampler_table()"
+
+
+def test_gabor_lists_of_different_lengths_are_refused_when_loaded(tmp_path):
+    # #26 minor: such a style passed `texsketch styles` and failed on every input later
+    bad = tmp_path / "bad.toml"
+    bad.write_text('extends = "base"\ngabor_frequencies = [0.3, 0.1]\n'
+                   'gabor_weights = [0.5, 0.3, 0.2]\n')
+    with pytest.raises(InputError, match="one entry per gabor_frequencies component"):
+        load_style(bad)

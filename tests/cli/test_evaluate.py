@@ -94,3 +94,18 @@ def test_evaluate_the_demo_layout_skips_inputs_and_compares_pairs(tmp_path, caps
     assert tex["n"] == "6" and float(tex["lo"]) > 0 and float(tex["diff"]) > 0
     assert float(tex["p"]) == pytest.approx(0.03125)  # exact two-sided, n = 6, all positive
     assert float(tex["p_holm"]) >= float(tex["p"])
+
+
+def test_two_outputs_for_one_input_are_refused_not_guessed(tmp_path, capsys):
+    # #26 minor: with house.png and house.jpg, evaluate silently scored one of them
+    sk = tmp_path / "sk"
+    assert main(["samples", "-o", str(sk), "house"]) == 0
+    out = tmp_path / "m"
+    out.mkdir()
+    save_image(out / "house.png", np.zeros((8, 8, 3), np.uint8))
+    save_image(out / "house.jpg", np.zeros((8, 8, 3), np.uint8))
+    capsys.readouterr()
+    assert main(["evaluate", str(sk), str(out), "-o", str(tmp_path / "e")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"texsketch evaluate: error: {out}: two outputs for 'house' "
+                   "(house.jpg, house.png); keep one"]

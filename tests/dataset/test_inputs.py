@@ -131,3 +131,19 @@ def test_size_is_the_long_side(tmp_path):
     assert load_input(big, size=64).shape == (64, 32)
     assert load_input(small, size=64).shape == (32, 64)
     assert load_input(small).shape == (20, 40)
+
+
+def test_more_regions_than_a_16_bit_mask_holds_is_one_line():
+    # #26 minor: labels were written with astype(np.uint16), so region 65536 became 0
+    import numpy as np
+
+    from texsketch.dataset._task import MAX_MASK_LABEL, mask_bits
+    from texsketch.errors import InputError
+
+    labels = np.zeros((2, 2), np.int32)
+    labels[0, 0] = MAX_MASK_LABEL
+    assert mask_bits(labels, "16") == 16
+    labels[0, 0] = MAX_MASK_LABEL + 1
+    with pytest.raises(InputError, match=r"^grid\.png: 65536 regions, more than the 65535 a "
+                                         r"16-bit mask holds; raise --min-area$"):
+        mask_bits(labels, "auto", name="grid.png")

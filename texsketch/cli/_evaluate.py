@@ -76,8 +76,14 @@ def output_sets(folder: str | Path, method: str) -> dict[tuple[str, str], dict[s
         raise InputError(f"{root}: not a folder (OUTPUTS are folders of images, one per method)")
 
     def images(d: Path) -> dict[str, Path]:
-        return {q.stem: q for q in sorted(d.iterdir())
-                if q.is_file() and q.suffix.lower() in IMAGE_EXTS}
+        found: dict[str, Path] = {}
+        for q in sorted(d.iterdir()):
+            if q.is_file() and q.suffix.lower() in IMAGE_EXTS:
+                if q.stem in found:  # which one is the output? never guess
+                    raise InputError(f"{d}: two outputs for {q.stem!r} ({found[q.stem].name}, "
+                                     f"{q.name}); keep one")
+                found[q.stem] = q
+        return found
 
     sets = {}
     top = images(root)

@@ -149,9 +149,21 @@ def _sketch(inp: Input, task: dict[str, Any]) -> np.ndarray:
     return img if size is None else fit_sketch(img, size, fit)
 
 
-def mask_bits(labels: np.ndarray, mode: str) -> int:
-    """8 or 16: the bit depth a label map is written with (``mask_bits`` setting)."""
-    return 8 if mode == "auto" and (labels.size == 0 or int(labels.max()) < 256) else 16
+#: The most regions a dataset's label mask holds (a 16-bit PNG, as every decoder reads it).
+MAX_MASK_LABEL = 65535
+
+
+def mask_bits(labels: np.ndarray, mode: str, *, name: str = "labels") -> int:
+    """8 or 16: the bit depth a label map is written with (``mask_bits`` setting).
+
+    More than :data:`MAX_MASK_LABEL` regions is an :class:`InputError` naming ``name``:
+    written as 16 bits, the labels would wrap around and silently merge regions.
+    """
+    top = int(labels.max()) if labels.size else 0
+    if top > MAX_MASK_LABEL:
+        raise InputError(f"{name}: {top} regions, more than the {MAX_MASK_LABEL} a 16-bit "
+                         "mask holds; raise --min-area")
+    return 8 if mode == "auto" and top < 256 else 16
 
 
 #: ``--fit crop|resize`` read images with a long side of at most this × N.
@@ -216,7 +228,7 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                 hashes: dict[str, str | None] = {}
                 if not sample.hashes:
                     sample.hashes["sketch"] = save(paths["sketch"], res.sketch)
-                    sample.bits = mask_bits(regions.labels, ds.mask_bits)
+                    sample.bits = mask_bits(regions.labels, ds.mask_bits, name=inp.display)
                     sample.hashes["labels"] = save(
                         paths["labels"],
                         regions.labels.astype(np.uint8 if sample.bits == 8 else np.uint16))

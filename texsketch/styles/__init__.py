@@ -343,6 +343,13 @@ class Style:
                                      f"{NESTED[f.name].__name__}, got {v!r}")
                 continue
             _check(f, v)
+        gabor = [k for k in LAYER_TUPLES if k.startswith("gabor_")]
+        lengths = {k: len(getattr(self, k)) for k in gabor}
+        if len(set(lengths.values())) > 1:  # one entry per Gabor component in each list
+            raise InputError("style parameter 'gabor_weights'/'gabor_orientations'/"
+                             "'gabor_follow': one entry per gabor_frequencies component "
+                             f"({lengths['gabor_frequencies']}), got "
+                             + ", ".join(f"{k}={v}" for k, v in lengths.items()))
         n = len(self.hatch_angles)
         if n > HATCH_MAX:
             raise InputError(f"style parameter 'hatch_angles': at most {HATCH_MAX} hatch "
