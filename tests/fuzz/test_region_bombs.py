@@ -42,7 +42,9 @@ def test_a_plan_of_a_grid_has_short_reasons(tmp_path, capsys):
     longest = max(len(c["rationale"]) for c in colors)
     assert longest < 400, longest  # was thousands of ids in every region's reason
     assert out.stat().st_size < 1_500_000
-    shared = next(c["rationale"] for c in colors if "shared by" in c["rationale"])
+    # the default (semantic) planner names the part's pieces, the heuristic the group
+    shared = next(c["rationale"] for c in colors
+                  if "shared by" in c["rationale"] or "one part:" in c["rationale"])
     assert "regions)" in shared and "..." in shared  # the group is summarised, with its size
 
 

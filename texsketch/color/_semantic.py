@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 from ..seeds import check_seed
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
-from ._heuristic import _grid, _hue_distance, plan_heuristic, processing_order
+from ._heuristic import _grid, _hue_distance, _id_list, plan_heuristic, processing_order
 from ._knowledge import OBJECT, load_knowledge
 from ._plan import ColorPlan, RegionColor
 from ._roles import PartMatch, Unit, infer_units, match_parts
@@ -341,7 +341,7 @@ def plan_semantic(
             parts.append(f"ΔE00 ≥ {dmin:.1f} to the paper and neighbour(s) {colored}"
                          if colored else f"ΔE00 {dmin:.1f} to the paper")
             if len(ids) > 1:
-                parts.append(f"one part: regions {sorted(ids)}")
+                parts.append(f"one part: regions {_id_list(ids)}")
             drawn_parts.setdefault(g.name, pick)
             for m in ids:
                 assigned[m] = (hsl, lab)
