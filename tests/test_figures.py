@@ -35,8 +35,12 @@ def test_comparison_reads_other_methods_folders(tmp_path):
     assert "SketchDeco" in note
     titles, rows, note = figures.comparison_rows(sk)
     assert titles[1].startswith("flat fill") and "stand in" in note
-    with pytest.raises(InputError, match="no output for 'house'"):
-        figures.comparison_rows(sk, others={"X": tmp_path})
+    # a method without an output for a sketch: a "missing" tile, named in the note (#25)
+    titles, rows, note = figures.comparison_rows(sk, others={"X": tmp_path})
+    assert titles == ["input", "X", "ours"] and rows[0][1] is None
+    assert "missing (shown as 'missing', not measured): X for 'house'" in note
+    with pytest.raises(InputError):
+        figures.comparison_rows(sk, others={"X": tmp_path / "no-such-folder"})
 
 
 def test_style_variants_hold_segmentation_and_colors_fixed():
