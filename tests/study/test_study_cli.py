@@ -126,6 +126,10 @@ def test_keyboard_interrupt_is_130(monkeypatch, capsys):
     assert capsys.readouterr().err.strip() == "interrupted"
 
 
+# a handful of collected responses: whether the mixed model fits a cell can turn on the last
+# bits of the optimiser (it failed on one run of 15 cells and fitted on the next); where it
+# does not, the analysis falls back to the bootstrap and says so in this warning (#26 item 17)
+@pytest.mark.filterwarnings("ignore:mixed model. cannot be fitted:UserWarning")
 def test_collected_pipeline_design_store_export_analyze(tmp_path, image_dirs):
     import numpy as np
     from _study_helpers import make_study

@@ -87,7 +87,7 @@ class Summary:
     ...             out=Path("data"), made=4)
     >>> s.line()
     '2 done, 0 skipped, 1 failed of 3 inputs; 4 outputs in data (2.0 s, 2.00 outputs/s)'
-    >>> Summary(**{**vars(s), "skipped": 2, "done": 0, "made": 0}).line()[-22:]
+    >>> Summary(**{**vars(s), "skipped": 2, "done": 0, "made": 0}).line()[-23:]
     '(2.0 s, 0.00 outputs/s)'
     >>> s.exit_code, Summary(**{**vars(s), "strict": True}).exit_code
     (0, 2)
