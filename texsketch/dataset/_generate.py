@@ -27,7 +27,7 @@ from ..pipeline import plan_options
 from ..seeds import check_seed
 from ..styles import load_style, preset_names
 from ._card import CardStats, write_card
-from ._cluster import open_client
+from ._cluster import dashboard_link, open_client
 from ._hf import DEFAULT_SPLIT, HFWriter
 from ._inputs import Input, check_size, discover
 from ._jitter import jitter_style
@@ -438,9 +438,11 @@ def generate(
     bar = _Progress(len(tasks), per_input, enabled=progress)
     threads = vlm_concurrency if method == "vlm" else 1
     with open_client(client=client, workers=workers, scheduler=scheduler, cluster=cluster,
-                     jobs=jobs, dashboard=dashboard, threads=threads) as c:
-        link = getattr(c, "dashboard_link", None)
-        if link and (client is not None or scheduler or cluster or dashboard):
+                     jobs=jobs, dashboard=dashboard, threads=threads,
+                     timeout=ds.cluster_timeout) as c:
+        link = (dashboard_link(c) if client is not None or scheduler or cluster or dashboard
+                else None)
+        if link:
             log(f"texsketch generate: Dask dashboard at {link}")
         bar.start()
         for res in _run_all(c, tasks):
