@@ -42,6 +42,7 @@ __all__ = [
     "check_field",
     "keyword_names",
     "setting",
+    "nested",
     "Settings",
     "read_only",
     "range_text",
@@ -414,6 +415,51 @@ def setting(
     return dataclasses.field(default=default, metadata=meta)
 
 
+def nested(cls: type, doc: str, *, default: Callable[[], Any] | None = None,
+           ref: str = "") -> Any:
+    """A :class:`Settings` field holding a whole stage's settings object.
+
+    A pipeline's settings are composed of its stages' (``PipelineSettings.describe`` is a
+    :class:`~texsketch.geometry.DescribeSettings`), so each setting keeps its one
+    declaration in its stage's class.
+
+    Parameters
+    ----------
+    cls : type
+        The stage's settings class (a frozen dataclass that validates itself).
+    doc : str
+        What the stage is.
+    default : callable, optional
+        Makes the default (default: ``cls()``, the stage's own defaults).
+    ref : str
+        Where the paper describes the stage.
+
+    Returns
+    -------
+    dataclasses.Field
+        The field, to assign in the class body.
+
+    Examples
+    --------
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class Blur(Settings):
+    ...     \"\"\"Settings of ``smooth``.\"\"\"
+    ...     sigma: float = setting(1.0, 0.0, 8.0, "σ", units="px")
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class Run(Settings):
+    ...     \"\"\"Settings of a run.\"\"\"
+    ...     blur: Blur = nested(Blur, "the blur")
+    >>> Run().blur.sigma, Run.flat_names()["sigma"]
+    (1.0, (('blur', 'sigma'),))
+    >>> Run(blur=2.0)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: blur: expected a Blur, got 2.0
+    """
+    meta = {"doc": doc, "nested": cls, "ref": ref, "min": None, "max": None}
+    return dataclasses.field(default_factory=default or cls, metadata=meta)
+
+
 def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> Any:
     """Check one value against a :func:`setting` field's metadata.
 
@@ -450,6 +496,10 @@ def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> An
     """
     name = name or f.name
     meta = f.metadata
+    if meta.get("nested") is not None:  # a stage's settings object validates itself
+        if not isinstance(value, meta["nested"]):
+            raise InputError(f"{name}: expected a {meta['nested'].__name__}, got {value!r}")
+        return value
     if value is None and meta.get("optional"):
         return None
     if meta.get("choices") is not None:
@@ -743,6 +793,10 @@ def table_rows(fields: Iterable[dataclasses.Field]) -> list[str]:
     out = ["| setting | default | valid | meaning | paper |", "|---|---|---|---|---|"]
     for f in fields:
         m = f.metadata
+        if m.get("nested") is not None:  # a stage's settings: its own table
+            out.append(f"| `{f.name}` | its defaults | a `{m['nested'].__name__}` | "
+                       f"{field_text(f)} | {m.get('ref') or ''} |")
+            continue
         if m.get("choices"):
             valid = ", ".join(f"`{c}`" for c in m["choices"])
         elif m.get("min") is not None:
@@ -876,8 +930,10 @@ class Settings:
                for name, annotation in cls.__dict__.get("__annotations__", {}).items()
                if isinstance(cls.__dict__.get(name), dataclasses.Field)]
         if own and cls.__doc__ and "\nParameters\n" not in cls.__doc__:
-            cls.__doc__ = (inspect.cleandoc(cls.__doc__) + "\n\n"
-                           + parameters_section(own))
+            doc = inspect.cleandoc(cls.__doc__)
+            head, sep, examples = doc.partition("\nExamples\n--------\n")  # stays last
+            cls.__doc__ = (head.rstrip("\n") + "\n\n" + parameters_section(own)
+                           + (f"\nExamples\n--------\n{examples}" if sep else ""))
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -889,8 +945,52 @@ class Settings:
         return tuple(f.name for f in dataclasses.fields(cls))
 
     @classmethod
+    def flat_names(cls) -> dict[str, tuple[tuple[str, ...], ...]]:
+        """Every keyword name of a setting -> the path(s) of the field(s) it sets.
+
+        Generated from the declarations, so a composed class (one with :func:`nested`
+        fields) takes the settings of its stages by name: a stage ``describe``'s
+        ``sigma`` is ``sigma`` and ``describe_sigma``. A plain name two stages declare
+        (``contrast``) sets both; the qualified one sets one.
+
+        Returns
+        -------
+        dict of str to tuple of tuple of str
+            Name -> the attribute paths, in declaration order.
+
+        Examples
+        --------
+        >>> @dataclasses.dataclass(frozen=True)
+        ... class Blur(Settings):
+        ...     \"\"\"Settings of ``smooth``.\"\"\"
+        ...     sigma: float = setting(1.0, 0.0, 8.0, "σ", units="px")
+        >>> Blur.flat_names()
+        {'sigma': (('sigma',),)}
+        """
+        out: dict[str, list[tuple[str, ...]]] = {}
+
+        def add(name: str, path: tuple[str, ...]) -> None:
+            paths = out.setdefault(name, [])
+            if path not in paths:
+                paths.append(path)
+
+        for f in dataclasses.fields(cls):
+            inner = f.metadata.get("nested")
+            if inner is None:
+                add(f.name, (f.name,))
+                continue
+            for name, paths in inner.flat_names().items():
+                for path in paths:
+                    add(f"{f.name}_{name}", (f.name, *path))
+                    add(name, (f.name, *path))
+        return {k: tuple(v) for k, v in out.items()}
+
+    @classmethod
     def from_options(cls, settings: Self | None = None, **options: Any) -> Self:
         """``settings`` (or the defaults) with ``options`` changed; unknown names raise.
+
+        A composed class also takes its stages' settings by their keyword names
+        (:meth:`flat_names`) and a whole stage's settings object by the field's name.
 
         Parameters
         ----------
@@ -909,14 +1009,34 @@ class Settings:
         InputError
             An unknown name, an invalid value, or ``settings`` of another class.
         """
-        check_options(options, cls.names(), where=cls.where)
-        if settings is None:
-            return cls(**options)
-        if not isinstance(settings, cls):
+        if settings is not None and not isinstance(settings, cls):
             raise InputError(
                 f"settings: expected a {cls.__name__}, got {type(settings).__name__}"
             )
-        return dataclasses.replace(settings, **options) if options else settings
+        own = cls.names()
+        flat = cls.flat_names() if any(
+            f.metadata.get("nested") for f in dataclasses.fields(cls)) else {}
+        check_options(options, set(own) | set(flat), where=cls.where)
+        direct = {k: v for k, v in options.items() if k in own}
+        deep = {path: v for k, v in options.items() if k not in own for path in flat[k]}
+        if settings is None:
+            settings = cls(**direct) if direct or deep else cls()
+            direct = {}
+        if direct:
+            settings = dataclasses.replace(settings, **direct)
+        return _set_paths(settings, deep) if deep else settings
+
+    def non_defaults(self) -> dict[str, Any]:
+        """The settings that differ from the class's defaults, by name.
+
+        Returns
+        -------
+        dict of str to object
+            Name -> value, in declaration order (what a call needs to pass on).
+        """
+        base = type(self)()
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if getattr(self, f.name) != getattr(base, f.name)}
 
     def replace(self, **changes: Any) -> Self:
         """A validated copy with some settings changed.
@@ -1061,3 +1181,15 @@ class Settings:
         """``name -> (min, max, doc)`` of every field, for documentation tables."""
         return {f.name: (f.metadata.get("min"), f.metadata.get("max"), field_text(f))
                 for f in dataclasses.fields(cls)}
+
+
+def _set_paths(obj: Any, changes: Mapping[tuple[str, ...], Any]) -> Any:
+    """``obj`` with the attributes at ``changes``' paths set (nested settings replaced)."""
+    direct = {path[0]: v for path, v in changes.items() if len(path) == 1}
+    deeper: dict[str, dict[tuple[str, ...], Any]] = {}
+    for path, v in changes.items():
+        if len(path) > 1:
+            deeper.setdefault(path[0], {})[path[1:]] = v
+    for name, sub in deeper.items():
+        direct[name] = _set_paths(direct.get(name, getattr(obj, name)), sub)
+    return obj.replace(**direct)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from .._options import check_run_options
 from ..io import load_sketch, save_image, save_labels, write_text
-from ..pipeline import RENDERERS, Result, colorize
+from ..pipeline import PipelineSettings, Result, colorize
 from ..render import blender_command
 from ..seeds import input_key
 from ..styles import load_style
@@ -32,13 +32,10 @@ def register(sub: SubParsers) -> None:
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="sketch files or folders")
     p.add_argument("-o", "--out", required=True, help="output folder")
     p.add_argument("--style", default=S, help=default_help(
-        "preset name or .toml file", library_default(colorize, "style")))
+        "preset name or .toml file", PipelineSettings().style.name))
     p.add_argument("--seed", type=int, default=S,
                    help=default_help("random seed", library_default(colorize, "seed")))
-    p.add_argument("--renderer", choices=RENDERERS, default=S, help=default_help(
-        "stylization back end: numpy, the NumPy mirror, or blender, the OSL shader "
-        "rendered by Blender (make blender, or TEXSKETCH_BLENDER=executable)",
-        library_default(colorize, "renderer")))
+    PipelineSettings.add_arguments(p, ["renderer"])
     p.add_argument("--save-intermediates", action="store_true",
                    help="also write labels, flat colours, fields and a JSON record")
     add_color_options(p)
@@ -71,10 +68,10 @@ def run(args: argparse.Namespace) -> int:
     opts.update(seg)
     out = Path(args.out)
     # every setting is checked once for the run, naming the option or the style file
-    style = load_style(opts.get("style", library_default(colorize, "style")))
+    style = load_style(opts.get("style", PipelineSettings().style))
     if "style" in opts:
         opts["style"] = style
-    check_run_options(segmenter=opts.get("segmenter", library_default(colorize, "segmenter")),
+    check_run_options(segmenter=opts.get("segmenter", PipelineSettings.segmenter),
                       colors=colors, styles=[style],
                       seed=opts.get("seed", library_default(colorize, "seed")), overrides=seg)
     if opts.get("renderer") == "blender":

@@ -19,9 +19,9 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Protocol, TypeAlias
+from typing import Any, ClassVar, Protocol, TypeAlias
 
-from .._checks import parameters_section, setting
+from .._checks import Settings, nested, parameters_section, setting
 from .._text import read_text
 from ..constants import (
     DIR_SAMPLE_OFFSET,
@@ -99,8 +99,8 @@ class Style:
     description: str = _p("", doc="one line describing the look")
 
     # §3.3 descriptor fields the style is shaded from (passed to describe())
-    describe: DescribeSettings = _p(DescribeSettings(), doc="the §3.3 describe() settings "
-                                    "the style is shaded from (TOML: a [describe] table)")
+    describe: DescribeSettings = nested(DescribeSettings, "the §3.3 describe() settings the "
+                                        "style is shaded from (TOML: a [describe] table)")
 
     # §3.4.1 direction-field sampling and §3.4.2 warping
     dir_offset: float = _p(DIR_SAMPLE_OFFSET, 0.0, 4.0, "p' = p − offset·u(p)",
@@ -410,6 +410,9 @@ class Style:
         if unknown:
             raise InputError(f"style parameter {unknown[0]!r}: unknown; see `texsketch styles`")
         return dataclasses.replace(self, **{k: _coerce(self, k, v) for k, v in changes.items()})
+
+    #: Keyword name -> field path(s), as for every :class:`~texsketch.settings.Settings`.
+    flat_names: ClassVar[Any] = classmethod(Settings.flat_names.__func__)  # type: ignore[attr-defined]
 
     @classmethod
     def flat_fields(cls) -> dict[str, dataclasses.Field[Any]]:
