@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import secrets
 import shlex
 import shutil
 import urllib.request
@@ -20,7 +21,8 @@ if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker
     from dask_jobqueue import JobQueueCluster
     from distributed import Client
 
-__all__ = ["CLUSTERS", "THREAD_ENV", "make_cluster", "open_client", "dashboard_link"]
+__all__ = ["CLUSTERS", "THREAD_ENV", "make_cluster", "open_client", "dashboard_link",
+           "check_workers"]
 
 #: Batch systems ``--cluster`` builds through dask-jobqueue.
 CLUSTERS = {"slurm": "SLURMCluster", "pbs": "PBSCluster"}
@@ -146,6 +148,76 @@ def _wait_for_worker(client: Client, timeout: float, name: str) -> None:
         raise InputError(f"{name}: no worker joined within {timeout:g} s (jobs still "
                          "queued, or failing at start: see the batch system's logs; "
                          "raise --cluster-timeout)") from None
+
+
+#: At most this many input folders are checked on each worker (and named in the error).
+CHECKED_FOLDERS = 1000
+
+
+def check_workers(client: Client, out: str | os.PathLike[str], folders: Iterable[str]) -> None:
+    """Check, once on every worker, that it sees the output folder and the input folders.
+
+    The output folder is recognised by a probe file with a random token written here
+    (a worker on another machine with a folder of the same name does not pass), and must
+    be writable; each input folder (absolute paths) must exist on the worker.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        The run's client.
+    out : str or path-like
+        The dataset folder (it exists).
+    folders : iterable of str
+        The folders of the inputs, absolute (at most :data:`CHECKED_FOLDERS` checked).
+
+    Raises
+    ------
+    InputError
+        One line naming the worker and the first folder it cannot see or write.
+
+    Examples
+    --------
+    >>> import distributed, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp, distributed.Client(
+    ...         processes=False, n_workers=1, dashboard_address=":0") as c:
+    ...     check_workers(c, tmp, [tmp])
+    ...     check_workers(c, tmp, [tmp + "/elsewhere"])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: worker ...: cannot see the input folder .../elsewhere; ...
+    """
+    out = os.path.abspath(out)
+    token = secrets.token_hex(16)
+    probe = os.path.join(out, f".texsketch-probe-{token}")
+    with open(probe, "w", encoding="ascii") as f:
+        f.write(token)
+    try:
+        seen = client.run(_sees, probe, token, sorted(set(folders))[:CHECKED_FOLDERS])
+    finally:
+        os.unlink(probe)
+    for worker, problem in sorted(seen.items()):
+        if problem:
+            raise InputError(f"worker {worker}: {problem}; workers must see the inputs and "
+                             "the output folder at the same absolute paths (a shared file "
+                             "system)")
+
+
+def _sees(probe: str, token: str, folders: list[str]) -> str | None:
+    """On a worker: what it cannot see of :func:`check_workers`' folders, or None."""
+    out = os.path.dirname(probe)
+    try:
+        with open(probe, encoding="ascii") as f:
+            ok = f.read() == token
+    except OSError:
+        ok = False
+    if not ok:
+        return f"cannot see the output folder {out}"
+    if not os.access(out, os.W_OK):
+        return f"cannot write to the output folder {out}"
+    for d in folders:
+        if not os.path.isdir(d):
+            return f"cannot see the input folder {d}"
+    return None
 
 
 def dashboard_link(client: Client, timeout: float = 2.0) -> str | None:
