@@ -347,6 +347,7 @@ def setting(
     why: str = "",
     off: float | None = None,
     spread: float | None = None,
+    any_length: bool = False,
 ) -> Any:
     """A :class:`Settings` field: the one declaration of a setting.
 
@@ -396,6 +397,9 @@ def setting(
     spread : float, optional
         Half-width of the plausible range a sampler draws from around a preset's value
         (``texsketch.styles.sample_style``), in the setting's units; None = not sampled.
+    any_length : bool
+        A list setting of any length (one entry per component); else it has its
+        default's length. Each entry is checked against ``[lo, hi]``.
 
     Returns
     -------
@@ -411,7 +415,7 @@ def setting(
     meta = {"min": lo, "max": hi, "doc": doc, "lo_open": lo_open, "integer": integer,
             "odd": odd, "choices": choices, "optional": optional, "units": units,
             "symbol": symbol, "ref": ref, "flag": flag, "widget": widget, "paper": paper,
-            "why": why, "off": off, "spread": spread}
+            "why": why, "off": off, "spread": spread, "any_length": any_length}
     return dataclasses.field(default=default, metadata=meta)
 
 
@@ -506,16 +510,49 @@ def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> An
         return check_choice(value, name, meta["choices"])
     if isinstance(f.default, bool):
         return check_bool(value, name)
-    if isinstance(f.default, tuple):  # sequences are checked by the subclass
+    if isinstance(f.default, str):
+        if not isinstance(value, str):
+            raise InputError(f"{name}: expected a string, got {value!r}")
         return value
+    if isinstance(f.default, tuple):
+        if meta.get("min") is None and meta.get("max") is None:
+            return value  # sequences of other things are checked by their class
+        return _check_items(f, value, name)
     if meta.get("min") is None and meta.get("max") is None and not isinstance(
         f.default, numbers.Real
     ) and not meta.get("integer"):
         return value
-    return check_number(value, name, lo=meta.get("min"), hi=meta.get("max"),
-                        lo_open=meta.get("lo_open", False),
-                        integer=meta.get("integer", False) or isinstance(f.default, int),
-                        odd=meta.get("odd", False))
+    return _check_scalar(f, value, name, integer=meta.get("integer", False)
+                         or isinstance(f.default, int))
+
+
+def _check_scalar(f: dataclasses.Field, value: Any, name: str, *, integer: bool) -> int | float:
+    """One number of a :func:`setting` field: in its range, or its ``off`` value."""
+    meta = f.metadata
+    off = meta.get("off")
+    if (off is not None and isinstance(value, numbers.Real) and not isinstance(value, bool)
+            and value == off):
+        return int(float(value)) if integer else float(value)
+    try:
+        return check_number(value, name, lo=meta.get("min"), hi=meta.get("max"),
+                            lo_open=meta.get("lo_open", False), integer=integer,
+                            odd=meta.get("odd", False))
+    except InputError as e:
+        if off is None or "must be in" not in str(e):
+            raise
+        raise InputError(f"{e} (or {format_value(off)}, off)") from None
+
+
+def _check_items(f: dataclasses.Field, value: Any, name: str) -> tuple[Any, ...]:
+    """A list :func:`setting`: a non-empty list of numbers, each in the range."""
+    d: tuple[Any, ...] = f.default  # type: ignore[assignment]  # a tuple (check_field)
+    integer = bool(d) and all(isinstance(x, int) and not isinstance(x, bool) for x in d)
+    if isinstance(value, str) or not isinstance(value, tuple | list) or not value:
+        kind = "integers" if integer else "numbers"
+        raise InputError(f"{name}: expected a list of {kind}, got {value!r}")
+    if not f.metadata.get("any_length") and len(value) != len(d):
+        raise InputError(f"{name}: expected {len(d)} numbers, got {len(value)}")
+    return tuple(_check_scalar(f, x, name, integer=integer) for x in value)
 
 
 def range_text(meta: Mapping[str, Any]) -> str:
@@ -669,7 +706,8 @@ def shown_value(value: Any) -> str:
     return format_value(value)
 
 
-def help_text(f: dataclasses.Field, text: str | None = None) -> str:
+def help_text(f: dataclasses.Field, text: str | None = None, *,
+              default: str | None = None) -> str:
     """``--help`` of a :func:`setting` field: its meaning, default and valid range.
 
     Parameters
@@ -678,6 +716,8 @@ def help_text(f: dataclasses.Field, text: str | None = None) -> str:
         A field made by :func:`setting`.
     text : str, optional
         A different meaning to show (default: :func:`field_text`).
+    default : str, optional
+        Where the default comes from, when it is not the declared one (``"the style's"``).
 
     Returns
     -------
@@ -689,7 +729,7 @@ def help_text(f: dataclasses.Field, text: str | None = None) -> str:
     >>> help_text(setting(0.15, 0.0, 10.0, "range σ", lo_open=True))
     'range σ (default: 0.15; valid (0, 10])'
     """
-    parts = [f"default: {shown_value(f.default)}"]
+    parts = [f"default: {shown_value(f.default) if default is None else default}"]
     valid = range_text(f.metadata)
     if valid:
         parts.append(f"valid {valid}")
@@ -713,7 +753,7 @@ def _sequence(kind: Callable[[str], Any]) -> Callable[[str], tuple[Any, ...]]:
 
 
 def add_argument(group: Any, f: dataclasses.Field, *, dest: str | None = None,
-                 **extra: Any) -> Any:
+                 default: str | None = None, **extra: Any) -> Any:
     """The command-line option of a :func:`setting` field, added to an argparse group.
 
     The option is :func:`cli_flag`, its ``--help`` :func:`help_text`, its type and
@@ -730,6 +770,8 @@ def add_argument(group: Any, f: dataclasses.Field, *, dest: str | None = None,
         A named field made by :func:`setting`.
     dest : str, optional
         The attribute of the parsed namespace (default: the field's name).
+    default : str, optional
+        Where the default comes from, for ``--help``, when it is not the declared one.
     **extra
         Further ``add_argument`` keywords (e.g. ``metavar``), overriding the derived ones.
 
@@ -750,7 +792,7 @@ def add_argument(group: Any, f: dataclasses.Field, *, dest: str | None = None,
     """
     meta, d = f.metadata, f.default
     kw: dict[str, Any] = {"dest": dest or f.name, "default": argparse.SUPPRESS,
-                          "help": help_text(f)}
+                          "help": help_text(f, default=default)}
     if meta.get("choices"):
         kw["choices"] = tuple(meta["choices"])
     elif isinstance(d, bool):
@@ -922,6 +964,8 @@ class Settings:
 
     #: Name used in error messages for unknown options (e.g. ``"describe"``).
     where: ClassVar[str] = "settings"
+    #: How an error message names a field (``"{}"``: by its name).
+    label: ClassVar[str] = "{}"
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         """Append the generated ``Parameters`` section to the subclass's docstring."""
@@ -937,7 +981,8 @@ class Settings:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, check_field(f, getattr(self, f.name)))
+            value = check_field(f, getattr(self, f.name), self.label.format(f.name))
+            object.__setattr__(self, f.name, value)
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

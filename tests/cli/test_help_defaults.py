@@ -76,7 +76,7 @@ EXPECTED = {
     "bench": {k: sig(bench_colorize, k) for k in ("sizes", "repeats", "style")},
 }
 #: Defaults that are a rule, not a value.
-DESCRIBED = {"all", "one per core", "= cores", "the folder's name"}
+DESCRIBED = {"all", "one per core", "= cores", "the folder's name", "the style's"}
 
 
 def fmt(v):
