@@ -39,8 +39,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+import cv2
 import numpy as np
-from scipy import ndimage as ndi
 
 from ._knowledge import Category
 
@@ -144,6 +144,27 @@ class _Geometry:
         return (ratio(self.area[a], self.area[b]) >= tol) & np.where(by_axes, axes, boxes)
 
 
+#: City-block disc of radius 3: three binary dilations by the 4-neighbourhood cross.
+_DIAMOND3 = (np.abs(np.arange(-3, 4))[:, None] + np.abs(np.arange(-3, 4))[None, :]
+             <= 3).astype(np.uint8)
+
+
+def _holes(m: np.ndarray) -> np.ndarray | None:
+    """``binary_fill_holes(m) & ~m`` (4-connected background), or None when it is empty.
+
+    The background pieces that reach the edge of ``m`` are outside; the others are holes.
+    """
+    n, comp = cv2.connectedComponents((~m).view(np.uint8), connectivity=4)
+    if n < 2:  # no background at all
+        return None
+    outside = np.zeros(n, bool)
+    for edge in (comp[0], comp[-1], comp[:, 0], comp[:, -1]):
+        outside[edge] = True
+    outside[0] = True  # label 0 is m itself
+    holes = ~outside[comp]
+    return holes if holes.any() else None
+
+
 def _parents(regions: Regions) -> dict[int, int | None]:
     """Each region's smallest container (≥ 90 % of it inside the container's holes)."""
     lab = regions.labels
@@ -151,8 +172,8 @@ def _parents(regions: Regions) -> dict[int, int | None]:
     inside: dict[int, list[int]] = {r.id: [] for r in regions}
     for r in regions:
         m = lab[r.slices] == r.id
-        holes = ndi.binary_fill_holes(m) & ~m
-        if not holes.any():
+        holes = _holes(m)
+        if holes is None:
             continue
         ids, counts = np.unique(lab[r.slices][holes], return_counts=True)
         for i, c in zip(ids.tolist(), counts.tolist(), strict=True):
@@ -165,7 +186,8 @@ def _parents(regions: Regions) -> dict[int, int | None]:
             continue
         y0, x0, y1, x1 = r.bbox
         win = lab[max(y0 - 4, 0):y1 + 4, max(x0 - 4, 0):x1 + 4]
-        ring = ndi.binary_dilation(win == r.id, iterations=3) & (win != r.id) & (win > 0)
+        ring = cv2.dilate((win == r.id).view(np.uint8), _DIAMOND3).view(bool)
+        ring &= (win != r.id) & (win > 0)
         ids, counts = np.unique(win[ring], return_counts=True)
         if not counts.size:
             continue
