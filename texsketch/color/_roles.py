@@ -532,7 +532,7 @@ def _rings(units: list[Unit], ks: list[int]) -> None:
         a0 = units[k0].area
         q = areas / a0
         sel = (0.6 <= q) & (q <= 1.0 / 0.6)
-        sel[sel] = geo.similar(local[sel], np.intp(i0), 0.6)
+        sel[sel] = geo.similar(local[sel], np.array(i0, np.intp), 0.6)
         if np.count_nonzero(sel) < 4:
             continue
         key = np.packbits(sel).tobytes()
