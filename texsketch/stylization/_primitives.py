@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..constants import DIR_SAMPLE_OFFSET
-from ..memory import check_primitives
+from ..memory import SPLAT_CHUNK_PIXELS, check_primitives
 from ..styles import Style
 from ._hash import hash2, to_unit
 from ._noise import simplex2
@@ -361,7 +361,7 @@ def _label_at(labels, x, y):
 
 
 #: Window pixels evaluated at once by :func:`_splat_max` (bounds its temporaries).
-_SPLAT_CHUNK = 1 << 18
+_SPLAT_CHUNK = SPLAT_CHUNK_PIXELS
 
 
 def _splat_max(out: F32, labels: np.ndarray, owner: np.ndarray, cx: np.ndarray,
