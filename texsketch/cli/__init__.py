@@ -49,6 +49,7 @@ COMMANDS = {
     "evaluate": "automatic metrics (fidelity, bleeding, holes, colourfulness, contrast, "
                 "texture)",
     "bench": "time every stage of colorize() on the bundled samples",
+    "others": "prepare SketchDeco / ColorizeDiffusionXL runs and arrange their outputs",
     "study": "user study: design, serve, export, analyze, simulate",
 }
 
