@@ -155,3 +155,23 @@ def test_names_normalise():
     assert normalize_name("Hot_Dog") == "hot dog"
     lab = hsl_to_lab(np.array([0.0, 0.0, 0.5]))
     assert lab.shape == (3,)
+
+
+def test_no_synonym_is_a_doubled_plural():
+    """A plural is not pluralised again ('trees' gave 'treeses', 'bananas' 'bananases')."""
+    kb = json.loads(resources.files("texsketch").joinpath("data/categories.json").read_text(
+        encoding="utf-8"))
+    every = set()
+    for name, cat in kb["categories"].items():
+        forms = {name, *cat["synonyms"]}
+        every |= forms
+        for s in cat["synonyms"]:
+            for p in forms - {s}:
+                # s = p + (e)s where p is itself a plural of a third form of the category
+                if s in (p + "es", p + "s") and any(
+                        p in (q + "s", q + "es", q[:-1] + "ies", q[:-1] + "ves")
+                        for q in forms - {p, s}):
+                    pytest.fail(f"{name}: {s!r} is the plural of the plural {p!r}")
+    assert not every & {"treeses", "sunses", "bananases", "fisheses", "glasseses",
+                        "busseses", "binocularses", "cherrieses", "leaveses"}
+    assert {"trees", "buses", "bananas", "blueberries", "benches"} <= every  # plurals stay

@@ -32,6 +32,7 @@ COLORS: dict[str, str] = {
     # reds and pinks
     "red": "#d63a2f", "dark red": "#9b2226", "crimson": "#b8232f", "cherry red": "#b5172b",
     "brick red": "#a8442e", "tomato red": "#e0442c", "strawberry red": "#d7263d",
+    "watermelon red": "#e8485a",
     "wine red": "#722f37", "pink": "#f0a0b4", "light pink": "#f5bfcb", "hot pink": "#e0559a",
     "rose": "#d9667a", "magenta": "#c2448f", "salmon": "#ee9a84", "coral": "#ef7f6a",
     "lip red": "#c0474f", "tongue pink": "#e07a86",
@@ -123,11 +124,11 @@ PART_ROLES: dict[str, list[str]] = {
     "crown": ["main", "beside:crown", "below:crown+big", "above:crown", "piece", "top"],
     "fruit": ["in:crown+small", "small+round+beside:crown", "small+round+below:crown",
               "inside+small+round", "nested+round", "small+round"],
-    "leaf": ["beside:stem", "top+long", "side+long", "top+outside", "side"],
-    "stem": ["long", "bottom+long", "top+small"],
-    "petal": ["ring", "piece"],
-    "center": ["ring_center", "in:center", "in:petal", "center+round"],
-    "pot": ["base", "bottom+big"],
+    "leaf": ["side+beside:stem", "beside:stem", "top+long", "side+long", "top+outside", "side"],
+    "stem": ["bottom+long", "long", "top+small"],
+    "petal": ["ring", "main", "pair+beside:petal", "piece"],
+    "center": ["main+ring_center", "ring_center", "in:center", "in:petal", "center+round"],
+    "pot": ["base+bottom", "base", "bottom+big"],
     "wall": ["main"],
     "roof": ["top"],
     "chimney": ["above:roof", "top+small"],
@@ -237,6 +238,13 @@ PART_ROLES: dict[str, list[str]] = {
 FAMILY_ROLES: dict[str, dict[str, list[str]]] = {
     "person": {"head": ["top+big"], "face": ["top+big", "in:head+big"]},
     "fish": {"eye": ["pair+inside", "nested+small", "inside+small"]},
+    # a tree's stem is a twig or a fruit's stalk, not the trunk
+    "tree": {"stem": ["long", "bottom+long", "top+small"]},
+    # a bird's single eye (side view) is a small round shape inside the head, its beak a
+    # small shape outside it
+    "bird": {"eye": ["pair+in:head", "pair+inside", "pair+nested", "nested+small+round",
+                     "in:head+small", "inside+small+round"],
+             "beak": ["side+small+outside", "side+small", "center+small"]},
 }
 
 # --- colour option helpers --------------------------------------------------------------
@@ -377,7 +385,8 @@ FAMILIES = {"mammal": mammal, "person": person, "bird": bird, "fish": fish,
 
 # --- the categories: name | family | object colours | synonyms | own parts ------------
 # A line: ``name; family; colours; synonyms (comma-separated); part=colours; ...``.
-# Families' parts use "object" (the object's colour); own parts override them.
+# Families' parts use "object" (the object's colour); own parts override them. A part may
+# give its own roles after "@", separated by "|" (``flame=orange 3 @ bottom+outside|long``).
 CATEGORIES = r"""
 # --- mammals
 cat; mammal; orange tabby 3, grey 2, black 2, white 1, brown 2, cream 1; kitty, kitten, cat face, cat head, tabby, kitty cat
@@ -409,8 +418,8 @@ whale; mammal; blue grey 3, dark blue 2, steel blue 2, grey 2, navy 1; whales; f
 mermaid; person; ; mermaids; tail=teal 3, turquoise 2, green 2, purple 1; hair=hair ginger 2, blond 2, auburn 2, hair brown 1; shirt=lavender 2, purple 1, pink 1, turquoise 1
 # --- birds
 bird; bird; blue 2, red 2, yellow 2, brown 2, grey 1, green 1, black 1; birds, flying bird, standing bird, songbird, sparrow, robin; beak=orange 3, yellow 2
-duck; bird; yellow 3, white 2, brown 2, green 1; ducks, duckling, mallard; beak=orange 4; leg=orange 3
-swan; bird; white 4, off-white 2, black 1; swans; beak=orange 3, black 1; leg=black
+duck; bird; yellow 3, white 2, brown 2; ducks, duckling, mallard; head=object 3, green 1; beak=orange 4; leg=orange 3; ground=water blue 3, ocean blue 1
+swan; bird; white 4, off-white 2, black 1; swans; beak=orange 3, black 1; leg=black; ground=water blue 3, ocean blue 1
 owl; bird; brown 3, light brown 2, grey brown 2, grey 1, white 1; owls; eye=yellow 3, amber 2, orange 1; pupil=black; beak=dark grey 2, golden yellow 1
 parrot; bird; red 3, green 3, blue 2, yellow 1; parrots, macaw, parakeet; wing=blue 2, green 2, yellow 1, red 1; beak=dark grey 2, bone 1, black 1
 penguin; bird; black 3, charcoal 2, navy 1; penguins; face=white 3; body=black 3, white 1; belly=white 3; beak=orange 3, yellow 1; foot=orange 3
@@ -426,7 +435,7 @@ octopus; reptile; red 2, orange 2, purple 2, pink 2, coral 1; octopuses, octopi,
 crab; reptile; red 3, orange 3, coral 1; crabs; eye=black 3
 lobster; reptile; red 4, dark red 1, orange 1; lobsters, crayfish; eye=black
 sea turtle; reptile; green 3, olive green 2, teal 1, brown 1; turtle, sea turtles, tortoise, turtles; shell=brown 3, olive green 2, dark green 2, chestnut 1; eye=black; spot=dark green 1, cream 1
-snail; reptile; grey brown 2, tan 2, khaki 1, pink 1; snails, slug; shell=brown 3, caramel 2, tan 2, chestnut 1; eye=black
+snail; reptile; grey brown 2, tan 2, khaki 1; snails, slug; shell=brown 3, caramel 2, tan 2, chestnut 1 @ main|top+big|nested|in:shell; body=object @ base|bottom+long|outside+long; antenna=object @ top+long|side+long|long; eye=black @ tip|small+round; tail=-; leg=-
 frog; reptile; green 4, leaf green 2, lime green 2, olive green 1; frogs, toad; eye=golden yellow 2, amber 1, black 1; pupil=black; mouth=dark red 1, pink 1; belly=pale yellow 2, light green 1
 crocodile; reptile; dark green 3, olive green 3, green 1, army green 1; alligator, crocodiles, croc; eye=yellow 2, amber 2; mouth=pink 1, white 1; spot=dark green 1
 snake; reptile; green 3, yellow 1, brown 2, red 1, black 1, olive green 2; snakes, serpent, cobra; stripe=black 2, yellow 1, red 1; mouth=tongue pink 1, red 1
@@ -484,10 +493,11 @@ helicopter; vehicle; red 2, yellow 2, blue 2, dark green 1, white 1, black 1; he
 hot air balloon; vehicle; red 2, yellow 2, blue 2, orange 1, green 1, purple 1; hot air balloons, balloon; stripe=yellow 2, white 1, red 1, blue 1; basket=wood 3, light brown 2
 blimp; vehicle; silver 3, light grey 2, white 1, blue 1; blimps, airship, zeppelin
 flying saucer; vehicle; silver 3, light grey 2, chrome 1, lime green 1; ufo, flying saucers, spaceship; glass=glass 3, lime green 1; light=yellow 2, lime green 1
-space shuttle; vehicle; white 4, off-white 1; shuttle, rocket, space shuttles, rockets; flame=flame orange 3, yellow 2; wing=black 2, object 1
+rocket; vehicle; white 3, light grey 2, silver 1, red 1; spaceship, space rocket, rocket ship; flame=flame orange 3, yellow 2, red 1 @ bottom+outside|bottom; nose=red 3, object 1 @ top+small|top; fin=red 3, object 1 @ pair+side|side; window=glass 3, light blue 1 @ inside+round|inside
+space shuttle; vehicle; white 4, off-white 1; shuttle, space shuttles; flame=flame orange 3, yellow 2; wing=black 2, object 1
 satellite; thing; silver 3, gold 2, light grey 1; satellites; panel=dark blue 3, navy 1
 submarine; vehicle; golden yellow 3, yellow 2, dark grey 2, black 1, grey 1; submarines, sub; window=glass 2, light blue 1; ground=ocean blue 3
-sailboat; vehicle; white 3, wood 2, blue 1, red 1; sailboats, sailing boat, yacht, boat; sail=white 3, off-white 2, red 1; ground=water blue 3, ocean blue 2
+sailboat; vehicle; white 3, wood 2, blue 1, red 1; sailboats, sailing boat, yacht, boat; sail=white 3, off-white 2, red 1; mast=wood 3, white 1 @ center+long|long; flag=red 2, blue 1, yellow 1 @ top+small; ground=water blue 3, ocean blue 2
 speedboat; vehicle; white 4, red 1, blue 1; speed-boat, speedboats, motorboat; stripe=red 2, blue 2, navy 1; ground=water blue 3
 canoe; vehicle; red 2, wood 3, orange 2, green 1, yellow 1; canoes, kayak; paddle=wood 3
 cruise ship; vehicle; white 4, off-white 1; cruise ships, liner, ocean liner, ship, ships; stripe=navy 2, blue 1, red 1; ground=water blue 3, ocean blue 1; window=dark blue 2, glass 2
@@ -501,10 +511,10 @@ wheelbarrow; thing; red 2, green 2, dark grey 1, blue 1; wheelbarrows; handle=wo
 house; building; cream 3, white 2, pale yellow 2, light blue 1, brick red 2, beige 2, sage 1; houses, home, cottage, cabin, hut
 barn; building; red 4, brick red 2, dark red 1; barns, stable, farmhouse; roof=dark grey 2, slate 1, brick red 1; door=white 1, object 1
 church; building; white 3, stone 2, cream 2, light grey 1; churches, chapel, cathedral; roof=slate 2, dark grey 2, brick red 1; window=glass 1, blue 1, yellow 1; cross=gold 2, dark grey 1
-castle; building; stone 3, light grey 3, grey 2, sand 1; castles, fortress, palace, fort; roof=slate 2, dark blue 1, brick red 1; door=wood 3, dark brown 1; flag=red 2, blue 1, yellow 1
+castle; building; stone 3, light grey 3, grey 2, sand 1; castles, fortress, palace, fort; tower=object @ pair+big|pair+side; roof=slate 2, dark blue 1, brick red 1; door=wood 3, dark brown 1; flag=red 2, blue 1, yellow 1
 hospital; building; white 3, off-white 2, light grey 1, cream 1; hospitals, clinic; cross=red 4; roof=grey 2, slate 1
 jail; building; grey 3, concrete 2, dark grey 1; prison, jails; bar=iron 3, dark grey 2
-lighthouse; building; white 3, red 1; lighthouses; stripe=red 4; light=yellow 3, pale yellow 1; roof=red 2, black 1
+lighthouse; building; white 3, red 1; lighthouses; stripe=red 4, white 2; light=yellow 3, pale yellow 1 @ above:wall|top+small; roof=red 2, black 1; ground=water blue 3, ocean blue 1
 skyscraper; building; steel blue 2, grey 2, light grey 2, glass 2, blue grey 1; skyscrapers, tower, office building, building, high-rise; window=glass 2, sky blue 1, dark blue 1
 the eiffel tower; building; bronze 2, brown 2, grey brown 2, dark grey 1; eiffel tower, The Eiffel Tower, tour eiffel
 the great wall of china; building; stone 3, rock grey 2, sand 1; great wall, the great wall, The Great Wall of China, great wall of china; ground=grass green 2, green 1
@@ -545,7 +555,8 @@ camouflage; scene; army green 3, olive green 2, khaki 2, dark brown 1; camo, cam
 tree; tree; leaf green 3, green 3, dark green 2, forest green 1; trees, oak, fruit tree, apple tree; crown=leaf green 3, green 3, dark green 2
 palm tree; tree; green 3, leaf green 2, dark green 1; palm trees, palm, coconut tree; trunk=tan 3, light brown 2, bark brown 1; leaf=green 3, leaf green 2; fruit=brown 2, dark brown 1
 bush; tree; green 3, leaf green 2, dark green 2, moss green 1; bushes, shrub, hedge; crown=green 3, leaf green 2, dark green 2; fruit=red 2, blueberry blue 1
-flower; flower; red 2, yellow 2, pink 2, purple 1, orange 1, white 1, violet 1; flowers, flower with stem, rose, tulip, daisy, blossom, bloom, sunflower
+flower; flower; red 2, yellow 2, pink 2, purple 1, orange 1, white 1, violet 1; flowers, flower with stem, rose, tulip, daisy, blossom, bloom
+sunflower; flower; yellow 4, golden yellow 3, orange 1; sunflowers; center=dark brown 3, brown 2, black 1
 leaf; plant; leaf green 4, green 3, dark green 1, orange 1, golden yellow 1, red 1; leaves, leafs; body=leaf green 4, green 3, dark green 1, orange 1; stem=object
 house plant; plant; green 3, leaf green 2, dark green 1; houseplant, house plants, potted plant, plant, plants, pot plant; leaf=green 3, leaf green 2, dark green 1
 cactus; plant; cactus green 4, green 2, dark green 1; cacti, cactuses, succulent; body=cactus green 4, green 2; petal=pink 2, red 1, yellow 1
@@ -563,7 +574,7 @@ blackberry; food; eggplant 3, black 2, dark red 1; blackberries, mulberry; leaf=
 blueberry; food; blueberry blue 4, navy 1, purple 1; blueberries; leaf=leaf green 3
 grapes; food; grape purple 3, green 2, eggplant 1, apple green 1; grape, bunch of grapes, vine; piece=object; leaf=leaf green 3; stem=brown 2
 pineapple; food; golden yellow 3, amber 2, yellow 1; pineapples, ananas; leaf=green 3, dark green 2; piece=object
-watermelon; food; green 3, dark green 2; watermelons, melon; filling=red 3, coral 2, pink 1; seed=black 3; stripe=dark green 2; body=green 3, dark green 1
+watermelon; food; green 3, dark green 2; watermelons, melon, watermelon slice; filling=red 3, coral 2, pink 1; seed=black 3; stripe=dark green 2; body=watermelon red 3, coral 1 @ main; rind=green 3, dark green 1, light green 1 @ outside+long|outside|long
 tomato; food; tomato red 4, red 2, orange 1; tomatoes, cherry tomato; leaf=green 3; stem=green 2
 pumpkin; food; pumpkin orange 4, orange 2, dark orange 1; pumpkins, jack-o-lantern, squash, gourd; stem=brown 2, olive green 2; eye=black 2, golden yellow 1; mouth=black 2, golden yellow 1
 carrot; food; carrot orange 4, orange 2; carrots; leaf=leaf green 3, green 2
@@ -819,6 +830,18 @@ def plural_forms(name: str) -> list[str]:
     return [pre + f for f in forms]
 
 
+def _is_plural(form: str, forms: list[str]) -> bool:
+    """Whether a form's last word is already plural (``trees``, ``fries``, ``glasses``).
+
+    It is when it is the plural of another form of the line, or ends in ``s`` but not in
+    ``ss``, ``us`` or ``is`` (``bus``, ``glass``, ``iris`` are singular).
+    """
+    last = form.rpartition(" ")[2]
+    if any(form in plural_forms(_normal(g)) for g in forms if _normal(g) != form):
+        return True
+    return last.endswith("s") and not last.endswith(("ss", "us", "is"))
+
+
 def _normal(name: str) -> str:
     return " ".join(re.sub(r"[_\-]+", " ", name.lower()).split())
 
@@ -880,17 +903,19 @@ def build() -> dict[str, Any]:
         obj = _options(colors or BRIGHT, f"{name}: colours")
         parts: dict[str, Any] = {}
         for pname, pspec in parts_spec.items():
+            pspec, _, own_roles = pspec.partition("@")
             opts = _options(pspec, f"{name}: part {pname!r}")
             if not opts:
                 continue
             parts[pname] = {"colors": opts}
-            roles = FAMILY_ROLES.get(family, {}).get(pname)
+            roles = ([r.strip() for r in own_roles.split("|") if r.strip()]
+                     or FAMILY_ROLES.get(family, {}).get(pname))
             if roles or pname not in PART_ROLES:
                 parts[pname]["roles"] = roles or ["small"]
         synonyms = [s.strip() for s in syn.split(",") if s.strip()]
         forms = [name, *synonyms]
         for f in list(forms):
-            if "(" not in f:
+            if "(" not in f and not _is_plural(_normal(f), forms):
                 forms += plural_forms(_normal(f))
         seen = {_normal(name)}
         out_syn = []

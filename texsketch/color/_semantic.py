@@ -20,10 +20,11 @@
    guarantees hold: adjacent ΔE00 ≥ ``contrast``, lightness ≤ ``lightness[1]``; the
    paper counts as every region's neighbour (ΔE00 ≥ ``contrast`` to white too: no
    paper-white regions, a white cat is drawn light grey).
-5. **Fallback.** A region no part matches takes the object's colour (a shade of it next
-   to the same colour), else another of the category's own colours; with
-   no known category, an isolated round region high up is a sun and a wide strip at the
-   bottom is the ground, and everything else is coloured by the harmony planner
+5. **Fallback.** A region no part matches is a sun if it is an isolated shape high up
+   and the ground if it is a wide strip at the bottom (:data:`GENERIC_PRIORS`), else it
+   takes the object's colour (a shade of it next to the same colour), or another of the
+   category's own colours; with no known category, the sun and the ground are all
+   that is coloured from knowledge, and everything else is coloured by the harmony planner
    (``heuristic``, with the choices above fixed), the rationale saying so and the
    object named by its geometric role (``"main body"``, ``"one of a pair"``).
 """
@@ -258,7 +259,13 @@ def plan_semantic(
                 if c != OBJECT:
                     palette[c] = palette.get(c, 0.0) + 0.5 * w
         for k, u in enumerate(units):
-            if k not in matches:  # a shade of the object, else a colour of the category
+            prior = next((t for t in GENERIC_PRIORS if t in u.tags), None)
+            if k not in matches and prior is not None:  # the scene around the object
+                name, opts = GENERIC_PRIORS[prior]
+                groups.append(_Group(sorted(u.ids, key=rank.__getitem__), name, dict(opts),
+                                     f"no part's role fits; generic prior: role {prior} "
+                                     f"({u.tags[prior]:.2f})"))
+            elif k not in matches:  # a shade of the object, else a colour of the category
                 groups.append(_Group(sorted(u.ids, key=rank.__getitem__),
                                      f"{cat.name} (unmatched region)", {OBJECT: 1.0},
                                      "no part's role fits; the object's colour or another "
@@ -302,7 +309,9 @@ def plan_semantic(
             extra = [_hsl(kb.hex(o)) for o in sorted(g.extra, key=lambda o: -g.extra[o])
                      if o != pick] if ids is not g.alternate else []
             cands, what = _candidates(_clamp(jit, h.lightness), others, h.lightness, extra)
-            neigh = sorted({n for m in ids for n in graph[m]} - set(g.ids))
+            # the stripes of a two-tone part contrast with its other pieces too
+            own = set(g.ids) - (set(main_ids) if ids is g.alternate else set())
+            neigh = sorted({n for m in ids for n in graph[m]} - own)
             colored = [n for n in neigh if n in assigned]
             # the paper counts as a neighbour: a white cat is drawn off-white, not blank
             nlab = np.array([PAPER_LAB, *(assigned[n][1] for n in colored)]).reshape(-1, 3)
