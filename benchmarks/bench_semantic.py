@@ -1,18 +1,20 @@
-"""Semantic plausibility per colour planner on the bundled samples (#21).
+"""Semantic plausibility per colour planner on the hand-labelled set (#21).
 
-For every bundled sample (its name is its category) and ``--seeds`` seeds, the plan of
-each offline planner is scored with ``texsketch.metrics.semantic_plausibility`` against
-the acceptable colour families the knowledge base gives each region's matched part
-(area-weighted share of acceptable colour). Also printed: the hue bins (of 12) the
-planner's colours cover over the whole batch (variety), the largest contrast-bound
-violation count and the planning time (CPU, median per plan).
+The set (``texsketch.metrics.labelled_set``) is the 12 bundled samples plus 36 line
+drawings of ``texsketch/data/labelled``, every region labelled by hand with the colour
+families a person accepts for it, written independently of the semantic planner's
+knowledge base. For every drawing (its category is the planner's hint) and ``--seeds``
+seeds, each planner's plan is scored with ``texsketch.metrics.semantic_plausibility``
+(area-weighted share of acceptable colour); printed per planner: the mean over the 36
+drawings (``drawn``), over the 12 samples and over all 48, the worst plan, the hue bins
+(of 12) the colours cover over the bundled samples (variety), the count of adjacent
+regions whose colours are closer than the contrast bound (ΔE00 < 20, paper included,
+as the planner reports them), and the planning time (CPU, median per plan).
 
-The labels come from the same knowledge base the semantic planner uses, so this checks
-that the planner realises its knowledge through the geometry, and how far the harmony
-planner is from it; the hand labels of the tests (a purple cat, an orange cat) check the
-measure itself.
+Planners: ``heuristic`` (harmony, the baseline) and ``semantic`` (the default).
 
-Run: ``.venv/bin/python benchmarks/bench_semantic.py [--seeds 5]``
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_semantic.py [--seeds 5]
+[--worst 8]``
 """
 
 import argparse
@@ -21,32 +23,58 @@ import time
 
 import numpy as np
 
-from texsketch import load_sketch, samples
 from texsketch.color import plan_colors
-from texsketch.metrics import semantic_plausibility
+from texsketch.metrics import labelled_set, semantic_plausibility
 from texsketch.segmentation import segment
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--worst", type=int, default=8, help="list the N worst drawings")
     args = ap.parse_args()
-    regions = {n: segment(load_sketch(samples.load(n))) for n in samples.names()}
-    print(f"{'planner':10s} {'plausibility':>12s} {'min':>6s} {'hue bins':>9s} "
-          f"{'violations':>10s} {'ms/plan':>8s}")
-    for method in ("semantic", "heuristic"):
-        scores, hues, secs, viol = [], set(), [], 0
-        for name, reg in regions.items():
+    items = labelled_set()
+    data = []
+    for it in items:
+        reg = segment(it.image())
+        data.append((it, reg, it.labels(reg)))
+    print(f"{len(items)} drawings ({sum(not i.source.startswith('sample:') for i in items)} "
+          f"drawn + 12 samples), {len({i.category for i in items})} categories, "
+          f"{args.seeds} seeds")
+    print(f"{'planner':12s} {'drawn':>6s} {'samples':>7s} {'all':>6s} {'worst':>6s} "
+          f"{'hue bins':>9s} {'violations':>10s} {'ms/plan':>8s}")
+    runs = {"heuristic": {}, "semantic": {"category": True}}
+    per_item: dict[str, dict[str, list[float]]] = {}
+    for method, kw in runs.items():
+        scores: dict[str, list[float]] = {}
+        hues, secs, viol = set(), [], 0
+        for it, reg, labels in data:
             for seed in range(args.seeds):
                 t0 = time.process_time()
-                kw = {"category": name} if method == "semantic" else {}
-                plan = plan_colors(None, reg, method=method, seed=seed, **kw)
+                extra = {"category": it.category} if kw else {}
+                plan = plan_colors(None, reg, method=method, seed=seed, **extra)
                 secs.append(time.process_time() - t0)
-                scores.append(semantic_plausibility(plan, reg, category=name))
-                hues |= {int(c.h // 30) for c in plan if c.s > 0.15}
+                scores.setdefault(it.name, []).append(
+                    semantic_plausibility(plan, reg, labels))
+                if it.source.startswith("sample:"):
+                    hues |= {int(c.h // 30) for c in plan if c.s > 0.15}
                 viol += len(plan.params.get("contrast_violations", []))
-        print(f"{method:10s} {np.mean(scores):12.3f} {min(scores):6.3f} {len(hues):6d}/12 "
-              f"{viol:10d} {1000 * statistics.median(secs):8.1f}")
+        per_item[method] = scores
+        _row(method, items, scores, f"{len(hues):6d}/12", f"{viol:10d}",
+             f"{1000 * statistics.median(secs):8.1f}")
+    sem = per_item["semantic"]
+    worst = sorted(sem, key=lambda n: np.mean(sem[n]))[: args.worst]
+    print("worst drawings (semantic / heuristic):",
+          ", ".join(f"{n} {np.mean(sem[n]):.2f}/{np.mean(per_item['heuristic'][n]):.2f}"
+                    for n in worst))
+
+
+def _row(method, items, scores, hues, viol, ms) -> None:
+    drawn = [s for i in items if not i.source.startswith("sample:") for s in scores[i.name]]
+    samp = [s for i in items if i.source.startswith("sample:") for s in scores[i.name]]
+    every = drawn + samp
+    print(f"{method:12s} {np.mean(drawn):6.3f} {np.mean(samp):7.3f} {np.mean(every):6.3f} "
+          f"{min(every):6.3f} {hues:>9s} {viol:>10s} {ms:>8s}")
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from skimage.color import deltaE_ciede2000, rgb2lab
 
 from texsketch import load_sketch, samples
 from texsketch.color import ColorPlan, RegionColor, load_knowledge, plan_colors
@@ -12,8 +13,10 @@ from texsketch.metrics import (
     COLOR_FAMILIES,
     acceptable_families,
     color_family,
+    labelled_set,
     semantic_plausibility,
 )
+from texsketch.metrics._semantic import FAMILY_NAMES
 from texsketch.segmentation import Regions, segment
 
 #: Named colours (CSS/X11 and the knowledge base's own) and the family a person calls them.
@@ -90,3 +93,91 @@ def test_kb_colours_fall_in_the_families_their_names_say():
                       ("light pink", "pink"), ("lavender", "purple"), ("cream", "cream")]:
         assert color_family(kb.hex(name)) == fam, name
     assert Regions  # imported for the type the metric needs
+
+
+# --- the hand-labelled set (#21 item 6) -------------------------------------------------------
+def test_the_labelled_set_is_large_varied_and_valid():
+    items = labelled_set()
+    drawn = [s for s in items if not s.source.startswith("sample:")]
+    assert len(drawn) >= 30 and len(items) == len(drawn) + len(samples.names())
+    assert {s.name for s in items if s.source.startswith("sample:")} == set(samples.names())
+    assert len({s.category for s in items}) >= 15
+    for s in items:
+        assert s.regions and all(r.families <= set(FAMILY_NAMES) for r in s.regions), s.name
+    img = drawn[0].image()
+    assert img.shape == (512, 512) and img.dtype == np.float32 and img.min() < 0.1
+
+
+def test_labels_are_keyed_by_points_and_survive_a_renumbering():
+    cat = next(s for s in labelled_set() if s.name == "cat_face")
+    regions = segment(cat.image())
+    labels = cat.labels(regions)
+    assert len(labels) == len(regions) == len(cat.regions)
+    # the same partition numbered differently: the labels follow the regions
+    perm = np.zeros(regions.labels.max() + 1, np.int32)
+    perm[1:] = np.arange(regions.labels.max(), 0, -1)
+    moved = cat.labels(perm[regions.labels])
+    assert {int(perm[k]): v for k, v in labels.items()} == moved
+    # the largest region (the head) is fur; a pupil is black only
+    head = max(regions, key=lambda r: r.area).id
+    assert labels[head] == {"orange", "grey", "black", "white", "brown", "cream"}
+    assert {"black"} in labels.values()
+    with pytest.raises(InputError, match="2-D label map"):
+        cat.labels(np.zeros(5, np.int32))
+
+
+def test_a_labels_file_of_ones_own_and_its_errors(tmp_path):
+    good = tmp_path / "labels.toml"
+    good.write_text('[[sketch]]\nname = "sq"\ncategory = "box"\nabout = "a square"\n'
+                    'image = "sq.png"\nregions = [{ at = [5, 5], role = "side", '
+                    'families = ["brown"] }]\n', encoding="utf-8")
+    (item,) = labelled_set(good)
+    assert item.source == str(tmp_path / "sq.png") and item.regions[0].at == (5, 5)
+    lab = np.zeros((10, 10), np.int32)
+    lab[2:8, 2:8] = 3
+    assert item.labels(lab) == {3: {"brown"}}
+    bad = tmp_path / "bad.toml"
+    bad.write_text(good.read_text().replace('"brown"', '"mauve"'), encoding="utf-8")
+    with pytest.raises(InputError, match="unknown colour family 'mauve'"):
+        labelled_set(bad)
+    bad.write_text(good.read_text().replace('category = "box"\n', ""), encoding="utf-8")
+    with pytest.raises(InputError, match="missing or bad field"):
+        labelled_set(bad)
+    with pytest.raises(InputError, match="cannot read"):
+        labelled_set(tmp_path / "none.toml")
+
+
+def _delta_e_violations(plan, regions, bound):
+    lab = {c.region_id: rgb2lab(np.asarray(c.rgb, float).reshape(1, 1, 3))[0, 0] for c in plan}
+    graph = regions.adjacency(gap=plan.params["gap"])
+    hexes = {c.region_id: c.hex for c in plan}
+    return [(a, b) for a in graph for b in graph[a] if a < b and hexes[a] != hexes[b]
+            and float(deltaE_ciede2000(lab[a], lab[b])) < bound - 1e-6]
+
+
+@pytest.mark.slow
+def test_semantic_planner_on_the_labelled_set():
+    """The targets of #21 item 7 on the independent labels: semantic ≥ 0.85 area-weighted
+    over 5 seeds (the harmony planner far below), ≥ 6 of 12 hue bins over the bundled
+    samples, no adjacent pair of different colours closer than ΔE00 20 (pieces of one
+    part share one colour on purpose); every region has one label."""
+    scores = {"semantic": [], "heuristic": []}
+    hues, violations = set(), []
+    for item in labelled_set():
+        regions = segment(item.image())
+        labels = item.labels(regions)
+        assert len(labels) == len(regions) == len(item.regions), item.name
+        for seed in range(5):
+            for method in scores if seed == 0 else ["semantic"]:
+                kw = {"category": item.category} if method == "semantic" else {}
+                plan = plan_colors(None, regions, method=method, seed=seed, **kw)
+                scores[method].append(semantic_plausibility(plan, regions, labels))
+                if method == "semantic":
+                    violations += _delta_e_violations(plan, regions, 20.0)
+                    if item.source.startswith("sample:"):
+                        hues |= {int(c.h // 30) for c in plan if c.s > 0.15}
+    semantic, heuristic = np.mean(scores["semantic"]), np.mean(scores["heuristic"])
+    assert semantic >= 0.85, (semantic, heuristic)
+    assert heuristic < semantic - 0.3
+    assert len(hues) >= 6
+    assert violations == []

@@ -51,7 +51,6 @@ _EXPORTS = {
     "composite": "compositing",
     "colorize": "pipeline",
     "Result": "pipeline",
-    "PipelineSettings": "pipeline",
     "InputError": "errors",
 }
 

@@ -21,8 +21,9 @@ metric                 what it measures                                     bett
 
 ``semantic_plausibility`` (semantic correctness) needs to know what the sketch shows:
 the share of region area whose colour family (``COLOR_FAMILIES``, CIELCh ranges) is
-acceptable — by hand labels, or by the category knowledge base for the part each
-region's geometry is matched to (``acceptable_families``).
+acceptable — by hand labels (``labelled_set``: 48 drawings whose regions a person
+labelled, independently of the planner's knowledge), or by the category knowledge base
+for the part each region's geometry is matched to (``acceptable_families``).
 
 \* watercolor bleeds on purpose: compare bleeding within a style, not across styles.
 ``style_diversity`` compares the style variants of one sketch (Gram matrices of Gabor
@@ -45,6 +46,7 @@ from ._color import adjacent_contrast, colorfulness
 from ._degrade import DEGRADATIONS, LEVELS, Degradation, degrade
 from ._evaluate import HIGHER_IS_BETTER, METRICS, evaluate, load_output
 from ._fidelity import line_fidelity
+from ._labelled import LABELLED_DIR, LabelledRegion, LabelledSketch, labelled_set
 from ._semantic import COLOR_FAMILIES, acceptable_families, color_family, semantic_plausibility
 from ._summary import (
     PAIR_COLUMNS,
@@ -78,6 +80,10 @@ __all__ = [
     "colorfulness",
     "adjacent_contrast",
     "semantic_plausibility",
+    "labelled_set",
+    "LabelledSketch",
+    "LabelledRegion",
+    "LABELLED_DIR",
     "acceptable_families",
     "color_family",
     "COLOR_FAMILIES",
