@@ -13,10 +13,16 @@ Prints
   32-core node, extrapolated from the 1-worker CPU time per output and the measured
   2-worker parallel efficiency.
 
+- the wall time of a resume of ``--resume`` (default 1,000) already-done outputs (QuickDraw
+  drawings at 64², one output each, so one task and one part per output: the worst
+  case), trusting the parts and the file sizes (target ≤ 5 s), and with ``--verify``
+  (every file re-hashed); on a running 2-worker cluster, its start-up excluded.
+
 The load average is printed before and after: on a shared machine the wall-clock
 speed-up is bounded by what the other processes leave free.
 
-Run: ``PYTHONPATH=. python benchmarks/bench_generate.py [--variants 4] [--long 500]``
+Run: ``PYTHONPATH=. python benchmarks/bench_generate.py [--variants 4] [--long 500]
+[--only speed|memory|resume]``
 """
 
 from __future__ import annotations
@@ -85,14 +91,64 @@ def run(client, src, out, *, variants, size, sample_memory=False):
     return wall, s.outputs, cpu, samples_mem
 
 
+def write_drawings(path: Path, n: int) -> Path:
+    """``n`` QuickDraw drawings (seeded random closed polygons) in one ``.ndjson`` file."""
+    import json
+
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    lines = []
+    for i in range(n):
+        k = int(rng.integers(3, 8))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, k))
+        r = rng.uniform(60, 120, k)
+        xs = [int(v) for v in 128 + r * np.cos(ang)]
+        ys = [int(v) for v in 128 + r * np.sin(ang)]
+        lines.append(json.dumps({"word": "shape", "key_id": str(i),
+                                 "drawing": [[xs + xs[:1], ys + ys[:1]]]}))
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def bench_resume(tmp: Path, n: int) -> None:
+    """Time an all-skipped rerun of ``n`` outputs, trusting sizes and with ``verify``."""
+    from texsketch.dataset import generate, open_client
+
+    src = write_drawings(tmp / "shapes.ndjson", n)
+    out = tmp / "resume"
+    kw = dict(styles="base", size=64, progress=False, log=lambda msg: None)
+    with open_client(workers=2) as client:
+        t = time.perf_counter()
+        s = generate([src], out, client=client, **kw)
+        made = time.perf_counter() - t
+        assert s.done == n and s.failed == 0, s.line()
+        print(f"resume: {s.outputs} outputs made in {made:.1f} s ({n} inputs at 64², base)")
+        for label, extra in (("trusting parts and sizes", {}), ("--verify (re-hash)",
+                                                                 {"verify": True})):
+            t = time.perf_counter()
+            s = generate([src], out, client=client, **kw, **extra)
+            wall = time.perf_counter() - t
+            assert s.skipped == n and s.done == 0, s.line()
+            print(f"  all-skipped rerun of {s.outputs} outputs, {label}: {wall:.2f} s "
+                  + ("(target <= 5 s)" if not extra else ""))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--variants", type=int, default=4, help="variants per style (default 4)")
     ap.add_argument("--long", type=int, default=500, help="outputs of the memory run")
-    ap.add_argument("--only", choices=("speed", "memory"), default=None,
-                    help="run one half (the whole script takes ~10 min on an idle 2-core box)")
+    ap.add_argument("--resume", type=int, default=1000, help="outputs of the resume run")
+    ap.add_argument("--only", choices=("speed", "memory", "resume"), default=None,
+                    help="run one part (the whole script takes ~10 min on an idle 2-core box)")
     args = ap.parse_args()
+    if args.only == "resume":
+        print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        with tempfile.TemporaryDirectory() as tmp:
+            bench_resume(Path(tmp), args.resume)
+        print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        return
     from texsketch import samples
     from texsketch.dataset import open_client
 
@@ -141,6 +197,8 @@ def main() -> None:
                 b = max(second, default=0) / 2**20
                 print(f"  worker {i}: peak RSS {a:7.1f} MiB in the first half, {b:7.1f} MiB "
                       f"in the second ({b - a:+.1f} MiB)")
+        if args.only is None:
+            bench_resume(tmp, args.resume)
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     if args.only == "memory":
         return

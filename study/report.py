@@ -29,8 +29,8 @@ from texsketch.io import atomic_path, write_text
 
 from .reference import CRITERIA, load_reference
 
-__all__ = ["table_markdown", "table_latex", "bar_chart", "report_markdown", "write_report",
-           "PAPER_COLORS"]
+__all__ = ["data_label", "table_markdown", "table_latex", "bar_chart", "report_markdown",
+           "write_report", "PAPER_COLORS"]
 
 #: The paper's bar colors (sblue, sorange, sgreen), then matplotlib's cycle.
 PAPER_COLORS = ("#4C72B0", "#DD8452", "#55A868", "#C44E52", "#8172B3", "#937860")
@@ -57,6 +57,44 @@ def _best(results: dict[str, Any]) -> dict[str, set[str]]:
         top = max(vals.values())
         best[c] = {m for m, v in vals.items() if v == top}
     return best
+
+
+def data_label(results: dict[str, Any], responses: Path | str | None = None) -> str:
+    """One Markdown line saying what the numbers come from: SIMULATED or collected data.
+
+    The label SIMULATED is dropped only when no rating is marked simulated (a
+    ``study export`` of real responses has ``source`` = ``collected``); a CSV written by
+    ``study simulate`` keeps it wherever it is read from.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`study.analysis.analyze`'s results.
+    responses : path-like, optional
+        The responses file the results were computed from (named in the label).
+
+    Returns
+    -------
+    str
+        ``**SIMULATED data** ...`` or ``**Responses** from ...``, with the participant,
+        sample and rating counts.
+
+    Examples
+    --------
+    >>> res = {"simulated": False, "participants_in": 3, "participants_analysed": 3,
+    ...        "samples": 2, "ratings": 90}
+    >>> data_label(res, "responses.csv")
+    '**Responses** from `responses.csv`: 3 participants (3 analysed), 2 samples, 90 ratings'
+    >>> data_label({**res, "simulated": True}, "simulated.csv")[:21]
+    '**SIMULATED data** in'
+    """
+    counts = (f"{results['participants_in']} participants ({results['participants_analysed']}"
+              f" analysed), {results['samples']} samples, {results['ratings']} ratings")
+    if results["simulated"]:
+        where = f" in `{responses}`" if responses else ""
+        return (f"**SIMULATED data**{where} (`study simulate`, shaped like the paper's "
+                f"Table 1; not a user study): {counts}")
+    return f"**Responses**{f' from `{responses}`' if responses else ''}: {counts}"
 
 
 def table_markdown(results: dict[str, Any]) -> str:

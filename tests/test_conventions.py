@@ -190,8 +190,6 @@ def private_imports(path: str, source: str) -> list[str]:
 #: Private imports still waiting for their fix, each with the reason; every entry must
 #: still occur (test_known_private_imports_still_exist), so a fixed one is removed here.
 KNOWN_PRIVATE_IMPORTS = {
-    # #20 item 1 (settings): colorize takes a PipelineSettings and _split_overrides goes
-    "texsketch/_options.py texsketch.pipeline._split_overrides",
     # a cycle: the dataset face imports _generate -> _options -> settings, so settings
     # cannot take DatasetSettings from the half-imported face
     "texsketch/settings.py texsketch.dataset._settings.DatasetSettings",
@@ -209,7 +207,7 @@ def test_private_imports_checker_on_known_cases():
            "from ..color._table import format_plan\n"
            "from ..color import _table\n"
            "import texsketch.geometry._nearest\n"
-           "from texsketch.pipeline import _split_overrides\n"
+           "from texsketch.pipeline import _route\n"
            "from numpy import _core\n")
 
     def flagged(path):
@@ -217,11 +215,11 @@ def test_private_imports_checker_on_known_cases():
 
     # inside texsketch.color: its own privates and the root package's are fine
     assert flagged("texsketch/color/_api.py") == [
-        "texsketch.geometry._nearest", "texsketch.pipeline._split_overrides"]
+        "texsketch.geometry._nearest", "texsketch.pipeline._route"]
     # texsketch.cli: ._heuristic would be cli's own; color's privates are not
     assert flagged("texsketch/cli/_colors.py") == [
         "texsketch.color._table.format_plan", "texsketch.color._table",
-        "texsketch.geometry._nearest", "texsketch.pipeline._split_overrides"]
+        "texsketch.geometry._nearest", "texsketch.pipeline._route"]
     # study is outside texsketch: even the root package's privates are refused
     study_src = ("from texsketch._checks import setting\n"
                  "from texsketch.settings import Settings\n"

@@ -95,9 +95,52 @@ def test_widgets_static_fallback_and_live(tmp_path, capsys, monkeypatch):
     assert not np.array_equal(before, ex["image"])
     from texsketch import load_style
 
+    assert ex["controls"]["saved"].value == ""  # nothing written, nothing said
     assert load_style(ex["save"]()).stroke_length == 40
+    assert "wrote" in ex["controls"]["saved"].value
+    with pytest.raises(InputError, match="unknown slider"):
+        widgets.interactive(render, groups, live=True)["set_values"]({"nope": 1})
+    widgets.interactive(render, groups, live=True)["set_values"]({"a": 2, "b": 0.2})
+    assert calls[-1] == (2, 0.2) and calls[-2] != (2, 0.5)  # one render after both moved
     with pytest.raises(InputError, match="repeat"):
         widgets.interactive(render, {"x": groups["g"], "y": groups["g"][:1]}, live=False)
+
+
+def test_style_explorer_presets_seed_and_save_label(tmp_path):
+    """The dropdown lists every preset; sliders start at the chosen style's values; the
+    seed box re-plans colours; the save line changes only once a file is written (#25)."""
+    from texsketch import load_style
+    from texsketch.styles import preset_names
+
+    ex = widgets.style_explorer(samples.load("cat_face"), category="cat_face", preview=96,
+                                live=True, toml_path=tmp_path / "no" / "such" / "dir" / "x.toml")
+    c = ex["controls"]
+    assert list(c["style"].options) == preset_names()
+    assert {"pencil", "crosshatch", "marker", "gouache", "inkwash", "halftone"} <= set(
+        c["style"].options)
+    assert ex["style"]().name == "base-custom"
+    c["style"].value = "crosshatch"
+    hatch = load_style("crosshatch")
+    assert ex["sliders"]["hatch_strength"].value == pytest.approx(hatch.hatch_strength)
+    assert ex["sliders"]["stroke_tau"].value == pytest.approx(hatch.stroke_tau)
+    assert ex["style"]().name == "crosshatch-custom"
+    ex["choose"]("halftone")  # the programmatic call moves the dropdown too
+    assert c["style"].value == "halftone"
+    assert ex["sliders"]["halftone_strength"].value == pytest.approx(
+        load_style("halftone").halftone_strength)
+    before = ex["image"].copy()
+    c["seed"].value = 5
+    assert not np.array_equal(before, ex["image"])  # new colours and light
+    # a click whose write fails says so and writes nothing
+    (tmp_path / "no").write_text("a file where a folder should be")
+    c["save"].click()
+    assert "not saved" in c["saved"].value and "wrote" not in c["saved"].value
+    ok = widgets.style_explorer(samples.load("fish"), preview=64, live=True,
+                                toml_path=tmp_path / "mine.toml")
+    assert ok["controls"]["saved"].value == ""
+    ok["controls"]["save"].click()
+    assert "wrote" in ok["controls"]["saved"].value
+    assert load_style(tmp_path / "mine.toml").name == "base-custom"
 
 
 def test_viz_panels_and_images():

@@ -2,11 +2,14 @@
 
 import io as pyio
 import os
+import struct
+import zlib
 
 import numpy as np
 import pytest
 from PIL import Image
 
+import texsketch.io as tio
 from texsketch.errors import InputError
 from texsketch.io import MAX_PIXELS, load_sketch, save_image
 
@@ -85,6 +88,37 @@ def test_exif_orientation_applied(tmp_path):
     out = load_sketch(tmp_path / "r.jpg")
     assert out.shape == (4, 2)
     assert out[0, 1] < 0.5  # top-left moved to top-right
+
+
+def test_png_exif_orientation_is_read_after_the_memory_check(tmp_path, monkeypatch):
+    # a PNG's eXIf chunk may follow the pixel data, so Pillow decodes the whole image to
+    # find it: reading the orientation first decoded a bomb before the memory check
+    img = np.full((2, 4), 255, np.uint8)
+    img[0, 0] = 0
+    exif = Image.Exif()
+    exif[0x0112] = 6
+    buf = pyio.BytesIO()
+    Image.fromarray(img).save(buf, "PNG")
+    data = exif.tobytes()  # an eXIf chunk after the pixel data, just before IEND
+    chunk = struct.pack(">I", len(data)) + b"eXIf" + data
+    chunk += struct.pack(">I", zlib.crc32(b"eXIf" + data))
+    raw = buf.getvalue()
+    (tmp_path / "r.png").write_bytes(raw[:-12] + chunk + raw[-12:])
+    with Image.open(tmp_path / "r.png") as im:
+        assert "exif" not in im.info  # Pillow must decode to find it
+    assert load_sketch(tmp_path / "r.png")[0, 1] < 0.5  # still applied
+
+    def refuse(*args, **kwargs):
+        raise InputError("refused")
+
+    def no_decode(self):
+        raise AssertionError("decoded before the memory check")
+
+    monkeypatch.setattr(tio, "check_memory", refuse)
+    monkeypatch.setattr(Image.Image, "load", no_decode)
+    monkeypatch.setattr("PIL.ImageFile.ImageFile.load", no_decode)
+    with pytest.raises(InputError, match="refused"):
+        load_sketch(tmp_path / "r.png")
 
 
 def test_max_side_downsamples_with_area(tmp_path):

@@ -1,5 +1,6 @@
 """colorize() end to end and §3.5 compositing."""
 
+import dataclasses
 import io
 
 import numpy as np
@@ -94,10 +95,20 @@ def test_overrides_route_to_stages(fish):
     r = texsketch.colorize(fish, seed=0, min_area=5000, stroke_length=30.0, sigma=20.0)
     assert r.style.stroke_length == 30.0
     assert all(x.area >= 5000 for x in r.regions)
-    from texsketch.pipeline import _split_overrides
+    from texsketch.pipeline import PipelineSettings, pipeline_options
 
-    seg, desc, _, col = _split_overrides({"open_width": 9.0, "span_radius": 0, "tones": 3})
-    assert seg == {"open_width": 9.0} and desc == {"span_radius": 0} and col == {"tones": 3}
+    s, seg, col = pipeline_options(open_width=9.0, span_radius=0, tones=3, encoder="e.onnx")
+    assert s.lineart.open_width == 9.0 and s.style.describe.span_radius == 0
+    assert s.heuristic.tones == 3 and seg == {"encoder": "e.onnx"} and col == {}
+    # the same run from a PipelineSettings, changed with dataclasses.replace
+    cfg = PipelineSettings()
+    cfg = dataclasses.replace(cfg, segment=dataclasses.replace(cfg.segment, min_area=5000),
+                              style=cfg.style.replace(stroke_length=30.0, describe_sigma=20.0))
+    assert np.array_equal(texsketch.colorize(fish, cfg, seed=0).image, r.image)
+    # a plain name two planners declare sets both; the qualified one sets one
+    s = PipelineSettings().replace(contrast=30.0, palette_gap=5)
+    assert s.heuristic.contrast == s.palette.contrast == 30.0
+    assert (s.palette.gap, s.heuristic.gap) == (5, 3)
     with pytest.raises(InputError, match="unknown parameter 'bogus'"):
         texsketch.colorize(fish, bogus=1)
     with pytest.raises(InputError, match="seed"):
@@ -146,5 +157,10 @@ def test_tiny_and_non_square_inputs():
 def test_renamed_options_name_their_new_name(fish):
     with pytest.raises(InputError, match=r"^colorize: 'describe_method' is now 'nearest'$"):
         texsketch.colorize(fish, describe_method="jfa")
+    with pytest.raises(InputError, match=r"^colorize: 'color_tones' is now 'tones'$"):
+        texsketch.colorize(fish, color_tones=3)
+    with pytest.raises(InputError, match=r"^colorize: 'preprocess_options' is now "
+                       r"'preprocess_<name>"):
+        texsketch.colorize(fish, preprocess_options={"sigma_space": 3.0})
     with pytest.raises(InputError, match=r"'fields_method': now 'nearest' in the \[describe\]"):
         texsketch.colorize(fish, fields_method="jfa")

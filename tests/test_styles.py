@@ -34,7 +34,7 @@ def test_unknown_key_and_out_of_range_name_the_parameter(tmp_path):
     (tmp_path / "a.toml").write_text('extends = "base"\nstroke_lenght = 3\n')
     with pytest.raises(InputError, match="unknown style parameter 'stroke_lenght'"):
         load_style(tmp_path / "a.toml")
-    with pytest.raises(InputError, match="'dot_tau': 1.5 is outside"):
+    with pytest.raises(InputError, match="'dot_tau': must be in \\[0, 1\\], got 1.5"):
         load_style("base", dot_tau=1.5)
     with pytest.raises(InputError, match="'shadow_levels': expected an integer"):
         load_style("base", shadow_levels=2.5)

@@ -51,6 +51,7 @@ _EXPORTS = {
     "composite": "compositing",
     "colorize": "pipeline",
     "Result": "pipeline",
+    "PipelineSettings": "pipeline",
     "InputError": "errors",
 }
 

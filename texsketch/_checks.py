@@ -42,6 +42,7 @@ __all__ = [
     "check_field",
     "keyword_names",
     "setting",
+    "nested",
     "Settings",
     "read_only",
     "range_text",
@@ -346,6 +347,7 @@ def setting(
     why: str = "",
     off: float | None = None,
     spread: float | None = None,
+    any_length: bool = False,
 ) -> Any:
     """A :class:`Settings` field: the one declaration of a setting.
 
@@ -395,6 +397,9 @@ def setting(
     spread : float, optional
         Half-width of the plausible range a sampler draws from around a preset's value
         (``texsketch.styles.sample_style``), in the setting's units; None = not sampled.
+    any_length : bool
+        A list setting of any length (one entry per component); else it has its
+        default's length. Each entry is checked against ``[lo, hi]``.
 
     Returns
     -------
@@ -410,8 +415,53 @@ def setting(
     meta = {"min": lo, "max": hi, "doc": doc, "lo_open": lo_open, "integer": integer,
             "odd": odd, "choices": choices, "optional": optional, "units": units,
             "symbol": symbol, "ref": ref, "flag": flag, "widget": widget, "paper": paper,
-            "why": why, "off": off, "spread": spread}
+            "why": why, "off": off, "spread": spread, "any_length": any_length}
     return dataclasses.field(default=default, metadata=meta)
+
+
+def nested(cls: type, doc: str, *, default: Callable[[], Any] | None = None,
+           ref: str = "") -> Any:
+    """A :class:`Settings` field holding a whole stage's settings object.
+
+    A pipeline's settings are composed of its stages' (``PipelineSettings.describe`` is a
+    :class:`~texsketch.geometry.DescribeSettings`), so each setting keeps its one
+    declaration in its stage's class.
+
+    Parameters
+    ----------
+    cls : type
+        The stage's settings class (a frozen dataclass that validates itself).
+    doc : str
+        What the stage is.
+    default : callable, optional
+        Makes the default (default: ``cls()``, the stage's own defaults).
+    ref : str
+        Where the paper describes the stage.
+
+    Returns
+    -------
+    dataclasses.Field
+        The field, to assign in the class body.
+
+    Examples
+    --------
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class Blur(Settings):
+    ...     \"\"\"Settings of ``smooth``.\"\"\"
+    ...     sigma: float = setting(1.0, 0.0, 8.0, "σ", units="px")
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class Run(Settings):
+    ...     \"\"\"Settings of a run.\"\"\"
+    ...     blur: Blur = nested(Blur, "the blur")
+    >>> Run().blur.sigma, Run.flat_names()["sigma"]
+    (1.0, (('blur', 'sigma'),))
+    >>> Run(blur=2.0)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: blur: expected a Blur, got 2.0
+    """
+    meta = {"doc": doc, "nested": cls, "ref": ref, "min": None, "max": None}
+    return dataclasses.field(default_factory=default or cls, metadata=meta)
 
 
 def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> Any:
@@ -450,22 +500,59 @@ def check_field(f: dataclasses.Field, value: Any, name: str | None = None) -> An
     """
     name = name or f.name
     meta = f.metadata
+    if meta.get("nested") is not None:  # a stage's settings object validates itself
+        if not isinstance(value, meta["nested"]):
+            raise InputError(f"{name}: expected a {meta['nested'].__name__}, got {value!r}")
+        return value
     if value is None and meta.get("optional"):
         return None
     if meta.get("choices") is not None:
         return check_choice(value, name, meta["choices"])
     if isinstance(f.default, bool):
         return check_bool(value, name)
-    if isinstance(f.default, tuple):  # sequences are checked by the subclass
+    if isinstance(f.default, str):
+        if not isinstance(value, str):
+            raise InputError(f"{name}: expected a string, got {value!r}")
         return value
+    if isinstance(f.default, tuple):
+        if meta.get("min") is None and meta.get("max") is None:
+            return value  # sequences of other things are checked by their class
+        return _check_items(f, value, name)
     if meta.get("min") is None and meta.get("max") is None and not isinstance(
         f.default, numbers.Real
     ) and not meta.get("integer"):
         return value
-    return check_number(value, name, lo=meta.get("min"), hi=meta.get("max"),
-                        lo_open=meta.get("lo_open", False),
-                        integer=meta.get("integer", False) or isinstance(f.default, int),
-                        odd=meta.get("odd", False))
+    return _check_scalar(f, value, name, integer=meta.get("integer", False)
+                         or isinstance(f.default, int))
+
+
+def _check_scalar(f: dataclasses.Field, value: Any, name: str, *, integer: bool) -> int | float:
+    """One number of a :func:`setting` field: in its range, or its ``off`` value."""
+    meta = f.metadata
+    off = meta.get("off")
+    if (off is not None and isinstance(value, numbers.Real) and not isinstance(value, bool)
+            and value == off):
+        return int(float(value)) if integer else float(value)
+    try:
+        return check_number(value, name, lo=meta.get("min"), hi=meta.get("max"),
+                            lo_open=meta.get("lo_open", False), integer=integer,
+                            odd=meta.get("odd", False))
+    except InputError as e:
+        if off is None or "must be in" not in str(e):
+            raise
+        raise InputError(f"{e} (or {format_value(off)}, off)") from None
+
+
+def _check_items(f: dataclasses.Field, value: Any, name: str) -> tuple[Any, ...]:
+    """A list :func:`setting`: a non-empty list of numbers, each in the range."""
+    d: tuple[Any, ...] = f.default  # type: ignore[assignment]  # a tuple (check_field)
+    integer = bool(d) and all(isinstance(x, int) and not isinstance(x, bool) for x in d)
+    if isinstance(value, str) or not isinstance(value, tuple | list) or not value:
+        kind = "integers" if integer else "numbers"
+        raise InputError(f"{name}: expected a list of {kind}, got {value!r}")
+    if not f.metadata.get("any_length") and len(value) != len(d):
+        raise InputError(f"{name}: expected {len(d)} numbers, got {len(value)}")
+    return tuple(_check_scalar(f, x, name, integer=integer) for x in value)
 
 
 def range_text(meta: Mapping[str, Any]) -> str:
@@ -619,7 +706,8 @@ def shown_value(value: Any) -> str:
     return format_value(value)
 
 
-def help_text(f: dataclasses.Field, text: str | None = None) -> str:
+def help_text(f: dataclasses.Field, text: str | None = None, *,
+              default: str | None = None) -> str:
     """``--help`` of a :func:`setting` field: its meaning, default and valid range.
 
     Parameters
@@ -628,6 +716,8 @@ def help_text(f: dataclasses.Field, text: str | None = None) -> str:
         A field made by :func:`setting`.
     text : str, optional
         A different meaning to show (default: :func:`field_text`).
+    default : str, optional
+        Where the default comes from, when it is not the declared one (``"the style's"``).
 
     Returns
     -------
@@ -639,7 +729,7 @@ def help_text(f: dataclasses.Field, text: str | None = None) -> str:
     >>> help_text(setting(0.15, 0.0, 10.0, "range σ", lo_open=True))
     'range σ (default: 0.15; valid (0, 10])'
     """
-    parts = [f"default: {shown_value(f.default)}"]
+    parts = [f"default: {shown_value(f.default) if default is None else default}"]
     valid = range_text(f.metadata)
     if valid:
         parts.append(f"valid {valid}")
@@ -663,7 +753,7 @@ def _sequence(kind: Callable[[str], Any]) -> Callable[[str], tuple[Any, ...]]:
 
 
 def add_argument(group: Any, f: dataclasses.Field, *, dest: str | None = None,
-                 **extra: Any) -> Any:
+                 default: str | None = None, **extra: Any) -> Any:
     """The command-line option of a :func:`setting` field, added to an argparse group.
 
     The option is :func:`cli_flag`, its ``--help`` :func:`help_text`, its type and
@@ -680,6 +770,8 @@ def add_argument(group: Any, f: dataclasses.Field, *, dest: str | None = None,
         A named field made by :func:`setting`.
     dest : str, optional
         The attribute of the parsed namespace (default: the field's name).
+    default : str, optional
+        Where the default comes from, for ``--help``, when it is not the declared one.
     **extra
         Further ``add_argument`` keywords (e.g. ``metavar``), overriding the derived ones.
 
@@ -700,7 +792,7 @@ def add_argument(group: Any, f: dataclasses.Field, *, dest: str | None = None,
     """
     meta, d = f.metadata, f.default
     kw: dict[str, Any] = {"dest": dest or f.name, "default": argparse.SUPPRESS,
-                          "help": help_text(f)}
+                          "help": help_text(f, default=default)}
     if meta.get("choices"):
         kw["choices"] = tuple(meta["choices"])
     elif isinstance(d, bool):
@@ -743,6 +835,10 @@ def table_rows(fields: Iterable[dataclasses.Field]) -> list[str]:
     out = ["| setting | default | valid | meaning | paper |", "|---|---|---|---|---|"]
     for f in fields:
         m = f.metadata
+        if m.get("nested") is not None:  # a stage's settings: its own table
+            out.append(f"| `{f.name}` | its defaults | a `{m['nested'].__name__}` | "
+                       f"{field_text(f)} | {m.get('ref') or ''} |")
+            continue
         if m.get("choices"):
             valid = ", ".join(f"`{c}`" for c in m["choices"])
         elif m.get("min") is not None:
@@ -868,6 +964,8 @@ class Settings:
 
     #: Name used in error messages for unknown options (e.g. ``"describe"``).
     where: ClassVar[str] = "settings"
+    #: How an error message names a field (``"{}"``: by its name).
+    label: ClassVar[str] = "{}"
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         """Append the generated ``Parameters`` section to the subclass's docstring."""
@@ -876,12 +974,15 @@ class Settings:
                for name, annotation in cls.__dict__.get("__annotations__", {}).items()
                if isinstance(cls.__dict__.get(name), dataclasses.Field)]
         if own and cls.__doc__ and "\nParameters\n" not in cls.__doc__:
-            cls.__doc__ = (inspect.cleandoc(cls.__doc__) + "\n\n"
-                           + parameters_section(own))
+            doc = inspect.cleandoc(cls.__doc__)
+            head, sep, examples = doc.partition("\nExamples\n--------\n")  # stays last
+            cls.__doc__ = (head.rstrip("\n") + "\n\n" + parameters_section(own)
+                           + (f"\nExamples\n--------\n{examples}" if sep else ""))
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, check_field(f, getattr(self, f.name)))
+            value = check_field(f, getattr(self, f.name), self.label.format(f.name))
+            object.__setattr__(self, f.name, value)
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -889,8 +990,52 @@ class Settings:
         return tuple(f.name for f in dataclasses.fields(cls))
 
     @classmethod
+    def flat_names(cls) -> dict[str, tuple[tuple[str, ...], ...]]:
+        """Every keyword name of a setting -> the path(s) of the field(s) it sets.
+
+        Generated from the declarations, so a composed class (one with :func:`nested`
+        fields) takes the settings of its stages by name: a stage ``describe``'s
+        ``sigma`` is ``sigma`` and ``describe_sigma``. A plain name two stages declare
+        (``contrast``) sets both; the qualified one sets one.
+
+        Returns
+        -------
+        dict of str to tuple of tuple of str
+            Name -> the attribute paths, in declaration order.
+
+        Examples
+        --------
+        >>> @dataclasses.dataclass(frozen=True)
+        ... class Blur(Settings):
+        ...     \"\"\"Settings of ``smooth``.\"\"\"
+        ...     sigma: float = setting(1.0, 0.0, 8.0, "σ", units="px")
+        >>> Blur.flat_names()
+        {'sigma': (('sigma',),)}
+        """
+        out: dict[str, list[tuple[str, ...]]] = {}
+
+        def add(name: str, path: tuple[str, ...]) -> None:
+            paths = out.setdefault(name, [])
+            if path not in paths:
+                paths.append(path)
+
+        for f in dataclasses.fields(cls):
+            inner = f.metadata.get("nested")
+            if inner is None:
+                add(f.name, (f.name,))
+                continue
+            for name, paths in inner.flat_names().items():
+                for path in paths:
+                    add(f"{f.name}_{name}", (f.name, *path))
+                    add(name, (f.name, *path))
+        return {k: tuple(v) for k, v in out.items()}
+
+    @classmethod
     def from_options(cls, settings: Self | None = None, **options: Any) -> Self:
         """``settings`` (or the defaults) with ``options`` changed; unknown names raise.
+
+        A composed class also takes its stages' settings by their keyword names
+        (:meth:`flat_names`) and a whole stage's settings object by the field's name.
 
         Parameters
         ----------
@@ -909,14 +1054,34 @@ class Settings:
         InputError
             An unknown name, an invalid value, or ``settings`` of another class.
         """
-        check_options(options, cls.names(), where=cls.where)
-        if settings is None:
-            return cls(**options)
-        if not isinstance(settings, cls):
+        if settings is not None and not isinstance(settings, cls):
             raise InputError(
                 f"settings: expected a {cls.__name__}, got {type(settings).__name__}"
             )
-        return dataclasses.replace(settings, **options) if options else settings
+        own = cls.names()
+        flat = cls.flat_names() if any(
+            f.metadata.get("nested") for f in dataclasses.fields(cls)) else {}
+        check_options(options, set(own) | set(flat), where=cls.where)
+        direct = {k: v for k, v in options.items() if k in own}
+        deep = {path: v for k, v in options.items() if k not in own for path in flat[k]}
+        if settings is None:
+            settings = cls(**direct) if direct or deep else cls()
+            direct = {}
+        if direct:
+            settings = dataclasses.replace(settings, **direct)
+        return _set_paths(settings, deep) if deep else settings
+
+    def non_defaults(self) -> dict[str, Any]:
+        """The settings that differ from the class's defaults, by name.
+
+        Returns
+        -------
+        dict of str to object
+            Name -> value, in declaration order (what a call needs to pass on).
+        """
+        base = type(self)()
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if getattr(self, f.name) != getattr(base, f.name)}
 
     def replace(self, **changes: Any) -> Self:
         """A validated copy with some settings changed.
@@ -1061,3 +1226,15 @@ class Settings:
         """``name -> (min, max, doc)`` of every field, for documentation tables."""
         return {f.name: (f.metadata.get("min"), f.metadata.get("max"), field_text(f))
                 for f in dataclasses.fields(cls)}
+
+
+def _set_paths(obj: Any, changes: Mapping[tuple[str, ...], Any]) -> Any:
+    """``obj`` with the attributes at ``changes``' paths set (nested settings replaced)."""
+    direct = {path[0]: v for path, v in changes.items() if len(path) == 1}
+    deeper: dict[str, dict[tuple[str, ...], Any]] = {}
+    for path, v in changes.items():
+        if len(path) > 1:
+            deeper.setdefault(path[0], {})[path[1:]] = v
+    for name, sub in deeper.items():
+        direct[name] = _set_paths(direct.get(name, getattr(obj, name)), sub)
+    return obj.replace(**direct)

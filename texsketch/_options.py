@@ -19,7 +19,7 @@ from ._text import printable
 from .color import AUTO, DEFAULT_METHOD, METHOD_OPTIONS, PLANNERS, read_palette
 from .errors import InputError
 from .io import read_rgb
-from .pipeline import _split_overrides
+from .pipeline import pipeline_options
 from .seeds import check_seed
 from .segmentation import (  # the dataset package's generate imports this module
     SEGMENTERS,
@@ -140,7 +140,8 @@ def check_run_options(*, segmenter: str = "lineart", colors: Mapping[str, Any] |
     seed : int
         The run's seed.
     overrides : mapping, optional
-        ``colorize(**overrides)``: settings of any stage by name.
+        ``colorize(**options)``: settings of any stage by name, and the back ends'
+        inputs (:func:`texsketch.pipeline.pipeline_options`).
 
     Raises
     ------
@@ -156,10 +157,9 @@ def check_run_options(*, segmenter: str = "lineart", colors: Mapping[str, Any] |
     texsketch.errors.InputError: sigma: must be in (0, 100000], got -1
     """
     check_seed(seed)
-    seg, desc, sty, col = _split_overrides(dict(overrides or {}))
-    check_segment_options(segmenter, seg)
-    stages.DescribeSettings.from_options(**desc)
-    for style in styles:
-        if sty:
-            style.replace(**sty)
-    check_plan_options({**(colors or {}), **col})
+    runs: list[Style | None] = [*styles] or [None]
+    for style in runs:  # the style overrides on each style of the run
+        cfg, seg, col = pipeline_options(style=style, colors=colors,
+                                         **{"segmenter": segmenter, **(overrides or {})})
+    check_segment_options(cfg.segmenter, cfg.segment_options() | seg)
+    check_plan_options(cfg.plan_options() | col)

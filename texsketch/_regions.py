@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -174,10 +175,15 @@ class Regions:
         return iter(self.regions)
 
     def __getitem__(self, region_id: int) -> Region:
-        for r in self.regions:
-            if r.id == region_id:
-                return r
-        raise KeyError(region_id)
+        try:
+            return self._by_id[region_id]
+        except (KeyError, TypeError):
+            raise KeyError(region_id) from None
+
+    @cached_property
+    def _by_id(self) -> dict[int, Region]:
+        """``{id: Region}``, built on the first lookup (a lookup is O(1), not O(n))."""
+        return {r.id: r for r in self.regions}
 
     @property
     def shape(self) -> tuple[int, int]:

@@ -262,7 +262,6 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
     name = str(path)
     with _open_checked(path, max_side) as im:
         dw, dh = im.size
-        orientation = im.getexif().get(0x0112, 1)
         size = None
         if max_side is not None and max(dw, dh) > max_side:
             scale = max_side / max(dw, dh)
@@ -270,6 +269,9 @@ def _read_file(path: Path, max_side: int | None) -> np.ndarray:
         check_memory("load", size or (dh, dw), name=name,
                      extra_bytes=dw * dh * _pil_bytes_per_pixel(im.mode))
         im.load()
+        # after load: a PNG's getexif() decodes the whole image to find an eXIf chunk
+        # after the pixel data, which would come before the memory check above
+        orientation = im.getexif().get(0x0112, 1)
         gray = _decoded_to_gray(im, size)
     if orientation in _ORIENT:
         gray = np.array(Image.fromarray(gray, "F").transpose(

@@ -22,7 +22,8 @@ from collections.abc import Sequence
 from .errors import InputError
 
 __all__ = ["MEMORY_BUDGET", "BYTES_PER_PIXEL", "COLORIZE_TEXTURE_BYTES_PER_PIXEL",
-           "BYTES_PER_REGION", "BYTES_PER_SPLAT_PIXEL", "BASELINE_BYTES", "budget",
+           "BYTES_PER_REGION", "BYTES_PER_SPLAT_PIXEL", "SPLAT_CHUNK_PIXELS",
+           "MAX_SPLAT_PIXELS_PER_PIXEL", "BASELINE_BYTES", "budget",
            "texture_bytes", "check_memory", "check_primitives", "max_pixels"]
 
 #: Default peak-RSS budget of one process on one image: 2 GiB.
@@ -62,6 +63,14 @@ BYTES_PER_REGION = {
 #: evaluate every pixel of a (2R + 1)² window around each primitive at once): measured
 #: 54 (dots) and 86 (strokes) on 256² layers of 5-6 million window pixels.
 BYTES_PER_SPLAT_PIXEL = {"dots": 64, "strokes": 96}
+#: Window pixels a primitive layer evaluates at once (bounds its temporaries: a few tens
+#: of MB whatever the primitive count).
+SPLAT_CHUNK_PIXELS = 1 << 18
+#: The most window pixels a primitive layer may evaluate per image pixel: the base style
+#: evaluates about 4 (strokes 3.5, dots 0.6), inkwash's fine stipple 2.4; the largest
+#: primitives on the finest lattices of the style ranges would take hundreds, minutes of
+#: work at 512² and hours at 4096².
+MAX_SPLAT_PIXELS_PER_PIXEL = 128
 
 _UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30}
 
@@ -218,12 +227,15 @@ def _gib(n: int) -> str:
 
 
 def check_primitives(kind: str, count: int, radius: int, shape: Sequence[int], *,
-                     settings: str) -> None:
-    """Refuse a primitive layer whose windows would not fit the budget.
+                     settings: str, chunk: int = SPLAT_CHUNK_PIXELS) -> None:
+    """Refuse a primitive layer whose windows are too much work or would not fit the budget.
 
     A layer evaluates every pixel of a (2R + 1)² window around each of its ``count``
-    primitives; the style's lattice step and primitive size set both, so values each
-    inside their documented range can still multiply into many GiB.
+    primitives, ``chunk`` window pixels at a time; the style's lattice step and
+    primitive size set both, so values each inside their documented range can still
+    multiply into hours of work. The work is bounded by :data:`MAX_SPLAT_PIXELS_PER_PIXEL`
+    window pixels per image pixel (the base style evaluates about 4), the memory by the
+    stylize cost of the pixels and one chunk.
 
     Parameters
     ----------
@@ -237,17 +249,20 @@ def check_primitives(kind: str, count: int, radius: int, shape: Sequence[int], *
         The image's ``(H, W)``.
     settings : str
         The style settings that chose ``count`` and ``radius``, for the message.
+    chunk : int
+        Window pixels evaluated at once (at least one whole window).
 
     Returns
     -------
     None
-        When :data:`BASELINE_BYTES` + the stylize cost of the pixels + count·(2R + 1)²·
+        When count·(2R + 1)² ≤ :data:`MAX_SPLAT_PIXELS_PER_PIXEL`·max(H·W, 256²) and
+        :data:`BASELINE_BYTES` + the stylize cost of the pixels + one chunk of
         :data:`BYTES_PER_SPLAT_PIXEL` of ``kind`` fits :func:`budget`.
 
     Raises
     ------
     InputError
-        Otherwise: one line naming the settings, the estimate and the budget.
+        Otherwise: one line naming the settings, the work or the memory, and the limit.
 
     Examples
     --------
@@ -256,12 +271,21 @@ def check_primitives(kind: str, count: int, radius: int, shape: Sequence[int], *
     ... # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    texsketch.errors.InputError: style: dot_spacing=2, dot_r0=32 make 65536 dots of 67x67 px ...
+    texsketch.errors.InputError: style: dot_spacing=2, dot_r0=32 make 65536 dots of 67x67 px: ...
     """
     h, w = int(shape[0]), int(shape[1])
     side = 2 * int(radius) + 1
+    work = int(count) * side * side
+    allowed = MAX_SPLAT_PIXELS_PER_PIXEL * max(h * w, 1 << 16)
+    if work > allowed:
+        raise InputError(
+            f"style: {settings} make {int(count)} {kind} of {side}x{side} px: {work / 1e6:.0f} "
+            f"million window pixels to evaluate, {work / max(h * w, 1):.0f} per image pixel "
+            f"(at most {MAX_SPLAT_PIXELS_PER_PIXEL}); use a larger spacing or smaller "
+            "primitives"
+        )
     need = (BASELINE_BYTES + h * w * BYTES_PER_PIXEL["stylize"]
-            + int(count) * side * side * BYTES_PER_SPLAT_PIXEL[kind])
+            + min(work, max(int(chunk), side * side)) * BYTES_PER_SPLAT_PIXEL[kind])
     limit = budget()
     if need > limit:
         raise InputError(

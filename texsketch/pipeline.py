@@ -13,11 +13,16 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from ._checks import check_choice, keyword_names, read_only
+from ._checks import Settings, keyword_names, nested, read_only, setting
 from .color import (
-    DEFAULT_METHOD,
+    AUTO,
     METHOD_OPTIONS,
     ColorPlan,
+    ColorSettings,
+    HeuristicSettings,
+    PaletteSettings,
+    SemanticSettings,
+    VlmSettings,
     note_category_hint,
     parse_colors_option,
     plan_colors,
@@ -25,16 +30,26 @@ from .color import (
 )
 from .compositing import composite
 from .errors import InputError
-from .geometry import DescribeSettings, Fields, describe
+from .geometry import Fields, describe
 from .io import SketchSource, load_sketch
 from .memory import check_memory, texture_bytes
 from .render import blender_command, render_layers
 from .seeds import check_seed, derive_seed, input_key, split_seed
-from .segmentation import Regions, SamConfig, segment, segment_lineart, segment_sam
-from .styles import RENAMED, Style, load_style
+from .segmentation import (
+    SEGMENTERS,
+    LineartSettings,
+    PreprocessSettings,
+    Regions,
+    SamConfig,
+    SegmentSettings,
+    segment,
+    segment_sam,
+)
+from .styles import RENAMED, Style, StyleLike, load_style
 from .stylization import Layers, stylize
 
-__all__ = ["colorize", "Result", "RENDERERS", "STAGES"]
+__all__ = ["colorize", "Result", "RENDERERS", "STAGES", "PipelineSettings", "pipeline_options",
+           "SEGMENT_INPUTS", "PLAN_INPUTS", "RENAMED_OPTIONS", "plan_options"]
 
 #: The stages :func:`colorize` times: the keys of :attr:`Result.timings`, in pipeline order.
 STAGES = ("segment", "colors", "describe", "stylize", "composite", "total")
@@ -106,38 +121,166 @@ class Result:
         return np.clip(np.rint(rgb * 255), 0, 255).astype(np.uint8)
 
 
+@dataclass(frozen=True)
+class PipelineSettings(Settings):
+    """Every setting of :func:`colorize`: its back ends and each stage's settings.
+
+    Composed of the stages' own settings classes, so each setting keeps its one
+    declaration (range, doc, paper reference) there. Change settings with
+    :meth:`~texsketch.settings.Settings.replace` (or ``dataclasses.replace``), by field
+    or by a stage setting's keyword name (:meth:`~texsketch.settings.Settings.flat_names`:
+    ``min_area``, ``sigma``, ``stroke_length``, or qualified, ``segment_min_area``); a
+    plain name two stages declare (``contrast``, ``gap``) sets both. A stage the run does
+    not use (``sam`` with the line-art segmenter) is carried along unread.
+
+    Examples
+    --------
+    >>> s = PipelineSettings().replace(min_area=10, stroke_length=30.0, sigma=20.0)
+    >>> s.segment.min_area, s.style.stroke_length, s.style.describe.sigma, s.style.name
+    (10, 30.0, 20.0, 'base')
+    >>> PipelineSettings().replace(ring_radius=-1)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: ring_radius: must be in [1, 32], got -1
+    """
+
+    where = "colorize"
+
+    segmenter: str = setting("lineart", choices=tuple(SEGMENTERS), ref="§3.1",
+                             doc="§3.1 back end: 'lineart' (offline trapped-ball filling) or "
+                             "'sam' (Segment Anything on user-supplied ONNX models)")
+    renderer: str = setting("numpy", choices=RENDERERS, ref="§3.4",
+                            doc="stylization back end: 'numpy', the NumPy mirror, or "
+                            "'blender', the OSL shader rendered by Cycles (make blender, or "
+                            "TEXSKETCH_BLENDER=executable)")
+    per_input_seed: bool = setting(True, doc="each input's seed is derive_seed(seed, "
+                                   "input_id); false = the seed itself")
+    preprocess: PreprocessSettings = nested(PreprocessSettings, "§3.1 preprocessing",
+                                            ref="§3.1")
+    segment: SegmentSettings = nested(SegmentSettings, "§3.1 filters and smoothing",
+                                      ref="§3.1")
+    lineart: LineartSettings = nested(LineartSettings, "the line-art segmenter")
+    sam: SamConfig = nested(SamConfig, "SAM's automatic mask generator (preset 'sam')")
+    planner: ColorSettings = nested(ColorSettings, "which §3.2 planner", ref="§3.2")
+    semantic: SemanticSettings = nested(SemanticSettings, "the semantic planner")
+    heuristic: HeuristicSettings = nested(
+        HeuristicSettings, "the harmony planner (and the others' guarantees); category "
+        "'auto' = from the input's name", default=lambda: HeuristicSettings(category=AUTO))
+    vlm: VlmSettings = nested(VlmSettings, "the VLM planner", ref="§3.2")
+    palette: PaletteSettings = nested(PaletteSettings, "the palette planner")
+    style: Style = nested(Style, "the §3.3 fields (its [describe] table), §3.4 shader and "
+                          "§3.5 compositing; the 'base' preset", default=lambda: load_style("base"))
+
+    def segment_options(self) -> dict[str, Any]:
+        """:func:`~texsketch.segmentation.segment`'s keyword settings for this run.
+
+        Returns
+        -------
+        dict
+            The settings of the segment stage and of the chosen back end that differ from
+            their defaults (``preprocess_options`` for the preprocessing).
+        """
+        backend = self.lineart if self.segmenter == "lineart" else self.sam
+        pre = self.preprocess.non_defaults()
+        return {**self.segment.non_defaults(), **({"preprocess_options": pre} if pre else {}),
+                **backend.non_defaults()}
+
+    def plan_options(self) -> dict[str, Any]:
+        """:func:`~texsketch.color.plan_colors`'s method and keyword settings for this run.
+
+        Returns
+        -------
+        dict
+            ``method`` and the settings of that planner (and of the harmony planner,
+            for the planners that take its) that differ from their defaults; the
+            ``category`` always (``"auto"``: from the input's name, resolved per input).
+        """
+        method = self.planner.method
+        out: dict[str, Any] = {"method": method}
+        if set(HeuristicSettings.names()) <= set(METHOD_OPTIONS[method]):
+            out |= self.heuristic.non_defaults() | {"category": self.heuristic.category}
+        own = {"semantic": self.semantic, "vlm": self.vlm, "palette": self.palette}.get(method)
+        return out | (own.non_defaults() if own is not None else {})
+
+
 #: ``colorize`` keywords that were renamed (issue #20: one name per setting), old -> new;
 #: an old one is a one-line error naming the new one.
-RENAMED_OPTIONS = {"describe_method": "nearest"}
+RENAMED_OPTIONS = {"describe_method": "nearest",
+                   "preprocess_options": "preprocess_<name> (e.g. preprocess_sigma_color)"}
+
+#: What the back ends take besides their settings (model files, a server, a palette),
+#: read from their signatures: ``colorize`` passes these on by name.
+SEGMENT_INPUTS = tuple(n for n in keyword_names(segment_sam)
+                       if n not in PipelineSettings.flat_names())
+PLAN_INPUTS = tuple(dict.fromkeys(n for names in METHOD_OPTIONS.values() for n in names
+                                  if n not in PipelineSettings.flat_names()))
 
 
-def _split_overrides(
-    overrides: Mapping[str, Any],
-) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]:
-    """Route ``colorize(**overrides)`` to the stage whose function takes each name."""
-    seg_keys = (set(keyword_names(segment, segment_lineart, segment_sam))
-                | set(SamConfig.__dataclass_fields__)) - {"method"}
-    desc_keys = set(DescribeSettings.names())
-    style_keys = set(Style.flat_fields()) | set(RENAMED)
-    color_keys = set().union(*METHOD_OPTIONS.values())
-    seg: dict[str, Any] = {}
-    desc: dict[str, Any] = {}
-    sty: dict[str, Any] = {}
-    col: dict[str, Any] = {}
-    for k, v in overrides.items():
-        if k in seg_keys:
-            seg[k] = v
-        elif k in desc_keys:
-            desc[k] = v
-        elif k in style_keys:
-            sty[k] = v
-        elif k in RENAMED_OPTIONS:
-            raise InputError(f"colorize: {k!r} is now {RENAMED_OPTIONS[k]!r}")
-        elif k.startswith("color_") or k in color_keys:
-            col[k.removeprefix("color_")] = v
-        else:
-            raise InputError(f"colorize: unknown parameter {k!r}")
-    return seg, desc, sty, col
+def pipeline_options(
+    settings: PipelineSettings | None = None,
+    *,
+    style: StyleLike | None = None,
+    colors: str | Mapping[str, Any] | None = None,
+    **options: Any,
+) -> tuple[PipelineSettings, dict[str, Any], dict[str, Any]]:
+    """``colorize``'s settings and the back ends' inputs from its arguments.
+
+    Parameters
+    ----------
+    settings : PipelineSettings, optional
+        Where to start (default: the defaults).
+    style : str, path, Style or dict, optional
+        Replaces ``settings.style`` (:func:`~texsketch.styles.load_style`).
+    colors : str or dict, optional
+        ``colorize(colors=...)``: a planner, a CLI spec or ``plan_colors`` keywords.
+    **options
+        Settings by keyword name (:meth:`PipelineSettings.flat_names`), or back-end
+        inputs (:data:`SEGMENT_INPUTS`, :data:`PLAN_INPUTS`).
+
+    Returns
+    -------
+    settings : PipelineSettings
+        With the settings among ``options`` changed (validated).
+    segment_inputs, plan_inputs : dict
+        The back ends' inputs, by name.
+
+    Raises
+    ------
+    InputError
+        An unknown or renamed name, or an invalid value.
+
+    Examples
+    --------
+    >>> s, seg, col = pipeline_options(open_width=9.0, span_radius=0, tones=3,
+    ...                                encoder="enc.onnx", base_url="http://h/v1")
+    >>> s.lineart.open_width, s.style.describe.span_radius, s.heuristic.tones, seg, col
+    (9.0, 0.0, 3, {'encoder': 'enc.onnx'}, {'base_url': 'http://h/v1'})
+    >>> pipeline_options(color_tones=3)
+    Traceback (most recent call last):
+    ...
+    texsketch.errors.InputError: colorize: 'color_tones' is now 'tones'
+    """
+    if colors is not None:
+        spec = plan_options(colors)
+        options = {k: v for k, v in spec.items() if k != "method"} | options
+        if "method" in spec:
+            options["planner_method"] = spec["method"]
+    if style is not None:
+        options["style"] = load_style(style)
+    flat = PipelineSettings.flat_names()
+    seg = {k: options.pop(k) for k in SEGMENT_INPUTS if k in options}
+    col = {k: options.pop(k) for k in PLAN_INPUTS if k in options}
+    old = {k: v for k, v in options.items() if k in RENAMED or k in RENAMED_OPTIONS
+           or (k.startswith("color_") and k.removeprefix("color_") in flat)}
+    for k in old:
+        if k in RENAMED:  # the style's old keys: its own message, naming the [describe] key
+            load_style(Style(), **{k: old[k]})
+        new = RENAMED_OPTIONS.get(k, k.removeprefix("color_"))
+        raise InputError(f"colorize: {k!r} is now {new!r}")
+    unknown = sorted(k for k in options if k not in flat and k not in PipelineSettings.names())
+    if unknown:
+        raise InputError(f"colorize: unknown parameter {unknown[0]!r}")
+    return PipelineSettings.from_options(settings, **options), seg, col
 
 
 def plan_options(colors: str | Mapping[str, Any]) -> dict[str, Any]:
@@ -170,18 +313,16 @@ def plan_options(colors: str | Mapping[str, Any]) -> dict[str, Any]:
 
 def colorize(
     sketch: SketchSource,
+    settings: PipelineSettings | None = None,
     *,
-    style: str | os.PathLike[str] | Style | Mapping[str, Any] = "base",
+    style: StyleLike | None = None,
     seed: int = 0,
-    segmenter: str = "lineart",
-    colors: str | Mapping[str, Any] = DEFAULT_METHOD,
-    renderer: str = "numpy",
+    colors: str | Mapping[str, Any] | None = None,
     regions: Regions | None = None,
     plan: ColorPlan | None = None,
     fields: Fields | None = None,
     input_id: str | None = None,
-    per_input_seed: bool = True,
-    **overrides: Any,
+    **options: Any,
 ) -> Result:
     """Colorize a line sketch: §3.1 segment → §3.2 colours → §3.3 fields → §3.4 shader → §3.5.
 
@@ -189,24 +330,22 @@ def colorize(
     ----------
     sketch : path or array_like
         Anything :func:`texsketch.io.load_sketch` accepts.
-    style : str, path, Style or dict
+    settings : PipelineSettings, optional
+        Every setting of the run (default: the defaults, the ``base`` style).
+    style : str, path, Style or dict, optional
         A preset (``base``, ``cel``, ``watercolor``, ...), a TOML file, a :class:`Style`
-        or a dict of its parameters (:func:`texsketch.styles.load_style`).
+        or a dict of its parameters (:func:`texsketch.styles.load_style`); replaces
+        ``settings.style``.
     seed : int
         One seed for everything random: colours, light direction, primitives, noise.
         Same seed → byte-identical image. Each input gets its own seed
         ``derive_seed(seed, input_id)`` (:mod:`texsketch.seeds`), so one seed over a folder
         gives every sketch its own palette and light; the provenance records it.
-    segmenter : {"lineart", "sam"}
-        The §3.1 back end (:func:`texsketch.segment`'s ``method``).
-    colors : str or dict
+    colors : str or dict, optional
         A ``plan_colors`` method (``"semantic"``, the default, ``"heuristic"``, ``"vlm"``,
-        ``"palette"``, ``"user"``),
-        a CLI spec such as ``"palette:colors.txt"``, or a dict of ``plan_colors``
-        keyword arguments.
-    renderer : {"numpy", "blender"}
-        Stylization back end: the NumPy mirror, or the OSL shader in Blender (needs
-        ``make blender`` or ``TEXSKETCH_BLENDER``; see ``osl/README.md``).
+        ``"palette"``, ``"user"``; sets ``settings.planner.method``), a CLI spec such as
+        ``"palette:colors.txt"``, or a dict of ``plan_colors`` keyword arguments (the
+        method, the planner's inputs such as ``palette``, and settings).
     regions : Regions, optional
         A precomputed §3.1 partition to reuse (ablations: swap one stage, re-run the
         rest); its shape must be the sketch's.
@@ -218,12 +357,16 @@ def colorize(
         The input's identity for its seed and its name hint: by default
         :func:`~texsketch.seeds.input_key` of ``sketch`` (``"folder/stem"`` for a path,
         a content hash for an array). Give the path's key when passing a loaded array.
-    per_input_seed : bool
-        ``False`` uses ``seed`` itself for this input (no derivation).
-    **overrides
-        Parameters of any stage by name: segmentation (``min_area``, ``radii``, ...),
-        descriptors (``sigma``, ``gamma``, ``light_angle``, ``ring_radius``, ...), colours
-        (``palette``, ``category``, ...) or style (``stroke_length``, ...).
+    **options
+        Settings of :class:`PipelineSettings` by keyword name (generated from the
+        declarations, :meth:`~texsketch.settings.Settings.flat_names`;
+        ``docs/settings.md``): the back ends (``segmenter``, ``renderer`` = ``"numpy"`` or
+        ``"blender"``, the OSL shader in Blender, ``per_input_seed``), segmentation
+        (``min_area``, ``radii``, ...), colours (``category``, ``contrast``, ...),
+        descriptors (``sigma``, ``gamma``, ``light_angle``, ``ring_radius``, ...) or style
+        (``stroke_length``, ...); and the back ends' inputs (:data:`SEGMENT_INPUTS`:
+        SAM's ``encoder``, ``decoder``, ...; :data:`PLAN_INPUTS`: ``palette``,
+        ``base_url``, ...).
         ``category="auto"`` (the default for a path or a given ``input_id``) takes the
         category from the input's file stem and folder: a category of the knowledge base
         for the semantic planner (``cat_face.png`` → cat), a colour word of the lexicon
@@ -265,17 +408,21 @@ def colorize(
     Traceback (most recent call last):
     ...
     texsketch.errors.InputError: ring_radius: must be in [1, 32], got -1
+    >>> settings = PipelineSettings().replace(style=load_style("cel"), min_area=100)
+    >>> bool((colorize(sketch, settings, seed=3).image
+    ...       == colorize(sketch, style="cel", min_area=100, seed=3).image).all())
+    True
     >>> colorize(sketch, ring_raduis=6)
     Traceback (most recent call last):
     ...
     texsketch.errors.InputError: colorize: unknown parameter 'ring_raduis'
     """
-    check_choice(renderer, "renderer", RENDERERS)
     seed = check_seed(seed)
-    if renderer == "blender":
+    cfg, seg_inputs, plan_inputs = pipeline_options(settings, style=style, colors=colors,
+                                                    **options)
+    if cfg.renderer == "blender":
         blender_command()  # no Blender: one line saying how to get it, before any work
-    seg_kw, desc_kw, sty_kw, col_kw = _split_overrides(overrides)
-    st = load_style(style, **sty_kw)
+    st = cfg.style
     img = load_sketch(sketch)
     # the whole run's peak (every stage's output is kept in the Result), before any stage
     check_memory("colorize", img.shape,
@@ -287,30 +434,28 @@ def colorize(
     elif not isinstance(input_id, str):
         raise InputError(f"input_id: expected a string, got {input_id!r}")
     # one user seed → this input's seed → independent stage seeds
-    input_seed = derive_seed(seed, input_id) if per_input_seed else seed
+    input_seed = derive_seed(seed, input_id) if cfg.per_input_seed else seed
     s_color, s_light, s_shader = split_seed(input_seed, 3)
     t = {}
     t0 = time.perf_counter()
     if regions is None:
-        regions = segment(img, method=segmenter, **seg_kw)
+        regions = segment(img, method=cfg.segmenter, **cfg.segment_options(), **seg_inputs)
     elif regions.shape != img.shape:
         raise InputError(f"regions: shape {regions.shape} does not match the sketch {img.shape}")
     t["segment"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if plan is None:
-        ckw = plan_options(colors)
-        ckw.update(col_kw)
-        ckw, hint = resolve_category(ckw, input_id if named else None)
+        ckw, hint = resolve_category(cfg.plan_options() | plan_inputs,
+                                     input_id if named else None)
         plan = note_category_hint(plan_colors(img, regions, seed=s_color, **ckw), hint)
     t["colors"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if fields is None:
-        # the style fixes the fields it is shaded from (shadow proxy, holes, ...);
-        # describe() keywords given by name win
-        fields = describe(regions, st.describe, seed=s_light, **desc_kw)
+        # the style fixes the fields it is shaded from (shadow proxy, holes, ...)
+        fields = describe(regions, st.describe, seed=s_light)
     t["describe"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    if renderer == "blender":
+    if cfg.renderer == "blender":
         name = str(sketch) if isinstance(sketch, str | os.PathLike) else "sketch"
         layers = render_layers(regions, plan, fields, st, seed=s_shader, name=name)
     else:
@@ -329,8 +474,8 @@ def colorize(
         "input_id": input_id,
         "input_seed": int(input_seed),
         "stage_seeds": {"colors": s_color, "light": s_light, "shader": s_shader},
-        "segmenter": segmenter,
-        "renderer": renderer,
+        "segmenter": cfg.segmenter,
+        "renderer": cfg.renderer,
         "segment": dict(regions.params),
         "colors": plan.method,
         "describe": dict(getattr(fields, "params", {})),
@@ -339,3 +484,4 @@ def colorize(
     }
     return Result(image=image, sketch=img, regions=regions, plan=plan, fields=fields,
                   layers=layers, style=st, seed=int(seed), timings=t, provenance=provenance)
+

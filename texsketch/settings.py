@@ -26,15 +26,18 @@ from .color import (
 )
 from .dataset._settings import DatasetSettings  # not the face: it imports this module
 from .geometry import DescribeSettings
+from .pipeline import PipelineSettings
 from .segmentation import LineartSettings, PreprocessSettings, SamConfig, SegmentSettings
 
 __all__ = ["Settings", "setting", "SETTINGS", "settings_table", "SegmentSettings",
            "PreprocessSettings", "SamConfig", "LineartSettings", "DescribeSettings",
            "ColorSettings", "SemanticSettings",
-           "HeuristicSettings", "VlmSettings", "PaletteSettings", "DatasetSettings"]
+           "HeuristicSettings", "VlmSettings", "PaletteSettings", "DatasetSettings",
+           "PipelineSettings"]
 
 #: Stage (function) name -> its settings class, in pipeline order.
 SETTINGS: dict[str, type[Settings]] = {
+    "colorize": PipelineSettings,
     "preprocess": PreprocessSettings,
     "segment": SegmentSettings,
     "segment (lineart)": LineartSettings,
@@ -72,6 +75,10 @@ def settings_table() -> str:
            "range before a stage does any work; NaN and ±inf are refused by name. The shader's",
            "parameters are in `docs/style_parameters.md`. The study design's are",
            "`study.design.StudySettings`.",
+           "",
+           "`colorize` takes a `PipelineSettings` composed of the stages' settings below (and",
+           "the `Style`); `colorize(sketch, min_area=100, sigma=20.0)` sets a stage's setting",
+           "by its name, or qualified by the stage (`segment_min_area`, `palette_gap`).",
            ""]
     for stage, cls in SETTINGS.items():
         out += [f"## `{stage}` ({cls.__name__})", "", *cls.table()]

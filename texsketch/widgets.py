@@ -31,9 +31,10 @@ from .errors import InputError
 from .geometry import describe
 from .io import load_sketch, write_text
 from .pipeline import colorize
+from .seeds import check_seed
 from .segmentation import Regions
 from .settings import DescribeSettings
-from .styles import Style, load_style
+from .styles import Style, load_style, preset_names
 from .viz import direction_image, field_image, panel_grid, show
 
 __all__ = ["Param", "interactive", "frontend", "STYLE_GROUPS", "DESCRIPTOR_GROUPS",
@@ -134,7 +135,7 @@ def interactive(render: Callable[..., ArrayLike], groups: Mapping[str, Sequence[
     title : str, optional
         A heading over the sliders (and the start of the static line).
     extra : sequence of ipywidgets widgets, optional
-        More controls under the sliders (e.g. a save button); live only.
+        More controls over the sliders (e.g. a style choice, a save button); live only.
     live : bool, optional
         Force live widgets (True) or the static fallback (False); default :func:`frontend`.
 
@@ -143,7 +144,9 @@ def interactive(render: Callable[..., ArrayLike], groups: Mapping[str, Sequence[
     dict
         ``values`` (the current parameters, updated live), ``image`` (the last render),
         ``widget`` (the ipywidgets box, or None in the static fallback) and, live,
-        ``sliders`` (``{name: slider}``).
+        ``sliders`` (``{name: slider}``), ``status`` (the status line), ``redraw()``
+        (render the current values again) and ``set_values(mapping)`` (move several
+        sliders, then render once).
 
     Raises
     ------
@@ -183,8 +186,11 @@ def interactive(render: Callable[..., ArrayLike], groups: Mapping[str, Sequence[
                               style={"description_width": "initial"},
                               layout=W.Layout(width="320px"))
     status = W.HTML()
+    hold = [False]  # set_values moves several sliders and redraws once
 
     def redraw(_: object = None) -> None:
+        if hold[0]:
+            return
         values.update({k: s.value for k, s in sliders.items()})
         t0 = time.perf_counter()
         try:
@@ -197,18 +203,30 @@ def interactive(render: Callable[..., ArrayLike], groups: Mapping[str, Sequence[
         with out:
             show(state["image"])
 
+    def set_values(new: Mapping[str, float]) -> None:
+        unknown = sorted(set(new) - set(sliders))
+        if unknown:
+            raise InputError(f"set_values: unknown slider(s) {unknown}")
+        hold[0] = True
+        try:
+            for k, v in new.items():
+                sliders[k].value = v
+        finally:
+            hold[0] = False
+        redraw()
+
     for s in sliders.values():
         s.observe(redraw, names="value")
     boxes = [W.VBox([W.HTML(f"<b>{g}</b>"), *(sliders[p.name] for p in ps)],
                     layout=W.Layout(margin="0 12px 6px 0"))
              for g, ps in groups.items()]
     head = [W.HTML(f"<h4>{title}</h4>")] if title else []
-    box = W.VBox([*head, W.HBox(boxes, layout=W.Layout(flex_flow="row wrap")),
-                  *(extra or []), status, out])
+    box = W.VBox([*head, *(extra or []), W.HBox(boxes, layout=W.Layout(flex_flow="row wrap")),
+                  status, out])
     with out:
         show(state["image"])
-    state["widget"] = box
-    state["sliders"] = sliders
+    state.update(widget=box, sliders=sliders, redraw=redraw, set_values=set_values,
+                 status=status)
     _display(box)
     return state
 
@@ -235,12 +253,16 @@ def _style_param(style: Style, name: str) -> Param:
 
 def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
                    preview: int = 256, toml_path: str | Path = "my_style.toml",
-                   live: bool | None = None) -> dict[str, Any]:
-    """Sliders for the main shader parameters of ``style``, re-rendering at preview size.
+                   category: str | None = None, live: bool | None = None) -> dict[str, Any]:
+    """Sliders for the main shader parameters of a style, re-rendering at preview size.
 
-    Segmentation, colours and fields are computed once and held fixed; only the §3.4
-    shader parameters of :data:`STYLE_GROUPS` change. Live, a button writes the current
-    parameters as a style TOML (``toml_path``) that :func:`texsketch.load_style` reads.
+    Segmentation is computed once and held fixed, colours and fields per seed; only the
+    §3.4 shader parameters of :data:`STYLE_GROUPS` change with the sliders. Live, a
+    dropdown picks any preset (:func:`texsketch.styles.preset_names`: the sliders jump to
+    its values and its own §3.3 field settings apply), a seed box re-plans colours and
+    light, and a button writes the current parameters as a style TOML (``toml_path``)
+    that :func:`texsketch.load_style` reads; the line next to the button changes only
+    once a file is written (a failed write is shown there in red, nothing is written).
 
     Parameters
     ----------
@@ -249,11 +271,14 @@ def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     style : str or Style, optional
         The style whose parameters start the sliders.
     seed : int, optional
-        The seed of every render.
+        The seed of the first render (live: the seed box's start).
     preview : int, optional
         The longer side of the preview in px (the sketch is shrunk, never enlarged).
     toml_path : str or path-like, optional
         Where ``save()`` writes the style.
+    category : str, optional
+        What the sketch shows (the colour planner's ``category``; a bundled sample's name
+        is its category). An array carries no file name to take it from.
     live : bool, optional
         Force live widgets (True) or the static fallback (False); default :func:`frontend`.
 
@@ -261,7 +286,14 @@ def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     -------
     dict
         The :func:`interactive` state plus ``save()`` (writes the TOML, returns the
-        path) and ``style()`` (the current :class:`~texsketch.styles.Style`).
+        path), ``style()`` (the current :class:`~texsketch.styles.Style`),
+        ``choose(style)`` and ``reseed(seed)`` (what the dropdown and the seed box do)
+        and, live, ``controls`` (``{"style", "seed", "save", "saved"}`` widgets).
+
+    Raises
+    ------
+    InputError
+        An unknown style or a bad seed.
 
     References
     ----------
@@ -283,44 +315,105 @@ def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     'base-custom'
     >>> tmp.cleanup()
     """
-    base = load_style(style)
     img = load_sketch(sketch)
     s = preview / max(img.shape)
     if s < 1:
         img = cv2.resize(img, (max(1, round(img.shape[1] * s)), max(1, round(img.shape[0] * s))),
                          interpolation=cv2.INTER_AREA)
-    first = colorize(img, style=base, seed=seed)
-    groups = {g: [_style_param(base, name) for name in names]
+    kw: dict[str, Any] = {} if category is None else {"category": category}
+    cur: dict[str, Any] = {"base": load_style(style), "seed": check_seed(seed)}
+    first = colorize(img, style=cur["base"], seed=cur["seed"], **kw)
+    cur.update(regions=first.regions, plan=first.plan, fields=first.fields)
+    groups = {g: [_style_param(cur["base"], name) for name in names]
               for g, names in STYLE_GROUPS.items()}
+    names = [p.name for ps in groups.values() for p in ps]
 
     def current(**values: float) -> Style:
+        base = cur["base"]
         typed = {k: int(v) if isinstance(getattr(base, k), int) else float(v)
                  for k, v in values.items()}
         return base.replace(name=f"{base.name}-custom", **typed)
 
     def render(**values: float) -> np.ndarray:
-        return colorize(img, style=current(**values), seed=seed, regions=first.regions,
-                        plan=first.plan, fields=first.fields).image
+        return colorize(img, style=current(**values), seed=cur["seed"], regions=cur["regions"],
+                        plan=cur["plan"], fields=cur["fields"]).image
+
+    def restart(res: Any) -> None:
+        cur.update(plan=res.plan, fields=res.fields)
+        start = {n: getattr(cur["base"], n) for n in names}
+        if "set_values" in state:
+            state["set_values"](start)
+        else:  # static: no sliders, the values and picture follow directly
+            state["values"].update(start)
+            state["image"] = render(**state["values"])
+
+    def choose(new: str | Style) -> Style:
+        """Start again from ``new``'s parameters and fields; colours stay."""
+        cur["base"] = load_style(new)
+        restart(colorize(img, style=cur["base"], seed=cur["seed"], regions=cur["regions"],
+                         plan=cur["plan"]))
+        if "style" in controls and controls["style"].value != cur["base"].name:
+            controls["style"].value = cur["base"].name  # its observer sees the name: no rerun
+        return cur["base"]
+
+    def reseed(new: int) -> int:
+        """Plan colours and light again with seed ``new``; segmentation stays."""
+        cur["seed"] = check_seed(new)
+        restart(colorize(img, style=cur["base"], seed=cur["seed"], regions=cur["regions"],
+                         **kw))
+        if "seed" in controls and controls["seed"].value != cur["seed"]:
+            controls["seed"].value = cur["seed"]
+        return cur["seed"]
 
     extra: list[Any] = []
-    label: Any = None
+    controls: dict[str, Any] = {}
 
     def save(_: object = None) -> Path:
         path = write_text(toml_path, current(**state["values"]).to_toml())
-        if label is not None:
-            label.value = f"wrote {path}"
+        if "saved" in controls:
+            controls["saved"].value = (f"wrote <code>{path}</code> "
+                                       f"({current(**state['values']).name}, "
+                                       f"{time.strftime('%H:%M:%S')})")
         return path
 
-    if frontend() if live is None else live:
+    is_live = frontend() if live is None else live
+    if is_live:
         W = require("ipywidgets", purpose=_PURPOSE)
-        button = W.Button(description="save style TOML", icon="save")
-        label = W.HTML()
-        button.on_click(save)
-        extra = [W.HBox([button, label])]
-    state = interactive(render, groups, title=f"style {base.name!r} (preview {preview} px)",
-                        extra=extra, live=live)
-    state["save"] = save
-    state["style"] = lambda: current(**state["values"])
+        presets = preset_names()
+        options = presets if cur["base"].name in presets else [cur["base"].name, *presets]
+        controls["style"] = W.Dropdown(options=options, value=cur["base"].name,
+                                       description="style")
+        controls["seed"] = W.BoundedIntText(value=cur["seed"], min=0, max=2**31 - 1,
+                                            description="seed", layout=W.Layout(width="180px"))
+        controls["save"] = W.Button(description="save style TOML", icon="save")
+        controls["saved"] = W.HTML()
+
+        def on_click(_: object) -> None:
+            try:
+                save()
+            except InputError as e:
+                controls["saved"].value = f"<span style='color:#b00'>not saved: {e}</span>"
+
+        controls["save"].on_click(on_click)
+        def on_style(ch: Mapping[str, Any]) -> None:
+            if ch["new"] != cur["base"].name:
+                choose(ch["new"] if ch["new"] in presets else style)
+
+        def on_seed(ch: Mapping[str, Any]) -> None:
+            if ch["new"] != cur["seed"]:
+                reseed(ch["new"])
+
+        controls["style"].observe(on_style, names="value")
+        controls["seed"].observe(on_seed, names="value")
+        extra = [W.HBox([controls["style"], controls["seed"], controls["save"],
+                         controls["saved"]], layout=W.Layout(flex_flow="row wrap"))]
+    title = (f"shader parameters (preview {preview} px)" if is_live  # the dropdown names it
+             else f"style {cur['base'].name!r} (preview {preview} px)")
+    state = interactive(render, groups, title=title, extra=extra, live=is_live)
+    state.update(save=save, style=lambda: current(**state["values"]), choose=choose,
+                 reseed=reseed)
+    if controls:
+        state["controls"] = controls
     return state
 
 

@@ -22,7 +22,7 @@ from texsketch.color.vlm import _planner
 from texsketch.dataset import DatasetSettings, generate, make_cluster
 from texsketch.dataset._inputs import QUICKDRAW_SIZE, QUICKDRAW_WIDTH
 from texsketch.geometry import describe
-from texsketch.pipeline import colorize
+from texsketch.pipeline import PipelineSettings, colorize
 from texsketch.segmentation import segment
 from texsketch.segmentation._sam_amg import SamConfig
 from texsketch.settings import (
@@ -46,7 +46,7 @@ def field(cls, name):
 SEGMENT = {"method": sig(segment, "method"), "min_area": field(SegmentSettings, "min_area"),
            "smooth_sigma": field(SegmentSettings, "smooth_sigma"),
            "points_per_side": field(SamConfig, "points_per_side")}
-COLORS = {"colors": sig(colorize, "colors"), "category": AUTO,
+COLORS = {"colors": PipelineSettings().planner.method, "category": AUTO,
           "contrast": field(HeuristicSettings, "contrast"),
           "knowledge": field(SemanticSettings, "knowledge"),
           "timeout": field(VlmSettings, "timeout"),
@@ -59,8 +59,9 @@ EXPECTED = {
     "segment": SEGMENT,
     "colors": {**SEGMENT, **COLORS, "seed": sig(plan_colors, "seed")},
     "describe": {**SEGMENT, **DESCRIBE, "seed": sig(describe, "seed")},
-    "colorize": {**SEGMENT, **COLORS, **{k: sig(colorize, k) for k in ("style", "seed",
-                                                                       "renderer")}},
+    "colorize": {**SEGMENT, **COLORS, "seed": sig(colorize, "seed"),
+                 "style": PipelineSettings().style.name,
+                 "renderer": field(PipelineSettings, "renderer")},
     "generate": {**SEGMENT, **COLORS,
                  **{k: sig(generate, k) for k in ("layout", "styles", "variants",
                                                   "style_jitter", "seed", "format",
@@ -75,7 +76,7 @@ EXPECTED = {
     "bench": {k: sig(bench_colorize, k) for k in ("sizes", "repeats", "style")},
 }
 #: Defaults that are a rule, not a value.
-DESCRIBED = {"all", "one per core", "= cores", "the folder's name"}
+DESCRIBED = {"all", "one per core", "= cores", "the folder's name", "the style's"}
 
 
 def fmt(v):

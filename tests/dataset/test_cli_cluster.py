@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import pytest
 
 from texsketch.cli import main
@@ -37,7 +39,15 @@ def test_pbs_options_map_to_the_job_script():
     for line in ("#PBS -q workq", "#PBS -A proj42", "#PBS -l walltime=01:00:00",
                  "ncpus=4", "export MKL_NUM_THREADS=1"):
         assert line in s, line
-    assert "--nworkers 2" in s and "--nthreads 2" in s  # 4 cores shared by 2 processes
+    # 4 cores asked for, 2 single-threaded workers (as documented; it was --nthreads 2)
+    assert "select=1:ncpus=4:mem=7630MB" in s
+    assert "--nworkers 2" in s and "--nthreads 1 " in s and "--nthreads 2" not in s
+
+
+def test_fewer_processes_than_cores_keeps_workers_single_threaded():
+    s = _script("slurm", cores=8, processes=2, memory="16GB")
+    assert "#SBATCH --cpus-per-task=8" in s and "#SBATCH --mem=15G" in s
+    assert "--nworkers 2" in s and "--nthreads 1 " in s and "--memory-limit 7.45GiB" in s
 
 
 def test_cluster_option_errors():
@@ -53,6 +63,90 @@ def test_cli_prints_the_job_script(capsys, tmp_path):
                  "--cluster-walltime", "00:30:00", "--print-job-script"])
     out = capsys.readouterr().out
     assert code == 0 and "#SBATCH -p short" in out and "#SBATCH -t 00:30:00" in out
+
+
+def test_the_helps_directive_example_works_as_written(capsys, tmp_path):
+    from texsketch.cli import build_parser
+
+    help_text = build_parser("generate")._subparsers._group_actions[0].choices[
+        "generate"].format_help()
+    assert "--cluster-directive --gres=tmp:10G" in " ".join(help_text.split())
+    code = main(["generate", str(tmp_path), "-o", str(tmp_path / "out"), "--cluster", "slurm",
+                 "--cluster-directive", "--gres=tmp:10G", "--cluster-directive=--exclusive",
+                 "--cluster-prologue", "-x", "--print-job-script"])
+    out = capsys.readouterr().out
+    assert code == 0 and "#SBATCH --gres=tmp:10G" in out and "#SBATCH --exclusive" in out
+    # a forgotten value is still argparse's error, not a directive '-o'
+    with pytest.raises(SystemExit):
+        main(["generate", str(tmp_path), "--cluster", "slurm", "--cluster-directive",
+              "-o", str(tmp_path / "out")])
+    assert "expected one argument" in capsys.readouterr().err
+
+
+def _fake_batch_system(folder, submit="sbatch", cancel="scancel"):
+    """A batch system that accepts every job and never starts one (a full queue)."""
+    folder.mkdir()
+    for name, text in ((submit, "echo 'Submitted batch job 4242'"), (cancel, "true")):
+        (folder / name).write_text(f"#!/bin/sh\n{text}\n")
+        (folder / name).chmod(0o755)
+    return folder
+
+
+def test_slurm_without_sbatch_is_one_line(monkeypatch, sketch_dir, tmp_path, capsys):
+    monkeypatch.setenv("PATH", str(tmp_path))  # no sbatch here
+    code = main(["generate", str(sketch_dir / "house.png"), "-o", str(tmp_path / "d"),
+                 "--cluster", "slurm"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    assert "--cluster slurm: 'sbatch' is not on the PATH" in err
+
+
+def test_cluster_timeout_when_no_worker_appears(monkeypatch, sketch_dir, tmp_path, capsys):
+    bin_dir = _fake_batch_system(tmp_path / "bin")
+    monkeypatch.setenv("PATH", f"{bin_dir}:/usr/bin:/bin")
+    code = main(["generate", str(sketch_dir / "house.png"), "-o", str(tmp_path / "d"),
+                 "--cluster", "slurm", "--cluster-timeout", "1.5"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    assert "--cluster slurm: no worker joined within 1.5 s" in err
+    assert not (tmp_path / "d" / "manifest.parquet").exists()
+
+
+def test_dashboard_link_only_when_the_scheduler_serves_one(client1):
+    import http.server
+    import threading
+
+    from texsketch.dataset._cluster import dashboard_link
+
+    class Page(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):  # noqa: N802 - the http.server name
+            code = 200 if self.path == "/status" else 404
+            self.send_response(code)
+            self.end_headers()
+            self.wfile.write(b"<title>Dask: Status</title>")
+
+        def log_message(self, *args):
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Page)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        class Served:
+            dashboard_link = f"http://127.0.0.1:{server.server_port}/status"
+
+        class NotServed:
+            dashboard_link = f"http://127.0.0.1:{server.server_port}/none"
+
+        assert dashboard_link(Served()) == Served.dashboard_link
+        assert dashboard_link(NotServed()) is None
+    finally:
+        server.shutdown()
+        server.server_close()
+    # Dask's HTTP server without bokeh answers /status with "Dask needs bokeh": no link
+    import importlib.util
+
+    has_bokeh = importlib.util.find_spec("bokeh") is not None
+    assert (dashboard_link(client1) is not None) == has_bokeh
 
 
 def test_cli_errors_are_one_line(capsys, tmp_path):
@@ -74,7 +168,9 @@ def test_cli_run_end_to_end(sketch_dir, tmp_path, capsys, client1):
     err = capsys.readouterr().err
     assert code == 0
     assert "1 done, 0 skipped, 1 failed of 2 inputs; 4 outputs" in err
-    assert "empty.png: the file is empty" in err and "Dask dashboard at" in err
+    assert "empty.png: the file is empty" in err
+    # the scheduler serves a dashboard only with bokeh (not installed here: no link printed)
+    assert ("Dask dashboard at" in err) == (importlib.util.find_spec("bokeh") is not None)
     assert len(list((tmp_path / "d" / "color" / "watercolor").rglob("*.png"))) == 2
 
 

@@ -81,10 +81,61 @@ def test_limit_and_shuffle_are_seeded(tmp_path):
     for n in range(12):
         _png(tmp_path / f"{n:02d}.png")
     plain = discover([tmp_path], limit=5)
-    assert [i.key.split("/")[1] for i in plain] == ["00", "01", "02", "03", "04"]
+    assert [i.key for i in plain] == ["00", "01", "02", "03", "04"]
     a = discover([tmp_path], shuffle=True, seed=1, limit=5)
     assert a == discover([tmp_path], shuffle=True, seed=1, limit=5)
     assert a != discover([tmp_path], shuffle=True, seed=2, limit=5) and a != plain
+
+
+def test_plain_folders_are_keyed_below_the_folder_given(tmp_path):
+    for rel in ("sketches/house.png", "sketches/a/house.png", "sketches/a/b/cat.png"):
+        _png(tmp_path / rel)
+    keys = [i.key for i in discover([tmp_path / "sketches"])]
+    assert keys == ["a/b/cat", "a/house", "house"]
+    (tmp_path / "sketches").rename(tmp_path / "renamed")  # was: every key changed
+    assert [i.key for i in discover([tmp_path / "renamed"])] == keys
+    # a file given by itself keeps its folder in the key, as before
+    assert [i.key for i in discover([tmp_path / "renamed" / "a" / "house.png"])] == ["a/house"]
+
+
+def _bin_drawing(key_id, strokes, country=b"DE", recognized=1, timestamp=1490000000):
+    """One drawing in QuickDraw's binary format (quickdraw-dataset's docs: key_id uint64,
+    countrycode 2 bytes, recognized uint8, timestamp uint32, n_strokes uint16, then per
+    stroke n_points uint16, x uint8[n], y uint8[n]; little-endian).
+    """
+    import struct
+
+    out = struct.pack("<Q2sBIH", key_id, country, recognized, timestamp, len(strokes))
+    for xs, ys in strokes:
+        out += struct.pack("<H", len(xs)) + bytes(xs) + bytes(ys)
+    return out
+
+
+SQUARE = [([10, 240, 240, 10, 10], [10, 10, 240, 240, 10])]
+CROSS = [([10, 240], [10, 240]), ([240, 10], [10, 240])]
+
+
+def test_quickdraw_binary_files_become_inputs(tmp_path):
+    from texsketch.dataset import rasterize_strokes
+
+    (tmp_path / "qd").mkdir()
+    path = tmp_path / "qd" / "cat.bin"
+    path.write_bytes(_bin_drawing(5152802093400064, SQUARE) + _bin_drawing(7, CROSS))
+    found = discover([path])
+    assert [(i.key, i.category) for i in found] == [("cat/5152802093400064", "cat"),
+                                                    ("cat/7", "cat")]
+    assert discover([tmp_path / "qd"]) == found  # a folder of .bin files: the quickdraw layout
+    sketch = load_input(found[1], size=64)
+    assert np.array_equal(sketch, rasterize_strokes([[list(x), list(y)] for x, y in CROSS],
+                                                    size=64))
+    assert np.array_equal(load_input(found[0], size=64),
+                          rasterize_strokes([[list(x), list(y)] for x, y in SQUARE], size=64))
+    # a file cut inside its second drawing: the first is read, the second fails in one line
+    path.write_bytes(_bin_drawing(1, SQUARE) + _bin_drawing(2, CROSS)[:-3])
+    found = discover([path])
+    assert [i.key for i in found] == ["cat/1", "cat/record2"]
+    with pytest.raises(InputError, match=r"cat.bin:\d+: not a QuickDraw binary drawing"):
+        load_input(found[1], size=64)
 
 
 def _ndjson(path, records):

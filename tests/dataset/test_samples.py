@@ -244,9 +244,9 @@ def test_augmentations_are_recorded_and_the_pair_stays_aligned(fitted):
                             "noise", "blur", "jpeg"}
         assert abs(aug["rotate"]) <= 6.0 and 50 <= aug["jpeg"] <= 95
     by_id = {r["output_id"]: r for r in rows}
-    r0, r1 = by_id["src/house/base/v0"], by_id["src/house/base/v1"]
+    r0, r1 = by_id["house/base/v0"], by_id["house/base/v1"]
     assert r0["sketch_path"] != r1["sketch_path"] and r0["augment"] != r1["augment"]
-    c0 = by_id["src/house/cel/v0"]
+    c0 = by_id["house/cel/v0"]
     assert c0["sketch_path"] == r0["sketch_path"] and c0["augment"] == r0["augment"]
     assert c0["input_path"] == r0["input_path"]
     # aligned: the colored output's lines lie on the augmented sketch's lines

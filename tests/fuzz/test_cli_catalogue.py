@@ -149,7 +149,8 @@ def test_folder_without_images_is_skipped_and_the_rest_processed(sk, tmp_path, c
     (b"extends = 5\n", "'extends' must be a preset name or a .toml path, got 5"),
     (b'extends = ["base"]\n', "'extends' must be a preset name or a .toml path"),
     (b'name = "caf\xe9"\n', "not UTF-8 text"),
-    (b"stroke_length = 1e9\n", "style parameter 'stroke_length': 1000000000.0 is outside"),
+    (b"stroke_length = 1e9\n",
+     "style parameter 'stroke_length': must be in [0, 512], got 1000000000.0"),
     (b"stroke_length = \n", "invalid TOML"),
 ])
 def test_bad_style_file_is_one_error_naming_it(sk, tmp_path, capsys, content, message):

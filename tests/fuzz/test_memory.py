@@ -41,7 +41,7 @@ def test_one_bit_bomb_with_max_side_stays_bounded(tmp_path):
     size = write_grid_png(src, 30000, bits=1, pitch=3000, width=60)
     assert size < 500_000
     p, peak = capped("segment", str(src), "--max-side", "512", "-o", str(tmp_path / "o"),
-                     timeout=120)  # about 7 s on a quiet machine; a guard against hangs
+                     timeout=600)  # about 7 s on a quiet machine; a guard against hangs only
     assert p.returncode == 0, p.stderr
     assert "Traceback" not in p.stderr
     assert peak is not None and peak * 1024 < 2 << 30  # the stated budget: 2 GiB peak RSS

@@ -12,8 +12,9 @@ from test_memory import capped
 from texsketch.cli import main
 from texsketch.errors import InputError
 from texsketch.io import save_image
-from texsketch.memory import BYTES_PER_REGION
+from texsketch.memory import BYTES_PER_REGION, check_memory, check_primitives
 from texsketch.styles import Style
+from texsketch.stylization import _primitives as primitives
 from texsketch.stylization import dot_layer, stroke_layer
 
 
@@ -78,8 +79,30 @@ def test_big_dots_on_a_fine_lattice_are_refused_before_allocating():
         dot_layer(lab, spacing=2, r0=32, tau_p=0.5)
     msg = str(e.value)
     assert msg.startswith("style: dot_spacing=2, dot_r0=32 make ")
-    assert "dots of 67x67 px that need about" in msg and "memory budget" in msg
+    # the windows are evaluated in chunks, so the memory is bounded: the work is not
+    assert "dots of 67x67 px: " in msg and " per image pixel (at most 128)" in msg
     assert dot_layer(lab, spacing=Style.dot_spacing, r0=Style.dot_r0).shape == lab.shape
+
+
+def test_the_base_style_at_4096_is_a_bounded_amount_of_work(monkeypatch):
+    # #26's guard assumed unchunked windows and refused a 4096² base drawing (3.0 GiB
+    # estimated, 1.84 GB measured); the count and windows are the base style's own
+    calls = []
+    monkeypatch.setattr(primitives, "_splat_max", lambda out, *a, **k: calls.append(a) or out)
+    lab = np.ones((4096, 4096), np.int32)
+    a = np.full(lab.shape, 0.5, np.float32)
+    st = Style()
+    stroke_layer(lab, a, spacing=st.stroke_spacing, tau_p=st.stroke_tau, length=st.stroke_length,
+                 width=st.stroke_width, eta=st.stroke_eta)
+    dot_layer(lab, spacing=st.dot_spacing, tau_p=st.dot_tau, r0=st.dot_r0, eta=st.dot_eta)
+    (_, owner, *_), (_, dots, *_) = calls
+    assert len(owner) > 100_000 and len(dots) > 200_000  # every cell of the lattices
+    check_primitives("strokes", len(owner), 11, lab.shape, settings="base")
+    # a budget the pixels fit but not the pixels and one chunk of windows: memory terms
+    monkeypatch.setenv("TEXSKETCH_MEMORY_BUDGET", "350M")
+    check_memory("stylize", (512, 512))
+    with pytest.raises(InputError, match=r"make 1000 strokes of 23x23 px that need about"):
+        check_primitives("strokes", 1000, 11, (512, 512), settings="base")
 
 
 def test_strokes_at_their_maxima_are_refused_before_allocating():

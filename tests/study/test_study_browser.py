@@ -192,3 +192,92 @@ def test_form_on_a_static_host_has_no_collector(browser, study_dir):
         srv.shutdown()
         srv.server_close()
         t.join(5)
+
+
+def _fill_form(page, design, url, rng):
+    """One participant: consent, every page answered (ratings drawn from ``rng``), the
+    completion code shown."""
+    page.goto(url)
+    page.wait_for_selector("#agree")
+    page.click("#agree")
+    page.click("#start")
+    slot = int(page.evaluate("document.documentElement.dataset.slot"))
+    n_pages = len(design["participants"][slot]["sequence"])
+    for k in range(n_pages):
+        page.wait_for_selector(f"#progress-text:text('Page {k + 1} of {n_pages}')")
+        if page.locator("legend").first.inner_text() == "Attention check":
+            _answer_page(page, design)
+        else:
+            for c in design["criteria"]:
+                page.check(f"#{c['key']}-{rng.integers(1, 6)}")
+        page.click("#next")
+    page.wait_for_selector("#completion-code")
+    return page.inner_text("#completion-code")
+
+
+def test_real_study_design_serve_three_participants_export_notebook(browser, tmp_path):
+    """The documented real-study path end to end (#25): ``study design``, ``study serve``
+    (its own process), three participants in Chromium, ``study export``, then notebook 06
+    on the export: its label says 'Responses', never SIMULATED, and its numbers are the
+    export's."""
+    import subprocess
+    import sys
+
+    import nbformat
+    import numpy as np
+    import pandas as pd
+    from nbclient import NotebookClient
+
+    from study.cli import main as study_main
+    from texsketch import colorize, load_sketch, samples
+    from texsketch.io import save_image
+
+    names = ("house", "fish")
+    dirs = {m: tmp_path / m.lower() for m in ("sketches", "Ours", "SketchDeco",
+                                              "ColorizeDiffusionXL")}
+    for k, n in enumerate(names):
+        sk = load_sketch(samples.load(n), max_side=96)
+        save_image(dirs["sketches"] / f"{n}.png", (sk * 255).astype(np.uint8))
+        save_image(dirs["Ours"] / f"{n}.png", colorize(sk, category=n).image)
+        for j, m in enumerate(("SketchDeco", "ColorizeDiffusionXL")):  # stand-ins
+            save_image(dirs[m] / f"{n}.png", np.full((96, 96, 3), 60 + 50 * j + 20 * k,
+                                                     np.uint8))
+    study_dir = tmp_path / "study1"
+    methods = [f"--method={m}={dirs[m]}" for m in ("ColorizeDiffusionXL", "SketchDeco", "Ours")]
+    assert study_main(["design", "--sketches", str(dirs["sketches"]), *methods,
+                       "--samples", "2", "--participants", "3", "--attention-checks", "1",
+                       "--seed", "1", "-o", str(study_dir)]) == 0
+    design = load_design(study_dir)
+    srv = subprocess.Popen([sys.executable, "-m", "study", "serve", str(study_dir),
+                            "--port", "0", "--quiet"], stdout=subprocess.PIPE, text=True)
+    try:
+        line = srv.stdout.readline()  # "serving ... at http://127.0.0.1:PORT/ (Ctrl-C stops)"
+        url = re.search(r"(http://\S+/)", line).group(1)
+        codes = {}
+        rng = np.random.default_rng(25)
+        for pid in ("pp-1", "pp-2", "pp-3"):
+            page = browser.new_page()
+            codes[pid] = _fill_form(page, design, f"{url}?PROLIFIC_PID={pid}&STUDY_ID=s1", rng)
+            page.close()
+    finally:
+        srv.terminate()
+        srv.wait(10)
+        srv.stdout.close()
+    assert codes == {p: completion_code(design, p) for p in codes}
+    out = tmp_path / "responses.csv"
+    assert study_main(["export", str(study_dir), "-o", str(out)]) == 0
+    df = pd.read_csv(out)
+    assert sorted(df["participant"].unique()) == ["pp-1", "pp-2", "pp-3"]
+    assert set(df["source"]) == {"collected"} and len(df) == 3 * len(design["items"]) * 5
+
+    nb = nbformat.read(Path(__file__).parents[2] / "notebooks" / "06_user_study.ipynb", 4)
+    cell = next(c for c in nb.cells if "RESPONSES = None" in c.source)
+    cell.source = cell.source.replace("RESPONSES = None", f"RESPONSES = {str(out)!r}")
+    NotebookClient(nb, timeout=120, resources={"metadata": {"path": str(tmp_path)}}).execute()
+    text = "\n".join(str(o.get("data", {}).get("text/markdown", "")) + str(o.get("text", ""))
+                     for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    assert "SIMULATED" not in text
+    assert f"**Responses** from `{out}`: 3 participants (3 analysed), 2 samples" in text
+    assert (tmp_path / "out" / "bars.png").stat().st_size > 0
+    mean_ours = df[(df["method"] == "Ours") & (df["criterion"] == "sketch_fidelity")]["rating"]
+    assert f"{mean_ours.mean():.2f}" in text  # the table shows the export's own means

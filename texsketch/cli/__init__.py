@@ -174,4 +174,19 @@ def main(argv: list[str] | None = None) -> int:
     2
     """
     argv = list(sys.argv[1:] if argv is None else argv)
-    return dispatch(build_parser(_command(argv)), argv, "texsketch")
+    command = _command(argv)
+    parser = build_parser(command)
+    if command in _sub_parsers(parser):
+        module = importlib.import_module(f"._{command}", __name__)
+        join = getattr(module, "join_dash_values", None)  # values that start with dashes
+        if join is not None:
+            argv = join(argv, set(_sub_parsers(parser)[command]._option_string_actions))
+    return dispatch(parser, argv, "texsketch")
+
+
+def _sub_parsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    """The command parsers of :func:`build_parser`'s result, by command name."""
+    for action in parser._actions:  # argparse has no public listing of its actions
+        if isinstance(action, argparse._SubParsersAction):
+            return dict(action.choices)
+    return {}

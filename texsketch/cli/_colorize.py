@@ -6,12 +6,13 @@ import argparse
 import json
 from pathlib import Path
 
+from .._checks import add_argument
 from .._options import check_run_options
 from ..io import load_sketch, save_image, save_labels, write_text
-from ..pipeline import RENDERERS, Result, colorize
+from ..pipeline import PipelineSettings, Result, colorize
 from ..render import blender_command
 from ..seeds import input_key
-from ..styles import load_style
+from ..styles import Style, load_style
 from . import COMMANDS, SubParsers
 from ._colors import add_color_options, plan_kwargs
 from ._common import default_help, for_each_input, library_default, user_options
@@ -32,18 +33,40 @@ def register(sub: SubParsers) -> None:
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="sketch files or folders")
     p.add_argument("-o", "--out", required=True, help="output folder")
     p.add_argument("--style", default=S, help=default_help(
-        "preset name or .toml file", library_default(colorize, "style")))
+        "preset name or .toml file", PipelineSettings().style.name))
     p.add_argument("--seed", type=int, default=S,
                    help=default_help("random seed", library_default(colorize, "seed")))
-    p.add_argument("--renderer", choices=RENDERERS, default=S, help=default_help(
-        "stylization back end: numpy, the NumPy mirror, or blender, the OSL shader "
-        "rendered by Blender (make blender, or TEXSKETCH_BLENDER=executable)",
-        library_default(colorize, "renderer")))
+    PipelineSettings.add_arguments(p, ["renderer"])
     p.add_argument("--save-intermediates", action="store_true",
                    help="also write labels, flat colours, fields and a JSON record")
     add_color_options(p)
     add_segment_options(p)
+    add_style_options(p)
     p.set_defaults(func=run)
+
+
+#: Style parameters that are not options (the preset's name and description).
+_NOT_OPTIONS = ("name", "description")
+
+
+def add_style_options(p: argparse.ArgumentParser) -> None:
+    """One option per style parameter, derived from its declaration (``--stroke-length``).
+
+    Each changes the ``--style`` preset's value; the §3.3 ``[describe]`` settings take
+    their own flags (``--sigma``), as in ``texsketch describe``.
+    """
+    g = p.add_argument_group("style parameters (§3.3-3.5): change the --style preset's "
+                             "(docs/style_parameters.md)")
+    for name, f in Style.flat_fields().items():
+        if name not in _NOT_OPTIONS:
+            shown = {} if f.metadata.get("choices") else {"metavar": f.name.upper()}
+            add_argument(g, f, dest=f"style.{name}", default="the style's", **shown)
+
+
+def style_options(args: argparse.Namespace) -> dict[str, object]:
+    """The style parameters set on the command line, by their flat names."""
+    return {name: getattr(args, f"style.{name}") for name in Style.flat_fields()
+            if hasattr(args, f"style.{name}")}
 
 
 def save_result(result: Result, out: Path, name: str, *, intermediates: bool) -> None:
@@ -71,10 +94,11 @@ def run(args: argparse.Namespace) -> int:
     opts.update(seg)
     out = Path(args.out)
     # every setting is checked once for the run, naming the option or the style file
-    style = load_style(opts.get("style", library_default(colorize, "style")))
-    if "style" in opts:
+    changes = style_options(args)
+    style = load_style(opts.get("style", PipelineSettings().style), **changes)
+    if "style" in opts or changes:
         opts["style"] = style
-    check_run_options(segmenter=opts.get("segmenter", library_default(colorize, "segmenter")),
+    check_run_options(segmenter=opts.get("segmenter", PipelineSettings.segmenter),
                       colors=colors, styles=[style],
                       seed=opts.get("seed", library_default(colorize, "seed")), overrides=seg)
     if opts.get("renderer") == "blender":

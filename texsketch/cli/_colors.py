@@ -13,6 +13,7 @@ import numpy as np
 from .._options import check_plan_options
 from ..color import (
     AUTO,
+    DEFAULT_METHOD,
     METHOD_OPTIONS,
     format_plan,
     note_category_hint,
@@ -23,7 +24,6 @@ from ..color import (
 from ..color.vlm import default_cache_dir
 from ..errors import InputError
 from ..io import load_sketch, output_set, protect, read_labels, save_image, write_text
-from ..pipeline import colorize
 from ..seeds import input_key
 from ..segmentation import Regions, segment
 from ..settings import HeuristicSettings, SemanticSettings, VlmSettings
@@ -42,9 +42,9 @@ def add_color_options(p: argparse.ArgumentParser) -> None:
     """Color-planning options shared by the commands that plan colors (§3.2)."""
     g = p.add_argument_group("colors (§3.2)")
     g.add_argument(
-        "--colors", default=library_default(colorize, "colors"), metavar="SPEC",
+        "--colors", default=DEFAULT_METHOD, metavar="SPEC",
         help=default_help("semantic | heuristic | vlm | palette:FILE | reference:IMAGE | "
-                          "user:FILE | scribble:IMAGE", library_default(colorize, "colors")),
+                          "user:FILE | scribble:IMAGE", DEFAULT_METHOD),
     )
     g.add_argument("--category", default=S, metavar="NAME",
                    help=default_help("what the sketch shows, e.g. cat (semantic: a category "

@@ -44,6 +44,40 @@ See docs/generate.md.
 """
 
 
+#: Options whose value may start with dashes (``--cluster-directive --gres=tmp:10G``):
+#: argparse would take such a value for an unknown option, so :func:`join_dash_values`
+#: joins them into ``--cluster-directive=--gres=tmp:10G`` before parsing.
+DASH_VALUES = ("--cluster-directive", "--cluster-prologue")
+
+
+def join_dash_values(argv: list[str], options: set[str]) -> list[str]:
+    """``argv`` with each :data:`DASH_VALUES` flag joined to the value after it by ``=``.
+
+    A value that is itself one of ``options`` (the command's flags) is left alone, so a
+    forgotten value still gets argparse's "expected one argument".
+
+    Examples
+    --------
+    >>> join_dash_values(["x", "--cluster-directive", "--gres=tmp:10G", "-o", "d"], {"-o"})
+    ['x', '--cluster-directive=--gres=tmp:10G', '-o', 'd']
+    >>> join_dash_values(["--cluster-directive", "-o", "d"], {"-o"})
+    ['--cluster-directive', '-o', 'd']
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a == "--":
+            return out + argv[i:]
+        if a in DASH_VALUES and i + 1 < len(argv) and argv[i + 1].split("=")[0] not in options:
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def _positive(text: str) -> int:
     try:
         v = int(text)
@@ -146,8 +180,7 @@ def register(sub: SubParsers) -> None:
     g.add_argument("--cluster-walltime", default=None, metavar="HH:MM:SS", help="time limit")
     g.add_argument("--cluster-directive", action="append", default=[], metavar="TEXT",
                    help="extra #SBATCH/#PBS directive (repeatable), e.g. "
-                   "--cluster-directive=--gres=tmp:10G (with '=': the value starts with "
-                   "dashes)")
+                   "--cluster-directive --gres=tmp:10G")
     g.add_argument("--cluster-prologue", action="append", default=[], metavar="CMD",
                    help="shell line before each worker starts (repeatable), e.g. "
                    "'source ~/venv/bin/activate'")

@@ -27,11 +27,11 @@ from ..pipeline import plan_options
 from ..seeds import check_seed
 from ..styles import load_style, preset_names
 from ._card import CardStats, write_card
-from ._cluster import open_client
+from ._cluster import check_workers, dashboard_link, open_client
 from ._hf import DEFAULT_SPLIT, HFWriter
 from ._inputs import Input, check_size, discover
 from ._jitter import jitter_style
-from ._manifest import PURPOSE, merge_parts
+from ._manifest import FILE_KINDS, PURPOSE, merge_parts
 from ._samples import split_of
 from ._settings import DatasetSettings
 from ._task import part_path, run_task
@@ -52,6 +52,8 @@ FORMATS = ("files", "webdataset", "hf")
 #: Folders (and top-level files) of a dataset that a run owns.
 MANAGED = ("sketches", "labels", "color", "flat", "fields", "inputs", "parts", "shards",
            "hf")
+#: The folders of per-output files, whose files the manifest lists.
+STALE_FOLDERS = ("sketches", "labels", "color", "flat", "fields", "inputs")
 
 
 @dataclass
@@ -366,6 +368,69 @@ def generate(
     require("pyarrow", purpose=PURPOSE)
     t_start = time.perf_counter()
     log = log or (lambda msg: print(msg, file=sys.stderr))
+    run = _checked(out, styles=styles, variants=variants, seed=seed, style_jitter=style_jitter,
+                   size=size, line_width=line_width, colors=colors, segmenter=segmenter,
+                   save_fields=save_fields, format=format, shard_size=shard_size,
+                   vlm_concurrency=vlm_concurrency, dataset=dataset, overrides=overrides)
+    found, named = _find(inputs, run.out, layout=layout, class_map=class_map, limit=limit,
+                         shuffle=shuffle, seed=run.seed if subset_seed is None
+                         else check_seed(subset_seed))
+    run.out.mkdir(parents=True, exist_ok=True)
+    swept = _sweep(run.out)
+    if swept:
+        log(f"texsketch generate: removed {swept} temporary file(s) of an interrupted run")
+    tally = _execute(run, found, log=log, progress=progress, client=client, workers=workers,
+                     scheduler=scheduler, cluster=cluster, jobs=jobs, dashboard=dashboard)
+    stats, listed, shards = _write_results(run, tally)
+    _stale(run.out, listed, {part_path(run.out, i) for i in tally.finished},
+           prune=run.ds.prune, log=log)
+    summary = Summary(total=len(found), done=tally.done, skipped=tally.skipped,
+                      failed=len(tally.failures), outputs=tally.outputs,
+                      seconds=time.perf_counter() - t_start, out=run.out,
+                      failures=tally.failures, strict=strict, made=tally.made)
+    write_card(run.out, stats, summary, styles=run.labels, variants=run.variants,
+               seed=run.seed, jitter=run.jitter, fmt=run.format, dataset=run.ds, size=run.size)
+    if isinstance(shards, HFWriter):
+        _hf_card(shards, run, named, command=command, given={
+            "layout": layout, "limit": limit, "shuffle": shuffle, "colors": colors})
+    return summary
+
+
+@dataclass
+class _Run:
+    """The checked settings of one :func:`generate` run (see its parameters)."""
+
+    out: Path
+    seed: int
+    variants: int
+    jitter: float  # as given (the fingerprint holds it so)
+    size: int | None
+    line_width: float | None
+    colors: dict[str, Any]
+    method: str
+    segmenter: str
+    save_fields: bool
+    format: str
+    shard_size: int
+    vlm_concurrency: int
+    ds: DatasetSettings
+    styles: list[tuple[str, Style]]
+    overrides: dict[str, Any]
+
+    @property
+    def labels(self) -> list[str]:
+        """The style labels of the outputs (``sampled<k>`` with a style sampler)."""
+        if self.ds.sampler_families:
+            return [f"sampled{k}" for k in range(self.ds.styles_per_input)]
+        return [label for label, _ in self.styles]
+
+
+def _checked(out: str | os.PathLike[str], *, styles: Any, variants: int, seed: int,
+             style_jitter: float, size: int | None, line_width: float | None,
+             colors: str | Mapping[str, Any], segmenter: str, save_fields: bool, format: str,
+             shard_size: int, vlm_concurrency: int, dataset: DatasetSettings | None,
+             overrides: dict[str, Any]) -> _Run:
+    """Every setting checked once, before any input is read (one InputError)."""
     _check_int("variants", variants)
     _check_int("vlm_concurrency", vlm_concurrency)
     _check_int("shard_size", shard_size)
@@ -386,95 +451,142 @@ def generate(
         raise InputError(f"colors: unknown planner {method!r}; valid: {', '.join(METHOD_OPTIONS)}")
     # unknown names and bad values fail here, once, not in every task
     _options.check_run_options(segmenter=segmenter, colors=ckw, styles=[st for _, st in style_list],
-                      seed=seed, overrides=overrides)
+                               seed=seed, overrides=overrides)
     if method == "vlm" and "cache_dir" not in ckw:  # a resumed run does not pay twice
         ckw["cache_dir"] = str(Path(out) / "cache" / "vlm")
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{out}: exists and is not a folder")
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{path}: exists and is not a folder")
+    return _Run(out=path, seed=seed, variants=variants, jitter=style_jitter, size=size,
+                line_width=line_width, colors=ckw, method=method, segmenter=segmenter,
+                save_fields=save_fields, format=format, shard_size=shard_size,
+                vlm_concurrency=vlm_concurrency, ds=ds, styles=style_list,
+                overrides=overrides)
+
+
+def _find(inputs: Iterable[str | os.PathLike[str] | Input], out: Path, *, layout: str,
+          class_map: Mapping[str, str] | str | os.PathLike[str] | None, limit: int | None,
+          shuffle: bool, seed: int) -> tuple[list[Input], list[object]]:
+    """The run's inputs, and how they were given (for the card's call)."""
     items = list(inputs)
     given = [i for i in items if isinstance(i, Input)]
     paths = [i for i in items if not isinstance(i, Input)]
     if given and paths:
         raise InputError("inputs: give paths or Input records, not both")
     if given:
-        found = given[:limit] if limit else given
-    else:  # a dataset inside an input folder is not its own input on a re-run
-        found = discover(paths, layout=layout, class_map=class_map, limit=limit,
-                         shuffle=shuffle, exclude=out,
-                         seed=seed if subset_seed is None else check_seed(subset_seed))
-    out.mkdir(parents=True, exist_ok=True)
-    swept = _sweep(out)
-    if swept:
-        log(f"texsketch generate: removed {swept} temporary file(s) of an interrupted run")
+        return (given[:limit] if limit else given), [i.key for i in given]
+    # a dataset inside an input folder is not its own input on a re-run
+    found = discover(paths, layout=layout, class_map=class_map, limit=limit, shuffle=shuffle,
+                     exclude=out, seed=seed)
+    return found, list(paths)
+
+
+def _tasks(run: _Run, found: list[Input]) -> list[dict[str, Any]]:
+    """One task per input; paths absolute (a worker's working folder may differ)."""
+    ds = run.ds
     config = _fingerprint({
-        "version": __version__, "seed": seed, "variants": variants, "jitter": style_jitter,
-        "size": size, "line_width": line_width, "segmenter": segmenter,
-        "colors": {k: v for k, v in ckw.items() if k != "cache_dir"},  # where, not what
-        "save_fields": save_fields, "overrides": overrides,
-        "styles": [(label, st.params) for label, st in style_list],
+        "version": __version__, "seed": run.seed, "variants": run.variants,
+        "jitter": run.jitter, "size": run.size, "line_width": run.line_width,
+        "segmenter": run.segmenter,
+        "colors": {k: v for k, v in run.colors.items() if k != "cache_dir"},  # where, not what
+        "save_fields": run.save_fields, "overrides": run.overrides,
+        "styles": [(label, st.params) for label, st in run.styles],
         # only what changes the files (not splits or the licence), and only when set,
         # so a run without these options keeps its fingerprint
         **({"dataset": {k: v for k, v in ds.changed.items() if k != "splits"}}
            if set(ds.changed) - {"splits"} else {}),
     })
+    colors = dict(run.colors)
+    if "cache_dir" in colors:
+        colors["cache_dir"] = os.path.abspath(colors["cache_dir"])
     base = {
-        "out": str(out), "config": config, "seed": seed, "variants": variants,
-        "jitter": float(style_jitter), "size": size, "line_width": line_width,
-        "colors": ckw, "segmenter": segmenter, "save_fields": save_fields,
-        "styles": style_list, "options": overrides, "vlm": method == "vlm",
-        "vlm_concurrency": vlm_concurrency, "category_hint": "category" in METHOD_OPTIONS[method],
-        "dataset": ds,
+        "out": os.path.abspath(run.out), "config": config, "seed": run.seed,
+        "variants": run.variants, "jitter": float(run.jitter), "size": run.size,
+        "line_width": run.line_width, "colors": colors, "segmenter": run.segmenter,
+        "save_fields": run.save_fields, "styles": run.styles, "options": run.overrides,
+        "vlm": run.method == "vlm", "vlm_concurrency": run.vlm_concurrency,
+        "category_hint": "category" in METHOD_OPTIONS[run.method], "dataset": ds,
+        "verify": ds.verify,
     }
-    tasks = [dict(base, input=vars(i).copy()) for i in found]
-    labels = ([f"sampled{k}" for k in range(ds.styles_per_input)] if ds.sampler_families
-              else [label for label, _ in style_list])
-    per_input = len(labels) * variants
-    done = skipped = outputs = made_here = 0
-    finished: list[str] = []  # ids of inputs whose part is complete
+    return [dict(base, input={**vars(i), "resolved": os.path.abspath(i.source)})
+            for i in found]
+
+
+@dataclass
+class _Tally:
+    """What the workers reported."""
+
+    done: int = 0
+    skipped: int = 0
+    outputs: int = 0
+    made: int = 0  # outputs colorized by this run
+    finished: list[str] = field(default_factory=list)  # ids of inputs whose part is complete
+    failures: list[dict[str, Any]] = field(default_factory=list)
+    per_split: Counter[str] = field(default_factory=Counter)  # outputs (the HF shard counts)
+
+
+def _execute(run: _Run, found: list[Input], *, log: Callable[[str], object], progress: bool,
+             client: Client | None, workers: int | None, scheduler: str | None,
+             cluster: JobQueueCluster | None, jobs: int, dashboard: bool) -> _Tally:
+    """Run every task on Dask, the workers checked first; the results tallied."""
+    tasks = _tasks(run, found)
     keys = {i.id: i.key for i in found}
-    per_split: Counter[str] = Counter()  # outputs per split (the HF shard counts)
-    failures: list[dict] = []
-    bar = _Progress(len(tasks), per_input, enabled=progress)
-    threads = vlm_concurrency if method == "vlm" else 1
+    tally = _Tally()
+    bar = _Progress(len(tasks), len(run.labels) * run.variants, enabled=progress)
+    threads = run.vlm_concurrency if run.method == "vlm" else 1
     with open_client(client=client, workers=workers, scheduler=scheduler, cluster=cluster,
-                     jobs=jobs, dashboard=dashboard, threads=threads) as c:
-        link = getattr(c, "dashboard_link", None)
-        if link and (client is not None or scheduler or cluster or dashboard):
+                     jobs=jobs, dashboard=dashboard, threads=threads,
+                     timeout=run.ds.cluster_timeout) as c:
+        link = (dashboard_link(c) if client is not None or scheduler or cluster or dashboard
+                else None)
+        if link:
             log(f"texsketch generate: Dask dashboard at {link}")
+        # the folders seen here (a list file's missing entry fails in its task)
+        check_workers(c, run.out, {d for d in {os.path.dirname(t["input"]["resolved"])
+                                               for t in tasks} if os.path.isdir(d)})
         bar.start()
         for res in _run_all(c, tasks):
             made = 0
             if res["status"] == "failed":
-                failures.append(res)
+                tally.failures.append(res)
             else:
-                finished.append(res["id"])
-                per_split[split_of(keys[res["id"]], ds.split_table) or DEFAULT_SPLIT] += \
-                    res["outputs"]
+                tally.finished.append(res["id"])
+                split = split_of(keys[res["id"]], run.ds.split_table) or DEFAULT_SPLIT
+                tally.per_split[split] += res["outputs"]
                 made = res["outputs"]
-                outputs += made
-                done += res["status"] == "done"
-                skipped += res["status"] == "skipped"
-                made_here += made if res["status"] == "done" else 0
+                tally.outputs += made
+                tally.done += res["status"] == "done"
+                tally.skipped += res["status"] == "skipped"
+                tally.made += made if res["status"] == "done" else 0
             bar.update(made, done=res["status"] == "done")
     bar.close()
-    failures.sort(key=lambda f: f["id"])
+    tally.failures.sort(key=lambda f: f["id"])
+    return tally
+
+
+def _write_results(run: _Run, tally: _Tally
+                   ) -> tuple[CardStats, set[str], SplitShards | HFWriter | None]:
+    """``failures.jsonl``, the manifest and the shards; the card's counts, every file
+    the manifest lists (relative paths) and the (closed) shard writer.
+    """
+    out, ds = run.out, run.ds
     write_text(out / "failures.jsonl",
                "".join(json.dumps({k: v for k, v in f.items() if k != "status"},
-                                  sort_keys=True) + "\n" for f in failures))
+                                  sort_keys=True) + "\n" for f in tally.failures))
     stats = CardStats()
-    parts = [part_path(out, i) for i in sorted(finished)]
+    listed: set[str] = set()
+    parts = [part_path(out, i) for i in sorted(tally.finished)]
     with contextlib.ExitStack() as stack:
         shards: SplitShards | HFWriter | None = None
-        if format == "webdataset":
-            shards = stack.enter_context(SplitShards(out, shard_size))
-        elif format == "hf":
-            shards = stack.enter_context(HFWriter(out, shard_size, per_split, ds))
-
-        feed = ShuffleBuffer(shards, ds.shuffle_buffer, seed) if shards is not None else None
+        if run.format == "webdataset":
+            shards = stack.enter_context(SplitShards(out, run.shard_size))
+        elif run.format == "hf":
+            shards = stack.enter_context(HFWriter(out, run.shard_size, tally.per_split, ds))
+        feed = ShuffleBuffer(shards, ds.shuffle_buffer, run.seed) if shards is not None else None
 
         def on_row(row: dict[str, Any]) -> None:
             stats.add(row)
+            listed.update(row[f"{k}_path"] for k in FILE_KINDS if row[f"{k}_path"])
             if feed is not None:
                 feed.add(row)
 
@@ -483,25 +595,52 @@ def generate(
                     split=(lambda key: split_of(key, table)) if table else None)
         if feed is not None:
             feed.drain()
-    summary = Summary(total=len(tasks), done=done, skipped=skipped, failed=len(failures),
-                      outputs=outputs, seconds=time.perf_counter() - t_start, out=out,
-                      failures=failures, strict=strict, made=made_here)
-    write_card(out, stats, summary, styles=labels,
-               variants=variants, seed=seed, jitter=style_jitter, fmt=format, dataset=ds,
-               size=size)
-    if isinstance(shards, HFWriter):
-        call = _call_text(paths or [i.key for i in given], out, {
-            "styles": ",".join(labels), "variants": variants,
-            "seed": seed, "style_jitter": style_jitter, "size": size,
-            "line_width": line_width, "layout": layout, "limit": limit, "shuffle": shuffle,
-            "colors": colors, "segmenter": segmenter, "save_fields": save_fields,
-            "format": format, "shard_size": shard_size, **ds.changed,
-            **({"splits": ds.splits} if ds.split_table else {}),
-            **({"license": ds.license} if ds.license != DatasetSettings().license else {}),
-            **overrides})
-        shards.card(styles=labels, variants=variants, seed=seed,
-                    call=call, command=command)
-    return summary
+    return stats, listed, shards
+
+
+def _hf_card(shards: HFWriter, run: _Run, named: Sequence[object], *, command: str | None,
+             given: dict[str, Any]) -> None:
+    """``hf/README.md``, with the :func:`generate` call of this run."""
+    ds = run.ds
+    call = _call_text(named, run.out, {
+        "styles": ",".join(run.labels), "variants": run.variants, "seed": run.seed,
+        "style_jitter": run.jitter, "size": run.size, "line_width": run.line_width,
+        "layout": given["layout"], "limit": given["limit"], "shuffle": given["shuffle"],
+        "colors": given["colors"], "segmenter": run.segmenter, "save_fields": run.save_fields,
+        "format": run.format, "shard_size": run.shard_size, **ds.changed,
+        **({"splits": ds.splits} if ds.split_table else {}),
+        **({"license": ds.license} if ds.license != DatasetSettings().license else {}),
+        **run.overrides})
+    shards.card(styles=run.labels, variants=run.variants, seed=run.seed, call=call,
+                command=command)
+
+
+def _stale(out: Path, listed: set[str], parts: set[Path], *, prune: bool,
+           log: Callable[[str], object]) -> int:
+    """Report (with ``prune``: remove) the outputs and parts of an earlier run that this
+    run's manifest does not list; returns their count.
+    """
+    stale = [p for d in STALE_FOLDERS if (out / d).is_dir()
+             for p in sorted((out / d).rglob("*")) if p.is_file() and not p.is_symlink()
+             and p.relative_to(out).as_posix() not in listed]
+    if (out / "parts").is_dir():
+        stale += [p for p in sorted((out / "parts").rglob("*.parquet")) if p not in parts]
+    if not stale:
+        return 0
+    if not prune:
+        log(f"texsketch generate: {len(stale)} file(s) of an earlier run are not in this "
+            f"run's manifest (e.g. {stale[0].relative_to(out).as_posix()}); --prune removes "
+            "them")
+        return len(stale)
+    for p in stale:
+        p.unlink(missing_ok=True)
+    for d in (*STALE_FOLDERS, "parts"):  # folders left empty, deepest first
+        if (out / d).is_dir():
+            for q in sorted((out / d).rglob("*"), key=lambda q: -len(q.parts)):
+                if q.is_dir() and not any(q.iterdir()):
+                    q.rmdir()
+    log(f"texsketch generate: pruned {len(stale)} file(s) of an earlier run")
+    return len(stale)
 
 
 def _call_text(inputs: Sequence[object], out: Path, params: dict[str, Any]) -> str:

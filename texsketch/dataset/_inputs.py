@@ -12,6 +12,7 @@ import glob
 import json
 import os
 import re
+import struct
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -55,7 +56,12 @@ class Input:
         Class name from the layout (folder name, mapped wnid, QuickDraw word): the
         colour planner's ``category`` hint.
     offset : int or None
-        Byte offset of the drawing's line in an ``.ndjson`` file (QuickDraw).
+        Byte offset of the drawing in a QuickDraw ``.ndjson`` (its line) or ``.bin`` file
+        (its record).
+    resolved : str or None
+        The absolute path of ``source``, set by :func:`texsketch.dataset.generate`
+        before the input is sent to a worker (whose working folder may differ); the
+        worker reads it, messages and the manifest keep ``source`` as given.
 
     Examples
     --------
@@ -68,6 +74,7 @@ class Input:
     source: str
     category: str | None = None
     offset: int | None = None
+    resolved: str | None = None
 
     @property
     def id(self) -> str:
@@ -75,6 +82,11 @@ class Input:
         parts = [re.sub(r"[^A-Za-z0-9_-]+", "_", p).strip("_") or "_"
                  for p in self.key.split("/") if p]
         return "/".join(parts) or "_"
+
+    @property
+    def file(self) -> str:
+        """The path a worker reads: ``resolved`` when set, else ``source``."""
+        return self.resolved or self.source
 
     @property
     def display(self) -> str:
@@ -156,6 +168,13 @@ def _file(path: Path, category: str | None = None) -> Input:
     return Input(key=input_key(path), source=str(path), category=category)
 
 
+def _relative(path: Path, root: Path) -> Input:
+    """An image of a plain folder, keyed by its path below the folder given (without the
+    extension): renaming or moving that folder keeps every key, so every output.
+    """
+    return Input(key=path.relative_to(root).with_suffix("").as_posix(), source=str(path))
+
+
 def _quickdraw(path: Path) -> list[Input]:
     """One input per drawing line of a QuickDraw ``.ndjson`` file (raw or simplified)."""
     out = []
@@ -176,6 +195,52 @@ def _quickdraw(path: Path) -> list[Input]:
     return out
 
 
+#: The head of one drawing of QuickDraw's binary format (little-endian): key_id uint64,
+#: countrycode 2 bytes, recognized uint8, timestamp uint32, n_strokes uint16; each stroke
+#: then n_points uint16, x uint8[n_points], y uint8[n_points].
+BIN_HEAD = struct.Struct("<Q2sBIH")
+_U16 = struct.Struct("<H")
+
+
+def _bin_record(data: bytes | memoryview, start: int) -> tuple[int, list[list[list[int]]], int]:
+    """(key_id, strokes as [[xs], [ys]], end offset) of the record at ``start``.
+
+    Raises ValueError for a record cut short.
+    """
+    if start + BIN_HEAD.size > len(data):
+        raise ValueError("truncated record head")
+    key_id, _, _, _, n_strokes = BIN_HEAD.unpack_from(data, start)
+    at = start + BIN_HEAD.size
+    strokes = []
+    for _ in range(n_strokes):
+        if at + 2 > len(data):
+            raise ValueError("truncated stroke")
+        (n,) = _U16.unpack_from(data, at)
+        at += 2
+        if at + 2 * n > len(data):
+            raise ValueError("truncated stroke")
+        strokes.append([list(data[at:at + n]), list(data[at + n:at + 2 * n])])
+        at += 2 * n
+    return key_id, strokes, at
+
+
+def _quickdraw_bin(path: Path) -> list[Input]:
+    """One input per drawing of a QuickDraw binary ``.bin`` file (the word is its name)."""
+    data = memoryview(path.read_bytes())
+    word, out, at, n = path.stem, [], 0, 0
+    while at < len(data):
+        n += 1
+        try:
+            key_id, _, end = _bin_record(data, at)
+        except ValueError:  # the worker reports the record cut short
+            out.append(Input(key=f"{word}/record{n}", source=str(path), category=word,
+                             offset=at))
+            break
+        out.append(Input(key=f"{word}/{key_id}", source=str(path), category=word, offset=at))
+        at = end
+    return out
+
+
 def _class_folders(root: Path, class_map: Mapping[str, str]) -> list[Input]:
     out = []
     for q in _images(root):
@@ -190,7 +255,7 @@ def _detect(root: Path) -> str:
         return "tu-berlin"
     if (root / "sketch").is_dir() and any(_WNID.match(p.name) for p in (root / "sketch").iterdir()):
         return "imagenet-sketch"
-    if any(root.rglob("*.ndjson")):
+    if any(root.rglob("*.ndjson")) or any(root.rglob("*.bin")):
         return "quickdraw"
     subdirs = [p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".")]
     top_images = [p for p in root.iterdir() if p.suffix.lower() in IMAGE_EXTS]
@@ -209,8 +274,9 @@ def _folder(root: Path, layout: str, class_map: Mapping[str, str]) -> list[Input
     if layout == "class-folders":
         return _class_folders(root, class_map)
     if layout == "quickdraw":
-        return [i for f in sorted(root.rglob("*.ndjson")) for i in _quickdraw(f)]
-    return [_file(q) for q in _images(root)]
+        return [i for f in sorted(root.rglob("*.ndjson")) for i in _quickdraw(f)] + [
+            i for f in sorted(root.rglob("*.bin")) for i in _quickdraw_bin(f)]
+    return [_relative(q, root) for q in _images(root)]
 
 
 def _expand(arg: str, layout: str, class_map: Mapping[str, str], *,
@@ -228,6 +294,8 @@ def _expand(arg: str, layout: str, class_map: Mapping[str, str], *,
         return found
     if p.suffix.lower() == ".ndjson" and p.is_file():
         return _quickdraw(p)
+    if p.suffix.lower() == ".bin" and p.is_file():
+        return _quickdraw_bin(p)
     if p.suffix.lower() in LIST_EXTS and p.is_file() and not from_list:
         out = []
         for line in p.read_text("utf-8", errors="replace").splitlines():
@@ -251,13 +319,14 @@ def discover(sources: Iterable[str | os.PathLike[str]], *, layout: str = "auto",
     ----------
     sources : iterable of str or path
         Image files, folders (searched recursively), glob patterns, QuickDraw
-        ``.ndjson`` files, and list files (``.txt``/``.lst``/``.list``: one path per
-        line, relative to the list file).
+        ``.ndjson`` (one JSON drawing a line) and binary ``.bin`` files (the word is the
+        file's name), and list files (``.txt``/``.lst``/``.list``: one path per line,
+        relative to the list file).
     layout : str
         How folders are read, one of :data:`LAYOUTS`. ``auto`` recognises TU-Berlin
         (``png/<category>/``), ImageNet-Sketch (``sketch/<wnid>/``), folders holding
-        ``.ndjson`` files, class-per-folder trees (only sub-folders at the top) and
-        otherwise plain folders of images (no category).
+        QuickDraw ``.ndjson``/``.bin`` files, class-per-folder trees (only sub-folders
+        at the top) and otherwise plain folders of images (no category).
     class_map : dict or str or path-like, optional
         Folder name (e.g. wnid) → class name, or a file :func:`read_class_map` reads.
     limit : int, optional
@@ -273,8 +342,13 @@ def discover(sources: Iterable[str | os.PathLike[str]], *, layout: str = "auto",
     Returns
     -------
     list of Input
-        Keys that collide (``a/x/1.png`` and ``b/x/1.png`` both give ``x/1``) get a
-        ``_dupN`` suffix in the sorted order, so they stay distinct and stable.
+        An image of a plain folder is keyed by its path below the folder given, without
+        the extension (``sketches/a/house.png`` given ``sketches/`` → ``a/house``), so
+        renaming the folder changes no key and no output; a file given by itself (or by
+        a glob or a list) by its folder's name and stem (``sketches/house``); a layout's
+        image by its class folder and stem (``cat/1``). Keys that collide (``a/x/1.png``
+        and ``b/x/1.png`` both give ``x/1``) get a ``_dupN`` suffix in the sorted
+        order, so they stay distinct and stable.
 
     Examples
     --------
@@ -433,7 +507,15 @@ def rasterize_strokes(strokes: Iterable[Sequence[Sequence[float]]], *,
 
 
 def _read_drawing(inp: Input) -> list:
-    with open(inp.source, "rb") as f:
+    if inp.source.lower().endswith(".bin"):
+        with open(inp.file, "rb") as f:
+            f.seek(inp.offset or 0)
+            chunk = f.read(1 << 20)  # a drawing is a few KB; a 64 K-point one ~ 256 KB
+        try:
+            return _bin_record(chunk, 0)[1]
+        except ValueError as e:
+            raise InputError(f"{inp.display}: not a QuickDraw binary drawing ({e})") from None
+    with open(inp.file, "rb") as f:
         f.seek(inp.offset or 0)
         line = f.readline()
     try:
@@ -486,7 +568,7 @@ def load_input(inp: Input, *, size: int | None = None, line_width: float | None 
             msg = str(e)
             raise InputError(msg if msg.startswith(inp.display) else f"{inp.display}: {msg}") \
                 from None
-    img = load_sketch(inp.source, max_side=size)
+    img = load_sketch(inp.file, max_side=size)
     if size and upsample and max(img.shape) < size:
         h, w = img.shape
         scale = size / max(h, w)

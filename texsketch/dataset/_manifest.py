@@ -27,7 +27,8 @@ __all__ = ["manifest_schema", "style_from_row", "TIMING_COLUMNS", "FILE_KINDS", 
 #: What needs the ``dist`` extra, the start of :func:`texsketch._optional.require`'s message.
 PURPOSE = "texsketch generate"
 
-#: Files recorded per output: manifest columns ``<kind>_path`` and ``sha256_<kind>``.
+#: Files recorded per output: manifest columns ``<kind>_path``, ``sha256_<kind>`` and
+#: ``size_<kind>`` (bytes: a resume trusts a finished file of this size, see ``verify``).
 FILE_KINDS = ("sketch", "labels", "color", "flat", "fields", "input")
 #: The only columns that differ between two runs of the same configuration: the stages
 #: :func:`texsketch.colorize` times (:data:`texsketch.pipeline.STAGES`).
@@ -71,7 +72,8 @@ def manifest_schema() -> Any:
         ("augment", pa.string()), ("mask_bits", pa.int32()),
     ]
     for k in FILE_KINDS:
-        cols += [(f"{k}_path", pa.string()), (f"sha256_{k}", pa.string())]
+        cols += [(f"{k}_path", pa.string()), (f"sha256_{k}", pa.string()),
+                 (f"size_{k}", pa.int64())]
     cols += [(c, pa.float64()) for c in TIMING_COLUMNS]
     cols += [("texsketch_version", pa.string()), ("config", pa.string())]
     cols += [(f"param_{name}", _param_type(pa, f)) for name, f in Style.flat_fields().items()

@@ -34,6 +34,9 @@ INPUT_AUGMENTS = ("aug_dropout", "aug_gaps", "aug_noise", "aug_blur", "aug_jpeg"
 #: ``mask_bits`` choices: always 16-bit label maps, or 8-bit when the labels fit.
 MASK_BITS = ("16", "auto")
 
+#: Settings of how a run goes, not of what it writes: outside the fingerprint.
+RUN_ONLY = ("license", "shuffle_buffer", "cluster_timeout", "prune", "verify")
+
 #: Longest split name, characters.
 _MAX_NAME = 32
 
@@ -149,6 +152,15 @@ class DatasetSettings(Settings):
                                  "given; none = the styles as given")
     styles_per_input: int = setting(1, 1, 1000, "styles drawn per input with style_sampler "
                                     "(style k from family k mod the number of families)")
+    cluster_timeout: float = setting(1800.0, 0.0, 7 * 86400.0, "seconds to wait for the first "
+                                     "worker of --scheduler or --cluster before giving up in "
+                                     "one line; 0 = wait forever", units="s")
+    prune: bool = setting(False, doc="remove the files of an earlier run that this run's "
+                          "manifest does not list (e.g. after a smaller --limit); without "
+                          "it they are counted and reported")
+    verify: bool = setting(False, doc="on a resume, re-hash every file of a finished input "
+                           "(sha256, as recorded); without it a finished input is trusted "
+                           "when its part matches and every file has its recorded size")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -197,4 +209,4 @@ class DatasetSettings(Settings):
         """The settings that differ from the defaults (what a run's fingerprint holds)."""
         default = DatasetSettings()
         return {k: v for k, v in self.params.items() if getattr(default, k) != v
-                and k not in ("license", "shuffle_buffer")}
+                and k not in RUN_ONLY}

@@ -1,15 +1,19 @@
 """One task: one input through every style × variant, run in a Dask worker.
 
 A task reads its input from its path, writes every file atomically, then its manifest
-part (the rows: paths, hashes, parameters); it returns only its id and output count,
-never arrays. A task whose
-part is already on disk with the same configuration and whose files still hash to
-what the part says is skipped, so a resumed run redoes only what was lost.
+part (the rows: paths, hashes, sizes, parameters); it returns only its id and output
+count, never arrays. A task whose part is already on disk with the same configuration
+and whose files still have the sizes the part records is skipped (with ``verify``: whose
+files still hash to what it says), so a resumed run redoes only what was lost. The part
+is written after every file it lists, so a file of the recorded size is the file that
+was written, unless something else changed it in place (``--verify`` finds that).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import stat
 import threading
 import time
 import traceback
@@ -84,12 +88,20 @@ def save_npz(path: Path, arrays: dict[str, Any]) -> None:
                 np.lib.format.write_array(f, np.asanyarray(arr), allow_pickle=False)
 
 
+def _save_fields(path: Path, res: Result, labels: np.ndarray) -> None:
+    """An output's descriptor fields as ``.npz`` (:data:`FIELD_ARRAYS`, labels, angle)."""
+    save_npz(path, {**{k: getattr(res.fields, k) for k in FIELD_ARRAYS}, "labels": labels,
+                    "light_angle": np.float64(res.fields.light_angle)})
+
+
 def part_path(out: Path, input_id: str) -> Path:
     return out / "parts" / f"{input_id}.parquet"
 
 
-def _finished(out: Path, inp: Input, config: str) -> list[dict] | None:
-    """The part's rows if it matches this configuration and every file is intact."""
+def _finished(out: Path, inp: Input, config: str, verify: bool = False) -> list[dict] | None:
+    """The part's rows if it matches this configuration and every file is intact: of the
+    recorded size, or with ``verify`` (or a part without sizes) of the recorded sha256.
+    """
     p = part_path(out, inp.id)
     if not p.is_file():
         return None
@@ -104,11 +116,20 @@ def _finished(out: Path, inp: Input, config: str) -> list[dict] | None:
             if rel is None:
                 continue
             if rel not in checked:
-                f = out / rel
-                checked[rel] = f.is_file() and sha256_file(f) == r[f"sha256_{k}"]
+                checked[rel] = _intact(out / rel, r[f"sha256_{k}"], r.get(f"size_{k}"), verify)
             if not checked[rel]:
                 return None
     return rows
+
+
+def _intact(f: Path, sha256: str, size: int | None, verify: bool) -> bool:
+    try:
+        st = f.stat()
+    except OSError:
+        return False
+    if not stat.S_ISREG(st.st_mode) or (size is not None and st.st_size != size):
+        return False
+    return (size is not None and not verify) or sha256_file(f) == sha256
 
 
 def run_task(task: dict) -> dict:
@@ -119,7 +140,7 @@ def run_task(task: dict) -> dict:
     out = Path(task["out"])
     try:
         _pin_threads()
-        rows = _finished(out, inp, task["config"])
+        rows = _finished(out, inp, task["config"], task.get("verify", False))
         if rows is not None:
             return {"status": "skipped", "id": inp.id, "outputs": len(rows)}
         t0 = time.perf_counter()
@@ -128,6 +149,8 @@ def run_task(task: dict) -> dict:
                 "seconds": time.perf_counter() - t0}
     except Exception as e:  # noqa: BLE001 - a bad input is recorded, never fatal to the run
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        if inp.resolved:  # name the input as the user gave it
+            msg = msg.replace(inp.resolved, inp.source)
         if not isinstance(e, InputError):
             msg = f"{type(e).__name__}: {msg}"
         failure = {"status": "failed", "id": inp.id, "key": inp.key, "source": inp.display,
@@ -182,11 +205,13 @@ class _Sample:
 
 def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
     written: list[Path] = []
+    sizes: dict[str, int] = {}  # relative path -> bytes, of every file written
 
     def save(rel: str | None, array) -> str:
         path = out / str(rel)
         save_image(path, array)
         written.append(path)
+        sizes[str(rel)] = path.stat().st_size
         return sha256_file(path)
 
     try:
@@ -209,12 +234,7 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                 sample = samples[key]
                 seed = derive_seed(task["seed"], inp.key, style_name, v)
                 st = jitter_style(style, derive_seed(seed, "style-jitter"), task["jitter"])
-                if gate is not None:
-                    with gate:
-                        res = colorize(sample.sketch, style=st, seed=seed,
-                                       segmenter=task["segmenter"], colors=colors,
-                                       regions=sample.regions, **options)
-                else:
+                with gate if gate is not None else contextlib.nullcontext():
                     res = colorize(sample.sketch, style=st, seed=seed,
                                    segmenter=task["segmenter"], colors=colors,
                                    regions=sample.regions, **options)
@@ -246,10 +266,9 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                 recorded: dict[str, str | None] = dict(paths)
                 if task["save_fields"]:
                     path = out / str(paths["fields"])
-                    save_npz(path, {**{k: getattr(res.fields, k) for k in FIELD_ARRAYS},
-                                    "labels": regions.labels,
-                                    "light_angle": np.float64(res.fields.light_angle)})
+                    _save_fields(path, res, regions.labels)
                     written.append(path)
+                    sizes[str(paths["fields"])] = path.stat().st_size
                     hashes["fields"] = sha256_file(path)
                 else:
                     recorded["fields"] = None
@@ -257,6 +276,8 @@ def _generate(inp: Input, out: Path, task: dict) -> list[dict]:
                 row = _row(inp, task, style_name, v, seed, res, recorded, hashes, __version__)
                 row["augment"] = json.dumps(record, sort_keys=True) if record else None
                 row["mask_bits"] = sample.bits
+                for k in FILE_KINDS:
+                    row[f"size_{k}"] = sizes.get(str(recorded[k])) if recorded[k] else None
                 rows.append(row)
         write_table(rows, part_path(out, inp.id))
         return rows

@@ -56,7 +56,8 @@ class LineartSettings(Settings):
     ink_threshold: float = setting(0.6, 0.0, 1.0, "gray level below which a pixel is ink",
                                    lo_open=True)
     radii: Sequence[int] = setting((6, 4, 3, 2), 1, 64,
-                           "trapped-ball radii, px (1 to 16 of them, each in [1, 64])")
+                           "trapped-ball radii, px (1 to 16 of them, each in [1, 64])",
+                           any_length=True)
     merge_area: int = setting(24, 0, MAX_AREA, "pieces smaller than this (px) merge")
     contact_ratio: float = setting(0.6, 0.0, 100.0, "interface / inscribed diameter to merge")
     open_width: float = setting(7.0, 0.0, 65536.0, "openings this wide (px) always merge")

@@ -236,22 +236,23 @@ def _impulse_image(shape, cell: int, n_impulses: int, seed: int, pad: int) -> np
     (the hash's top bit).
     """
     h, w = shape
+    hp, wp = h + 2 * pad, w + 2 * pad
     c0 = -((pad + cell - 1) // cell)
     ci = np.arange(c0, (w + pad) // cell + 1)
     cj = np.arange(c0, (h + pad) // cell + 1)
-    I, J = np.meshgrid(ci, cj)
-    img = np.zeros((h + 2 * pad, w + 2 * pad), np.float32)
-    hc = hash2(I, J, seed)  # hash3(i, j, k, seed) = lowbias32(hash2(i, j, seed) ^ k)
-    for k in range(n_impulses):
-        hx = lowbias32(hc ^ np.uint32(3 * k))
-        hy = lowbias32(hc ^ np.uint32(3 * k + 1))
-        hw = lowbias32(hc ^ np.uint32(3 * k + 2))
-        px = I * cell + np.floor(to_unit(hx) * cell).astype(np.int64) + pad
-        py = J * cell + np.floor(to_unit(hy) * cell).astype(np.int64) + pad
-        wt = np.where(hw >> np.uint32(31), np.float32(1.0), np.float32(-1.0))
-        ok = (px >= 0) & (px < w + 2 * pad) & (py >= 0) & (py < h + 2 * pad)
-        np.add.at(img, (py[ok], px[ok]), wt[ok])
-    return img
+    # hash3(i, j, k, seed) = lowbias32(hash2(i, j, seed) ^ k): every impulse k of every
+    # cell at once, the cell hash broadcast along the last axis
+    hc = hash2(ci[None, :], cj[:, None], seed)[..., None]
+    k3 = np.uint32(3) * np.arange(n_impulses, dtype=np.uint32)
+    u = to_unit(lowbias32(hc ^ k3)) * np.float32(cell)
+    px = (ci * cell + pad)[None, :, None] + np.floor(u).astype(np.int64)
+    u = to_unit(lowbias32(hc ^ (k3 + np.uint32(1)))) * np.float32(cell)
+    py = (cj * cell + pad)[:, None, None] + np.floor(u).astype(np.int64)
+    wt = np.where(lowbias32(hc ^ (k3 + np.uint32(2))) >> np.uint32(31), 1.0, -1.0)
+    ok = (px >= 0) & (px < wp) & (py >= 0) & (py < hp)
+    # the weights are ±1, so the sums are small integers: exact in any order
+    sums = np.bincount((py[ok] * wp + px[ok]), weights=wt[ok], minlength=hp * wp)
+    return sums.astype(np.float32).reshape(hp, wp)
 
 
 def gabor_noise(

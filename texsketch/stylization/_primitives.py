@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..constants import DIR_SAMPLE_OFFSET
-from ..memory import check_primitives
+from ..memory import SPLAT_CHUNK_PIXELS, check_primitives
 from ..styles import Style
 from ._hash import hash2, to_unit
 from ._noise import simplex2
@@ -361,18 +361,22 @@ def _label_at(labels, x, y):
 
 
 #: Window pixels evaluated at once by :func:`_splat_max` (bounds its temporaries).
-_SPLAT_CHUNK = 1 << 18
+_SPLAT_CHUNK = SPLAT_CHUNK_PIXELS
 
 
 def _splat_max(out: F32, labels: np.ndarray, owner: np.ndarray, cx: np.ndarray,
                cy: np.ndarray, radius: int,
-               coverage: Callable[[F32, F32, slice], np.ndarray]) -> F32:
+               coverage: Callable[[F32, F32, np.ndarray], np.ndarray],
+               bounds: tuple[np.ndarray, ...] | None = None) -> F32:
     """Max-composite primitive coverage into ``out``, each clipped to its owner region.
 
-    Evaluates ``coverage(px, py, ks)`` for every pixel (px, py) of a (2R+1)² window
-    around each primitive k of the slice ``ks`` — the same per-pixel function the OSL
-    shader evaluates over neighbouring lattice cells — and keeps the per-pixel maximum.
-    The primitives go in chunks (the maximum does not depend on the order).
+    Evaluates ``coverage(px, py, k)`` for every pixel (px, py) of a (2R+1)² window
+    around each primitive — the same per-pixel function the OSL shader evaluates over
+    neighbouring lattice cells — and keeps the per-pixel maximum. ``px``, ``py`` and
+    ``k`` (the primitive of each pixel) are flat arrays of the window pixels that lie in
+    the image, in the primitive's own region and, with ``bounds`` = (x_lo, x_hi, y_lo,
+    y_hi) per primitive, inside that box (outside it the coverage must be 0). The
+    primitives go in chunks (the maximum does not depend on the order).
     """
     if not len(owner):
         return out
@@ -385,12 +389,18 @@ def _splat_max(out: F32, labels: np.ndarray, owner: np.ndarray, cx: np.ndarray,
         ks = slice(k0, k0 + step)
         px = np.rint(cx[ks]).astype(np.int64)[:, None] + ox
         py = np.rint(cy[ks]).astype(np.int64)[:, None] + oy
-        inside = (px >= 0) & (px < w) & (py >= 0) & (py < h)
-        pxc, pyc = np.clip(px, 0, w - 1), np.clip(py, 0, h - 1)
-        keep = inside & (labels[pyc, pxc] == owner[ks, None])
-        cov = coverage(px.astype(np.float32), py.astype(np.float32), ks)
-        keep &= cov > 0
-        np.maximum.at(out, (pyc[keep], pxc[keep]), cov[keep].astype(np.float32))
+        keep = (px >= 0) & (px < w) & (py >= 0) & (py < h)
+        if bounds is not None:
+            xlo, xhi, ylo, yhi = (b[ks, None] for b in bounds)
+            keep &= (px >= xlo) & (px <= xhi) & (py >= ylo) & (py <= yhi)
+        k, j = np.nonzero(keep)
+        px, py = px[k, j], py[k, j]
+        k += k0
+        own = labels[py, px] == owner[k]
+        px, py, k = px[own], py[own], k[own]
+        cov = coverage(px.astype(np.float32), py.astype(np.float32), k)
+        pos = cov > 0
+        np.maximum.at(out, (py[pos], px[pos]), cov[pos].astype(np.float32))
     return out
 
 
@@ -476,9 +486,9 @@ def dot_layer(
     check_primitives("dots", len(owner), int(math.ceil(r0 + 1)), labels.shape,
                      settings=f"dot_spacing={spacing:g}, dot_r0={r0:g}")
 
-    def coverage(px, py, ks):
-        d = np.hypot(px - qx[ks, None], py - qy[ks, None])
-        return np.clip(r[ks, None] + 0.5 - d, 0.0, 1.0)
+    def coverage(px, py, k):
+        d = np.hypot(px - qx[k], py - qy[k])
+        return np.clip(r[k] + 0.5 - d, 0.0, 1.0)
 
     return _splat_max(out, labels, owner, qx, qy, int(math.ceil(r0 + 1)), coverage)
 
@@ -591,21 +601,28 @@ def stroke_layer(
     strength = remap(to_unit(hash2(I[sel], J[sel], seed + 4)), 0, 1, strength_min, 1.0)
 
     def seg(px, py, ax, ay, bx, by):
-        ex, ey = (bx - ax)[:, None], (by - ay)[:, None]
+        ex, ey = bx - ax, by - ay
         ll = np.maximum(ex * ex + ey * ey, np.float32(1e-6))
-        t = np.clip(((px - ax[:, None]) * ex + (py - ay[:, None]) * ey) / ll, 0.0, 1.0)
-        return np.hypot(px - ax[:, None] - t * ex, py - ay[:, None] - t * ey), t
+        t = np.clip(((px - ax) * ex + (py - ay) * ey) / ll, 0.0, 1.0)
+        return np.hypot(px - ax - t * ex, py - ay - t * ey), t
 
-    def coverage(px, py, ks):
-        d0, t0 = seg(px, py, x0[ks], y0[ks], xm[ks], ym[ks])
-        d1, t1 = seg(px, py, xm[ks], ym[ks], x1[ks], y1[ks])
+    def coverage(px, py, k):
+        d0, t0 = seg(px, py, x0[k], y0[k], xm[k], ym[k])
+        d1, t1 = seg(px, py, xm[k], ym[k], x1[k], y1[k])
         first = d0 <= d1
         d = np.where(first, d0, d1)
         t = np.where(first, 0.5 * t0, 0.5 + 0.5 * t1)  # position along the whole stroke
         pressure = np.float32(1.0 - taper) + np.float32(taper) * np.sin(np.float32(np.pi) * t)
         core = np.clip(np.float32(0.5 * width + 0.5) - d, 0.0, 1.0)
-        return core * pressure * strength[ks, None]
+        return core * pressure * strength[k]
 
     cx, cy = xm, ym  # windows centred on the bend cover both halves
     radius = int(math.ceil(0.5 * length + 0.5 * width + 1))
-    return _splat_max(out, labels, owner, cx, cy, radius, coverage)
+    # the coverage is 0 beyond half the width + ½ px from the polyline, so outside its
+    # bounding box grown by that much (and a pixel for the rounding)
+    grow = 0.5 * width + 1.5
+    bounds = (np.floor(np.minimum(np.minimum(x0, xm), x1) - grow),
+              np.ceil(np.maximum(np.maximum(x0, xm), x1) + grow),
+              np.floor(np.minimum(np.minimum(y0, ym), y1) - grow),
+              np.ceil(np.maximum(np.maximum(y0, ym), y1) + grow))
+    return _splat_max(out, labels, owner, cx, cy, radius, coverage, bounds)
