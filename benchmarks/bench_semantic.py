@@ -11,7 +11,12 @@ drawings (``drawn``), over the 12 samples and over all 48, the worst plan, the h
 regions whose colours are closer than the contrast bound (ΔE00 < 20, paper included,
 as the planner reports them), and the planning time (CPU, median per plan).
 
-Planners: ``heuristic`` (harmony, the baseline) and ``semantic`` (the default).
+Planners: ``heuristic`` (harmony, the baseline), ``semantic`` (the default) and
+``vlm (fake)``: the VLM planner answering from a real local HTTP server (the tests'
+OpenAI-protocol fake, ``tests/color/vlm_server.py``) that answers each request with the
+labelled colour of the region its picture highlights — one seed; it checks the plumbing
+(picture, prompt, transport, parsing, region ids: 1.000 only if every answer is filed
+under the region it was asked about), not a model.
 
 Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_semantic.py [--seeds 5]
 [--worst 8]``
@@ -19,13 +24,18 @@ Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_semantic.py [--s
 
 import argparse
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from texsketch.color import plan_colors
 from texsketch.metrics import labelled_set, semantic_plausibility
 from texsketch.segmentation import segment
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "color"))
+from vlm_server import ChatServer, labelled_reply  # noqa: E402
 
 
 def main() -> None:
@@ -62,6 +72,7 @@ def main() -> None:
         per_item[method] = scores
         _row(method, items, scores, f"{len(hues):6d}/12", f"{viol:10d}",
              f"{1000 * statistics.median(secs):8.1f}")
+    _fake_vlm_row(data)
     sem = per_item["semantic"]
     worst = sorted(sem, key=lambda n: np.mean(sem[n]))[: args.worst]
     print("worst drawings (semantic / heuristic):",
@@ -75,6 +86,21 @@ def _row(method, items, scores, hues, viol, ms) -> None:
     every = drawn + samp
     print(f"{method:12s} {np.mean(drawn):6.3f} {np.mean(samp):7.3f} {np.mean(every):6.3f} "
           f"{min(every):6.3f} {hues:>9s} {viol:>10s} {ms:>8s}")
+
+
+def _fake_vlm_row(data) -> None:
+    scores: dict[str, list[float]] = {}
+    secs, requests = [], 0
+    for it, reg, labels in data:
+        t0 = time.process_time()
+        with ChatServer(labelled_reply(it, reg)) as server:
+            plan = plan_colors(it.image(), reg, method="vlm", base_url=server.base_url,
+                               model="fake", cache_dir=False, category=it.category, seed=0)
+            requests += len(server.requests)
+        secs.append(time.process_time() - t0)
+        scores[it.name] = [semantic_plausibility(plan, reg, labels)]
+    _row("vlm (fake)", [d[0] for d in data], scores, "-", f"{requests} req",
+         f"{1000 * statistics.median(secs):8.1f}")
 
 
 if __name__ == "__main__":

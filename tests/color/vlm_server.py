@@ -148,3 +148,63 @@ def answer(obj="region", h=210, s=60, l=50, concept="test palette", why="because
         {"identified_object": obj, "palette_concept": concept, "H": h, "S": s, "L": l,
          "rationale": why}
     )
+
+
+#: One colour per family of ``texsketch.metrics.COLOR_FAMILIES`` (HSL, percent), which a
+#: labelled fake answers with (checked in tests/test_semantic_metric.py).
+FAMILY_HSL = {
+    "black": (0, 0, 15), "white": (40, 20, 95), "grey": (220, 4, 55), "pink": (345, 75, 80),
+    "red": (355, 75, 42), "purple": (275, 45, 45), "cream": (43, 60, 84),
+    "orange": (28, 85, 55), "yellow": (48, 90, 58), "brown": (28, 50, 33),
+    "green": (110, 45, 42), "blue": (218, 55, 50),
+}
+
+
+def highlighted_region(body, labels):
+    """The region id a request's picture highlights (most red pixels), or None.
+
+    The picture is the sketch in grey with one region in bright red and a dark red border
+    (texsketch.color.vlm.region_image); ``labels`` is the full-size label map.
+    """
+    import base64
+
+    import cv2
+    import numpy as np
+
+    url = next(part["image_url"]["url"] for m in body["messages"] if m["role"] == "user"
+               for part in m["content"] if part.get("type") == "image_url")
+    png = base64.b64decode(url.split(",", 1)[1])
+    rgb = cv2.cvtColor(cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR),
+                       cv2.COLOR_BGR2RGB).astype(int)
+    red = (rgb[..., 0] > rgb[..., 1] + 60) & (rgb[..., 0] > rgb[..., 2] + 60)
+    small = cv2.resize(np.asarray(labels, np.int32).astype(np.float32),
+                       (rgb.shape[1], rgb.shape[0]), interpolation=cv2.INTER_NEAREST)
+    ids, counts = np.unique(small[red & (small > 0)].astype(int), return_counts=True)
+    return int(ids[np.argmax(counts)]) if ids.size else None
+
+
+def labelled_reply(item, regions):
+    """A ``reply`` that answers each request with the highlighted region's labelled colour.
+
+    ``item`` is a ``texsketch.metrics.LabelledSketch`` and ``regions`` its segmentation:
+    the region the picture highlights is found from the red pixels, and the answer names
+    its labelled role and gives the first of its acceptable families (in
+    ``FAMILY_HSL`` order). A picture that highlights no labelled region gets status 400.
+    """
+    fams = item.labels(regions)
+    roles = {}
+    for r in item.regions:
+        rid = int(regions.labels[r.at[1], r.at[0]])
+        roles.setdefault(rid, r.role)
+    order = list(FAMILY_HSL)
+
+    def reply(body, n):
+        rid = highlighted_region(body, regions.labels)
+        if rid not in fams:
+            return ("status", 400, f"request {n}: no labelled region highlighted")
+        fam = min(fams[rid], key=order.index)
+        h, s, l = FAMILY_HSL[fam]
+        return ("content", answer(roles.get(rid, "region"), h, s, l, "labelled",
+                                  f"labelled {fam}"))
+
+    return reply
