@@ -2,19 +2,28 @@ import base64
 import io
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
 from scipy import ndimage as ndi
 from skimage.segmentation import find_boundaries
-from vlm_server import ChatServer, answer
+from vlm_server import FAMILY_HSL, ChatServer, answer, labelled_reply
 
-from texsketch.color import plan_colors
+from texsketch.color import hsl_to_rgb, plan_colors
 from texsketch.color._heuristic import processing_order
-from texsketch.color.vlm import EMPTY_HISTORY, parse_answer, region_image, user_prompt
+from texsketch.color.vlm import (
+    CATEGORY_LINE,
+    EMPTY_HISTORY,
+    HISTORY_PLACEHOLDER,
+    parse_answer,
+    region_image,
+    user_prompt,
+)
 from texsketch.errors import InputError
-from texsketch.segmentation import Regions
+from texsketch.metrics import color_family, labelled_set, semantic_plausibility
+from texsketch.segmentation import Regions, segment
 
 # The appendix of the paper, copied by hand (independent of the package data file).
 SYSTEM = """You are an expert anime, illustration, and abstract art colorist. You are handed a sketch where ONE specific region is highlighted in a vibrant bright red overlay with a dark red border.
@@ -454,3 +463,53 @@ def test_unreachable_server_falls_back_without_retrying_every_region(tmp_path, m
     assert all("server unusable" in c.error and "not retried" in c.error
                for c in plan.colors[1:])
     assert len(sleeps) == 2  # backoff only while trying the first region
+
+
+def test_the_labelled_fake_checks_the_plumbing_end_to_end():
+    """bench_semantic's 'vlm (fake)' row: a real HTTP server answers each request with the
+    labelled colour of the region its picture highlights, so a plan scores 1.0 only if
+    every picture highlights the region the planner files the answer under."""
+    for fam, (h, s, l) in FAMILY_HSL.items():
+        assert color_family(np.asarray(hsl_to_rgb(h, s / 100, l / 100), float)) == fam
+    items = {i.name: i for i in labelled_set()}
+    for name in ("cat_face",):
+        item = items[name]
+        regions = segment(item.image())
+        with ChatServer(labelled_reply(item, regions)) as server:
+            plan = plan_colors(item.image(), regions, method="vlm", base_url=server.base_url,
+                               model="fake", cache_dir=False, category=item.category)
+        assert {c.source for c in plan} == {"vlm"} and len(server.requests) == len(regions)
+        assert semantic_plausibility(plan, regions, item.labels(regions)) == 1.0
+        roles = {int(regions.labels[r.at[1], r.at[0]]): r.role for r in item.regions}
+        assert {c.region_id: c.identified_object for c in plan} == roles
+
+
+def test_the_category_is_one_line_before_the_papers_prompt():
+    """The user prompt is the paper's verbatim; a known category adds CATEGORY_LINE before
+    it (the knowledge base's name for a file stem), an unknown one is said in words, and
+    without a category the request carries no such line."""
+    paper = (Path(__file__).resolve().parents[2] / "texsketch" / "data" / "prompts"
+             / "user.txt").read_text(encoding="utf-8")
+    assert user_prompt().startswith(paper.split(HISTORY_PLACEHOLDER)[0])
+    lab = np.zeros((40, 40), np.int32)
+    lab[4:36, 4:36] = 1
+    lab[10:16, 10:16] = 2
+    regions = Regions.from_labels(lab)
+    sketch = np.ones((40, 40), np.float32)
+    sent = {}
+    for category in (None, "cat_face", "zorblax_2"):
+        with ChatServer(lambda body, n: ("content", answer())) as server:
+            plan = plan_colors(sketch, regions, method="vlm", base_url=server.base_url,
+                               model="m", cache_dir=False, category=category)
+        texts = [part["text"] for body in server.requests for m in body["messages"]
+                 if m["role"] == "user" for part in m["content"] if part["type"] == "text"]
+        assert len(texts) == 2
+        sent[category] = (texts, plan.params["category"])
+    plain, _ = sent[None]
+    assert all("CONTEXT" not in t for t in plain) and sent[None][1] is None
+    for category, said in (("cat_face", "cat"), ("zorblax_2", "zorblax 2")):
+        texts, recorded = sent[category]
+        line = CATEGORY_LINE.format(category=said)
+        assert recorded == said
+        for t, p in zip(texts, plain, strict=True):
+            assert t == f"{line}\n\n{p}" and t.count("CONTEXT") == 1

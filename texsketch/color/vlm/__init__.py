@@ -11,6 +11,7 @@ from ._cache import AnswerCache, cache_key, default_cache_dir
 from ._planner import MAX_ECHO_CHARS, MAX_RETRY_AFTER, plan_vlm
 from ._prompts import (
     BORDER_RGB,
+    CATEGORY_LINE,
     EMPTY_HISTORY,
     HISTORY_PLACEHOLDER,
     OVERLAY_ALPHA,
@@ -56,6 +57,7 @@ __all__ = [
     "prompt_text",
     "RESPONSE_SCHEMA",
     "HISTORY_PLACEHOLDER",
+    "CATEGORY_LINE",
     "EMPTY_HISTORY",
     "OVERLAY_RGB",
     "BORDER_RGB",

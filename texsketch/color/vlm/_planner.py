@@ -4,7 +4,10 @@ For every region, largest first, the model sees the sketch with that region in a
 bright red overlay with a dark red border (a PNG data URL, resized client side so that
 its longer side is at most ``max_side``), the paper's system prompt and its user prompt
 whose history block lists the earlier choices in processing order, and answers with
-JSON ``{identified_object, palette_concept, H, S, L, rationale}``.
+JSON ``{identified_object, palette_concept, H, S, L, rationale}``. When the category is
+known (``category=``: ``--category``, the file or folder name, a dataset's class), one
+line before the paper's unchanged user prompt says it (:data:`CATEGORY_LINE`, with the
+knowledge base's name for the hint).
 
 Robustness
     ``response_format`` ``json_schema`` is asked for first; a server that rejects it
@@ -57,6 +60,7 @@ from ...errors import InputError
 from ...seeds import check_seed
 from .._contrast import hsl_to_lab, min_delta_e
 from .._heuristic import plan_heuristic, processing_order
+from .._knowledge import load_knowledge
 from .._plan import ColorPlan, RegionColor
 from .._settings import RESPONSE_FORMATS, HeuristicSettings, VlmSettings
 from ._cache import AnswerCache, cache_key
@@ -292,6 +296,16 @@ def _fallback_color(regions: Regions, rid: int, history: Sequence[RegionColor], 
     return plan_heuristic(regions, seed=seed, exclude=done, **options)[rid]
 
 
+def _category_context(category: str | None) -> str | None:
+    """The category told to the model: the knowledge base's name for the hint, else the
+    hint in words (``"cat_face"`` → ``"cat"``, ``"zorblax_2"`` → ``"zorblax 2"``).
+    """
+    if not category:
+        return None
+    found = load_knowledge().find(category)
+    return found[0].name if found else " ".join(re.sub(r"[_\-]+", " ", category).split())
+
+
 def plan_vlm(
     sketch: ArrayLike,
     regions: Regions,
@@ -407,6 +421,7 @@ def plan_vlm(
                        run_timeout=cfg.run_timeout)
     cache = AnswerCache(cache_dir)
     system = system_prompt()
+    context = _category_context(fill.category)
     labels = np.asarray(regions.labels)
     history: list[RegionColor] = []
     memo: dict = {}
@@ -419,7 +434,7 @@ def plan_vlm(
             mask = labels == rid
             rgb = region_image(sketch, mask, max_side=max_side)
             url, png = png_data_url(rgb)
-            user = user_prompt(history)
+            user = user_prompt(history, context)
             req_sampling = sampling | {"seed": int(seed) + k}
             key = cache_key(png, mask, model, system, user, req_sampling)
             hit = cache.get(key)
@@ -482,6 +497,7 @@ def plan_vlm(
         "max_tokens": int(max_tokens),
         "cache_dir": None if cache.dir is None else str(cache.dir),
         "order": "largest first",
+        "category": context,
         "prompts_sha256": hashlib.sha256((system + prompt_text("user")).encode()).hexdigest(),
         **stats,
     }

@@ -40,12 +40,17 @@ __all__ = [
     "BORDER_RGB",
     "OVERLAY_ALPHA",
     "prompt_text",
+    "CATEGORY_LINE",
 ]
 
 _D = VlmSettings
 
 #: The placeholder of the appendix's user prompt that the history replaces.
 HISTORY_PLACEHOLDER = "{Previous HSL color choices and reasoning}"
+#: The one line added before the paper's user prompt when the category is known (from
+#: ``--category``, the file or folder name, a dataset's class): context the paper's
+#: prompt does not have, kept apart from its text, which stays verbatim.
+CATEGORY_LINE = "CONTEXT: the whole sketch shows: {category}."
 #: Shown in the history block before the first region is colored.
 EMPTY_HISTORY = "None yet: this is the first segment."
 
@@ -147,13 +152,17 @@ def _pct(v: float) -> float | int:
     return int(p) if p == int(p) else p
 
 
-def user_prompt(history: Sequence[RegionColor] = ()) -> str:
+def user_prompt(history: Sequence[RegionColor] = (), category: str | None = None) -> str:
     """The paper's user prompt (Appendix A) with the history block filled in.
 
     Parameters
     ----------
     history : sequence of RegionColor
         The regions colored so far (:func:`history_block`).
+    category : str, optional
+        What the sketch shows; when given, :data:`CATEGORY_LINE` and a blank line come
+        before the paper's text (which is unchanged). Printable characters only, at
+        most 80 (longer names are cut).
 
     Returns
     -------
@@ -164,8 +173,14 @@ def user_prompt(history: Sequence[RegionColor] = ()) -> str:
     --------
     >>> EMPTY_HISTORY in user_prompt()
     True
+    >>> user_prompt(category="cat").splitlines()[:2]
+    ['CONTEXT: the whole sketch shows: cat.', '']
+    >>> user_prompt(category="cat").endswith(user_prompt())
+    True
     """
-    return prompt_text("user").replace(HISTORY_PLACEHOLDER, history_block(history))
+    text = prompt_text("user").replace(HISTORY_PLACEHOLDER, history_block(history))
+    name = " ".join("".join(ch for ch in (category or "") if ch.isprintable()).split())[:80]
+    return f"{CATEGORY_LINE.format(category=name)}\n\n{text}" if name else text
 
 
 # the picture ------------------------------------------------------------------------------
