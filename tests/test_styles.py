@@ -2,6 +2,7 @@
 
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -229,3 +230,45 @@ def test_gabor_lists_of_different_lengths_are_refused_when_loaded(tmp_path):
                    'gabor_weights = [0.5, 0.3, 0.2]\n')
     with pytest.raises(InputError, match="one entry per gabor_frequencies component"):
         load_style(bad)
+
+
+def test_a_setting_declared_once_works_everywhere(tmp_path):
+    """marker_streak_length (#20 item 1): one declaration in Style, and then the library,
+    the style TOML, the CLI option, the slider, the docs and the OSL parameter block."""
+    from PIL import Image
+
+    from texsketch import load_sketch, samples
+    from texsketch.cli import main
+    from texsketch.io import save_image
+    from texsketch.render import param_block, style_params
+    from texsketch.widgets import STYLE_GROUPS
+
+    f = Style.__dataclass_fields__["marker_streak_length"]
+    assert f.default == 80.0 and load_style("marker").marker_streak_length == 80.0
+    sk = load_sketch(samples.load("house"), max_side=96)
+    save_image(tmp_path / "house.png", np.rint(sk * 255).astype(np.uint8))
+    plain = texsketch_colorize(tmp_path / "house.png", style="marker", seed=1)
+    lib = texsketch_colorize(tmp_path / "house.png", style="marker", seed=1,
+                             marker_streak_length=20.0, marker_streak=0.3)
+    assert not np.array_equal(lib.image, plain.image)
+    # a style file: the [marker] table's streak_length
+    toml = tmp_path / "mine.toml"
+    toml.write_text('extends = "marker"\n[marker]\nstreak_length = 20.0\nstreak = 0.3\n')
+    assert load_style(toml).replace(name="marker") == lib.style
+    # the CLI option, derived from the declaration
+    assert main(["colorize", str(tmp_path / "house.png"), "-o", str(tmp_path / "o"),
+                 "--style", "marker", "--seed", "1", "--marker-streak-length", "20",
+                 "--marker-streak", "0.3"]) == 0
+    with Image.open(tmp_path / "o" / "house.png") as im:
+        assert np.array_equal(np.asarray(im.convert("RGB")), lib.image)
+    with pytest.raises(InputError, match=r"'marker_streak_length': must be in \[1, 4096\]"):
+        load_style("marker", marker_streak_length=0.5)
+    # the notebook slider, the docs and the OSL parameter block
+    assert "marker_streak_length" in STYLE_GROUPS["Marker"]
+    assert Style.widget("marker_streak_length", 20.0) == (
+        "marker_streak_length", 10, 240, 5, 20.0, "marker streak length")
+    doc = (Path(__file__).parents[1] / "docs" / "style_parameters.md").read_text("utf-8")
+    assert "| `marker_streak_length` | 80 | chosen |" in doc
+    assert "float marker_streak_length = 80.0 [[ string label = \"Marker: streak length\"" \
+        in param_block()
+    assert style_params(lib.style)["marker_streak_length"] == 20.0

@@ -14,6 +14,7 @@ the point of it); ipywidgets and IPython are imported through
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -34,7 +35,7 @@ from .pipeline import colorize
 from .seeds import check_seed
 from .segmentation import Regions
 from .settings import DescribeSettings
-from .styles import Style, load_style, preset_names
+from .styles import Style, component, load_style, preset_names
 from .viz import direction_image, field_image, panel_grid, show
 
 __all__ = ["Param", "interactive", "frontend", "STYLE_GROUPS", "DESCRIPTOR_GROUPS",
@@ -232,17 +233,18 @@ def interactive(render: Callable[..., ArrayLike], groups: Mapping[str, Sequence[
 
 
 # §3.4 shader parameters, grouped by component (preview re-rendering) -------------------
-#: Style parameters of :func:`style_explorer` by component; each slider's range and step
-#: are declared with the parameter (``Style`` field metadata ``widget``).
-STYLE_GROUPS: dict[str, list[str]] = {
-    "Gabor grain (§3.4.5)": ["warp_alpha", "tooth_strength"],
-    "shadow / curvature (§3.4.6)": ["shadow_levels", "curv_levels", "dither", "field_blur"],
-    "strokes (§3.4.3)": ["stroke_tau", "stroke_length", "stroke_width", "stroke_strength"],
-    "dots (§3.4.3)": ["dot_tau", "dot_spacing", "dot_r0", "dot_strength"],
-    "watercolor (§5)": ["mask_warp", "edge_darkening"],
-    "further media (§6)": ["hatch_strength", "hatch_spacing", "marker_strength",
-                           "halftone_strength", "benday_strength", "drybrush_strength"],
-}
+#: Style parameters of :func:`style_explorer` by component
+#: (:func:`texsketch.styles.component`): every parameter that declares a slider
+#: (``setting(..., widget=(lo, hi, step))``), in declaration order.
+def _style_groups() -> dict[str, list[str]]:
+    groups: dict[str, list[str]] = {}
+    for f in dataclasses.fields(Style):
+        if f.metadata.get("widget"):
+            groups.setdefault(component(f.name) or "compositing", []).append(f.name)
+    return groups
+
+
+STYLE_GROUPS: dict[str, list[str]] = _style_groups()
 
 
 def _style_param(style: Style, name: str) -> Param:

@@ -111,6 +111,8 @@
     float marker_jitter = 0.3 [[ string label = "Marker: jitter", string help = "random offset of each pass, in pass spacings", float min = 0.0, float max = 1.0 ]],
     float marker_gap = 0.6 [[ string label = "Marker: gap", string help = "paper showing where no pass reaches", float min = 0.0, float max = 1.0 ]],
     float marker_streak = 0.06 [[ string label = "Marker: streak", string help = "lightness variation of the felt-tip streaks along a pass", float min = 0.0, float max = 0.5 ]],
+    float marker_streak_width = 1.7 [[ string label = "Marker: streak width", string help = "feature size of the felt-tip streaks across a pass, px", float min = 0.1, float max = 64.0 ]],
+    float marker_streak_length = 80.0 [[ string label = "Marker: streak length", string help = "feature size of the felt-tip streaks along a pass, px", float min = 1.0, float max = 4096.0 ]],
     float halftone_strength = 0.0 [[ string label = "Halftone: strength", string help = "lightness lost under a shadow screen dot; 0 = no screen", float min = 0.0, float max = 1.0 ]],
     float halftone_spacing = 6.0 [[ string label = "Halftone: spacing", string help = "pitch of the shadow dot screen, px", float min = 2.0, float max = 64.0 ]],
     float halftone_angle = 0.785 [[ string label = "Halftone: angle", string help = "angle of the shadow screen, rad", float min = -6.283185307179586, float max = 6.283185307179586 ]],

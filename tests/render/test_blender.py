@@ -26,7 +26,7 @@ from texsketch.render import (
     param_block,
     render_layers,
 )
-from texsketch.styles import preset_names
+from texsketch.styles import load_style, preset_names
 from texsketch.stylization import (
     fbm,
     gabor_geometry,
@@ -272,6 +272,32 @@ def test_sampled_styles_parity(worker, scenes):
         cmp = compare_images(got.rgb, ref.rgb)
         if not cmp["ok"]:
             failed.append(f"{st.name}: max {cmp['max'] * 255:.2f}/255")
+    assert not failed, "; ".join(failed)
+
+
+@pytest.mark.slow
+def test_exposed_shader_constants_parity(worker, scenes):
+    """The settings that were constants in both renderers (#20, #22), away from their
+    defaults: Blender vs NumPy within PARITY, and each one changes the image."""
+    key = ("cat_face", 128)
+    if key not in scenes:
+        scenes[key] = _scene(*key)
+    r = scenes[key]
+    changes = {"marker": {"marker_streak": 0.3, "marker_streak_width": 4.0,
+                          "marker_streak_length": 20.0},
+               "watercolor": {"wash_gain": 4.0, "dot_r_min": 0.8,
+                              "stroke_strength_min": 0.1}}
+    failed = []
+    for preset, kw in changes.items():
+        st = load_style(preset, **kw)
+        ref = stylize(r.regions, r.plan, r.fields, st, seed=11)
+        assert not np.array_equal(ref.rgb, stylize(r.regions, r.plan, r.fields, preset,
+                                                   seed=11).rgb)
+        got = render_layers(r.regions, r.plan, r.fields, st, seed=11, worker=worker,
+                            name=f"constants-{preset}")
+        cmp = compare_images(got.rgb, ref.rgb)
+        if not cmp["ok"]:
+            failed.append(f"{preset} {kw}: max {cmp['max'] * 255:.2f}/255")
     assert not failed, "; ".join(failed)
 
 

@@ -21,7 +21,7 @@ from typing import Any
 
 from .._checks import field_text
 from ..errors import InputError
-from ..styles import HATCH_MAX, NESTED, Style, StyleLike, load_style
+from ..styles import COMPONENTS, HATCH_MAX, NESTED, Style, StyleLike, load_style
 
 __all__ = ["GABOR_MAX", "BAKED", "style_params", "param_block", "write_param_block", "OSL_DIR"]
 
@@ -45,28 +45,17 @@ OSL_DIR = Path(__file__).resolve().parents[2] / "osl"
 #: so the Script node shows a tick box.
 _FLAGS = ("gabor_follow", "hatch_follow")
 
-#: Socket groups of the Script node, in order: (field-name prefix, label). Cycles'
-#: Script node has no panels, so the group leads each socket's label and the
-#: declarations are ordered by group.
-_GROUPS = (
-    ("dir_", "Direction"), ("warp_", "Warp"), ("gabor_", "Grain"), ("grain_", "Grain"),
-    ("tooth_", "Tooth"), ("shadow_", "Shading"), ("curv_", "Shading"), ("rim_", "Shading"),
-    ("dist_", "Shading"), ("dither", "Shading"), ("quantize_", "Shading"),
-    ("band_", "Shading"), ("dot_", "Dots"), ("stroke_", "Strokes"), ("sat_", "Colour"),
-    ("lightness_", "Colour"), ("palette_", "Palette"), ("value_", "Value"),
-    ("wash_", "Wash"), ("edge_", "Edge pooling"), ("hatch_", "Hatching"),
-    ("marker_", "Marker"), ("halftone_", "Halftone"), ("benday_", "Ben-Day"),
-    ("drybrush_", "Dry brush"),
-)
-
-
 def _group(name: str) -> tuple[int, str, str]:
-    """(group index, group label, the rest of the name) of a shader parameter."""
-    for i, (prefix, label) in enumerate(_GROUPS):
+    """(group index, group label, the rest of the name) of a shader parameter.
+
+    Cycles' Script node has no panels, so the group (:data:`texsketch.styles.COMPONENTS`)
+    leads each socket's label and the declarations are ordered by group.
+    """
+    for i, (prefix, label) in enumerate(COMPONENTS):
         if name.startswith(prefix):  # a group of one prefix drops it from the label
-            alone = sum(g == label for _, g in _GROUPS) == 1
+            alone = sum(g == label for _, g in COMPONENTS) == 1
             return i, label, name[len(prefix):] if alone else name
-    return len(_GROUPS), "", name
+    return len(COMPONENTS), "", name
 
 
 def _label(name: str) -> str:

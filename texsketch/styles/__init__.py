@@ -12,7 +12,17 @@ and files (:func:`load_style`, ``_presets``), tables (``_tables``) and the sampl
 (``_sampler``).
 """
 
-from ._model import HATCH_MAX, LAYER_TUPLES, NESTED, QUANTIZE_MODES, RENAMED, Style, StyleLike
+from ._model import (
+    COMPONENTS,
+    HATCH_MAX,
+    LAYER_TUPLES,
+    NESTED,
+    QUANTIZE_MODES,
+    RENAMED,
+    Style,
+    StyleLike,
+    component,
+)
 from ._presets import load_style, preset_names, preset_notes
 from ._sampler import (
     FAMILIES_ANY,
@@ -27,4 +37,4 @@ __all__ = ["Style", "StyleLike", "load_style", "preset_names", "list_styles", "Q
            "RENAMED", "NESTED", "HATCH_MAX", "LAYER_TUPLES", "parameter_table", "parameter_source",
            "preset_notes",
            "sample_style", "plausible_range", "sampled_parameters", "sampler_table",
-           "FAMILIES_ANY"]
+           "FAMILIES_ANY", "COMPONENTS", "component"]

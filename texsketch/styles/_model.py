@@ -22,7 +22,7 @@ from ..geometry import DescribeSettings
 from ._toml import toml_string, toml_value
 
 __all__ = ["Style", "StyleLike", "QUANTIZE_MODES", "RENAMED", "NESTED", "HATCH_MAX",
-           "LAYER_TUPLES"]
+           "LAYER_TUPLES", "COMPONENTS", "component"]
 
 #: How Q(v, L) maps v ∈ [0, 1] to L levels: ``"paper"`` is ⌊v/δ⌋·δ with δ = 1/(L − 1)
 #: (§3.4.4; the top level only at v = 1 exactly), ``"all"`` is min(⌊v·L⌋, L − 1)·δ
@@ -46,6 +46,19 @@ NESTED = {"describe": DescribeSettings}
 
 #: Hatch layers the shader has parameters for (``hatch_angles`` and its companions).
 HATCH_MAX = 3
+
+#: The shader's components, in order: (prefix of their parameters' names, label). The
+#: Blender node's socket labels and the notebook's slider groups show these labels.
+COMPONENTS = (
+    ("dir_", "Direction"), ("warp_", "Warp"), ("gabor_", "Grain"), ("grain_", "Grain"),
+    ("tooth_", "Tooth"), ("shadow_", "Shading"), ("curv_", "Shading"), ("rim_", "Shading"),
+    ("dist_", "Shading"), ("dither", "Shading"), ("quantize_", "Shading"),
+    ("band_", "Shading"), ("field_", "Shading"), ("dot_", "Dots"), ("stroke_", "Strokes"),
+    ("sat_", "Colour"), ("lightness_", "Colour"), ("palette_", "Palette"),
+    ("value_", "Value"), ("mask_", "Watercolor"), ("wash_", "Wash"),
+    ("edge_", "Edge pooling"), ("hatch_", "Hatching"), ("marker_", "Marker"),
+    ("halftone_", "Halftone"), ("benday_", "Ben-Day"), ("drybrush_", "Dry brush"),
+)
 
 
 
@@ -155,7 +168,8 @@ class Style(Settings):
     dot_strength: float = setting(0.22, 0.0, 1.0, "lightness lost under a dot at full coverage",
                            widget=(0, 1, 0.05), spread=0.08)
     dot_r_min: float = setting(0.35, 0.0, 1.0, "smallest radius factor: 𝒩 of r = r_0·𝒩 remapped "
-                          "from [−1, 1] to [this, 1] (Eq. 12 would give negative radii)")
+                          "from [−1, 1] to [this, 1] (Eq. 12 would give negative radii)",
+                          widget=(0, 1, 0.05))
 
     # §3.4.3 contour-aligned strokes
     stroke_tau: float = setting(TAU_P, 0.0, 1.0, "τ_p of the stroke lattice", paper=TAU_P,
@@ -176,7 +190,8 @@ class Style(Settings):
                            widget=(0, 1, 0.05), spread=0.08)
     stroke_edge_bias: float = setting(0.5, 0.0, 1.0, "strokes fade toward the interior (M_dist)")
     stroke_strength_min: float = setting(0.6, 0.0, 1.0, "each stroke's pressure is drawn in "
-                                    "[this, 1] (hash of its lattice cell)")
+                                    "[this, 1] (hash of its lattice cell)",
+                                    widget=(0, 1, 0.05))
 
     # saturation and lightness
     sat_range: tuple = setting((1.0, 1.25), 0.0, 4.0, "S multiplier at primitive density 0, 1")
@@ -198,7 +213,7 @@ class Style(Settings):
         spread=25.0)
     wash_range: tuple = setting((0.85, 1.12), 0.0, 2.0, "remap of the wash from [−1, 1]")
     wash_gain: float = setting(1.6, 0.1, 8.0, "gain of the wash fBm before its clip to [−1, 1] "
-                          "(fBm rarely leaves ±0.6)")
+                          "(fBm rarely leaves ±0.6)", widget=(0.2, 4, 0.1))
     edge_darkening: float = setting(0.0, 0.0, 1.0, "pigment pooling along the warped edge",
                            paper=0.0, ref="§3.4.6 (no such term)",
         why="watercolor pigment pooling at the bled edge; not a term of Eq. L",
@@ -262,6 +277,10 @@ class Style(Settings):
     marker_gap: float = setting(0.6, 0.0, 1.0, "paper showing where no pass reaches", spread=0.1)
     marker_streak: float = setting(0.06, 0.0, 0.5, "lightness variation of the felt-tip streaks "
                               "along a pass")
+    marker_streak_width: float = setting(1.7, 0.1, 64.0, "feature size of the felt-tip streaks "
+                                         "across a pass, px", widget=(0.5, 8, 0.1))
+    marker_streak_length: float = setting(80.0, 1.0, 4096.0, "feature size of the felt-tip "
+                                          "streaks along a pass, px", widget=(10, 240, 5))
 
     halftone_strength: float = setting(0.0, 0.0, 1.0, "lightness lost under a shadow screen dot; "
                                   "0 = no screen", paper=0.0, ref="§6 future work (more styles)",
@@ -449,6 +468,27 @@ class Style(Settings):
 #: members of one group alike; declared ``any_length``); every other list parameter has
 #: its default's length.
 LAYER_TUPLES = tuple(f.name for f in dataclasses.fields(Style) if f.metadata.get("any_length"))
+
+def component(name: str) -> str:
+    """The shader component a style parameter belongs to (:data:`COMPONENTS`).
+
+    Parameters
+    ----------
+    name : str
+        A parameter's name.
+
+    Returns
+    -------
+    str
+        Its component's label, or ``""`` (compositing, the style's name).
+
+    Examples
+    --------
+    >>> component("stroke_length"), component("mask_sigma"), component("line_blend")
+    ('Strokes', 'Watercolor', '')
+    """
+    return next((label for prefix, label in COMPONENTS if name.startswith(prefix)), "")
+
 
 #: Anything :func:`~texsketch.styles.load_style` accepts: a preset name, a ``.toml`` path,
 #: a Style or a dict.

@@ -869,7 +869,8 @@ def _media(st: Style, inp: ShaderInputs, rows_: slice, comp: dict[str, np.ndarra
         L = L * np.power(f32(1.0 - st.marker_strength), np.clip(n - one, 0, 3))
         L = L + (one - L) * f32(st.marker_gap) * (one - np.clip(n, 0, 1))
         if st.marker_streak > 0:
-            fib = simplex2(across / f32(1.7), along / f32(80.0), inp.seeds["marker"] + 2)
+            fib = simplex2(across / f32(st.marker_streak_width),
+                           along / f32(st.marker_streak_length), inp.seeds["marker"] + 2)
             L = L * (one - f32(st.marker_streak) * (f32(0.5) + f32(0.5) * fib))
     if st.halftone_strength > 0:
         share = remap(shadow, 0, 1, *st.halftone_tone)
