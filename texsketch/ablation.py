@@ -100,7 +100,9 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
 
     The full run comes first; a variant reuses every stage before the one it changes
     (``colorize(regions=..., plan=..., fields=...)``), so its image differs from the
-    full run's only by that change.
+    full run's only by that change. A descriptor variant that sets the style's own
+    values (e.g. ``shadow signed`` for ``base``) is the full run itself (its ``result``
+    is the full run's, measured once).
 
     Parameters
     ----------
@@ -156,6 +158,7 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     full = colorize(sketch, style=st, seed=seed, category=category)
     t_full = time.perf_counter() - t0
     out = []
+    measured: dict[int, dict[str, float]] = {}
     for name, (stage, changes) in variants.items():
         t0 = time.perf_counter()
         res: Result
@@ -164,8 +167,9 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
                 full.sketch, style=st.replace(**changes), seed=seed, regions=full.regions,
                 plan=full.plan, fields=full.fields)
         elif stage == "describe":
-            res = colorize(full.sketch, style=st, seed=seed, regions=full.regions,
-                           plan=full.plan, **changes)
+            own = all(getattr(st.describe, k, None) == v for k, v in changes.items())
+            res = full if own else colorize(full.sketch, style=st, seed=seed,
+                                            regions=full.regions, plan=full.plan, **changes)
         elif stage == "preset":
             res = colorize(full.sketch, style=changes["style"], seed=seed,
                            regions=full.regions, plan=full.plan)
@@ -182,7 +186,9 @@ def run_ablations(sketch: Any, *, style: str | Style = "base", seed: int = 0,
         row = {"name": name, "stage": stage, "changes": changes, "result": res,
                "seconds": secs}
         if metrics:
-            row.update(evaluate(full.sketch, res.image, full.regions))
+            if id(res) not in measured:  # a variant that is the style's own is full
+                measured[id(res)] = evaluate(full.sketch, res.image, full.regions)
+            row.update(measured[id(res)])
         out.append(row)
     return out
 
@@ -194,7 +200,8 @@ def ablation_table(rows: list[dict[str, Any]], *,
     Parameters
     ----------
     rows : list of dict
-        The output of :func:`run_ablations`.
+        The output of :func:`run_ablations`, or the rows of one sketch of
+        :func:`ablation_study`.
     metrics : sequence of str, optional
         The metric columns; default :data:`texsketch.metrics.METRICS` (None where a row
         has no such metric, e.g. run with ``metrics=False``).
@@ -214,8 +221,8 @@ def ablation_table(rows: list[dict[str, Any]], *,
     ('no dots', 'style', None)
     """
     keys = list(METRICS if metrics is None else metrics)
-    return [{"variant": r["name"], "stage": r["stage"], "seconds": round(r["seconds"], 3),
-             **{k: r.get(k) for k in keys}} for r in rows]
+    return [{"variant": r.get("name", r.get("variant")), "stage": r["stage"],
+             "seconds": round(r["seconds"], 3), **{k: r.get(k) for k in keys}} for r in rows]
 
 
 #: The sketches of :func:`ablation_study` by default: clean and freehand, few to many regions.
@@ -225,7 +232,7 @@ ABLATION_SAMPLES = ("teapot", "house", "fish", "cat_face", "car", "flower_freeha
 def ablation_study(sketches: Mapping[str, Any] | Sequence[str] | None = None, *,
                    style: str | Style = "base", seed: int = 0,
                    variants: Mapping[str, Variant] | None = None,
-                   max_side: int | None = 256) -> list[dict[str, Any]]:
+                   max_side: int | None = 128) -> list[dict[str, Any]]:
     """:func:`run_ablations` on several sketches: the rows for intervals and paired tests.
 
     Parameters
@@ -240,7 +247,8 @@ def ablation_study(sketches: Mapping[str, Any] | Sequence[str] | None = None, *,
     variants : mapping of str to (str, mapping), optional
         Default :data:`ABLATIONS`.
     max_side : int, optional
-        Longest side the sketches are scaled to (None: as given).
+        Longest side the sketches are scaled to (None: as given); by default 128 px, the
+        size the metrics are validated at (:func:`texsketch.metrics.validate`).
 
     Returns
     -------
