@@ -41,9 +41,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+import cv2
 import numpy as np
-from scipy import ndimage as ndi
-from skimage.measure import regionprops
 
 from ._knowledge import Category
 
@@ -119,6 +118,55 @@ def _similar(a: Unit, b: Unit, tol: float = 0.6) -> bool:
     return _ratio(a.height, b.height) >= tol and _ratio(a.width, b.width) >= tol
 
 
+class _Geometry:
+    """The units' sizes and positions as arrays, for the pairwise tests of many units."""
+
+    def __init__(self, units: Sequence[Unit]) -> None:
+        self.area = np.array([u.area for u in units], np.int64)
+        self.ax0 = np.array([u.axes[0] for u in units], np.float64)
+        self.ax1 = np.array([u.axes[1] for u in units], np.float64)
+        self.height = np.array([u.height for u in units], np.int64)
+        self.width = np.array([u.width for u in units], np.int64)
+        self.cy = np.array([u.centroid[0] for u in units], np.float64)
+        self.cx = np.array([u.centroid[1] for u in units], np.float64)
+
+    def similar(self, a: np.ndarray, b: np.ndarray, tol: float) -> np.ndarray:
+        """:func:`_similar` of the units ``a[i]`` and ``b[j]`` (broadcast), in float64 like it."""
+
+        def ratio(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+            hi = np.maximum(u, v)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return np.where(hi > 0, np.minimum(u, v) / hi, 1.0)
+
+        by_axes = (np.minimum(np.minimum(self.ax0[a], self.ax1[a]),
+                              np.minimum(self.ax0[b], self.ax1[b])) > 0)
+        axes = (ratio(self.ax0[a], self.ax0[b]) >= tol) & (ratio(self.ax1[a], self.ax1[b]) >= tol)
+        boxes = ((ratio(self.height[a], self.height[b]) >= tol)
+                 & (ratio(self.width[a], self.width[b]) >= tol))
+        return (ratio(self.area[a], self.area[b]) >= tol) & np.where(by_axes, axes, boxes)
+
+
+#: City-block disc of radius 3: three binary dilations by the 4-neighbourhood cross.
+_DIAMOND3 = (np.abs(np.arange(-3, 4))[:, None] + np.abs(np.arange(-3, 4))[None, :]
+             <= 3).astype(np.uint8)
+
+
+def _holes(m: np.ndarray) -> np.ndarray | None:
+    """``binary_fill_holes(m) & ~m`` (4-connected background), or None when it is empty.
+
+    The background pieces that reach the edge of ``m`` are outside; the others are holes.
+    """
+    n, comp = cv2.connectedComponents((~m).view(np.uint8), connectivity=4)
+    if n < 2:  # no background at all
+        return None
+    outside = np.zeros(n, bool)
+    for edge in (comp[0], comp[-1], comp[:, 0], comp[:, -1]):
+        outside[edge] = True
+    outside[0] = True  # label 0 is m itself
+    holes = ~outside[comp]
+    return holes if holes.any() else None
+
+
 def _parents(regions: Regions) -> dict[int, int | None]:
     """Each region's smallest container (≥ 90 % of it inside the container's holes)."""
     lab = regions.labels
@@ -126,8 +174,8 @@ def _parents(regions: Regions) -> dict[int, int | None]:
     inside: dict[int, list[int]] = {r.id: [] for r in regions}
     for r in regions:
         m = lab[r.slices] == r.id
-        holes = ndi.binary_fill_holes(m) & ~m
-        if not holes.any():
+        holes = _holes(m)
+        if holes is None:
             continue
         ids, counts = np.unique(lab[r.slices][holes], return_counts=True)
         for i, c in zip(ids.tolist(), counts.tolist(), strict=True):
@@ -140,7 +188,8 @@ def _parents(regions: Regions) -> dict[int, int | None]:
             continue
         y0, x0, y1, x1 = r.bbox
         win = lab[max(y0 - 4, 0):y1 + 4, max(x0 - 4, 0):x1 + 4]
-        ring = ndi.binary_dilation(win == r.id, iterations=3) & (win != r.id) & (win > 0)
+        ring = cv2.dilate((win == r.id).view(np.uint8), _DIAMOND3).view(bool)
+        ring &= (win != r.id) & (win > 0)
         ids, counts = np.unique(win[ring], return_counts=True)
         if not counts.size:
             continue
@@ -152,15 +201,80 @@ def _parents(regions: Regions) -> dict[int, int | None]:
     return {i: (min(c, key=lambda k: area[k]) if c else None) for i, c in inside.items()}
 
 
+#: skimage.measure.perimeter's weights of the 4-neighbourhood border codes (Benkrid, Crookes).
+_PERIMETER_WEIGHTS = np.zeros(50, np.float64)
+_PERIMETER_WEIGHTS[[5, 7, 15, 17, 25, 27]] = 1
+_PERIMETER_WEIGHTS[[21, 33]] = np.sqrt(2)
+_PERIMETER_WEIGHTS[[13, 23]] = (1 + np.sqrt(2)) / 2
+
+
+def _perimeters(lab: np.ndarray, n: int) -> np.ndarray:
+    """``skimage.measure.perimeter(lab == i, 4)`` for every label i < n, in one pass.
+
+    A region's border pixels (those with a 4-neighbour of another label) are coded by the
+    border pixels of the same region around them, 1 + 2·(edge neighbours) + 10·(corner
+    neighbours), and the per-region histogram of the codes is weighted as skimage does
+    (the same dot product of the same histogram: the same float).
+    """
+    pad = np.pad(lab, 1)
+    c = pad[1:-1, 1:-1]
+    h, w = lab.shape
+
+    def at(dy: int, dx: int) -> np.ndarray:
+        return pad[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
+
+    border = c > 0
+    border &= ~((at(-1, 0) == c) & (at(1, 0) == c) & (at(0, -1) == c) & (at(0, 1) == c))
+    bpad = np.pad(border, 1)
+    code = border.astype(np.int64)
+    for dy, dx, wt in ((-1, 0, 2), (1, 0, 2), (0, -1, 2), (0, 1, 2),
+                       (-1, -1, 10), (-1, 1, 10), (1, -1, 10), (1, 1, 10)):
+        same = bpad[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w] & (at(dy, dx) == c)
+        code[same] += wt
+    hist = np.bincount(c[border].astype(np.int64) * 50 + code[border],
+                       minlength=n * 50).reshape(n, 50)
+    return np.array([row @ _PERIMETER_WEIGHTS for row in hist])
+
+
 def _shape(regions: Regions) -> dict[int, tuple[float, float, float, float]]:
-    """``{id: (elongation, roundness, major, minor)}``: principal axes and perimeter."""
+    """``{id: (elongation, roundness, major, minor)}``: principal axes and perimeter.
+
+    The axes and perimeter of ``skimage.measure.regionprops`` (``axis_major_length``,
+    ``axis_minor_length``, ``perimeter``), for all regions at once: the central moments
+    are sums over each region's pixels in its box's coordinates (skimage's values up to
+    float rounding), the perimeters exactly skimage's.
+    """
+    lab = regions.labels
+    if not len(regions):
+        return {}
+    n = int(lab.max()) + 1
+    perim = _perimeters(lab, n)
+    ys, xs = np.nonzero(lab)
+    ids = lab[ys, xs].astype(np.int64)
+    y0, x0 = np.zeros(n, np.int64), np.zeros(n, np.int64)
+    for r in regions:
+        y0[r.id], x0[r.id] = r.bbox[0], r.bbox[1]
+    yl = (ys - y0[ids]).astype(np.float64)
+    xl = (xs - x0[ids]).astype(np.float64)
+    m0 = np.bincount(ids, minlength=n).astype(np.float64)
+    safe = np.maximum(m0, 1.0)
+    cy = np.bincount(ids, yl, n) / safe
+    cx = np.bincount(ids, xl, n) / safe
+    yl -= cy[ids]
+    xl -= cx[ids]
+    mu20 = np.bincount(ids, yl * yl, n) / safe
+    mu02 = np.bincount(ids, xl * xl, n) / safe
+    mu11 = np.bincount(ids, yl * xl, n) / safe
+    tensor = np.stack([np.stack([mu02, -mu11], -1), np.stack([-mu11, mu20], -1)], -2)
+    ev = np.clip(np.linalg.eigvalsh(tensor), 0, None)  # ascending
     out = {}
-    for p in regionprops(regions.labels):
-        major = float(p.axis_major_length)
-        minor = max(float(p.axis_minor_length), 1.0)
-        perim = max(float(p.perimeter), 1.0)
-        out[int(p.label)] = (major / minor, min(1.0, 4.0 * np.pi * p.area / perim ** 2),
-                             major, minor)
+    for r in regions:
+        i = r.id
+        major = 4 * float(np.sqrt(ev[i, 1]))
+        minor = max(4 * float(np.sqrt(ev[i, 0])), 1.0)
+        p = max(float(perim[i]), 1.0)
+        out[int(i)] = (major / minor, min(1.0, 4.0 * np.pi * float(m0[i]) / p ** 2),
+                       major, minor)
     return out
 
 
@@ -294,8 +408,9 @@ def _tag(units: list[Unit], neigh: list[set[int]]) -> None:
     fy0 = min(u.bbox[0] for u in units)
     fy1 = max(u.bbox[2] for u in units)
     fh = max(fy1 - fy0, 1)
+    widest = sorted(free, key=lambda k: -units[k].width)[:2]
     strips = {k for k in free if units[k].centroid[0] > fy0 + 0.65 * fh and (
-        units[k].width >= 10 * max(units[k].height, 1) or _band(units, k, free))}
+        units[k].width >= 10 * max(units[k].height, 1) or _band(units, k, widest))}
     candidates = [k for k in free if k not in strips] or free
     main = max(candidates, key=lambda k: (units[k].area, -k))
     m = units[main]
@@ -349,42 +464,73 @@ def _tag(units: list[Unit], neigh: list[set[int]]) -> None:
     for k, u in enumerate(units):
         if k != main:
             by_parent.setdefault(u.parent, []).append(k)
+    geo = _Geometry(units)
     for par, ks in by_parent.items():
         ref = units[par] if par is not None else m
-        axis, rw = ref.centroid[1], max(ref.width, 1)
-        paired: set[int] = set()
-        for i, a in enumerate(ks):
-            for b in ks[i + 1:]:
-                if a in paired or b in paired or b in neigh[a]:
-                    continue
-                ua, ub = units[a], units[b]
-                if not _similar(ua, ub, 0.6):
-                    continue
-                dy = abs(ua.centroid[0] - ub.centroid[0])
-                mid = (ua.centroid[1] + ub.centroid[1]) / 2
-                if dy <= 0.25 * max(ua.height, ub.height) + 3 and abs(mid - axis) <= 0.12 * rw \
-                        and abs(ua.centroid[1] - ub.centroid[1]) > 0.5 * min(ua.width, ub.width):
-                    conf = 0.6 + 0.4 * _ratio(ua.area, ub.area)
-                    ua.tags["pair"] = ub.tags["pair"] = conf
-                    paired |= {a, b}
-                    for k in ks:  # below a pair of eyes on the axis: nose, mouth
-                        uk = units[k]
-                        lower = uk.centroid[0] > max(ua.centroid[0], ub.centroid[0])
-                        if par is not None and k not in (a, b) and lower \
-                                and abs(uk.centroid[1] - mid) <= 0.12 * rw:
-                            uk.tags["below_pair"] = 0.8
+        _pairs(units, geo, np.array(ks, np.intp), neigh, par, ref.centroid[1],
+               max(ref.width, 1))
     for k, u in enumerate(units):
         if "small" in u.tags:
             if any("long" in units[j].tags for j in neigh[k]):
                 u.tags["tip"] = 0.6
 
 
-def _band(units: list[Unit], k: int, free: list[int]) -> bool:
-    """A rectangle ≥ 4 : 1 wider than all else free: the sea or ground under a drawing."""
+def _band(units: list[Unit], k: int, widest: list[int]) -> bool:
+    """A rectangle ≥ 4 : 1 wider than all else free: the sea or ground under a drawing.
+
+    ``widest`` holds the indices of the two widest free units.
+    """
     u = units[k]
-    others = [units[j].width for j in free if j != k]
+    others = [units[j].width for j in widest if j != k][:1]
     return (u.width >= 4 * max(u.height, 1) and u.area >= 0.8 * u.width * u.height
-            and bool(others) and u.width >= 1.2 * max(others))
+            and bool(others) and u.width >= 1.2 * others[0])
+
+
+#: Rows of the pairwise tests of :func:`_pairs` evaluated at once (bounds the matrices).
+_PAIR_ROWS = 256
+
+
+def _pairs(units: list[Unit], geo: _Geometry, ks: np.ndarray, neigh: list[set[int]],
+           par: int | None, axis: float, rw: int) -> None:
+    """Tag ``pair``: each unit of ``ks`` in turn with the first later similar, non-adjacent
+    unit not yet paired that mirrors it about the parent's axis; and ``below_pair``.
+
+    The tests of every candidate are evaluated as arrays, a block of rows at a time, in the
+    float64 arithmetic of the scalar form; the greedy choice then runs in ``ks`` order.
+    """
+    n = len(ks)
+    paired = np.zeros(n, bool)
+    cy, cx = geo.cy[ks], geo.cx[ks]
+    for r0 in range(0, n, _PAIR_ROWS):
+        rows = np.arange(r0, min(r0 + _PAIR_ROWS, n))
+        a, b = ks[rows, None], ks[None, :]
+        ok = geo.similar(a, b, 0.6)
+        ok &= np.arange(n)[None, :] > rows[:, None]
+        ok &= (np.abs(cy[rows, None] - cy[None, :])
+               <= 0.25 * np.maximum(geo.height[a], geo.height[b]) + 3)
+        ok &= np.abs((cx[rows, None] + cx[None, :]) / 2 - axis) <= 0.12 * rw
+        ok &= np.abs(cx[rows, None] - cx[None, :]) > 0.5 * np.minimum(geo.width[a],
+                                                                     geo.width[b])
+        for r, i in enumerate(rows.tolist()):
+            if paired[i]:
+                continue
+            ka = int(ks[i])
+            for j in np.flatnonzero(ok[r] & ~paired).tolist():
+                kb = int(ks[j])
+                if kb in neigh[ka]:
+                    continue
+                ua, ub = units[ka], units[kb]
+                conf = 0.6 + 0.4 * _ratio(ua.area, ub.area)
+                ua.tags["pair"] = ub.tags["pair"] = conf
+                paired[i] = paired[j] = True
+                if par is not None:  # below a pair of eyes on the axis: nose, mouth
+                    mid = (ua.centroid[1] + ub.centroid[1]) / 2
+                    lower = cy > max(ua.centroid[0], ub.centroid[0])
+                    lower &= np.abs(cx - mid) <= 0.12 * rw
+                    for k in np.flatnonzero(lower).tolist():
+                        if k not in (i, j):
+                            units[int(ks[k])].tags["below_pair"] = 0.8
+                break
 
 
 def _rings(units: list[Unit], ks: list[int]) -> None:
@@ -392,13 +538,23 @@ def _rings(units: list[Unit], ks: list[int]) -> None:
     if len(ks) < 4:
         return
     areas = np.array([units[k].area for k in ks], float)
-    for k0 in ks:
+    kk = np.array(ks, np.intp)
+    geo = _Geometry([units[k] for k in ks])
+    local = np.arange(len(ks))
+    tried: set[bytes] = set()  # the groups already rejected (the test depends on it alone)
+    for i0, k0 in enumerate(ks):
         a0 = units[k0].area
-        grp = [k for k, a in zip(ks, areas, strict=True)
-               if 0.6 <= a / a0 <= 1.0 / 0.6 and _similar(units[k], units[k0], 0.6)]
-        if len(grp) < 4:
+        q = areas / a0
+        sel = (0.6 <= q) & (q <= 1.0 / 0.6)
+        sel[sel] = geo.similar(local[sel], np.array(i0, np.intp), 0.6)
+        if np.count_nonzero(sel) < 4:
             continue
-        pts = np.array([units[k].centroid for k in grp])
+        key = np.packbits(sel).tobytes()
+        if key in tried:
+            continue
+        tried.add(key)
+        grp = kk[sel].tolist()
+        pts = np.stack([geo.cy[sel], geo.cx[sel]], axis=1)
         c = pts.mean(axis=0)
         r = np.hypot(*(pts - c).T)
         keep = (r >= 0.5 * np.median(r)) & (r <= 1.6 * np.median(r))  # drop hub, strays
