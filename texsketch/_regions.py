@@ -259,6 +259,18 @@ class Regions:
             raise InputError(f"gap: must be ≥ 1, got {gap}")
         if connectivity not in (1, 2):
             raise InputError(f"connectivity: must be 1 or 2, got {connectivity}")
+        key = (connectivity, gap)
+        if key not in self._graphs:  # the partition is immutable: computed once per key
+            self._graphs[key] = self._adjacency(*key)
+        return {i: set(nb) for i, nb in self._graphs[key].items()}  # the caller's own sets
+
+    @cached_property
+    def _graphs(self) -> dict[tuple[int, int], dict[int, set[int]]]:
+        """The adjacency graphs computed so far, by ``(connectivity, gap)``."""
+        return {}
+
+    def _adjacency(self, connectivity: int, gap: int) -> dict[int, set[int]]:
+        """:meth:`adjacency`, computed."""
         graph: dict[int, set[int]] = {r.id: set() for r in self.regions}
         lab = self.labels
         h, w = lab.shape

@@ -225,14 +225,18 @@ def _perimeters(lab: np.ndarray, n: int) -> np.ndarray:
 
     border = c > 0
     border &= ~((at(-1, 0) == c) & (at(1, 0) == c) & (at(0, -1) == c) & (at(0, 1) == c))
-    bpad = np.pad(border, 1)
-    code = border.astype(np.int64)
-    for dy, dx, wt in ((-1, 0, 2), (1, 0, 2), (0, -1, 2), (0, 1, 2),
-                       (-1, -1, 10), (-1, 1, 10), (1, -1, 10), (1, 1, 10)):
-        same = bpad[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w] & (at(dy, dx) == c)
-        code[same] += wt
-    hist = np.bincount(c[border].astype(np.int64) * 50 + code[border],
-                       minlength=n * 50).reshape(n, 50)
+    # the codes of the border pixels only, from their neighbours in the padded maps
+    ys, xs = np.nonzero(border)
+    row = w + 2
+    flat = (ys + 1) * row + (xs + 1)
+    bflat = np.pad(border, 1).ravel()
+    lflat = pad.ravel()
+    here = lflat[flat]
+    code = np.ones(flat.size, np.int64)
+    for off, wt in ((-row, 2), (row, 2), (-1, 2), (1, 2),
+                    (-row - 1, 10), (-row + 1, 10), (row - 1, 10), (row + 1, 10)):
+        code += wt * (bflat[flat + off] & (lflat[flat + off] == here))
+    hist = np.bincount(here.astype(np.int64) * 50 + code, minlength=n * 50).reshape(n, 50)
     return np.array([row @ _PERIMETER_WEIGHTS for row in hist])
 
 
