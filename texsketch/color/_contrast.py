@@ -12,7 +12,7 @@ from skimage.color import deltaE_ciede2000, rgb2lab
 
 from ._convert import hsl_to_rgb
 
-__all__ = ["hsl_to_lab", "delta_e", "min_delta_e"]
+__all__ = ["hsl_to_lab", "delta_e", "min_delta_e", "MinDeltaE"]
 
 
 def hsl_to_lab(hsl: ArrayLike) -> NDArray[np.float64]:
@@ -48,3 +48,43 @@ def min_delta_e(candidates_lab: ArrayLike, others_lab: ArrayLike) -> NDArray[np.
     if o.shape[0] == 0:
         return np.full(c.shape[0], np.inf)
     return delta_e(c[:, None, :], o[None, :, :]).min(axis=1)
+
+
+class MinDeltaE:
+    """:func:`min_delta_e` of fixed candidates against many sets of others, memoised.
+
+    A planner asks for the distances of its palette (or colour grid) to the colours of
+    each region's neighbours, which are mostly the same few colours: each distinct other
+    colour is compared with the candidates once. CIEDE2000 is evaluated element by
+    element, so the values are those of :func:`min_delta_e`, bit for bit.
+
+    Parameters
+    ----------
+    candidates_lab : (N, 3) array_like
+        The candidates in CIE Lab.
+
+    Examples
+    --------
+    >>> lab = hsl_to_lab([[0.0, 1.0, 0.5], [120.0, 1.0, 0.5], [240.0, 1.0, 0.5]])
+    >>> md = MinDeltaE(lab[:2])
+    >>> bool((md(lab[1:]) == min_delta_e(lab[:2], lab[1:])).all()), md(lab[:0]).tolist()
+    (True, [inf, inf])
+    """
+
+    def __init__(self, candidates_lab: ArrayLike) -> None:
+        self.candidates = np.asarray(candidates_lab, np.float64).reshape(-1, 3)
+        self._memo: dict[bytes, NDArray[np.float64]] = {}
+
+    def __call__(self, others_lab: ArrayLike) -> NDArray[np.float64]:
+        """For each candidate, the smallest ΔE00 to any of ``(M, 3)`` others (inf if none)."""
+        o = np.ascontiguousarray(others_lab, np.float64).reshape(-1, 3)
+        if o.shape[0] == 0:
+            return np.full(self.candidates.shape[0], np.inf)
+        keys = [row.tobytes() for row in o]
+        new = [k for k in dict.fromkeys(keys) if k not in self._memo]
+        if new:
+            fresh = np.frombuffer(b"".join(new), np.float64).reshape(-1, 3)
+            d = delta_e(self.candidates[:, None, :], fresh[None, :, :])
+            for k, col in zip(new, d.T, strict=True):
+                self._memo[k] = np.ascontiguousarray(col)
+        return np.stack([self._memo[k] for k in keys], axis=1).min(axis=1)

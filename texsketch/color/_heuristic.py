@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
 from ..seeds import check_seed
-from ._contrast import delta_e, hsl_to_lab, min_delta_e
+from ._contrast import MinDeltaE, delta_e, hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._lexicon import lookup_category
 from ._plan import ColorPlan, RegionColor
@@ -591,6 +591,7 @@ def plan_heuristic(
     order = processing_order(regions)
     fixed = dict(exclude or {})
     todo = [r for r in order if r not in fixed]
+    pal_min, grid_min = MinDeltaE(pal_lab), MinDeltaE(grid_lab)  # the same values, memoised
     groups = similar_groups(regions, graph, todo) if share_similar else [[r] for r in todo]
 
     assigned: dict[int, tuple] = {}  # id -> (hsl, lab)
@@ -613,7 +614,7 @@ def plan_heuristic(
             how = f"category {category!r} → lexicon color {cat[0]!r} ({cat[1]})"
             d = float(min_delta_e(lab[None], nlab)[0])
         else:
-            dpal = min_delta_e(pal_lab, nlab)
+            dpal = pal_min(nlab)
             ok = np.flatnonzero(dpal >= contrast)
             if ok.size:
                 k = int(ok[np.argmin(usage[ok] * len(palette) + ok)])
@@ -621,7 +622,7 @@ def plan_heuristic(
                 hsl, lab, d = palette[k], pal_lab[k], float(dpal[k])
                 how = f"palette color {k + 1} of {len(palette)}"
             else:
-                dgrid = min_delta_e(grid_lab, nlab)
+                dgrid = grid_min(nlab)
                 if not (dgrid >= contrast).any() and len(group) > 1:
                     queue[:0] = [[m] for m in group]  # too constrained together: split
                     continue

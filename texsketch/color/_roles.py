@@ -546,8 +546,13 @@ def _rings(units: list[Unit], ks: list[int]) -> None:
     geo = _Geometry([units[k] for k in ks])
     local = np.arange(len(ks))
     tried: set[bytes] = set()  # the groups already rejected (the test depends on it alone)
+    seen: set[tuple[float, ...]] = set()  # and the sizes they were selected by
     for i0, k0 in enumerate(ks):
         a0 = units[k0].area
+        sig = (a0, *units[k0].axes, units[k0].height, units[k0].width)
+        if sig in seen:  # the same selection as a unit already tried, which failed
+            continue
+        seen.add(sig)
         q = areas / a0
         sel = (0.6 <= q) & (q <= 1.0 / 0.6)
         sel[sel] = geo.similar(local[sel], np.array(i0, np.intp), 0.6)
