@@ -701,7 +701,9 @@ def _whole_image_layers(inp: ShaderInputs, st: Style) -> dict[str, Any]:
     """
     lab, a, seeds = inp.labels, inp.dir_unit, inp.seeds
     h, w = lab.shape
-    whole: dict[str, Any] = {"dir_unit": a}  # decoded once: the bands read its rows
+    # the bands decode their own rows of dir_unit (the same bands, so the same values):
+    # the whole-image decode lives only while the layers below need it
+    whole: dict[str, Any] = {}
     # §3.4.1–2, §3.4.5: Gabor grain, read in the bands at the direction-biased, warped
     # position
     if any(wk != 0 for wk in st.gabor_weights) and (
@@ -741,7 +743,7 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
     rows_ = slice(y0, y1)
     seeds = inp.seeds
     lab = inp.labels[rows_]
-    a = whole["dir_unit"][rows_]
+    a = inp.texture("dir_unit", rows_)
     region = lab > 0
     H0, S0, L0 = (inp.texture(k, rows_) for k in ("hue", "sat", "light"))
     if st.palette_hues or st.palette_sats or st.palette_lights:
