@@ -68,7 +68,7 @@ COLORS: dict[str, str] = {
     "wood": "#a87445", "oak": "#b48554", "walnut": "#6b4527", "caramel": "#c08040",
     "bark brown": "#6e4a2e", "bread crust": "#c88a4a", "toast": "#cf9a5a",
     "coffee": "#6f4e37", "leather": "#8a5a3a", "camel": "#c19a6b", "cookie brown": "#c68e4e",
-    "pancake": "#d9a55b", "peanut": "#c9a06a", "grey brown": "#8c7b6b",
+    "pancake": "#e6b873", "peanut": "#c9a06a", "grey brown": "#8c7b6b",
     # neutrals
     "black": "#2a2a2a", "charcoal": "#3c3f44", "dark grey": "#5a5d63", "grey": "#8a8d93",
     "light grey": "#c2c5ca", "silver": "#b8bcc2", "white": "#f2f0ea", "off-white": "#ece6d8",
@@ -277,6 +277,9 @@ CLOTH = ("red 2, blue 3, navy 2, green 2, yellow 1, grey 2, black 1, white 1, pu
 BRIGHT = ("red 2, orange 2, yellow 2, green 2, blue 2, purple 1, pink 1, turquoise 1, "
           "lime green 1")
 DARKEYE = "black 3, dark brown 2"
+# golden foods whose many touching pieces need near tones, not deep shades, to contrast
+FRIES = "fries yellow 4, golden yellow 2, pale yellow 2, butter 1, straw 1, amber 1"
+PANCAKE = "pancake 4, butter 2, tan 2, cream 1, golden yellow 1, toast 1"
 
 
 def mammal(fur: str = FUR, *, eye: str = "amber 3, green 3, golden yellow 1, brown 1",
@@ -591,12 +594,12 @@ sandwich; food; bread crust 3, toast 2; sandwiches, sub sandwich; filling=leaf g
 hamburger; food; bread crust 3, caramel 2; burger, burgers, hamburgers, cheeseburger; filling=chocolate 2, brown 2, leaf green 1, cheese yellow 1, tomato red 1; seed=cream 3; leaf=leaf green 3
 hot dog; food; bread crust 3, caramel 2; hot-dog, hotdog, hot dogs, sausage, frankfurter; filling=rust 3, brick red 2, tomato red 1; topping=mustard 3, tomato red 2
 pizza; food; cheese yellow 3, golden yellow 2, amber 1; pizzas, pizza slice, slice of pizza; crust=bread crust 3, toast 1; topping=tomato red 3, red 2, dark green 1, black 1; piece=object
-fries; food; fries yellow 4, golden yellow 2; french fries, chips, frites, box of fries, fries box; plate=-; box=red 4, tomato red 2, brown 1; fry=object; piece=object; label=golden yellow 2, white 1
+fries; food; fries yellow 4, golden yellow 2; french fries, chips, frites, box of fries, fries box; plate=-; box=red 4, tomato red 2, brown 1; fry=FRIES; piece=FRIES; body=FRIES; topping=FRIES; filling=FRIES; label=golden yellow 2, white 1
 steak; food; brown 3, chestnut 2, dark red 1; steaks, meat, beef; fat=cream 2, off-white 1
 cookie; food; cookie brown 4, caramel 2, tan 1; cookies, biscuit, biscuits; spot=chocolate 4; piece=chocolate 3
 donut; food; bread crust 3, caramel 2; doughnut, donuts, doughnuts; topping=pink 3, chocolate 3, white 1, lavender 1; spot=red 1, blue 1, yellow 1, green 1, white 1; piece=red 1, blue 1, yellow 1, white 1
 cake; food; cream 3, pink 2, chocolate 2, white 1, light pink 1; cakes, cupcake, muffin, pie, tart; topping=white 2, pink 2, chocolate 1, cherry red 1; candle=light blue 2, pink 2, yellow 1; flame=flame orange 3, yellow 2; filling=strawberry red 1, chocolate 1, cream 1; piece=object
-pancakes; food; pancake 4, caramel 2, golden yellow 1; pancake, pancakes berries, stack of pancakes, waffles, waffle, crepes; topping=golden yellow 2, amber 2, butter 2; fruit=blueberry blue 3, strawberry red 3, eggplant 1; plate=white 3, off-white 1
+pancakes; food; pancake 4, tan 2, golden yellow 1; pancake, pancakes berries, stack of pancakes, waffles, waffle, crepes; body=PANCAKE; filling=PANCAKE; piece=PANCAKE; plate=-; topping=butter 2, golden yellow 2, amber 2; fruit=blueberry blue 3, strawberry red 3, eggplant 1
 ice cream; food; pink 3, cream 3, chocolate 2, mint 2, strawberry red 1, lemon yellow 1; ice-cream, icecream, ice cream cone, ice-cream-cone, ice creams, gelato, sundae, cone; plate=-; cone=caramel 3, tan 2, bread crust 2; topping=cherry red 2, chocolate 2; piece=object
 popsicle; food; red 2, orange 2, pink 2, purple 1, lemon yellow 1, lime green 1; popsicles, ice lolly, ice pop; stick=wood 3, tan 2
 lollipop; food; red 2, pink 2, orange 1, purple 1, yellow 1, turquoise 1; lollipops, lolly, candy, sucker; stick=white 3, off-white 1; stripe=white 2, object 1
@@ -847,7 +850,7 @@ def _normal(name: str) -> str:
 
 
 #: Option lists a line may name instead of spelling them out.
-MACROS = {"BRIGHT": BRIGHT, "SKIN": SKIN, "HAIR": HAIR, "CLOTH": CLOTH, "GLASS": GLASS,
+MACROS = {"FRIES": FRIES, "PANCAKE": PANCAKE, "BRIGHT": BRIGHT, "SKIN": SKIN, "HAIR": HAIR, "CLOTH": CLOTH, "GLASS": GLASS,
           "METAL": METAL, "WOOD": WOOD}
 
 
