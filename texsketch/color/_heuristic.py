@@ -228,7 +228,8 @@ def _shape(regions: Regions, r: Region) -> tuple[NDArray[np.bool_], float, float
 def _rows(mask: NDArray[np.bool_]) -> list[int]:
     """Each row of ``mask`` as an integer whose bit x is pixel x."""
     packed = np.packbits(mask, axis=1, bitorder="little")
-    return [int.from_bytes(r.tobytes(), "little") for r in packed]
+    buf, n = packed.tobytes(), packed.shape[1]  # one copy, sliced per row
+    return [int.from_bytes(buf[i : i + n], "little") for i in range(0, len(buf), n)]
 
 
 def _overlap(ra: Sequence[int], rb: Sequence[int], sy: int, sx: int) -> int:
@@ -254,6 +255,7 @@ class _Shape:
         self.area = sum(r.bit_count() for r in self.rows)
         self.cy, self.cx = cy, cx
         self._mask = mask
+        self._pixels: tuple[np.ndarray, ...] | None = None  # np.nonzero(mask), once
         self._hists: dict[int, NDArray[np.int32]] = {}
 
     def hist(self, cell: int) -> NDArray[np.int32]:
@@ -264,11 +266,15 @@ class _Shape:
         on the IoU for pruning (``(2, _HIST**2)``: plain, mirrored).
         """
         if cell not in self._hists:
-            ys, xs = np.nonzero(self._mask)
+            if self._pixels is None:
+                self._pixels = np.nonzero(self._mask)
+            ys, xs = self._pixels
             out = np.empty((2, _HIST * _HIST), np.int32)
-            by = np.clip((ys - int(round(self.cy))) // cell + _HIST // 2, 0, _HIST - 1)
+            # np.minimum/np.maximum: np.clip's values without its per-call overhead
+            top = _HIST - 1
+            by = np.minimum(np.maximum((ys - int(round(self.cy))) // cell + _HIST // 2, 0), top)
             for k, (x, c) in enumerate(((xs, self.cx), (self.w - 1 - xs, self.w - 1 - self.cx))):
-                bx = np.clip((x - int(round(c))) // cell + _HIST // 2, 0, _HIST - 1)
+                bx = np.minimum(np.maximum((x - int(round(c))) // cell + _HIST // 2, 0), top)
                 out[k] = np.bincount(by * _HIST + bx, minlength=_HIST * _HIST)
             self._hists[cell] = out
         return self._hists[cell]
