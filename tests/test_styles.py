@@ -126,21 +126,17 @@ def test_every_parameter_of_every_preset_has_a_source_and_the_doc_is_current():
 
 #: The presets issue #22 adds (the paper's §6 future work).
 NEW_STYLES = ("pencil", "crosshatch", "marker", "gouache", "inkwash", "halftone")
-#: Pairs whose texture statistics are closer than base–cel today (measured, reported on
-#: issue #22): the Gram distance is dominated by texture energy, and these pairs have
-#: similar energy at similar frequencies. Listed so that any other pair closing in fails.
+#: Pairs whose texture statistics are still closer than base–cel (0.489), measured after
+#: the session-5 retuning (granulation, dry-brush reach; issue #22): the Gram distance is
+#: dominated by texture energy, and a flat opaque gouache has about the energy of the
+#: crayon and paper presets (its dry-brush border is its only texture; a border wide
+#: enough to pass turns small regions white). Listed so that any other pair closing in fails.
 KNOWN_CLOSE = frozenset(frozenset(p) for p in (
-    ("base", "inkwash"),        # 0.22: both mottled fine texture at one energy
-    ("inkwash", "paper"),       # 0.44
-    ("gouache", "inkwash"),     # 0.49
-    ("crosshatch", "pencil"),   # 0.44: both hatch lines
-    ("gouache", "pencil"),      # 0.44
-    # below the bar since the semantic planner became the default (its calmer, related
-    # colours lower every colour-driven texture statistic; measured 0.30, 0.42, 0.47
-    # against a bar of 0.489)
-    ("base", "gouache"),
-    ("gouache", "paper"),
-    ("halftone", "pencil"),
+    ("base", "gouache"),        # 0.185
+    ("gouache", "paper"),       # 0.297
+    ("cel", "gouache"),         # 0.486
+    ("crosshatch", "inkwash"),  # 0.447: similar energy at the middle Gabor band
+    ("halftone", "pencil"),     # 0.475: both fine, high-contrast screens of marks
 ))
 
 

@@ -143,11 +143,21 @@ float value_lightness(float hue, float sat, float light, float mix, float lo, fl
 }
 
 // dry-brush gaps near the region's edge: paper where the grain exceeds a threshold that
-// rises from `threshold` at the edge to 1 at `width` px inside
-float drybrush(float g, float contour_dist, float strength, float width, float threshold)
+// rises from `threshold` at the edge to 1 at `width` px inside, or at `reach` of the
+// region's depth (M_dist) if that comes first
+float drybrush(float g, float contour_dist, float dist, float strength, float width,
+               float threshold, float reach)
 {
-    float thr = threshold + (1.0 - threshold) * contour_dist / width;
+    float depth = max(contour_dist / width, dist / reach);
+    float thr = threshold + (1.0 - threshold) * depth;
     return clamp((g - thr) / 0.1, 0.0, 1.0) * strength;
+}
+
+// granulation: the wash is darker where the grain falls below `threshold` (pigment
+// settling in the paper's valleys); the share of lightness lost
+float granulation(float g, float strength, float threshold)
+{
+    return clamp((threshold - g) / 0.1, 0.0, 1.0) * strength;
 }
 
 #endif

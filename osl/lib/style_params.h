@@ -125,3 +125,6 @@
     float drybrush_strength = 0.0 [[ string label = "Dry brush: strength", string help = "paper showing through dry-brush gaps near the region's edge; 0 = none", float min = 0.0, float max = 1.0 ]],
     float drybrush_width = 6.0 [[ string label = "Dry brush: width", string help = "width of the dry-brush border, px", float min = 0.5, float max = 64.0 ]],
     float drybrush_threshold = 0.1 [[ string label = "Dry brush: threshold", string help = "𝒢 above which the paper shows at the very edge (rising to 1 at the border's inner side)", float min = -1.0, float max = 0.95 ]],
+    float drybrush_reach = 1.0 [[ string label = "Dry brush: reach", string help = "largest share of the region's depth (M_dist) the border covers, so a small region keeps its paint inside", float min = 0.05, float max = 1.0 ]],
+    float granulation_strength = 0.0 [[ string label = "Granulation: strength", string help = "lightness lost where pigment settles in the valleys of the grain 𝒢 (ink wash); 0 = none", float min = 0.0, float max = 1.0 ]],
+    float granulation_threshold = -0.1 [[ string label = "Granulation: threshold", string help = "𝒢 below which pigment settles", float min = -1.0, float max = 0.95 ]],

@@ -14,6 +14,7 @@ from texsketch.segmentation import Regions
 from texsketch.styles import load_style
 from texsketch.stylization import (
     drybrush,
+    granulation,
     hatch_layer,
     limit_palette,
     marker_layer,
@@ -115,6 +116,21 @@ def test_drybrush_gaps_thin_out_inside():
     share = [float((drybrush(g, d, strength=1.0, width=8.0, threshold=-0.2) > 0.5).mean())
              for d in (0.0, 2.0, 4.0, 8.0)]
     assert share[0] > share[1] > share[2] > share[3] == 0.0
+    # reach: a small region (M_dist reaching 1 at 3 px) keeps its paint inside at
+    # reach 0.5 while a wide border would still show gaps there
+    wide = [float((drybrush(g, 3.0, m, strength=1.0, width=24.0, threshold=-0.2,
+                            reach=r) > 0.5).mean()) for m, r in ((1.0, 1.0), (1.0, 0.5))]
+    assert wide == [0.0, 0.0]
+    assert float((drybrush(g, 3.0, 0.2, strength=1.0, width=24.0, threshold=-0.2,
+                           reach=0.5) > 0.5).mean()) > 0.2
+
+
+def test_granulation_darkens_the_grain_valleys_only():
+    g = np.linspace(-1, 1, 201, dtype=np.float32)
+    t = granulation(g, strength=0.4, threshold=-0.2)
+    assert float(t.max()) == pytest.approx(0.4) and float(t.min()) == 0.0
+    assert (t[g <= -0.3] == np.float32(0.4)).all() and (t[g >= -0.2] == 0).all()
+    assert (np.diff(t) <= 0).all()  # deeper valleys hold more pigment
 
 
 def test_hatch_tuples_are_checked():
@@ -141,7 +157,7 @@ def test_new_presets_use_their_medium_and_stay_in_their_regions(style):
     inp = _inputs(lab, style)
     layers = shade(inp, style)
     expect = {"pencil": "hatch", "crosshatch": "hatch", "marker": "marker",
-              "gouache": "drybrush", "inkwash": "dots", "halftone": "benday"}[style]
+              "gouache": "drybrush", "inkwash": "granulation", "halftone": "benday"}[style]
     c = layers.components[expect]
     assert c[lab > 0].std() > 0.01, f"{style}: its {expect} layer is empty"
     assert (layers.rgb[layers.labels == 0] == 1).all()
@@ -158,6 +174,7 @@ def test_media_terms_are_off_in_the_papers_presets():
         st = load_style(name)
         assert st.hatch_strength == st.marker_strength == st.halftone_strength == 0
         assert st.benday_strength == st.drybrush_strength == st.value_mix == 0
+        assert st.granulation_strength == 0
         assert st.palette_hues == st.palette_sats == st.palette_lights == 0
 
 

@@ -58,6 +58,7 @@ COMPONENTS = (
     ("value_", "Value"), ("mask_", "Watercolor"), ("wash_", "Wash"),
     ("edge_", "Edge pooling"), ("hatch_", "Hatching"), ("marker_", "Marker"),
     ("halftone_", "Halftone"), ("benday_", "Ben-Day"), ("drybrush_", "Dry brush"),
+    ("granulation_", "Granulation"),
 )
 
 
@@ -321,6 +322,16 @@ class Style(Settings):
     drybrush_width: float = setting(6.0, 0.5, 64.0, "width of the dry-brush border, px", spread=3.0)
     drybrush_threshold: float = setting(0.1, -1.0, 0.95, "𝒢 above which the paper shows at the "
                                    "very edge (rising to 1 at the border's inner side)", spread=0.1)
+    drybrush_reach: float = setting(1.0, 0.05, 1.0, "largest share of the region's depth "
+                                    "(M_dist) the border covers, so a small region keeps its "
+                                    "paint inside", spread=0.1)
+    granulation_strength: float = setting(0.0, 0.0, 1.0, "lightness lost where pigment settles "
+                                          "in the valleys of the grain 𝒢 (ink wash); 0 = none",
+                                          paper=0.0, ref="§6 future work (more styles)",
+                                          why="ink-wash granulation: not a term of Eq. L",
+                                          widget=(0, 1, 0.05), spread=0.1)
+    granulation_threshold: float = setting(-0.1, -1.0, 0.95, "𝒢 below which pigment settles",
+                                           spread=0.05)
 
     # §3.5 compositing
     mask_sigma: float = setting(0.7, 0.0, 8.0, "anti-aliasing σ of the region masks, px",

@@ -7,6 +7,7 @@ source, and 32-bit integer hashing so that noise is reproducible bit for bit.
 from ._hash import hash2, hash3, lowbias32, to_unit
 from ._media import (
     drybrush,
+    granulation,
     hatch_layer,
     limit_palette,
     marker_layer,
@@ -72,4 +73,5 @@ __all__ = [
     "limit_palette",
     "value_lightness",
     "drybrush",
+    "granulation",
 ]

@@ -25,7 +25,7 @@ from ._noise import simplex2
 from ._primitives import remap
 
 __all__ = ["hatch_layer", "marker_layer", "screen_dots", "limit_palette", "value_lightness",
-           "drybrush"]
+           "drybrush", "granulation"]
 
 F32 = NDArray[np.float32]
 f32 = np.float32
@@ -312,12 +312,14 @@ def value_lightness(hue: ArrayLike, sat: ArrayLike, light: ArrayLike, mix: float
     return (lt + f32(mix) * (luma - lt)).astype(f32)
 
 
-def drybrush(grain: ArrayLike, contour_dist: ArrayLike, *, strength: float, width: float,
-             threshold: float) -> F32:
+def drybrush(grain: ArrayLike, contour_dist: ArrayLike, dist: ArrayLike = 0.0, *,
+             strength: float, width: float, threshold: float, reach: float = 1.0) -> F32:
     """Dry-brush gaps: where the paint skips the paper near the region's edge.
 
     At the edge the paper shows where the grain 𝒢 exceeds ``threshold``; the threshold
-    rises linearly to 1 at ``width`` px inside, so the gaps thin out into solid paint.
+    rises linearly to 1 at ``width`` px inside, or at ``reach`` of the region's depth
+    (M_dist = ``reach``) if that comes first, so the gaps thin out into solid paint and a
+    small region keeps its paint inside.
     With a direction-following Gabor component the gaps are streaks along the contour,
     as a dry brush drags them. The step is smoothed over 0.1 of 𝒢.
 
@@ -327,7 +329,9 @@ def drybrush(grain: ArrayLike, contour_dist: ArrayLike, *, strength: float, widt
         𝒢 in [−1, 1] before its remap.
     contour_dist : array_like of float32
         Exact distance to the region's edge, px.
-    strength, width, threshold : float
+    dist : array_like of float32, optional
+        M_dist in [0, 1] (§3.3.1), 0 at the edge and 1 at the region's medial axis.
+    strength, width, threshold, reach : float
         As ``Style.drybrush_*``.
 
     Returns
@@ -343,6 +347,37 @@ def drybrush(grain: ArrayLike, contour_dist: ArrayLike, *, strength: float, widt
     0.0
     """
     g, cd = np.asarray(grain, f32), np.asarray(contour_dist, f32)
-    thr = f32(threshold) + f32(1.0 - threshold) * cd / f32(width)
+    depth = np.maximum(cd / f32(width), np.asarray(dist, f32) / f32(reach))
+    thr = f32(threshold) + f32(1.0 - threshold) * depth
     t = np.clip((g - thr) / f32(0.1), 0, 1) * f32(strength)
+    return t.astype(f32)
+
+
+def granulation(grain: ArrayLike, *, strength: float, threshold: float) -> F32:
+    """Granulation: pigment settling in the valleys of the paper (ink wash).
+
+    Where the grain 𝒢 falls below ``threshold`` the wash is darker, in specks that follow
+    the grain's Gabor texture (elongated, clustered), as diluted ink or granulating
+    pigment collects in the paper's pits instead of lying evenly. The step is smoothed
+    over 0.1 of 𝒢, like :func:`drybrush`.
+
+    Parameters
+    ----------
+    grain : array_like of float32
+        𝒢 in [−1, 1] before its remap.
+    strength, threshold : float
+        As ``Style.granulation_*``.
+
+    Returns
+    -------
+    ndarray of float32
+        t in [0, strength]: the share of lightness lost (L ← L·(1 − t)).
+
+    Examples
+    --------
+    >>> [float(granulation(g, strength=0.5, threshold=-0.1)) for g in (-0.3, 0.0)]
+    [0.5, 0.0]
+    """
+    g = np.asarray(grain, f32)
+    t = np.clip((f32(threshold) - g) / f32(0.1), 0, 1) * f32(strength)
     return t.astype(f32)

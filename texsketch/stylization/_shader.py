@@ -29,6 +29,7 @@ from ..styles import Style, StyleLike, load_style
 from ._hash import hash2, to_unit
 from ._media import (
     drybrush,
+    granulation,
     hatch_layer,
     limit_palette,
     marker_layer,
@@ -707,7 +708,8 @@ def _whole_image_layers(inp: ShaderInputs, st: Style) -> dict[str, Any]:
     # §3.4.1–2, §3.4.5: Gabor grain, read in the bands at the direction-biased, warped
     # position
     if any(wk != 0 for wk in st.gabor_weights) and (
-            st.grain_range[0] != st.grain_range[1] or st.drybrush_strength > 0):
+            st.grain_range[0] != st.grain_range[1] or st.drybrush_strength > 0
+            or st.granulation_strength > 0):
         grain = multi_gabor(
             (h, w), frequencies=st.gabor_frequencies, weights=st.gabor_weights,
             orientations=st.gabor_orientations, bandwidth=st.gabor_bandwidth,
@@ -823,11 +825,17 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
         L = L + (1 - L) * t
         S = S * (1 - t)
     if st.drybrush_strength > 0 and grain is not None:
-        t = drybrush(grain, inp.contour_dist[rows_], strength=st.drybrush_strength,
-                     width=st.drybrush_width, threshold=st.drybrush_threshold)
+        t = drybrush(grain, inp.contour_dist[rows_], dist, strength=st.drybrush_strength,
+                     width=st.drybrush_width, threshold=st.drybrush_threshold,
+                     reach=st.drybrush_reach)
         comp["drybrush"] = t
         L = L + (1 - L) * t
         S = S * (1 - t)
+    if st.granulation_strength > 0 and grain is not None:
+        t = granulation(grain, strength=st.granulation_strength,
+                        threshold=st.granulation_threshold)
+        comp["granulation"] = t
+        L = L * (1 - t)
     L = np.where(region, np.clip(L, *st.lightness_clip), 1.0).astype(np.float32)
     S = np.where(region, np.clip(S, 0, 1), 0.0).astype(np.float32)
     return {**comp, **extra, "S": S, "L": L, "rgb": hsl_to_rgb(H0, S, L)}
