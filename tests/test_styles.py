@@ -126,17 +126,15 @@ def test_every_parameter_of_every_preset_has_a_source_and_the_doc_is_current():
 
 #: The presets issue #22 adds (the paper's §6 future work).
 NEW_STYLES = ("pencil", "crosshatch", "marker", "gouache", "inkwash", "halftone")
-#: Pairs whose texture statistics are still closer than base–cel (0.489), measured after
-#: the session-5 retuning (granulation, dry-brush reach; issue #22): the Gram distance is
-#: dominated by texture energy, and a flat opaque gouache has about the energy of the
-#: crayon and paper presets (its dry-brush border is its only texture; a border wide
-#: enough to pass turns small regions white). Listed so that any other pair closing in fails.
+#: Pairs still closer than base–cel (0.489; measured in session 5, issue #22): the Gram
+#: distance is dominated by texture energy, and an opaque, flat gouache has the texture
+#: energy of the crayon, paper and cel presets (its dry-brush border is its only texture;
+#: a border wide enough to pass turned small regions white). Every other pair of a new
+#: style is at least the bar, and any pair closing in fails.
 KNOWN_CLOSE = frozenset(frozenset(p) for p in (
-    ("base", "gouache"),        # 0.185
-    ("gouache", "paper"),       # 0.297
-    ("cel", "gouache"),         # 0.486
-    ("crosshatch", "inkwash"),  # 0.447: similar energy at the middle Gabor band
-    ("halftone", "pencil"),     # 0.475: both fine, high-contrast screens of marks
+    ("base", "gouache"),    # 0.185
+    ("gouache", "paper"),   # 0.297
+    ("cel", "gouache"),     # 0.486
 ))
 
 
