@@ -591,7 +591,7 @@ peanut; food; peanut 4, tan 2; peanuts, nut, nuts
 # --- food and drink
 bread; food; bread crust 3, toast 2, caramel 1; breads, loaf, baguette, toast; filling=cream 3, ivory 1
 sandwich; food; bread crust 3, toast 2; sandwiches, sub sandwich; filling=leaf green 2, tomato red 2, cheese yellow 2, pink 1; leaf=leaf green 3
-hamburger; food; bread crust 3, caramel 2; burger, burgers, hamburgers, cheeseburger; filling=chocolate 2, brown 2, leaf green 1, cheese yellow 1, tomato red 1; seed=cream 3; leaf=leaf green 3
+hamburger; food; bread crust 3, caramel 2; burger, burgers, hamburgers, cheeseburger; filling=chocolate 2, brown 2, leaf green 1, cheese yellow 1, tomato red 1; seed=cream 3; leaf=leaf green 3; plate=-
 hot dog; food; bread crust 3, caramel 2; hot-dog, hotdog, hot dogs, sausage, frankfurter; filling=rust 3, brick red 2, tomato red 1; topping=mustard 3, tomato red 2
 pizza; food; cheese yellow 3, golden yellow 2, amber 1; pizzas, pizza slice, slice of pizza; crust=bread crust 3, toast 1; topping=tomato red 3, red 2, dark green 1, black 1; piece=object
 fries; food; fries yellow 4, golden yellow 2; french fries, chips, frites, box of fries, fries box; plate=-; box=red 4, tomato red 2, brown 1; fry=FRIES; piece=FRIES; body=FRIES; topping=FRIES; filling=FRIES; label=golden yellow 2, white 1

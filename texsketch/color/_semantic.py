@@ -15,13 +15,14 @@
 4. **Contrast.** Parts are coloured largest first; a part whose drawn colour is within
    ``contrast`` (CIEDE2000) of an already coloured neighbour of another part takes a
    near shade of it (lightness ± 0.08, ± 0.16), else another of its options, else a
-   deeper shade (± 0.24, down to − 0.48), else the nearest
+   deeper shade (± 0.24, down to − 0.48; a near-neutral colour keeps its chroma, so a
+   shaded white is grey, and then tries greys), else the nearest
    colour of the heuristic planner's grid within 20° of its hue, so the heuristic's
    guarantees hold: adjacent ΔE00 ≥ ``contrast``, lightness ≤ ``lightness[1]``; the
    paper counts as every region's neighbour (ΔE00 ≥ ``contrast`` to white too: no
    paper-white regions, a white cat is drawn light grey).
-5. **Fallback.** A region no part matches is a sun if it is an isolated shape high up
-   and the ground if it is a wide strip at the bottom (:data:`GENERIC_PRIORS`), else it
+5. **Fallback.** A region no part matches is a sun if it is an isolated round shape high
+   up and the ground if it is a wide strip at the bottom (:data:`GENERIC_PRIORS`), else it
    takes the object's colour (a shade of it next to the same colour), or another of the
    category's own colours; with no known category, the sun and the ground are all
    that is coloured from knowledge, and everything else is coloured by the harmony planner
@@ -63,6 +64,11 @@ GENERIC_PRIORS: dict[str, tuple[str, dict[str, float]]] = {
     "sky": ("sun", {"yellow": 3.0, "golden yellow": 2.0, "orange": 1.0}),
     "ground": ("ground", {"grass green": 3.0, "sand": 1.0}),
 }
+#: HSL chroma below which a colour is near-neutral (white, greys, black): its shades keep
+#: the chroma, and greys are tried before the harmony grid's colours.
+NEUTRAL_CHROMA = 0.1
+#: Greys (HSL lightness) tried for a near-neutral colour when no shade of it contrasts.
+_GREYS = (0.82, 0.7, 0.58, 0.46, 0.34, 0.22)
 #: Lightness offsets tried when a drawn colour is too close to a neighbour: near shades
 #: of it, then the part's other options (and their near shades), then deeper shades.
 _NEAR = (0.0, -0.08, 0.08, -0.16, 0.16)
@@ -72,6 +78,11 @@ _DEEP = (-0.24, 0.24, -0.32, -0.40, -0.48)
 def _hsl(code: str) -> HSL:
     h, s, l = (float(v) for v in rgb_to_hsl(hex_to_rgb(code)))
     return h, s, l
+
+
+def _prior_fits(tag: str, unit: Unit) -> bool:
+    """A generic prior's role: ``ground`` as tagged; ``sky`` (a sun) only if round."""
+    return tag in unit.tags and (tag != "sky" or "round" in unit.tags)
 
 
 def _draw(options: Mapping[str, float], rng: np.random.Generator) -> str:
@@ -87,10 +98,18 @@ def _clamp(hsl: HSL, lightness: tuple[float, float]) -> HSL:
 
 
 def _shade(hsl: HSL, d: float) -> HSL:
-    """``hsl`` with lightness ``+ d``; a darkened yellow turns golden, not olive."""
+    """``hsl`` with lightness ``+ d``; a darkened yellow turns golden, not olive.
+
+    A near-neutral colour (HSL chroma ``s·(1 − |2l − 1|)`` below :data:`NEUTRAL_CHROMA`)
+    keeps its chroma, so a shaded white is a grey, not a beige.
+    """
     h, s, l = hsl
     if d < 0 and 38.0 <= h <= 70.0:
         h -= 60.0 * abs(d)
+    chroma = s * (1.0 - abs(2.0 * l - 1.0))
+    if chroma < NEUTRAL_CHROMA:
+        nl = min(max(l + d, 0.0), 1.0)
+        s = min(1.0, chroma / max(1.0 - abs(2.0 * nl - 1.0), 1e-6))
     return h, s, l + d
 
 
@@ -119,6 +138,9 @@ def _candidates(base: HSL, others: list[HSL], lightness: tuple[float, float],
     for o in extra or []:
         for d in _NEAR[:3]:
             add(o, d, "another colour of the category")
+    if base[1] * (1.0 - abs(2.0 * base[2] - 1.0)) < NEUTRAL_CHROMA:
+        for g in _GREYS:  # a black eye beside a black pupil: a grey, not the grid's red
+            add((base[0], 0.0, g), 0.0, "a grey (no shade of the neutral colour contrasts)")
     return out, what
 
 
@@ -259,7 +281,7 @@ def plan_semantic(
                 if c != OBJECT:
                     palette[c] = palette.get(c, 0.0) + 0.5 * w
         for k, u in enumerate(units):
-            prior = next((t for t in GENERIC_PRIORS if t in u.tags), None)
+            prior = next((t for t in GENERIC_PRIORS if _prior_fits(t, u)), None)
             if k not in matches and prior is not None:  # the scene around the object
                 name, opts = GENERIC_PRIORS[prior]
                 groups.append(_Group(sorted(u.ids, key=rank.__getitem__), name, dict(opts),
@@ -273,7 +295,7 @@ def plan_semantic(
     else:
         for u in units:
             for tag, (name, opts) in GENERIC_PRIORS.items():
-                if tag in u.tags:
+                if _prior_fits(tag, u):
                     groups.append(_Group(sorted(u.ids, key=rank.__getitem__), name,
                                          dict(opts), f"generic prior: role {tag} "
                                          f"({u.tags[tag]:.2f})"))
