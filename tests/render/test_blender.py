@@ -316,3 +316,7 @@ def test_a_program_that_is_not_blender_is_named(monkeypatch, tmp_path):
 def test_a_missing_shader_is_one_line(worker, tmp_path):
     with pytest.raises(BlenderError, match="no such OSL shader"):
         worker.compile(tmp_path / "gone" / "texsketch.osl")
+    # the package's own shader folder: the installation is broken, say so
+    with pytest.raises(BlenderError, match=r"no such OSL shader \(texsketch's own shader is "
+                       r"missing: the installation is incomplete, reinstall texsketch\)$"):
+        worker.compile(OSL_DIR / "gone.osl")

@@ -35,7 +35,9 @@ __all__ = ["BlenderError", "BlenderWorker", "blender_command", "default_worker",
            "RENDER_TIMEOUT", "WORKER"]
 
 WORKER = Path(__file__).with_name("_worker.py")
-_ROOT = OSL_DIR.parent
+#: The source tree's root (``make blender`` creates ``.venv-blender`` there); in an
+#: installed package, the folder holding it (which has no ``.venv-blender``).
+_ROOT = Path(__file__).resolve().parents[2]
 #: the one line shown when no Blender can be found
 MISSING = ("renderer 'blender': no Blender environment; create it with `make blender` "
            "(bpy 5.0.1 in .venv-blender) or set TEXSKETCH_BLENDER to a Blender executable")
@@ -314,8 +316,10 @@ class BlenderWorker:
     def _compile(self, source: Path | str, what: str | None) -> Path:
         source = Path(source).resolve()
         if not source.is_file():
-            raise BlenderError(f"{source}: no such OSL shader (the renderer needs the osl/ "
-                               "folder of the texsketch source tree)")
+            hint = ("texsketch's own shader is missing: the installation is incomplete, "
+                    "reinstall texsketch" if source.parent == OSL_DIR else
+                    "give the path of an .osl file")
+            raise BlenderError(f"{source}: no such OSL shader ({hint})")
         stamp = (source.stat().st_mtime_ns, *(p.stat().st_mtime_ns
                                                for p in sorted(source.parent.glob("lib/*.h"))))
         key = (str(source), stamp)

@@ -37,8 +37,9 @@ _PADDED = {"gabor_frequencies": (GABOR_MAX, 0.1), "gabor_weights": (GABOR_MAX, 0
 #: compositing: they are not shader parameters.
 BAKED = ("mask_warp", "mask_warp_scale", "field_blur", "wash_scale", "mask_sigma",
          "boundary_strength", "line_blend")
-#: the osl/ folder of the source tree (the shaders are not installed as package data)
-OSL_DIR = Path(__file__).resolve().parents[2] / "osl"
+#: The shader folder: package data (``texsketch/osl``, in the source tree a link to the
+#: top-level ``osl/`` that Blender users open), so an installed wheel renders too.
+OSL_DIR = (Path(__file__).resolve().parents[1] / "osl").resolve()
 
 
 #: Per-element flags (any non-zero value is on): ints with Cycles' ``checkBox`` widget,
