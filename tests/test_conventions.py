@@ -15,6 +15,9 @@
 * The functions that implement an equation of the paper cite it in a References section
   (:data:`PAPER_REFERENCES`, read off ``paper/texsketch.tex``: its equations are numbered
   1–17 in order of appearance).
+* A function has at most :data:`FUNCTION_LINES` lines of code (docstring, comments and
+  blank lines not counted), except the paper's equations written out
+  (:data:`PAPER_EQUATIONS`) and the splits still waiting (:data:`SPLIT_PENDING`) (#20).
 """
 
 from __future__ import annotations
@@ -22,8 +25,10 @@ from __future__ import annotations
 import ast
 import importlib
 import inspect
+import io
 import pkgutil
 import re
+import tokenize
 from pathlib import Path
 
 import pytest
@@ -146,6 +151,77 @@ def _inner_imports(path: str) -> list[str]:
 @pytest.mark.parametrize("path", SOURCES)
 def test_imports_at_top(path):
     assert _inner_imports(path) == []
+
+
+#: Most lines of code a function may have (#20 item 4: "about 80").
+FUNCTION_LINES = 80
+#: Functions that may be longer: the paper's equations written out, term by term, so the
+#: code reads like the paper. ``"path::function": reason``. None needs it today (the
+#: §3.4.6 composition, ``_shader._shade_band``, fits in 80 lines).
+PAPER_EQUATIONS: dict[str, str] = {}
+#: Longer functions whose split is still to do, each with its owner and its length now,
+#: the most it may have until then: an entry that has grown fails, and one that fits in
+#: FUNCTION_LINES must be removed (test_split_pending_entries_are_still_needed).
+SPLIT_PENDING = {
+    # #21 (semantic colours): the planner and its role tagger
+    "texsketch/color/_semantic.py::plan_semantic": 179,
+    "texsketch/color/_roles.py::_tag": 89,
+    # #21/#19: the VLM planner's request loop
+    "texsketch/color/vlm/_planner.py::plan_vlm": 122,
+    # #23 (dataset): generate's command-line options, one add_argument each
+    "texsketch/cli/_generate.py::register": 101,
+    # #25 (study, notebooks): the study design and the style explorer's controls
+    "study/design.py::design_study": 113,
+    "texsketch/widgets.py::style_explorer": 91,
+    # tests' fake SAM decoder: one ONNX node per line (texsketch.testing)
+    "texsketch/testing.py::make_decoder": 135,
+}
+
+
+def code_lines(source: str, node: ast.AST) -> int:
+    """Lines of ``node`` that hold code: not blank, not a comment, not its docstring."""
+    body = getattr(node, "body", [])
+    doc = range(0)
+    if (body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+            and isinstance(body[0].value.value, str)):
+        doc = range(body[0].lineno, body[0].end_lineno + 1)
+    skip = {tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT,
+            tokenize.DEDENT, tokenize.ENDMARKER}
+    lines = set()
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type in skip:
+            continue
+        lines.update(n for n in range(tok.start[0], tok.end[0] + 1)
+                     if node.lineno <= n <= node.end_lineno and n not in doc)
+    return len(lines)
+
+
+def function_lengths(path: str) -> dict[str, int]:
+    """``"path::name" -> lines of code`` of every function (and method) in a source file."""
+    source = (ROOT / path).read_text(encoding="utf-8")
+    return {f"{path}::{node.name}": code_lines(source, node)
+            for node in ast.walk(ast.parse(source))
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)}
+
+
+def test_code_lines_counts_code_only():
+    src = ('def f(x):\n    """Doc.\n\n    More doc.\n    """\n    # a comment\n\n'
+           '    y = (x +\n         1)\n    return y\n')
+    assert code_lines(src, ast.parse(src).body[0]) == 4
+
+
+@pytest.mark.parametrize("path", SOURCES)
+def test_functions_are_short(path):
+    long = {name: n for name, n in function_lengths(path).items()
+            if n > FUNCTION_LINES and name not in PAPER_EQUATIONS}
+    grown = {name: n for name, n in long.items() if n > SPLIT_PENDING.get(name, FUNCTION_LINES)}
+    assert grown == {}, f"more than {FUNCTION_LINES} lines of code: split them"
+
+
+def test_split_pending_entries_are_still_needed():
+    lengths = {k: v for p in SOURCES for k, v in function_lengths(p).items()}
+    assert {k for k in SPLIT_PENDING if lengths.get(k, 0) <= FUNCTION_LINES} == set()
+    assert {k for k in PAPER_EQUATIONS if lengths.get(k, 0) <= FUNCTION_LINES} == set()
 
 
 

@@ -578,9 +578,8 @@ def plan_heuristic(
     cfg = HeuristicSettings(scheme=scheme, category=category, contrast=contrast,
                             saturation=saturation, lightness=lightness, tones=tones,
                             share_similar=share_similar, gap=gap)
-    scheme, category, contrast, tones, share_similar, gap = (
-        cfg.scheme, cfg.category, cfg.contrast, cfg.tones, cfg.share_similar, cfg.gap)
-    saturation, lightness = cfg.saturation, cfg.lightness
+    scheme, category, contrast, saturation, lightness = (
+        cfg.scheme, cfg.category, cfg.contrast, cfg.saturation, cfg.lightness)
     ss = np.random.SeedSequence(check_seed(seed))
     pal_rng, cat_rng = (np.random.default_rng(s) for s in ss.spawn(2))
 
@@ -589,16 +588,16 @@ def plan_heuristic(
         cat = _category_color(category, cat_rng, saturation, lightness)
     base_hue = cat[2][0] if cat else None
     scheme, base_hue, palette, concept, near_anchor = _draw_palette(
-        pal_rng, scheme, base_hue, tones, saturation, lightness)
+        pal_rng, scheme, base_hue, cfg.tones, saturation, lightness)
     pal_lab = hsl_to_lab(np.array(palette))
     grid_hsl, grid_lab = _grid(saturation, lightness)
 
-    graph = regions.adjacency(gap=gap)
+    graph = regions.adjacency(gap=cfg.gap)
     order = processing_order(regions)
     fixed = dict(exclude or {})
     todo = [r for r in order if r not in fixed]
     pal_min, grid_min = MinDeltaE(pal_lab), MinDeltaE(grid_lab)  # the same values, memoised
-    groups = similar_groups(regions, graph, todo) if share_similar else [[r] for r in todo]
+    groups = similar_groups(regions, graph, todo) if cfg.share_similar else [[r] for r in todo]
 
     assigned: dict[int, tuple] = {}  # id -> (hsl, lab)
     for rid, c in fixed.items():
@@ -620,36 +619,22 @@ def plan_heuristic(
             how = f"category {category!r} → lexicon color {cat[0]!r} ({cat[1]})"
             d = float(min_delta_e(lab[None], nlab)[0])
         else:
-            dpal = pal_min(nlab)
-            ok = np.flatnonzero(dpal >= contrast)
-            if ok.size:
-                k = int(ok[np.argmin(usage[ok] * len(palette) + ok)])
-                usage[k] += 1
-                hsl, lab, d = palette[k], pal_lab[k], float(dpal[k])
-                how = f"palette color {k + 1} of {len(palette)}"
-            else:
-                dgrid = grid_min(nlab)
-                if not (dgrid >= contrast).any() and len(group) > 1:
-                    queue[:0] = [[m] for m in group]  # too constrained together: split
-                    continue
-                hsl, lab, d, how, met = _off_palette(
-                    grid_hsl, grid_lab, dgrid, near_anchor, contrast,
-                    target=pal_lab[int(np.argmin(usage))])
-                if not met:
-                    violations.append(group)
+            pick = _palette_or_grid(nlab, palette, pal_lab, usage, (grid_hsl, grid_lab),
+                                    near_anchor, contrast, splittable=len(group) > 1,
+                                    dmin=(pal_min, grid_min))
+            if pick is None:
+                queue[:0] = [[m] for m in group]  # too constrained together: split
+                continue
+            hsl, lab, d, how, met = pick
+            if not met:
+                violations.append(group)
         why = _rationale(how, d, colored_neigh, group, category,
                          unknown=bool(category and cat is None and dominant in group))
         for m in group:
             assigned[m] = (hsl, lab)
             hint = cat[0] if (cat is not None and m == dominant) else None
-            obj = f"region {m}" + (" (largest)" if m == dominant else "")
-            out[m] = RegionColor(
-                region_id=m, h=float(hsl[0]) % 360.0, s=float(hsl[1]), l=float(hsl[2]),
-                identified_object=obj if hint is None
-                else f"{category} (category hint; largest region)",
-                palette_concept=concept if hint is None else f"lexicon: {hint}",
-                rationale=why, source="heuristic",
-            )
+            out[m] = _region_color(m, hsl, why, largest=m == dominant, hint=hint,
+                                   category=category, concept=concept)
     out.update(fixed)
     colors = tuple(out[r] for r in order if r in out)
     params = {
@@ -659,3 +644,43 @@ def plan_heuristic(
         "contrast_violations": [sorted(g) for g in violations],
     }
     return ColorPlan(colors=colors, method="heuristic", params=params)
+
+
+def _palette_or_grid(nlab: NDArray[np.float64], palette: list[HSL],
+                     pal_lab: NDArray[np.float64], usage: NDArray[np.int_],
+                     grid: tuple[NDArray[np.float64], NDArray[np.float64]],
+                     near_anchor: NDArray[np.bool_], contrast: float, *, splittable: bool,
+                     dmin: tuple[MinDeltaE, MinDeltaE],
+                     ) -> tuple[HSL, NDArray[np.float64], float, str, bool] | None:
+    """One group's colour, ``(hsl, lab, ΔE, how, contrast met)``.
+
+    The least used palette colour that contrasts with the group's coloured neighbours
+    (``usage`` counted), else the closest grid colour that does; None when no colour
+    does and the group can be split. ``dmin``: the memoised ΔE of the palette and of the
+    grid to the neighbours.
+    """
+    dpal = dmin[0](nlab)
+    ok = np.flatnonzero(dpal >= contrast)
+    if ok.size:
+        k = int(ok[np.argmin(usage[ok] * len(palette) + ok)])
+        usage[k] += 1
+        how = f"palette color {k + 1} of {len(palette)}"
+        return palette[k], pal_lab[k], float(dpal[k]), how, True
+    grid_hsl, grid_lab = grid
+    dgrid = dmin[1](nlab)
+    if not (dgrid >= contrast).any() and splittable:
+        return None
+    return _off_palette(grid_hsl, grid_lab, dgrid, near_anchor, contrast,
+                        target=pal_lab[int(np.argmin(usage))])
+
+
+def _region_color(m: int, hsl: HSL, why: str, *, largest: bool, hint: str | None,
+                  category: str | None, concept: str) -> RegionColor:
+    """The plan entry of region ``m`` (the category hint's on the largest region)."""
+    obj = f"region {m}" + (" (largest)" if largest else "")
+    return RegionColor(
+        region_id=m, h=float(hsl[0]) % 360.0, s=float(hsl[1]), l=float(hsl[2]),
+        identified_object=obj if hint is None else f"{category} (category hint; largest region)",
+        palette_concept=concept if hint is None else f"lexicon: {hint}",
+        rationale=why, source="heuristic",
+    )

@@ -288,134 +288,115 @@ def describe(
     cfg = DescribeSettings.from_options(settings, **options)
     if not isinstance(seed, np.random.SeedSequence):
         seed = check_seed(seed)
-    sigma, gamma, ring_radius, blur, span_radius = (
-        cfg.sigma, cfg.gamma, cfg.ring_radius, cfg.blur, cfg.span_radius)
-    curv_fallback, curv_smooth, d_max = cfg.curv_fallback, cfg.curv_smooth, cfg.d_max
-    shadow, hole_fraction, method, passes = cfg.shadow, cfg.hole_fraction, cfg.nearest, cfg.passes
-    kmeans = cfg.kmeans
-    pca_radius = ring_radius if cfg.pca_radius is None else cfg.pca_radius
+    pca_radius = cfg.ring_radius if cfg.pca_radius is None else cfg.pca_radius
     alpha = light_angle_from_seed(seed) if cfg.light_angle is None else cfg.light_angle
-
     labels = regions.labels
     h, w = labels.shape
-    if method == "jfa" and max(h, w) > 8192:
+    if cfg.nearest == "jfa" and max(h, w) > 8192:
         raise InputError(f"regions: JFA supports images up to 8192 px a side, got {(h, w)}")
-    if d_max is None:
-        d_max = max(1.0, math.hypot(h - 1, w - 1))
-    lx, ly = math.cos(alpha), math.sin(alpha)
-
-    dist_global = np.zeros((h, w), np.float32)
-    dist_interior = np.zeros((h, w), np.float32)
-    dist = np.zeros((h, w), np.float32)
-    distance = np.zeros((h, w), np.float32)
-    curv = np.zeros((h, w), np.float32)
-    m_shadow = np.zeros((h, w), np.float32)
-    direction = np.zeros((h, w), np.float32)
+    d_max = max(1.0, math.hypot(h - 1, w - 1)) if cfg.d_max is None else cfg.d_max
+    out = {k: np.zeros((h, w), np.float32) for k in _FIELD_NAMES}
     nearest = np.full((h, w, 2), -1, np.int32)
-
     for reg in regions:
-        sl = reg.slices
-        own = labels[sl] == reg.id
-        # the fields are computed on the region with its small holes filled, and kept
-        # on the region's own pixels
-        m = fill_small_holes(own, hole_fraction)
-        keep = own[m]
-        bh, bw = m.shape
-        e = inner_boundary(m)
-        iy, ix, d = _nearest_planes(e, method, passes)
-        feats = _boundary_features(
-            m,
-            e,
-            ring_radius=float(ring_radius),
-            pca_radius=float(pca_radius),
-            curv_fallback=float(curv_fallback),
-            curv_smooth=float(curv_smooth),
-            kmeans=kmeans,
-            seed=0 if isinstance(seed, np.random.SeedSequence) else seed,
-        )
-        nb = len(feats.coords)
-        # index of nearest(p) among the boundary pixels, for every region pixel p
-        slot = np.zeros(bh * bw, np.int64)
-        slot[feats.coords[:, 0].astype(np.int64) * bw + feats.coords[:, 1]] = np.arange(nb)
-        sel = np.flatnonzero(m)
-        ny, nx = iy.ravel()[sel], ix.ravel()[sel]
-        j = slot[ny.astype(np.int64) * bw + nx]
-        dp = d.ravel()[sel]
-
-        span = np.zeros(nb)  # L_e (Eq. 4)
-        np.maximum.at(span, j, dp)
-        if span_radius > 0:
-            span = _pool_along_boundary(span, feats.coords, (bh, bw), span_radius)
-        le = span[j]
-        m_int = np.where(le > 0, dp / np.where(le > 0, le, 1.0), 0.0) ** gamma
-        wd = np.exp(-dp / sigma).astype(np.float32)  # w(d) (Eq. 1)
-        tx, ty = feats.tangent[:, 0], feats.tangent[:, 1]
-        n_dot_l = -ty * np.float32(lx) + tx * np.float32(ly)
-        if shadow == "abs":
-            s_e = np.abs(n_dot_l)  # |n·L| (Eq. 7)
-        else:  # half-Lambert on the inward normal: 0 facing the light, 1 away from it
-            s_e = np.float32(0.5) * (np.float32(1.0) + n_dot_l)
-        table = np.stack([feats.curv, s_e, tx, ty], axis=1).astype(np.float32)
-
-        # propagated values f(e_p)·w(d), then the region-restricted box blur
-        vals = np.empty((len(sel), 6), np.float32)
-        vals[:, 0] = m_int
-        np.multiply(table[j], wd[:, None], out=vals[:, 1:5])
-        vals[:, 5] = 1.0
-        stack = np.zeros((bh * bw, 6), np.float32)
-        stack[sel] = vals
-        if blur > 1:
-            box = _box_sum(stack.reshape(bh, bw, 6), blur).reshape(bh * bw, 6)[sel]
-            blurred = box[:, :5] / box[:, 5:]
-        else:
-            blurred = stack[sel, :5]
-
-        vx, vy = blurred[:, 3], blurred[:, 4]
-        flat = (vx == 0) & (vy == 0)
-        vx = np.where(flat, tx[j], vx)
-        vy = np.where(flat, ty[j], vy)
-        phi = np.arctan2(vy, vx)
-        phi[phi <= -math.pi] = math.pi
-
-        g = np.clip((dp / d_max) ** gamma, 0.0, 1.0)  # M_global (Eq. 3)
-        mi = np.clip(blurred[:, 0], 0.0, 1.0)  # M_interior (Eq. 4)
-        dist_global[sl][own] = g[keep]
-        dist_interior[sl][own] = mi[keep]
-        dist[sl][own] = np.where(dp > 0, mi, g)[keep]
-        distance[sl][own] = dp[keep]
-        curv[sl][own] = np.clip(blurred[keep, 1], 0.0, 1.0)
-        m_shadow[sl][own] = np.clip(blurred[keep, 2], 0.0, 1.0)
-        direction[sl][own] = phi[keep]
-        nearest[..., 0][sl][own] = ny[keep] + sl[0].start
-        nearest[..., 1][sl][own] = nx[keep] + sl[1].start
-
+        _describe_region(reg, labels, out, nearest, cfg, pca_radius=pca_radius, d_max=d_max,
+                         light=(math.cos(alpha), math.sin(alpha)),
+                         seed=0 if isinstance(seed, np.random.SeedSequence) else seed)
     params = {
-        "nearest": method,
-        "passes": passes if method == "jfa" else None,
-        "sigma": float(sigma),
-        "gamma": float(gamma),
-        "ring_radius": float(ring_radius),
+        "nearest": cfg.nearest,
+        "passes": cfg.passes if cfg.nearest == "jfa" else None,
+        "sigma": float(cfg.sigma),
+        "gamma": float(cfg.gamma),
+        "ring_radius": float(cfg.ring_radius),
         "pca_radius": float(pca_radius),
-        "blur": int(blur),
-        "span_radius": float(span_radius),
+        "blur": int(cfg.blur),
+        "span_radius": float(cfg.span_radius),
         "d_max": float(d_max),
-        "curv_fallback": float(curv_fallback),
-        "curv_smooth": float(curv_smooth),
-        "kmeans": kmeans,
-        "shadow": shadow,
-        "hole_fraction": float(hole_fraction),
+        "curv_fallback": float(cfg.curv_fallback),
+        "curv_smooth": float(cfg.curv_smooth),
+        "kmeans": cfg.kmeans,
+        "shadow": cfg.shadow,
+        "hole_fraction": float(cfg.hole_fraction),
         "seed": seed if not isinstance(seed, np.random.SeedSequence) else repr(seed),
         "light_angle": alpha,
     }
-    return Fields(
-        dist=dist,
-        dist_global=dist_global,
-        dist_interior=dist_interior,
-        distance=distance,
-        curv=curv,
-        shadow=m_shadow,
-        dir=direction,
-        nearest=nearest,
-        light_angle=alpha,
-        params=params,
+    return Fields(**out, nearest=nearest, light_angle=alpha, params=params)
+
+
+#: The float32 fields :func:`describe` fills region by region (:class:`Fields`' names).
+_FIELD_NAMES = ("dist", "dist_global", "dist_interior", "distance", "curv", "shadow", "dir")
+
+
+def _describe_region(reg: Any, labels: np.ndarray, out: dict[str, np.ndarray],
+                     nearest: np.ndarray, cfg: DescribeSettings, *, pca_radius: float,
+                     d_max: float, light: tuple[float, float], seed: int) -> None:
+    """One region's §3.3 fields (Eq. 1-7), written into ``out`` and ``nearest`` in place."""
+    sl = reg.slices
+    own = labels[sl] == reg.id
+    # the fields are computed on the region with its small holes filled, and kept
+    # on the region's own pixels
+    m = fill_small_holes(own, cfg.hole_fraction)
+    keep = own[m]
+    bh, bw = m.shape
+    e = inner_boundary(m)
+    iy, ix, d = _nearest_planes(e, cfg.nearest, cfg.passes)
+    feats = _boundary_features(
+        m,
+        e,
+        ring_radius=float(cfg.ring_radius),
+        pca_radius=float(pca_radius),
+        curv_fallback=float(cfg.curv_fallback),
+        curv_smooth=float(cfg.curv_smooth),
+        kmeans=cfg.kmeans,
+        seed=seed,
     )
+    nb = len(feats.coords)
+    # index of nearest(p) among the boundary pixels, for every region pixel p
+    slot = np.zeros(bh * bw, np.int64)
+    slot[feats.coords[:, 0].astype(np.int64) * bw + feats.coords[:, 1]] = np.arange(nb)
+    sel = np.flatnonzero(m)
+    ny, nx = iy.ravel()[sel], ix.ravel()[sel]
+    j = slot[ny.astype(np.int64) * bw + nx]
+    dp = d.ravel()[sel]
+    span = np.zeros(nb)  # L_e (Eq. 4)
+    np.maximum.at(span, j, dp)
+    if cfg.span_radius > 0:
+        span = _pool_along_boundary(span, feats.coords, (bh, bw), cfg.span_radius)
+    le = span[j]
+    m_int = np.where(le > 0, dp / np.where(le > 0, le, 1.0), 0.0) ** cfg.gamma
+    wd = np.exp(-dp / cfg.sigma).astype(np.float32)  # w(d) (Eq. 1)
+    tx, ty = feats.tangent[:, 0], feats.tangent[:, 1]
+    n_dot_l = -ty * np.float32(light[0]) + tx * np.float32(light[1])
+    if cfg.shadow == "abs":
+        s_e = np.abs(n_dot_l)  # |n·L| (Eq. 7)
+    else:  # half-Lambert on the inward normal: 0 facing the light, 1 away from it
+        s_e = np.float32(0.5) * (np.float32(1.0) + n_dot_l)
+    table = np.stack([feats.curv, s_e, tx, ty], axis=1).astype(np.float32)
+    # propagated values f(e_p)·w(d), then the region-restricted box blur
+    vals = np.empty((len(sel), 6), np.float32)
+    vals[:, 0] = m_int
+    np.multiply(table[j], wd[:, None], out=vals[:, 1:5])
+    vals[:, 5] = 1.0
+    stack = np.zeros((bh * bw, 6), np.float32)
+    stack[sel] = vals
+    if cfg.blur > 1:
+        box = _box_sum(stack.reshape(bh, bw, 6), cfg.blur).reshape(bh * bw, 6)[sel]
+        blurred = box[:, :5] / box[:, 5:]
+    else:
+        blurred = stack[sel, :5]
+    vx, vy = blurred[:, 3], blurred[:, 4]
+    flat = (vx == 0) & (vy == 0)
+    vx = np.where(flat, tx[j], vx)
+    vy = np.where(flat, ty[j], vy)
+    phi = np.arctan2(vy, vx)
+    phi[phi <= -math.pi] = math.pi
+    g = np.clip((dp / d_max) ** cfg.gamma, 0.0, 1.0)  # M_global (Eq. 3)
+    mi = np.clip(blurred[:, 0], 0.0, 1.0)  # M_interior (Eq. 4)
+    out["dist_global"][sl][own] = g[keep]
+    out["dist_interior"][sl][own] = mi[keep]
+    out["dist"][sl][own] = np.where(dp > 0, mi, g)[keep]
+    out["distance"][sl][own] = dp[keep]
+    out["curv"][sl][own] = np.clip(blurred[keep, 1], 0.0, 1.0)
+    out["shadow"][sl][own] = np.clip(blurred[keep, 2], 0.0, 1.0)
+    out["dir"][sl][own] = phi[keep]
+    nearest[..., 0][sl][own] = ny[keep] + sl[0].start
+    nearest[..., 1][sl][own] = nx[keep] + sl[1].start
