@@ -156,16 +156,19 @@ def test_imports_at_top(path):
 #: Most lines of code a function may have (#20 item 4: "about 80").
 FUNCTION_LINES = 80
 #: Functions that may be longer: the paper's equations written out, term by term, so the
-#: code reads like the paper. ``"path::function": reason``. None needs it today (the
-#: §3.4.6 composition, ``_shader._shade_band``, fits in 80 lines).
-PAPER_EQUATIONS: dict[str, str] = {}
+#: code reads like the paper. ``"path::function": reason``.
+PAPER_EQUATIONS: dict[str, str] = {
+    # §3.4.6 Eq. 17, L(p) = L_0·𝒢·M_shadow·M_curv, then each medium's term on L and S, one
+    # after the other in the order osl/texsketch.osl applies them (read side by side for
+    # the NumPy/OSL parity)
+    "texsketch/stylization/_shader.py::_shade_band": "§3.4.6 Eq. 17 and the media terms",
+}
 #: Longer functions whose split is still to do, each with its owner and its length now,
 #: the most it may have until then: an entry that has grown fails, and one that fits in
 #: FUNCTION_LINES must be removed (test_split_pending_entries_are_still_needed).
 SPLIT_PENDING = {
-    # #21 (semantic colours): the planner and its role tagger
+    # #21 (semantic colours): the planner
     "texsketch/color/_semantic.py::plan_semantic": 179,
-    "texsketch/color/_roles.py::_tag": 89,
     # #21/#19: the VLM planner's request loop
     "texsketch/color/vlm/_planner.py::plan_vlm": 122,
     # #23 (dataset): generate's command-line options, one add_argument each
