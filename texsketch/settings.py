@@ -79,6 +79,14 @@ def settings_table() -> str:
            "`colorize` takes a `PipelineSettings` composed of the stages' settings below (and",
            "the `Style`); `colorize(sketch, min_area=100, sigma=20.0)` sets a stage's setting",
            "by its name, or qualified by the stage (`segment_min_area`, `palette_gap`).",
+           "",
+           "Adding a setting: declare it once, `setting(default, lo, hi, doc, ...)` in its",
+           "stage's class (a shader setting in `Style`, `texsketch/styles/_model.py`), and",
+           "use it. Its check, these tables, its keyword of `colorize`, its `--help` and",
+           "command-line option (every style and `describe` setting has one; of the other",
+           "stages, those a command lists), its style-TOML key, its notebook slider",
+           "(`widget=`) and its OSL declaration (`python -m texsketch.render --write-params`)",
+           "follow from that line.",
            ""]
     for stage, cls in SETTINGS.items():
         out += [f"## `{stage}` ({cls.__name__})", "", *cls.table()]
