@@ -452,7 +452,7 @@ mosquito; insect; grey 2, dark grey 2, black 1, brown 1; mosquitos, mosquitoes, 
 spider; insect; black 3, dark brown 2, charcoal 1; spiders, tarantula; eye=red 2, black 1
 # --- people and body parts
 person; person; ; person bust, people, man, woman, boy, girl, human, portrait, bust, person sitting, person walking, persons, kid, child, yoga, student
-face; person; SKIN; faces, head, portrait face, human face; body=SKIN; shirt=SKIN
+face; person; SKIN; faces, head, portrait face, human face; face=SKIN @ main|top+big; body=-; shirt=-; head=-; button=-; collar=-
 smiley face; thing; yellow 5, golden yellow 2; smiley faces, smiley, emoji, happy face; eye=black 3; mouth=black 2, dark red 1; face=object
 angel; person; ; angels; shirt=white 3, ivory 2, pale yellow 1; wing=white 3, ivory 2, light grey 1; halo=gold 3, golden yellow 2
 santa claus; person; ; santa, father christmas, saint nick; shirt=red 4; hat=red 4; beard=white 3, off-white 1; button=black 2, gold 1; collar=white 3; belt=black 3
@@ -500,7 +500,7 @@ rocket; vehicle; white 3, light grey 2, silver 1, red 1; spaceship, space rocket
 space shuttle; vehicle; white 4, off-white 1; shuttle, space shuttles; flame=flame orange 3, yellow 2; wing=black 2, object 1
 satellite; thing; silver 3, gold 2, light grey 1; satellites; panel=dark blue 3, navy 1
 submarine; vehicle; golden yellow 3, yellow 2, dark grey 2, black 1, grey 1; submarines, sub; window=glass 2, light blue 1; ground=ocean blue 3
-sailboat; vehicle; white 3, wood 2, blue 1, red 1; sailboats, sailing boat, yacht, boat; sail=white 3, off-white 2, red 1; mast=wood 3, white 1 @ center+long|long; flag=red 2, blue 1, yellow 1 @ top+small; ground=water blue 3, ocean blue 2
+sailboat; vehicle; white 3, wood 2, blue 1, red 1; sailboats, sailing boat, yacht, boat; sail=white 3, off-white 2, red 1 @ pair+big|pair|top+big; mast=wood 3, white 1 @ center+long|long; flag=red 2, blue 1, yellow 1 @ top+small; ground=water blue 3, ocean blue 2
 speedboat; vehicle; white 4, red 1, blue 1; speed-boat, speedboats, motorboat; stripe=red 2, blue 2, navy 1; ground=water blue 3
 canoe; vehicle; red 2, wood 3, orange 2, green 1, yellow 1; canoes, kayak; paddle=wood 3
 cruise ship; vehicle; white 4, off-white 1; cruise ships, liner, ocean liner, ship, ships; stripe=navy 2, blue 1, red 1; ground=water blue 3, ocean blue 1; window=dark blue 2, glass 2
