@@ -79,6 +79,6 @@ def test_generate_library_checks_overrides_before_any_task(two_inputs, tmp_path)
 
     with pytest.raises(InputError, match=r"^sigma: must be in \(0, "):
         generate(two_inputs, tmp_path / "data", sigma=-1)
-    with pytest.raises(InputError, match="'stroke_length': -1.0 is outside"):
+    with pytest.raises(InputError, match=r"'stroke_length': must be in \[0, 512\], got -1.0"):
         generate(two_inputs, tmp_path / "data", stroke_length=-1.0)
     assert not (tmp_path / "data").exists()
