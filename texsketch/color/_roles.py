@@ -253,22 +253,31 @@ def _shape(regions: Regions) -> dict[int, tuple[float, float, float, float]]:
         return {}
     n = int(lab.max()) + 1
     perim = _perimeters(lab, n)
-    ys, xs = np.nonzero(lab)
-    ids = lab[ys, xs].astype(np.int64)
-    y0, x0 = np.zeros(n, np.int64), np.zeros(n, np.int64)
-    for r in regions:
-        y0[r.id], x0[r.id] = r.bbox[0], r.bbox[1]
-    yl = (ys - y0[ids]).astype(np.float64)
-    xl = (xs - x0[ids]).astype(np.float64)
-    m0 = np.bincount(ids, minlength=n).astype(np.float64)
-    safe = np.maximum(m0, 1.0)
-    cy = np.bincount(ids, yl, n) / safe
-    cx = np.bincount(ids, xl, n) / safe
-    yl -= cy[ids]
-    xl -= cx[ids]
-    mu20 = np.bincount(ids, yl * yl, n) / safe
-    mu02 = np.bincount(ids, xl * xl, n) / safe
-    mu11 = np.bincount(ids, yl * xl, n) / safe
+    m0, mu20, mu02, mu11 = (np.zeros(n) for _ in range(4))
+    if sum((r.bbox[2] - r.bbox[0]) * (r.bbox[3] - r.bbox[1]) for r in regions) <= 4 * lab.size:
+        # each region's box once (OpenCV's moments of the binary mask): the usual case
+        for r in regions:
+            mo = cv2.moments((lab[r.slices] == r.id).view(np.uint8), binaryImage=True)
+            m0[r.id] = mo["m00"]
+            # OpenCV's x is the column: mu20 = Σ dx², mu02 = Σ dy²
+            mu20[r.id], mu02[r.id], mu11[r.id] = mo["mu02"], mo["mu20"], mo["mu11"]
+        safe = np.maximum(m0, 1.0)
+    else:  # boxes that overlap many times (nested rings): one pass over the pixels
+        ys, xs = np.nonzero(lab)
+        ids = lab[ys, xs].astype(np.int64)
+        y0, x0 = np.zeros(n, np.int64), np.zeros(n, np.int64)
+        for r in regions:
+            y0[r.id], x0[r.id] = r.bbox[0], r.bbox[1]
+        yl = (ys - y0[ids]).astype(np.float64)
+        xl = (xs - x0[ids]).astype(np.float64)
+        m0 = np.bincount(ids, minlength=n).astype(np.float64)
+        safe = np.maximum(m0, 1.0)
+        yl -= (np.bincount(ids, yl, n) / safe)[ids]
+        xl -= (np.bincount(ids, xl, n) / safe)[ids]
+        mu20 = np.bincount(ids, yl * yl, n)
+        mu02 = np.bincount(ids, xl * xl, n)
+        mu11 = np.bincount(ids, yl * xl, n)
+    mu20, mu02, mu11 = mu20 / safe, mu02 / safe, mu11 / safe
     tensor = np.stack([np.stack([mu02, -mu11], -1), np.stack([-mu11, mu20], -1)], -2)
     ev = np.clip(np.linalg.eigvalsh(tensor), 0, None)  # ascending
     out = {}
