@@ -274,9 +274,9 @@ def _shape(regions: Regions) -> dict[int, tuple[float, float, float, float]]:
         safe = np.maximum(m0, 1.0)
         yl -= (np.bincount(ids, yl, n) / safe)[ids]
         xl -= (np.bincount(ids, xl, n) / safe)[ids]
-        mu20 = np.bincount(ids, yl * yl, n)
-        mu02 = np.bincount(ids, xl * xl, n)
-        mu11 = np.bincount(ids, yl * xl, n)
+        mu20 = np.asarray(np.bincount(ids, yl * yl, n), np.float64)
+        mu02 = np.asarray(np.bincount(ids, xl * xl, n), np.float64)
+        mu11 = np.asarray(np.bincount(ids, yl * xl, n), np.float64)
     mu20, mu02, mu11 = mu20 / safe, mu02 / safe, mu11 / safe
     tensor = np.stack([np.stack([mu02, -mu11], -1), np.stack([-mu11, mu20], -1)], -2)
     ev = np.clip(np.linalg.eigvalsh(tensor), 0, None)  # ascending
