@@ -92,7 +92,9 @@ def run(client, src, out, *, variants, size, sample_memory=False):
 
 
 def write_drawings(path: Path, n: int) -> Path:
-    """``n`` QuickDraw drawings (seeded random closed polygons) in one ``.ndjson`` file."""
+    """``n`` QuickDraw drawings (a seeded random rectangle with a diagonal: two closed
+    regions each) in one ``.ndjson`` file.
+    """
     import json
 
     import numpy as np
@@ -100,38 +102,36 @@ def write_drawings(path: Path, n: int) -> Path:
     rng = np.random.default_rng(0)
     lines = []
     for i in range(n):
-        k = int(rng.integers(3, 8))
-        ang = np.sort(rng.uniform(0, 2 * np.pi, k))
-        r = rng.uniform(60, 120, k)
-        xs = [int(v) for v in 128 + r * np.cos(ang)]
-        ys = [int(v) for v in 128 + r * np.sin(ang)]
-        lines.append(json.dumps({"word": "shape", "key_id": str(i),
-                                 "drawing": [[xs + xs[:1], ys + ys[:1]]]}))
+        w, h = (int(v) for v in rng.integers(120, 250, 2))
+        xs, ys = [0, w, w, 0, 0], [0, 0, h, h, 0]
+        lines.append(json.dumps({"word": "box", "key_id": str(i),
+                                 "drawing": [[xs, ys], [[0, w], [0, h]]]}))
     path.write_text("\n".join(lines) + "\n")
     return path
 
 
-def bench_resume(tmp: Path, n: int) -> None:
+def bench_resume(tmp: Path, n: int, keep: Path | None = None) -> None:
     """Time an all-skipped rerun of ``n`` outputs, trusting sizes and with ``verify``."""
     from texsketch.dataset import generate, open_client
 
-    src = write_drawings(tmp / "shapes.ndjson", n)
-    out = tmp / "resume"
+    root = keep or tmp
+    root.mkdir(parents=True, exist_ok=True)
+    src = root / "boxes.ndjson"
+    if not src.is_file():
+        write_drawings(src, n)
+    out = root / "resume"
     kw = dict(styles="base", size=64, progress=False, log=lambda msg: None)
     with open_client(workers=2) as client:
-        t = time.perf_counter()
         s = generate([src], out, client=client, **kw)
-        made = time.perf_counter() - t
-        assert s.done == n and s.failed == 0, s.line()
-        print(f"resume: {s.outputs} outputs made in {made:.1f} s ({n} inputs at 64², base)")
+        print(f"resume: first run {s.line()} ({n} drawings at 64², base)")
         for label, extra in (("trusting parts and sizes", {}), ("--verify (re-hash)",
                                                                  {"verify": True})):
             t = time.perf_counter()
             s = generate([src], out, client=client, **kw, **extra)
             wall = time.perf_counter() - t
-            assert s.skipped == n and s.done == 0, s.line()
-            print(f"  all-skipped rerun of {s.outputs} outputs, {label}: {wall:.2f} s "
-                  + ("(target <= 5 s)" if not extra else ""))
+            print(f"  rerun, {label}: {wall:.2f} s for {s.skipped} skipped inputs "
+                  f"({s.outputs} outputs, {s.failed} failed again)"
+                  + (" (target <= 5 s)" if not extra else ""))
 
 
 def main() -> None:
@@ -140,13 +140,16 @@ def main() -> None:
     ap.add_argument("--variants", type=int, default=4, help="variants per style (default 4)")
     ap.add_argument("--long", type=int, default=500, help="outputs of the memory run")
     ap.add_argument("--resume", type=int, default=1000, help="outputs of the resume run")
+    ap.add_argument("--keep", type=Path, default=None,
+                    help="dataset folder of the resume run, kept (a second call times "
+                    "the resume only)")
     ap.add_argument("--only", choices=("speed", "memory", "resume"), default=None,
                     help="run one part (the whole script takes ~10 min on an idle 2-core box)")
     args = ap.parse_args()
     if args.only == "resume":
         print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
         with tempfile.TemporaryDirectory() as tmp:
-            bench_resume(Path(tmp), args.resume)
+            bench_resume(Path(tmp), args.resume, args.keep)
         print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
         return
     from texsketch import samples

@@ -67,6 +67,34 @@ def test_resume_trusts_sizes_and_verify_rehashes(two_sketches, tmp_path, client1
     assert (s.done, s.skipped) == (1, 1) and color.read_bytes() == good
 
 
+def test_a_resume_trusts_the_manifest_without_a_task(two_sketches, tmp_path, client1):
+    import distributed
+
+    out = tmp_path / "d"
+    generate([two_sketches], out, client=client1, splits="train=0.5,val=0.5", **QUIET)
+    first = pq.read_table(out / "manifest.parquet").to_pylist()
+    assert {r["split"] for r in first} <= {"train", "val"} and None not in {
+        r["split"] for r in first}
+    with distributed.get_task_stream(client1) as ts:
+        s = generate([two_sketches], out, client=client1, **QUIET)  # no splits now
+    assert (s.done, s.skipped, s.outputs) == (0, 2, 2)
+    assert not [t for t in ts.data if "run_task" in t["key"]]  # not one task
+    again = pq.read_table(out / "manifest.parquet").to_pylist()
+    assert [r["split"] for r in again] == [None, None]
+    assert [{**r, "split": None} for r in first] == again  # the rows as they were
+    # a part newer than the manifest (a later, interrupted run wrote it) is checked by a task
+    part = out / "parts" / "house.parquet"
+    os_stat = (out / "manifest.parquet").stat()
+    import os
+
+    os.utime(part, (os_stat.st_atime, os_stat.st_mtime + 10))
+    with distributed.get_task_stream(client1) as ts:
+        s = generate([two_sketches], out, client=client1, splits="train=0.5,val=0.5", **QUIET)
+    assert (s.done, s.skipped) == (0, 2)
+    assert len([t for t in ts.data if "run_task" in t["key"]]) == 1
+    assert pq.read_table(out / "manifest.parquet").to_pylist() == first
+
+
 def test_stale_outputs_are_reported_and_pruned(two_sketches, tmp_path, client1):
     out = tmp_path / "d"
     generate([two_sketches], out, client=client1, variants=2, **QUIET)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import inspect
+import itertools
 import json
 import os
 import sys
@@ -32,6 +33,7 @@ from ._hf import DEFAULT_SPLIT, HFWriter
 from ._inputs import Input, check_size, discover
 from ._jitter import jitter_style
 from ._manifest import FILE_KINDS, PURPOSE, merge_parts
+from ._resume import PriorRows, trusted_inputs
 from ._samples import split_of
 from ._settings import DatasetSettings
 from ._task import part_path, run_task
@@ -523,6 +525,7 @@ class _Tally:
     finished: list[str] = field(default_factory=list)  # ids of inputs whose part is complete
     failures: list[dict[str, Any]] = field(default_factory=list)
     per_split: Counter[str] = field(default_factory=Counter)  # outputs (the HF shard counts)
+    trusted: dict[str, int] = field(default_factory=dict)  # skipped by the manifest: rows
 
 
 def _execute(run: _Run, found: list[Input], *, log: Callable[[str], object], progress: bool,
@@ -532,7 +535,13 @@ def _execute(run: _Run, found: list[Input], *, log: Callable[[str], object], pro
     tasks = _tasks(run, found)
     keys = {i.id: i.key for i in found}
     tally = _Tally()
-    bar = _Progress(len(tasks), len(run.labels) * run.variants, enabled=progress)
+    if tasks and not run.ds.verify:  # inputs the previous manifest vouches for: no task
+        tally.trusted = trusted_inputs(
+            run.out / "manifest.parquet", {i.id: (tasks[0]["config"], i.key, i.display)
+                                           for i in found},
+            {i.id: part_path(run.out, i.id) for i in found})
+        tasks = [t for t in tasks if Input(**t["input"]).id not in tally.trusted]
+    bar = _Progress(len(found), len(run.labels) * run.variants, enabled=progress)
     threads = run.vlm_concurrency if run.method == "vlm" else 1
     with open_client(client=client, workers=workers, scheduler=scheduler, cluster=cluster,
                      jobs=jobs, dashboard=dashboard, threads=threads,
@@ -545,7 +554,8 @@ def _execute(run: _Run, found: list[Input], *, log: Callable[[str], object], pro
         check_workers(c, run.out, {d for d in {os.path.dirname(t["input"]["resolved"])
                                                for t in tasks} if os.path.isdir(d)})
         bar.start()
-        for res in _run_all(c, tasks):
+        skipped = ({"status": "skipped", "id": i, "outputs": n} for i, n in tally.trusted.items())
+        for res in itertools.chain(skipped, _run_all(c, tasks)):
             made = 0
             if res["status"] == "failed":
                 tally.failures.append(res)
@@ -591,8 +601,12 @@ def _write_results(run: _Run, tally: _Tally
                 feed.add(row)
 
         table = ds.split_table
+        previous = PriorRows(out / "manifest.parquet") if tally.trusted else None
+        trusted = {part_path(out, i): i for i in tally.trusted}
         merge_parts(parts, out / "manifest.parquet", on_row,
-                    split=(lambda key: split_of(key, table)) if table else None)
+                    split=(lambda key: split_of(key, table)) if table else None,
+                    prior=None if previous is None else
+                    (lambda part: previous.take(trusted[part]) if part in trusted else None))
         if feed is not None:
             feed.drain()
     return stats, listed, shards

@@ -104,34 +104,63 @@ def read_part(path: str | Path) -> list[dict[str, Any]] | None:
         return None
 
 
+#: Rows per row group of the merged manifest: a row group per part (one input) made a
+#: 1,000-input manifest take minutes to write, every group carrying its own metadata.
+ROW_GROUP = 4096
+
+
 def merge_parts(parts: Iterable[Path], path: str | Path,
                 on_row: Callable[[dict[str, Any]], None] | None = None,
-                split: Callable[[str], str | None] | None = None) -> int:
-    """Concatenate manifest parts into one Parquet file, streaming (one part in memory).
+                split: Callable[[str], str | None] | None = None,
+                prior: Callable[[Path], Any] | None = None) -> int:
+    """Concatenate manifest parts into one Parquet file, streaming (ROW_GROUP rows at a time).
 
     ``parts`` are part paths in the order wanted (the run sorts them by input id; rows
     within a part by output id). ``split(input_key)`` fills the ``split`` column (a part
-    is one input, so one split). ``on_row(row)`` sees every row on the way. Returns the
+    is one input, so one split). ``on_row(row)`` sees every row on the way (in order, a row
+    group at a time). Returns the
     row count. The file is written atomically: readers see the old manifest or the new.
+    ``prior(part)`` may give a part's rows (a pyarrow Table) from the previous manifest
+    instead of the part file (None: the part is read).
     """
     pa = require("pyarrow", purpose=PURPOSE)
     pq = require("pyarrow.parquet", purpose=PURPOSE)
 
     schema = manifest_schema()
     n = 0
+    buffer: list[Any] = []  # parts not yet written: one row group of about ROW_GROUP rows
+    buffered = 0
+
+    def flush(writer: Any) -> None:
+        if buffer:
+            table = pa.concat_tables(buffer).combine_chunks()
+            writer.write_table(table)
+            buffer.clear()
+            if on_row is not None:
+                for row in table.to_pylist():
+                    on_row(row)
+
     with atomic_path(path) as tmp, pq.ParquetWriter(tmp, schema) as writer:
         for part in parts:
-            table = pq.read_table(part, schema=schema).sort_by("output_id")
+            table = prior(part) if prior is not None else None
+            if table is None:
+                table = pq.read_table(part, schema=schema).sort_by("output_id")
+            elif split is None:  # the previous run's splits are not this run's
+                i = schema.get_field_index("split")
+                table = table.set_column(i, schema.field(i),
+                                         pa.nulls(table.num_rows, pa.string()))
             if split is not None and table.num_rows:
                 name = split(table.column("input_key")[0].as_py())
                 i = schema.get_field_index("split")
                 table = table.set_column(i, schema.field(i),
                                          pa.array([name] * table.num_rows, pa.string()))
-            writer.write_table(table)
+            buffer.append(table)
             n += table.num_rows
-            if on_row is not None:
-                for row in table.to_pylist():
-                    on_row(row)
+            buffered += table.num_rows
+            if buffered >= ROW_GROUP:
+                flush(writer)
+                buffered = 0
+        flush(writer)
     return n
 
 
