@@ -128,3 +128,4 @@
     float drybrush_reach = 1.0 [[ string label = "Dry brush: reach", string help = "largest share of the region's depth (M_dist) the border covers, so a small region keeps its paint inside", float min = 0.05, float max = 1.0 ]],
     float granulation_strength = 0.0 [[ string label = "Granulation: strength", string help = "lightness lost where pigment settles in the valleys of the grain 𝒢 (ink wash); 0 = none", float min = 0.0, float max = 1.0 ]],
     float granulation_threshold = -0.1 [[ string label = "Granulation: threshold", string help = "𝒢 below which pigment settles", float min = -1.0, float max = 0.95 ]],
+    float shade_chroma = 0.0 [[ string label = "shade chroma", string help = "share of the HSL chroma (1 - |2L - 1|)·S that darkening a light colour at a fixed S adds, taken away: 0 is §3.4.6 as written (peach skin shaded goes orange), 1 never more vivid than the base colour", float min = 0.0, float max = 1.0 ]],

@@ -195,3 +195,35 @@ def test_new_media_are_per_pixel_row_bands_give_the_same_bytes(style, monkeypatc
     assert np.array_equal(one.rgb, banded.rgb)
     for k, v in one.components.items():
         assert np.array_equal(v, banded.components[k]), k
+
+
+def _hsl_chroma(rgb):
+    rgb = np.asarray(rgb, np.float64)
+    return rgb.max(-1) - rgb.min(-1)
+
+
+def test_shade_chroma_keeps_shaded_light_colours_from_going_vivid():
+    # peach skin (#f1c7a5: S 0.74, L 0.80) shaded to L ≈ 0.52 at a fixed HSL S doubles its
+    # chroma (1 - |2L - 1|)·S and turns orange; shade_chroma = 1 keeps it at the base's
+    lab = np.zeros((64, 64), np.int32)
+    lab[disk((32, 32), 28)] = 1
+    regions = Regions.from_labels(lab)
+    plan = plan_colors(None, regions, method="user", colors={1: "#f1c7a5"})
+    fields = describe(regions, light_angle=0.0)
+    base = load_style("cel").replace(shadow_range=(1.0, 0.65), shadow_levels=2)
+    inside = lab == 1
+    inside &= ndimage.binary_erosion(inside, iterations=3)
+    out = {k: stylize(regions, plan, fields, base.replace(shade_chroma=k), seed=0)
+           for k in (0.0, 1.0)}
+    chroma = {k: _hsl_chroma(o.rgb)[inside] for k, o in out.items()}
+    lit = chroma[0.0].min()  # the lit band (shadow multiplier 1) is the base colour
+    assert chroma[0.0].max() > 1.5 * lit  # the vivid shadow of §3.4.6 as written
+    assert chroma[1.0].max() <= lit + 2 / 255  # never more vivid than the base
+    # lightness is untouched; only S changes
+    L = {k: (o.rgb.max(-1) + o.rgb.min(-1))[inside] / 2 for k, o in out.items()}
+    assert np.abs(L[0.0] - L[1.0]).max() < 2 / 255
+
+
+def test_shade_chroma_default_is_the_paper_composition():
+    st = load_style("base")
+    assert st.shade_chroma == 0.0 and load_style("paper").shade_chroma == 0.0

@@ -197,6 +197,11 @@ class Style(Settings):
     # saturation and lightness
     sat_range: tuple = setting((1.0, 1.25), 0.0, 4.0, "S multiplier at primitive density 0, 1")
     sat_scale: float = setting(1.0, 0.0, 4.0, "multiplier of the base saturation S", spread=0.12)
+    shade_chroma: float = setting(0.0, 0.0, 1.0, "share of the HSL chroma (1 - |2L - 1|)·S "
+                                  "that darkening a light colour at a fixed S adds, taken "
+                                  "away: 0 is §3.4.6 as written (peach skin shaded goes "
+                                  "orange), 1 never more vivid than the base colour",
+                                  widget=(0, 1, 0.05))
     lightness_scale: float = setting(1.0, 0.0, 4.0, "multiplier of the final lightness",
                            paper=1.0, ref="§3.4.6", spread=0.04)
     lightness_clip: tuple = setting((0.04, 0.97), 0.0, 1.0, "(min, max) of the final lightness")

@@ -577,6 +577,16 @@ def stylize(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
     return shade(prepare(regions, plan, fields, st, seed=seed), st)
 
 
+def _chroma_cap(L0: NDArray[np.float32], L: NDArray[np.float32], k: float) -> NDArray[np.float32]:
+    """The factor on S that takes away a share ``k`` of the HSL chroma (1 - |2L - 1|)·S
+    gained at lightness ``L`` over the base lightness ``L0`` (darkening a light colour at a
+    fixed S makes it more vivid); lightening, which loses chroma, is left alone.
+    """
+    c0 = 1 - np.abs(2 * L0 - 1)
+    c = np.maximum(1 - np.abs(2 * L - 1), np.float32(1e-3))
+    return (1 - np.float32(k) * (1 - np.minimum(c0 / c, np.float32(1)))).astype(np.float32)
+
+
 def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
     """The per-pixel shader (the NumPy mirror of ``osl/texsketch.osl``) over baked inputs.
 
@@ -836,6 +846,8 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
                         threshold=st.granulation_threshold)
         comp["granulation"] = t
         L = L * (1 - t)
+    if st.shade_chroma > 0:
+        S = S * _chroma_cap(L0, L, st.shade_chroma)
     L = np.where(region, np.clip(L, *st.lightness_clip), 1.0).astype(np.float32)
     S = np.where(region, np.clip(S, 0, 1), 0.0).astype(np.float32)
     return {**comp, **extra, "S": S, "L": L, "rgb": hsl_to_rgb(H0, S, L)}
