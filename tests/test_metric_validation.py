@@ -99,3 +99,52 @@ def test_every_metric_tracks_its_degradation_and_ignores_the_others():
     v = metrics.validate(items)
     assert set(v.metrics) == set(metrics.METRICS)
     assert v.failures() == []
+
+
+def test_implausible_hues_changes_the_smallest_regions_first(item):
+    ink = item.sketch < 0.5
+    ids, area = np.unique(item.labels[item.labels > 0], return_counts=True)
+    order = ids[np.lexsort((ids, area))]
+    lab0 = rgb2lab(item.image)
+    changed_before = set()
+    for k in LEVELS:
+        img = run(item, "implausible hues", k)
+        assert np.array_equal(img[ink], item.image[ink])  # the lines stay
+        diff = (img != item.image).any(axis=2) & ~ink
+        changed = {int(i) for i in np.unique(item.labels[diff]) if i > 0}
+        want = set(order[:int(np.ceil(k / 5 * ids.size))].tolist())
+        assert changed <= want and len(changed) >= 0.8 * len(want)
+        assert changed_before <= changed  # nested
+        changed_before = changed
+        lab = rgb2lab(img)
+        assert np.median(np.abs(lab[..., 0] - lab0[..., 0])[diff]) < 2  # lightness kept
+        hue0 = np.degrees(np.arctan2(lab0[..., 2], lab0[..., 1]))[diff]
+        hue = np.degrees(np.arctan2(lab[..., 2], lab[..., 1]))[diff]
+        coloured = np.hypot(lab0[..., 1], lab0[..., 2])[diff] > 20
+        turned = np.abs((hue - hue0 + 180) % 360 - 180)[coloured]
+        assert np.median(turned) > 150  # coloured pixels turn to the opposite hue
+
+
+@pytest.mark.slow
+def test_semantic_plausibility_tracks_implausible_hues_on_hand_labels():
+    """The semantic row (#25): hand-labelled drawings colorized with their category,
+    damaged by 'implausible hues'; semantic_plausibility falls with mean rho <= -0.9 and
+    ignores the degradations it is not about (desaturation and the global hue shift are
+    listed couplings)."""
+    names = [d.name for d in metrics.labelled_set()][::3]
+    items = metrics.semantic_validation_set(side=96, names=names)
+    assert len(items) >= 10 and all(it.families for it in items)
+    v = metrics.validate(items, metrics=[metrics.SEMANTIC_METRIC])
+    assert v.rho[(metrics.SEMANTIC_METRIC, "implausible hues")] <= -0.9
+    assert v.failures() == []
+    assert abs(v.shift[(metrics.SEMANTIC_METRIC, "line blur")]) < 0.1
+
+
+def test_semantic_validation_set_keeps_good_constrained_outputs():
+    items = metrics.semantic_validation_set(side=64, names=("teapot", "mug", "tree", "carrot"))
+    # a teapot or a mug may be any colour: no hue is implausible for them
+    assert [it.name for it in items] == ["tree", "carrot"]
+    for it in items:
+        assert metrics.semantic_plausibility(it.image, it.labels, it.families) >= 0.75
+    with pytest.raises(InputError, match="not in the labelled set: nope"):
+        metrics.semantic_validation_set(names=("nope",))

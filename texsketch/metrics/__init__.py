@@ -66,7 +66,15 @@ from ._texture import (
     texture_energy,
     texture_statistics,
 )
-from ._validation import COUPLINGS, Validation, ValidationItem, validate, validation_set
+from ._validation import (
+    COUPLINGS,
+    SEMANTIC_METRIC,
+    Validation,
+    ValidationItem,
+    semantic_validation_set,
+    validate,
+    validation_set,
+)
 
 __all__ = [
     "METRICS",
@@ -111,5 +119,7 @@ __all__ = [
     "ValidationItem",
     "Validation",
     "validation_set",
+    "semantic_validation_set",
+    "SEMANTIC_METRIC",
     "validate",
 ]

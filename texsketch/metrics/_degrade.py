@@ -20,6 +20,8 @@ degradation            criterion               level *k* = 1 … 5
 ``texture flattening`` texture                 region pixels mixed *k*/5 toward the region mean
 ``hue shift``          semantic plausibility   CIELAB hue rotated by 36 *k* degrees
 ``holes``              coverage                6 *k* paper-white discs in the regions
+``implausible hues``   semantic plausibility   *k*/5 of the regions, smallest first: hue +
+                                               180°, chroma at least 30 (a grey one purple)
 =====================  ======================  =================================================
 
 Discs have radius max(2, side / 40) px. Ink pixels (sketch < ``ink``) are never touched
@@ -29,6 +31,7 @@ discs.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -205,6 +208,39 @@ def _hue(ctx: _Ctx, k: int) -> _U8:
     return _u8(_lab2rgb(lab) * 255)
 
 
+#: The CIELAB hue (degrees) a near-grey region is given by ``implausible hues``: purple.
+_GREY_TO_HUE = 300.0
+
+
+def _implausible(ctx: _Ctx, k: int) -> _U8:
+    """k/5 of the regions, smallest first: hue + 180°, chroma ≥ 30.
+
+    The complement of a region's hue is outside the colour families that accepted it; a
+    near-grey region (chroma < 10, whose hue is noise) turns purple instead. Lightness is
+    kept, so shading, texture and lines stay. Small parts go first and the largest last,
+    so a drawing dominated by one region loses plausibility in steps, not at once.
+    """
+    ids = np.unique(ctx.labels[ctx.labels > 0])
+    if ids.size == 0:
+        return ctx.image.copy()
+    area = np.bincount(ctx.labels.ravel(), minlength=int(ids.max()) + 1)[ids]
+    order = ids[np.lexsort((ids, area))]  # by area, ties by id; nested in k
+    chosen = order[:math.ceil(k / 5 * ids.size)]
+    lab = rgb2lab(ctx.image)
+    mask = np.isin(ctx.labels, chosen) & ~ctx.ink
+    a, b = lab[..., 1], lab[..., 2]
+    chroma = np.hypot(a, b)
+    hue = np.arctan2(b, a) + np.pi
+    for i in chosen:  # a region's own median colour decides: grey or coloured
+        own = (ctx.labels == i) & ~ctx.ink
+        if own.any() and np.median(chroma[own]) < 10:
+            hue[own] = np.deg2rad(_GREY_TO_HUE)
+    c = np.maximum(chroma, 30.0)
+    lab[..., 1] = np.where(mask, c * np.cos(hue), a)
+    lab[..., 2] = np.where(mask, c * np.sin(hue), b)
+    return _u8(_lab2rgb(lab) * 255)
+
+
 #: Every degradation by name, in report order, with the metrics it must move.
 DEGRADATIONS: dict[str, Degradation] = {d.name: d for d in (
     Degradation("line erosion", "sketch fidelity",
@@ -226,6 +262,9 @@ DEGRADATIONS: dict[str, Degradation] = {d.name: d for d in (
                 {}, _hue),
     Degradation("holes", "coverage", "6k paper-white discs",
                 {"coverage": -1, "holes": +1}, _holes),
+    Degradation("implausible hues", "semantic plausibility",
+                "k/5 of the regions, smallest first: hue + 180 deg, chroma >= 30 "
+                "(a grey region purple)", {"semantic_plausibility": -1}, _implausible),
 )}
 
 

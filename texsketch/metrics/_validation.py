@@ -22,6 +22,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 from scipy.stats import spearmanr
@@ -33,8 +34,14 @@ from ..pipeline import colorize
 from ..seeds import derive_seed
 from ._degrade import DEGRADATIONS, LEVELS, degrade
 from ._evaluate import METRICS, evaluate
+from ._labelled import labelled_set
+from ._semantic import semantic_plausibility
 
-__all__ = ["ValidationItem", "Validation", "COUPLINGS", "validation_set", "validate"]
+__all__ = ["ValidationItem", "Validation", "COUPLINGS", "validation_set",
+           "semantic_validation_set", "SEMANTIC_METRIC", "validate"]
+
+#: The metric that needs hand labels (an item's ``families``) rather than the image alone.
+SEMANTIC_METRIC = "semantic_plausibility"
 
 #: Off-target couplings that are allowed, with the reason (metric, degradation) -> why.
 COUPLINGS: dict[tuple[str, str], str] = {
@@ -44,6 +51,13 @@ COUPLINGS: dict[tuple[str, str], str] = {
     ("contrast", "hue shift"):
         "rotating every hue pushes colours out of the sRGB gamut; clipping them lowers "
         "their chroma and so the CIEDE2000 contrast between neighbours",
+    ("semantic_plausibility", "desaturation"):
+        "a colour's family is what the metric reads, and desaturation changes it (a grey "
+        "apple, a grey sun): it is a semantic damage too",
+    ("semantic_plausibility", "hue shift"):
+        "rotating every hue moves colours into other families, a semantic damage too; "
+        "families wrap around the hue circle, so plausibility does not fall monotonically "
+        "with the angle and the graded damage is 'implausible hues'",
 }
 
 #: A metric function: (sketch, image, labels) -> {metric: value}.
@@ -72,6 +86,9 @@ class ValidationItem:
         The output.
     labels : (H, W) ndarray of int32
         The input's segmentation.
+    families : mapping of int to set of str, optional
+        Hand labels: the acceptable colour families per region id of ``labels``
+        (:func:`semantic_validation_set`); what :data:`SEMANTIC_METRIC` is scored on.
     """
 
     name: str
@@ -79,6 +96,7 @@ class ValidationItem:
     sketch: NDArray[np.float32] = field(repr=False)
     image: NDArray[np.uint8] = field(repr=False)
     labels: NDArray[np.int32] = field(repr=False)
+    families: Mapping[int, set[str]] | None = field(default=None, repr=False)
 
 
 def validation_set(*, side: int = 128, styles: Sequence[str] = ("base", "cel"),
@@ -115,6 +133,78 @@ def validation_set(*, side: int = 128, styles: Sequence[str] = ("base", "cel"),
         for st in styles:
             r = colorize(sk, style=st, seed=derive_seed(seed, name, st))
             out.append(ValidationItem(name, st, sk, r.image, np.asarray(r.regions.labels)))
+    return out
+
+
+def semantic_validation_set(*, side: int = 128, styles: Sequence[str] = ("base",),
+                            names: Sequence[str] | None = None, seed: int = 0,
+                            min_plausibility: float = 0.75,
+                            max_families: float = 10.0) -> list[ValidationItem]:
+    """Good outputs with hand labels, to validate :data:`SEMANTIC_METRIC`.
+
+    The drawings of :func:`texsketch.metrics.labelled_set` (the bundled samples and 36
+    drawings whose regions a person labelled with the colour families they accept,
+    independently of the planner's knowledge), colorized with the semantic planner and
+    their category. *Good* means plausible to begin with: an output whose hand-labelled
+    plausibility is below ``min_plausibility`` is left out (making an implausible output
+    implausible has no direction to measure), and so is a drawing whose labels accept
+    ``max_families`` or more of the colour families on average over its area (a fish, a
+    teapot or a mug may be any colour: no hue is implausible for them).
+
+    Parameters
+    ----------
+    side : int, optional
+        The sketches' longest side in px.
+    styles : sequence of str, optional
+        The styles to colorize each drawing in.
+    names : sequence of str, optional
+        Drawings of the labelled set; default all 48.
+    seed : int, optional
+        The user seed; each output's seed is derived from it, the drawing and the style.
+    min_plausibility : float, optional
+        The least plausibility of an output kept.
+    max_families : float, optional
+        The area-weighted mean number of accepted families from which a drawing is left
+        out.
+
+    Returns
+    -------
+    list of ValidationItem
+        With ``families`` set, drawing-major.
+
+    Examples
+    --------
+    >>> items = semantic_validation_set(side=64, names=("tree", "carrot"))
+    >>> [(it.name, it.style) for it in items], bool(items[0].families)
+    ([('tree', 'base'), ('carrot', 'base')], True)
+    """
+    if side < 32:
+        raise InputError(f"side: expected at least 32 px, got {side!r}")
+    drawings = labelled_set()
+    if names is not None:
+        known = {d.name: d for d in drawings}
+        unknown = sorted(set(names) - set(known))
+        if unknown:
+            raise InputError(f"names: not in the labelled set: {', '.join(unknown)}")
+        drawings = [known[n] for n in names]
+    out = []
+    for d in drawings:
+        full = d.image()
+        sk = load_sketch(full, max_side=side)
+        for st in styles:
+            r = colorize(sk, style=st, seed=derive_seed(seed, d.name, st), category=d.category)
+            labels = np.asarray(r.regions.labels, np.int32)
+            # the hand labels' points are in the drawing's own pixels
+            big = cv2.resize(labels, (full.shape[1], full.shape[0]),
+                             interpolation=cv2.INTER_NEAREST)
+            families = d.labels(big)
+            area = {i: int((labels == i).sum()) for i in families}
+            accepted = sum(len(families[i]) * a for i, a in area.items()) / max(
+                sum(area.values()), 1)
+            if accepted >= max_families:
+                continue  # any colour will do (a fish, a mug): no hue is implausible
+            if semantic_plausibility(r.image, labels, families) >= min_plausibility:
+                out.append(ValidationItem(d.name, st, sk, r.image, labels, families))
     return out
 
 
@@ -256,7 +346,8 @@ def validate(items: Sequence[ValidationItem] | None = None, *,
     degradations : sequence of str, optional
         Names of :data:`DEGRADATIONS`; default all.
     metrics : sequence of str, optional
-        The metrics to validate; default :data:`METRICS`.
+        The metrics to validate; default :data:`METRICS`. :data:`SEMANTIC_METRIC` is
+        scored on the items' hand labels (:func:`semantic_validation_set`).
     metric_fn : callable, optional
         ``(sketch, image, labels) -> {metric: value}``; default
         :func:`texsketch.metrics.evaluate`.
@@ -286,15 +377,23 @@ def validate(items: Sequence[ValidationItem] | None = None, *,
                              f"{', '.join(DEGRADATIONS)}")
     names = tuple(METRICS if metrics is None else metrics)
     fn: MetricFn = metric_fn or _evaluate
+    image_only = any(m != SEMANTIC_METRIC for m in names)
+
+    def measure(it: ValidationItem, img: NDArray[np.uint8]) -> dict[str, float]:
+        got = dict(fn(it.sketch, img, it.labels)) if image_only else {}
+        if SEMANTIC_METRIC in names and it.families is not None:
+            got[SEMANTIC_METRIC] = semantic_plausibility(img, it.labels, it.families)
+        return got
+
     scores: list[dict[str, Any]] = []
     for it in items:
-        base = dict(fn(it.sketch, it.image, it.labels))
+        base = measure(it, it.image)
         for d in degs:
             key = {"item": it.name, "style": it.style, "degradation": d}
             scores.append({**key, "level": 0, **{m: base.get(m, math.nan) for m in names}})
             for k in LEVELS:
                 img = degrade(it.image, d, k, sketch=it.sketch, regions=it.labels, seed=seed)
-                got = fn(it.sketch, img, it.labels)
+                got = measure(it, img)
                 scores.append({**key, "level": k,
                                **{m: got.get(m, math.nan) for m in names}})
     rho, rho_lo, delta = {}, {}, {}
