@@ -203,7 +203,8 @@ def register(sub: SubParsers) -> None:
 
 #: Metavars of the DatasetSettings flags other than the augmentation amounts (A).
 _METAVARS = {"splits": "NAME=FRAC,...", "license": "SPDX", "fit": None,
-             "style_sampler": "FAMILY[,FAMILY...]", "styles_per_input": "N"}
+             "style_sampler": "FAMILY[,FAMILY...]", "styles_per_input": "N",
+             "cluster_timeout": "SEC"}
 
 
 def add_dataset_options(p: argparse.ArgumentParser) -> None:

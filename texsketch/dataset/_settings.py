@@ -152,9 +152,9 @@ class DatasetSettings(Settings):
                                  "given; none = the styles as given")
     styles_per_input: int = setting(1, 1, 1000, "styles drawn per input with style_sampler "
                                     "(style k from family k mod the number of families)")
-    cluster_timeout: float = setting(1800.0, 0.0, 7 * 86400.0, "seconds to wait for the first "
-                                     "worker of --scheduler or --cluster before giving up in "
-                                     "one line; 0 = wait forever", units="s")
+    cluster_timeout: float = setting(1800.0, 0.0, 7 * 86400.0, "how long to wait for the first "
+                                     "worker of --scheduler or --cluster (0 = forever) before "
+                                     "stopping in one line", units="s")
     prune: bool = setting(False, doc="remove the files of an earlier run that this run's "
                           "manifest does not list (e.g. after a smaller --limit); without "
                           "it they are counted and reported")
