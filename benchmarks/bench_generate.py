@@ -7,8 +7,9 @@ Prints
   workers, and the speed-up (target ≥ 1.8× on a 2-core machine);
 - worker CPU seconds per output (``time.process_time`` of the worker processes, less
   sensitive to other load on a shared machine than wall clock);
-- the peak resident memory of each worker over a run of ≥ ``--long`` outputs, in the first
-  and the second half of the run (target: flat, no growth);
+- the peak resident memory of each worker over a run of ≥ ``--long`` outputs (the samples
+  in ``--long`` / 36 copies, one variant: tasks of 3 outputs, the same mix in both halves),
+  in the first and the second half of the run (target: flat, no growth);
 - the hours that TU-Berlin (20,000 sketches) × 3 styles × 4 variants would take on one
   32-core node, extrapolated from the 1-worker CPU time per output and the measured
   2-worker parallel efficiency.
@@ -50,12 +51,18 @@ def _cpu() -> float:
     return time.process_time()
 
 
-def write_samples(folder: Path, size: int) -> Path:
+def write_samples(folder: Path, size: int, copies: int = 0) -> Path:
+    """The bundled samples at ``size``; with ``copies``, in ``cNNN/`` copies (own keys)."""
+    import shutil
+
     from texsketch import samples
     from texsketch.io import load_sketch, save_image
 
     for name in samples.names():
         save_image(folder / f"{name}.png", load_sketch(samples.load(name), max_side=size))
+        for k in range(copies):
+            (folder / f"c{k:03d}").mkdir(parents=True, exist_ok=True)
+            shutil.copy(folder / f"{name}.png", folder / f"c{k:03d}" / f"{name}.png")
     return folder
 
 
@@ -181,12 +188,14 @@ def main() -> None:
                   f"{2 * cpu_ratio:.2f}x with two free cores (what the wall-clock figure "
                   "tends to when the machine is otherwise idle)")
 
-        long_variants = max(1, math.ceil(args.long / (n_inputs * 3)))
-        if args.only == "speed":
-            long_variants = 0
+        # many small tasks (3 outputs each, every sample in both halves of the run), so the
+        # halves compare the same work and growth across tasks shows
+        copies = max(1, math.ceil(args.long / (n_inputs * 3)) - 1)
+        long_variants = 0 if args.only == "speed" else 1
         with open_client(workers=2) if long_variants else contextlib.nullcontext() as client:
             if long_variants:
-                wall, outs, _, mem = run(client, src, tmp / "long", variants=long_variants,
+                many = write_samples(tmp / "many", args.size, copies)
+                wall, outs, _, mem = run(client, many, tmp / "long", variants=1,
                                          size=args.size, sample_memory=True)
                 print(f"memory, 2 workers, {outs} outputs in {wall:.1f} s "
                       f"({len(mem)} samples):")
