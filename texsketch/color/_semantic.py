@@ -97,20 +97,24 @@ def _clamp(hsl: HSL, lightness: tuple[float, float]) -> HSL:
             float(np.clip(l, min(DARKEST, lightness[0]), lightness[1])))
 
 
-def _shade(hsl: HSL, d: float) -> HSL:
-    """``hsl`` with lightness ``+ d``; a darkened yellow turns golden, not olive.
+def _shade(hsl: HSL, d: float, lightness: tuple[float, float] = (0.0, 1.0)) -> HSL:
+    """``hsl`` with lightness ``+ d`` (inside ``lightness``); a darkened yellow turns
+    golden, not olive.
 
-    A near-neutral colour (HSL chroma ``s·(1 − |2l − 1|)`` below :data:`NEUTRAL_CHROMA`)
-    keeps its chroma, so a shaded white is a grey, not a beige.
+    The HSL chroma ``s·(1 − |2l − 1|)`` never grows: at a fixed S, darkening a light
+    colour makes it vivid (a shaded cream turned gold, a shaded peach orange). A
+    near-neutral colour (chroma below :data:`NEUTRAL_CHROMA`) keeps its chroma, so a
+    shaded white is a grey, not a beige. The chroma is held at the lightness the colour
+    gets after clamping (a white clamped to 0.8 at the S of 0.99 was a saturated yellow).
     """
     h, s, l = hsl
     if d < 0 and 38.0 <= h <= 70.0:
         h -= 60.0 * abs(d)
     chroma = s * (1.0 - abs(2.0 * l - 1.0))
-    if chroma < NEUTRAL_CHROMA:
-        nl = min(max(l + d, 0.0), 1.0)
-        s = min(1.0, chroma / max(1.0 - abs(2.0 * nl - 1.0), 1e-6))
-    return h, s, l + d
+    nl = float(np.clip(l + d, min(DARKEST, lightness[0]), lightness[1]))
+    held = chroma / max(1.0 - abs(2.0 * nl - 1.0), 1e-6)
+    s = min(1.0, held) if chroma < NEUTRAL_CHROMA else min(s, held)
+    return h, s, nl
 
 
 def _candidates(base: HSL, others: list[HSL], lightness: tuple[float, float],
@@ -120,7 +124,7 @@ def _candidates(base: HSL, others: list[HSL], lightness: tuple[float, float],
     what: list[str] = []
 
     def add(hsl: HSL, d: float, label: str) -> None:
-        c = _clamp(_shade(hsl, d), lightness)
+        c = _clamp(_shade(hsl, d, lightness), lightness)
         if c not in out:
             out.append(c)
             what.append(label)
