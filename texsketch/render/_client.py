@@ -166,6 +166,11 @@ class BlenderWorker:
             msg = {"ok": False, "error": f"{shlex.join(cmd)} did not answer within 300 s"}
         if msg is None or (msg.get("ok") and not msg.get("ready")):
             code = self.proc.poll()
+            if msg is None and code is None:  # its output closed: it is exiting, reap it
+                try:
+                    code = self.proc.wait(timeout=5.0)
+                except subprocess.TimeoutExpired:
+                    code = None
             tail = self._tail()
             self.close()
             raise BlenderError(

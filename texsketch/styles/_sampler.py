@@ -76,7 +76,7 @@ def plausible_range(name: str, family: str) -> list[tuple[float, float]]:
     Examples
     --------
     >>> plausible_range("hatch_spacing", "pencil"), plausible_range("mask_warp", "base")
-    ([(3.0, 5.0)], [(0.0, 0.0)])
+    ([(2.5, 4.5)], [(0.0, 0.0)])
     """
     if family not in preset_names():
         raise InputError(f"family {family!r}: unknown; presets: {', '.join(preset_names())}")
@@ -119,7 +119,7 @@ def sample_style(rng: _Rng, family: str | None = None) -> Any:
     >>> import numpy as np
     >>> a = sample_style(np.random.default_rng(7), "pencil")
     >>> b = sample_style(np.random.default_rng(7), "pencil")
-    >>> a == b, a.name, a.hatch_strength != 0.8, 3.0 <= a.hatch_spacing <= 5.0
+    >>> a == b, a.name, a.hatch_strength != 0.8, 2.5 <= a.hatch_spacing <= 4.5
     (True, 'pencil~sampled', True, True)
     >>> sample_style(np.random.default_rng(7), "base").mask_warp   # off in base: stays off
     0.0
