@@ -348,10 +348,10 @@ def plan_records(plan: ColorPlan | Iterable[RegionColor]) -> list[dict[str, Any]
     >>> from texsketch import colorize, load_sketch, samples
     >>> res = colorize(load_sketch(samples.load("house"), max_side=96), category="house")
     >>> plan_records(res.plan)[0]  # doctest: +NORMALIZE_WHITESPACE
-    {'region': 3, 'hex': '#88c1e7', 'H': 204.0, 'S': 0.661, 'L': 0.72, 'object': 'house wall',
+    {'region': 3, 'hex': '#96bed9', 'H': 204.0, 'S': 0.472, 'L': 0.72, 'object': 'house wall',
      'palette': 'knowledge: light blue', 'rationale': "role main (1.00); 'object' = the
      object's 'light blue' (#b4d8f0, weight 1 of 1); a shade of it (the drawn colour was
-     too close to the paper or a neighbour); ΔE00 23.1 to the paper", 'source': 'semantic'}
+     too close to the paper or a neighbour); ΔE00 21.3 to the paper", 'source': 'semantic'}
     """
     return [{"region": c.region_id, "hex": c.hex, "H": round(c.h, 1), "S": round(c.s, 3),
              "L": round(c.l, 3), "object": c.identified_object, "palette": c.palette_concept,
