@@ -255,7 +255,8 @@ class ColorPlan:
         str
             The JSON document.
         """
-        return json.dumps(self.to_dict(), **({"indent": 2} | kw))
+        kw.setdefault("indent", 2)
+        return json.dumps(self.to_dict(), **kw)
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> ColorPlan:

@@ -156,7 +156,8 @@ def _holes(m: np.ndarray) -> np.ndarray | None:
 
     The background pieces that reach the edge of ``m`` are outside; the others are holes.
     """
-    n, comp = cv2.connectedComponents((~m).view(np.uint8), connectivity=4)
+    n, labels = cv2.connectedComponents((~m).view(np.uint8), connectivity=4)
+    comp = np.asarray(labels, np.int32)
     if n < 2:  # no background at all
         return None
     outside = np.zeros(n, bool)

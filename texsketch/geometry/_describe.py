@@ -159,6 +159,7 @@ def fill_small_holes(mask: ArrayLike, fraction: float = HOLE_FRACTION) -> NDArra
     comp = np.ones((h + 2, w + 2), np.uint8)
     comp[1:-1, 1:-1] = ~m
     n, lab, stats, _ = cv2.connectedComponentsWithStats(comp, connectivity=4)
+    lab = np.asarray(lab, np.int32)
     outside = lab[0, 0]
     small = stats[:, cv2.CC_STAT_AREA] < fraction * np.count_nonzero(m)
     small[0] = False  # the region itself (label 0 of the complement)

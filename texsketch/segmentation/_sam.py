@@ -91,11 +91,11 @@ def resolve_overlaps(masks: SamMasks | Sequence[SamMask] | Sequence[np.ndarray],
     arrays = [np.asarray(m, bool) for m in items]
     if any(m.shape != arrays[0].shape for m in arrays):
         raise InputError("masks: all masks must have the same shape")
-    out = np.zeros(arrays[0].shape, np.int32)
+    painted = np.zeros(arrays[0].shape, np.int32)
     order = np.argsort(-np.asarray([int(np.count_nonzero(m)) for m in arrays]), kind="stable")
     for label, i in enumerate(order, start=1):
-        out[arrays[i]] = label
-    return out
+        painted[arrays[i]] = label
+    return painted
 
 
 def segment_sam(
