@@ -889,19 +889,24 @@ def widget_spec(f: dataclasses.Field,
     return (f.name, w[0], w[1], w[2], start, label)
 
 
-def keyword_settings(cls: type[Settings]) -> Callable[[F], F]:
+def keyword_settings(cls: type[Settings], *, others: bool = False) -> Callable[[F], F]:
     """Give a stage function the keyword form of its settings class, generated from it.
 
     The function is written as ``fn(data, settings=None, *, ..., **options)`` and builds
-    its settings with ``cls.from_options(settings, **options)``. This decorator replaces
-    ``**options`` in its signature by one keyword-only parameter per setting (the
-    declared default) and adds their entries (meaning, default, range, paper reference)
-    to the docstring's Parameters section, so the keyword form is never written out.
+    its settings with ``cls.from_options(settings, **options)`` (or, with ``others``,
+    :meth:`Settings.split_options`). This decorator puts one keyword-only parameter per
+    setting (the declared default) into its signature in place of ``**options`` (before
+    it, with ``others``) and adds their entries (meaning, default, range, paper
+    reference) to the docstring's Parameters section, so the keyword form is never
+    written out.
 
     Parameters
     ----------
     cls : type of Settings
         The settings class.
+    others : bool
+        The function also takes options that are not ``cls``'s (a back end's): keep
+        ``**options`` after the generated keywords, and their entries before its entry.
 
     Returns
     -------
@@ -933,19 +938,29 @@ def keyword_settings(cls: type[Settings]) -> Callable[[F], F]:
     (['x', 'settings', 'sigma'], 2.0)
     >>> [line.strip() for line in smooth.__doc__.splitlines()][6:8]
     ['sigma : float, default 1', 'σ, px; valid [0, 8].']
+    >>> @keyword_settings(Blur, others=True)
+    ... def blur(x: float, settings: Blur | None = None, **options: Any) -> tuple:
+    ...     cfg, rest = Blur.split_options(settings, options)
+    ...     return cfg.sigma, rest
+    >>> list(inspect.signature(blur).parameters), blur(0.0, sigma=2, mode="wrap")
+    (['x', 'settings', 'sigma', 'options'], (2.0, {'mode': 'wrap'}))
     """
     def wrap(fn: F) -> F:
         sig = inspect.signature(fn)
         params = [p for p in sig.parameters.values() if p.kind is not p.VAR_KEYWORD]
         params += [inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default,
                                      annotation=f.type) for f in dataclasses.fields(cls)]
-        fn.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+        var = [p for p in sig.parameters.values() if p.kind is p.VAR_KEYWORD]
+        fn.__signature__ = sig.replace(  # type: ignore[attr-defined]
+            parameters=params + (var if others else []))
         doc = fn.__doc__ or ""
         entries = parameters_section(
             (f.name, str(f.type), f) for f in dataclasses.fields(cls)).split("\n", 2)[2]
         indent = " " * 4
         block = "".join(indent + line + "\n" for line in entries.splitlines())
-        at = doc.find(f"\n{indent}Returns\n{indent}-------")
+        at = doc.find(f"\n{indent}**{var[0].name}\n") + 1 if others and var else 0
+        if at <= 0:  # at the end of the section, before its blank line
+            at = doc.find(f"\n{indent}Returns\n{indent}-------")
         if at >= 0:
             fn.__doc__ = doc[:at].rstrip("\n") + "\n" + block + doc[at:]
         return fn
@@ -1070,6 +1085,32 @@ class Settings:
         if direct:
             settings = dataclasses.replace(settings, **direct)
         return _set_paths(settings, deep) if deep else settings
+
+    @classmethod
+    def split_options(cls, settings: Self | None,
+                      options: Mapping[str, Any]) -> tuple[Self, dict[str, Any]]:
+        """``settings`` with the ``options`` that are its fields changed, and the others.
+
+        For a stage that also takes options of its back end (:func:`keyword_settings`
+        with ``others``).
+
+        Parameters
+        ----------
+        settings : Settings, optional
+            An instance of this class to start from (default: the defaults).
+        options : mapping
+            Keyword options: this class's fields and others.
+
+        Returns
+        -------
+        settings : Settings
+            A validated instance of this class.
+        others : dict
+            The options that are not its fields, in their order.
+        """
+        own = cls.names()
+        return (cls.from_options(settings, **{k: v for k, v in options.items() if k in own}),
+                {k: v for k, v in options.items() if k not in own})
 
     def non_defaults(self) -> dict[str, Any]:
         """The settings that differ from the class's defaults, by name.

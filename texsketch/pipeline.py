@@ -172,18 +172,17 @@ class PipelineSettings(Settings):
                           "§3.5 compositing; the 'base' preset", default=lambda: load_style("base"))
 
     def segment_options(self) -> dict[str, Any]:
-        """:func:`~texsketch.segmentation.segment`'s keyword settings for this run.
+        """:func:`~texsketch.segmentation.segment`'s keyword options besides ``self.segment``.
 
         Returns
         -------
         dict
-            The settings of the segment stage and of the chosen back end that differ from
-            their defaults (``preprocess_options`` for the preprocessing).
+            The settings of the chosen back end that differ from their defaults, and
+            ``preprocess_options``, the preprocessing's, when some do.
         """
         backend = self.lineart if self.segmenter == "lineart" else self.sam
         pre = self.preprocess.non_defaults()
-        return {**self.segment.non_defaults(), **({"preprocess_options": pre} if pre else {}),
-                **backend.non_defaults()}
+        return {**({"preprocess_options": pre} if pre else {}), **backend.non_defaults()}
 
     def plan_options(self) -> dict[str, Any]:
         """:func:`~texsketch.color.plan_colors`'s method and keyword settings for this run.
@@ -439,7 +438,8 @@ def colorize(
     t = {}
     t0 = time.perf_counter()
     if regions is None:
-        regions = segment(img, method=cfg.segmenter, **cfg.segment_options(), **seg_inputs)
+        regions = segment(img, cfg.segment, method=cfg.segmenter, **cfg.segment_options(),
+                          **seg_inputs)
     elif regions.shape != img.shape:
         raise InputError(f"regions: shape {regions.shape} does not match the sketch {img.shape}")
     t["segment"] = time.perf_counter() - t0
@@ -447,7 +447,9 @@ def colorize(
     if plan is None:
         ckw, hint = resolve_category(cfg.plan_options() | plan_inputs,
                                      input_id if named else None)
-        plan = note_category_hint(plan_colors(img, regions, seed=s_color, **ckw), hint)
+        del ckw["method"]  # cfg.planner's
+        plan = note_category_hint(plan_colors(img, regions, cfg.planner, seed=s_color, **ckw),
+                                  hint)
     t["colors"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if fields is None:

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._checks import check_choice, check_options, keyword_names
+from .._checks import check_choice, check_options, keyword_names, keyword_settings
 from ..errors import InputError
 from ..memory import check_memory
 from ..seeds import check_seed
@@ -67,11 +67,12 @@ def _check_inputs(
     return img
 
 
+@keyword_settings(ColorSettings, others=True)
 def plan_colors(
     sketch: SketchSource | None,
     regions: Regions,
+    settings: ColorSettings | None = None,
     *,
-    method: str = DEFAULT_METHOD,
     seed: int = 0,
     **options: Any,
 ) -> ColorPlan:
@@ -80,7 +81,23 @@ def plan_colors(
     Every planner colors the regions in processing order (largest first) and explains
     each choice (:class:`RegionColor`). The paper's planner is the vision-language model,
     conditioned on the sketch with the region highlighted and on the history of earlier
-    choices, with the prompts of its Appendix A; the others run offline.
+    choices, with the prompts of its Appendix A; the others run offline. The planners
+    (``method``):
+
+    - ``"semantic"`` (default, offline): the ``category``'s object and part colours
+      from the knowledge base (``knowledge=`` merges a user file over it), matched to
+      part roles inferred from the region tree and shapes, drawn by weight from the
+      seed; contrast and lightness guarantees of ``"heuristic"``; what it knows nothing
+      about is coloured by ``"heuristic"``.
+    - ``"heuristic"`` (offline): harmonious palette per seed, adjacent regions
+      contrasting (CIEDE2000), similar regions sharing, optional ``category`` hint.
+    - ``"vlm"``: the paper's vision-language model over an OpenAI-compatible server
+      (``base_url``, ``model``, ``api_key``, ``timeout``, ``cache_dir``, ...); regions the
+      model fails on take the heuristic color with ``source="fallback"``.
+    - ``"palette"``: a user palette (``palette=`` list or file) or the ``k`` dominant
+      colors of a ``reference=`` image.
+    - ``"user"``: explicit ``colors=`` per region id (dict or JSON file), or a
+      ``scribble=`` color image.
 
     Parameters
     ----------
@@ -89,21 +106,9 @@ def plan_colors(
         ``"vlm"`` planner looks at it; the others accept None.
     regions : Regions
         The partition from :func:`texsketch.segmentation.segment`.
-    method : {"semantic", "heuristic", "vlm", "palette", "user"}
-        ``"semantic"`` (default, offline): the ``category``'s object and part colours
-        from the knowledge base (``knowledge=`` merges a user file over it), matched to
-        part roles inferred from the region tree and shapes, drawn by weight from the
-        seed; contrast and lightness guarantees of ``"heuristic"``; what it knows nothing
-        about is coloured by ``"heuristic"``.
-        ``"heuristic"`` (offline): harmonious palette per seed, adjacent regions
-        contrasting (CIEDE2000), similar regions sharing, optional ``category`` hint.
-        ``"vlm"``: the paper's vision-language model over an OpenAI-compatible server
-        (``base_url``, ``model``, ``api_key``, ``timeout``, ``cache_dir``, ...); regions the
-        model fails on take the heuristic color with ``source="fallback"``.
-        ``"palette"``: a user palette (``palette=`` list or file) or the ``k`` dominant
-        colors of a ``reference=`` image.
-        ``"user"``: explicit ``colors=`` per region id (dict or JSON file), or a
-        ``scribble=`` color image.
+    settings : ColorSettings, optional
+        The stage's settings (which planner; default: the defaults); the ``method``
+        keyword below changes it (``plan_colors(sketch, regions, method="palette")``).
     seed : int
         Seed of every random choice; the same seed gives the same plan.
     **options
@@ -151,8 +156,14 @@ def plan_colors(
     >>> plan_colors(None, Regions.from_labels(lab), method="palette",
     ...             palette=["#e63946", "#457b9d"])[2].hex
     '#457b9d'
+    >>> plan_colors(None, Regions.from_labels(lab), ColorSettings(method="palette"),
+    ...             palette=["#e63946", "#457b9d"])[1].hex
+    '#e63946'
     """
-    check_choice(method, "method", PLANNERS, "color planner")
+    if "method" in options:  # named as a planner, not as a setting
+        check_choice(options["method"], "method", PLANNERS, "color planner")
+    cfg, options = ColorSettings.split_options(settings, options)
+    method = cfg.method
     # None means "not given": pipelines can pass e.g. category=None to every planner
     known = {n for names in METHOD_OPTIONS.values() for n in names}
     options = {

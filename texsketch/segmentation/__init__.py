@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import check_choice, check_options, keyword_names
+from .._checks import check_choice, check_options, keyword_names, keyword_settings
 from .._regions import Region, Regions
 from ..io import SketchSource, load_sketch
 from ..masks import smooth_labels
@@ -26,8 +26,6 @@ from ._sam_amg import PRESETS as SAM_PRESETS
 from ._sam_amg import SamConfig
 from ._sam_models import SamModels, load_sam_models
 from ._settings import LineartSettings, PreprocessSettings, SegmentSettings
-
-_D = SegmentSettings
 
 __all__ = [
     "segment",
@@ -56,40 +54,36 @@ SEGMENTERS: dict[str, Callable[..., np.ndarray]] = {
 }
 
 
+@keyword_settings(SegmentSettings, others=True)
 def segment(
     sketch: SketchSource,
+    settings: SegmentSettings | None = None,
     *,
     method: str = "lineart",
-    min_area: int = _D.min_area,
-    drop_border: bool = _D.drop_border,
-    smooth_sigma: float = _D.smooth_sigma,
-    margin: int = _D.margin,
     preprocess_options: dict[str, Any] | None = None,
     **options: Any,
 ) -> Regions:
     """Partition a sketch into closed regions (§3.1).
+
+    The ``margin`` of white paper is added around the sketch before segmenting and
+    removed after, so that clip art cropped tightly to its outline keeps its outer
+    regions: the border filter (``drop_border``, the paper's border-adjacency filter:
+    such regions are the page around the drawing) then removes only what touches the
+    page edge through paper.
 
     Parameters
     ----------
     sketch : (H, W) array_like or path
         Grayscale sketch in [0, 1], 1 = paper white (anything :func:`texsketch.io.load_sketch`
         accepts).
+    settings : SegmentSettings, optional
+        The filters, smoothing and margin at once (default: the defaults); the keywords
+        below change single ones (``segment(sketch, settings, min_area=100)``).
     method : {"lineart", "sam"}
         ``"lineart"`` (default, offline): trapped-ball filling + flood fill.
         ``"sam"``: Segment Anything automatic mask generation on user-supplied ONNX models.
-    min_area : int
-        Regions with fewer pixels are removed (the paper's area filter).
-    drop_border : bool
-        Remove regions touching the image border (the paper's border-adjacency filter:
-        they are the page around the drawing).
-    smooth_sigma : float
-        σ of the soft-majority smoothing of the final label map; 0 disables it.
-    margin : int
-        White paper added around the sketch before segmenting and removed after, so
-        that clip art cropped tightly to its outline keeps its outer regions: the
-        border filter then removes only what touches the page edge through paper.
     preprocess_options : dict, optional
-        Keyword arguments for :func:`preprocess`.
+        Keyword arguments for :func:`preprocess` (:class:`PreprocessSettings`).
     **options
         Back-end options: the keyword parameters of :func:`segment_lineart` or
         :func:`segment_sam` (SAM's models and :class:`SamConfig` fields).
@@ -127,6 +121,8 @@ def segment(
     >>> regions = segment(ring)
     >>> [(r.id, r.area, r.touches_border) for r in regions]
     [(1, 611, False)]
+    >>> [r.area for r in segment(ring, SegmentSettings(drop_border=False), margin=0)]
+    [1693, 611]
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always")
     ...     len(segment(ring, min_area=1000))
@@ -135,8 +131,7 @@ def segment(
     'segment: the sketch has no closed region'
     """
     check_choice(method, "method", SEGMENTERS, "segmenter")
-    cfg = SegmentSettings(min_area=min_area, drop_border=drop_border,
-                          smooth_sigma=smooth_sigma, margin=margin)
+    cfg, options = SegmentSettings.split_options(settings, options)
     margin = cfg.margin
     pre_options = dict(preprocess_options or {})
     check_options(pre_options, PreprocessSettings.names(), where="preprocess")
@@ -157,10 +152,7 @@ def segment(
         labels = np.ascontiguousarray(labels[margin:-margin, margin:-margin])
     params = {
         "method": method,
-        "min_area": min_area,
-        "drop_border": drop_border,
-        "smooth_sigma": smooth_sigma,
-        "margin": margin,
+        **cfg.params,
         "preprocess_options": dict(preprocess_options or {}),
         **{k: v for k, v in options.items() if isinstance(v, int | float | str | bool | None)},
     }
