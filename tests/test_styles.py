@@ -126,16 +126,11 @@ def test_every_parameter_of_every_preset_has_a_source_and_the_doc_is_current():
 
 #: The presets issue #22 adds (the paper's §6 future work).
 NEW_STYLES = ("pencil", "crosshatch", "marker", "gouache", "inkwash", "halftone")
-#: Pairs still closer than base–cel (0.489; measured in session 5, issue #22): the Gram
-#: distance is dominated by texture energy, and an opaque, flat gouache has the texture
-#: energy of the crayon, paper and cel presets (its dry-brush border is its only texture;
-#: a border wide enough to pass turned small regions white). Every other pair of a new
-#: style is at least the bar, and any pair closing in fails.
-KNOWN_CLOSE = frozenset(frozenset(p) for p in (
-    ("base", "gouache"),    # 0.185
-    ("gouache", "paper"),   # 0.297
-    ("cel", "gouache"),     # 0.486
-))
+#: Pairs allowed closer than base–cel (0.489): none. Gouache was the last (0.19 to base,
+#: 0.30 to paper, 0.49 to cel in session 5) while it shaded in two bands and had a
+#: continuous dry-brush band; flat fills with sparse dry-brush flecks put it ≥ 0.57 from
+#: every other preset (session 6, issue #22).
+KNOWN_CLOSE: frozenset[frozenset[str]] = frozenset()
 
 
 @pytest.mark.slow
