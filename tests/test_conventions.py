@@ -171,8 +171,6 @@ SPLIT_PENDING = {
     "texsketch/color/_semantic.py::plan_semantic": 179,
     # #21/#19: the VLM planner's request loop
     "texsketch/color/vlm/_planner.py::plan_vlm": 122,
-    # #23 (dataset): generate's command-line options, one add_argument each
-    "texsketch/cli/_generate.py::register": 101,
     # #25 (study, notebooks): the study design and the style explorer's controls
     "study/design.py::design_study": 113,
     "texsketch/widgets.py::style_explorer": 91,

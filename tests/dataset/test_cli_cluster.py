@@ -182,3 +182,35 @@ def test_missing_dist_extra_is_one_clear_message(monkeypatch, tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1
     assert "needs distributed: pip install 'texsketch[dist]'" in err
+
+
+def test_cli_style_options_reach_every_output(sketch_dir, tmp_path, capsys, client1):
+    """``--stroke-length`` / ``--sigma`` (the options colorize has, from the same Style
+    declarations) change each --styles preset as ``generate(stroke_length=, sigma=)`` does."""
+    from texsketch.dataset import generate
+
+    from .conftest import SIZE
+
+    address = client1.scheduler.address
+    common = dict(styles="base,pencil", size=SIZE, seed=3, progress=False)
+
+    def colored(root):
+        return {p.relative_to(root).as_posix(): p.read_bytes()
+                for p in sorted((root / "color").rglob("*.png"))}
+
+    generate([sketch_dir / "house.png"], tmp_path / "lib", client=client1, **common,
+             stroke_length=12.0, sigma=30.0)
+    generate([sketch_dir / "house.png"], tmp_path / "plain", client=client1, **common)
+    code = main(["generate", str(sketch_dir / "house.png"), "-o", str(tmp_path / "cli"),
+                 "--styles", "base,pencil", "--size", str(SIZE), "--seed", "3",
+                 "--scheduler", address, "--stroke-length", "12", "--sigma", "30"])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    cli, lib, plain = (colored(tmp_path / d) for d in ("cli", "lib", "plain"))
+    assert len(cli) == 2 and cli == lib
+    assert all(cli[k] != plain[k] for k in cli)  # the options changed every style's output
+    assert main(["generate", str(sketch_dir / "house.png"), "-o", str(tmp_path / "bad"),
+                 "--stroke-length", "-1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "must be in [0, 512], got -1.0" in err, err
+    assert not (tmp_path / "bad").exists()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 from .._checks import add_argument
 from .._options import check_run_options
@@ -49,13 +50,13 @@ def register(sub: SubParsers) -> None:
 _NOT_OPTIONS = ("name", "description")
 
 
-def add_style_options(p: argparse.ArgumentParser) -> None:
+def add_style_options(p: argparse.ArgumentParser, which: str = "the --style preset's") -> None:
     """One option per style parameter, derived from its declaration (``--stroke-length``).
 
-    Each changes the ``--style`` preset's value; the §3.3 ``[describe]`` settings take
-    their own flags (``--sigma``), as in ``texsketch describe``.
+    Each changes ``which`` value; the §3.3 ``[describe]`` settings take their own flags
+    (``--sigma``), as in ``texsketch describe``.
     """
-    g = p.add_argument_group("style parameters (§3.3-3.5): change the --style preset's "
+    g = p.add_argument_group(f"style parameters (§3.3-3.5): change {which} "
                              "(docs/style_parameters.md)")
     for name, f in Style.flat_fields().items():
         if name not in _NOT_OPTIONS:
@@ -63,7 +64,7 @@ def add_style_options(p: argparse.ArgumentParser) -> None:
             add_argument(g, f, dest=f"style.{name}", default="the style's", **shown)
 
 
-def style_options(args: argparse.Namespace) -> dict[str, object]:
+def style_options(args: argparse.Namespace) -> dict[str, Any]:
     """The style parameters set on the command line, by their flat names."""
     return {name: getattr(args, f"style.{name}") for name in Style.flat_fields()
             if hasattr(args, f"style.{name}")}

@@ -20,6 +20,7 @@ from ..dataset import (
 )
 from ..errors import InputError
 from . import COMMANDS, SubParsers
+from ._colorize import add_style_options, style_options
 from ._colors import add_color_options, plan_kwargs
 from ._common import default_help, library_default, shown, user_options
 from ._segment import SEGMENT_OPTIONS, add_segment_options
@@ -113,6 +114,18 @@ def register(sub: SubParsers) -> None:
                    help="sketch files, folders (recursive), globs, list files (.txt: one path "
                    "a line) or QuickDraw .ndjson files")
     p.add_argument("-o", "--out", required=True, metavar="DATASET", help="dataset folder")
+    add_input_options(p)
+    add_output_options(p)
+    add_execution_options(p)
+    add_dataset_options(p)
+    add_color_options(p)
+    add_segment_options(p)
+    add_style_options(p, "each --styles preset's")
+    p.set_defaults(func=run)
+
+
+def add_input_options(p: argparse.ArgumentParser) -> None:
+    """How the inputs are found and normalised (``generate``'s discovery keywords)."""
     g = p.add_argument_group("inputs")
     g.add_argument("--layout", choices=LAYOUTS, default=_gen("layout"),
                    help=default_help("how folders are read (auto: TU-Berlin png/<category>/, "
@@ -135,6 +148,10 @@ def register(sub: SubParsers) -> None:
     g.add_argument("--line-width", type=float, default=None, metavar="PX",
                    help=f"QuickDraw line width (default: {shown(QUICKDRAW_WIDTH)} px at "
                    f"{QUICKDRAW_SIZE}, scaled with --size)")
+
+
+def add_output_options(p: argparse.ArgumentParser) -> None:
+    """What is written: styles, variants, seed, format."""
     g = p.add_argument_group("outputs")
     g.add_argument("--styles", default=shown(_gen("styles")), metavar="LIST",
                    help=default_help("comma-separated presets or .toml files",
@@ -160,6 +177,10 @@ def register(sub: SubParsers) -> None:
                                      _gen("shard_size")))
     g.add_argument("--strict", action="store_true",
                    help="exit code 2 if any input failed (without it: only if all failed)")
+
+
+def add_execution_options(p: argparse.ArgumentParser) -> None:
+    """Where the work runs: local workers, a Dask scheduler or a batch cluster."""
     g = p.add_argument_group("execution (Dask)")
     g.add_argument("--workers", type=_positive, default=None, metavar="N",
                    help="local worker processes, one thread each (default: one per core)")
@@ -195,10 +216,6 @@ def register(sub: SubParsers) -> None:
                    metavar="K", help=default_help(
                        "VLM requests in flight per worker with --colors vlm; local workers "
                        "get as many threads", _gen("vlm_concurrency")))
-    add_dataset_options(p)
-    add_color_options(p)
-    add_segment_options(p)
-    p.set_defaults(func=run)
 
 
 #: Metavars of the DatasetSettings flags other than the augmentation amounts (A).
@@ -242,7 +259,8 @@ def run(args: argparse.Namespace) -> int:
     if "max_side" in args:
         raise InputError("--max-side: use --size (the long side of the normalised sketches)")
     # generate() checks them too; here they fail before a batch cluster is built
-    check_run_options(segmenter=segmenter, colors=colors, seed=args.seed, overrides=seg)
+    check_run_options(segmenter=segmenter, colors=colors, seed=args.seed,
+                      overrides=seg | style_options(args))
     if args.cluster:
         cluster = cluster_from_args(args)
         if args.print_job_script:
@@ -261,7 +279,7 @@ def run(args: argparse.Namespace) -> int:
         scheduler=args.scheduler, cluster=cluster, jobs=args.cluster_jobs,
         dashboard=args.dashboard, vlm_concurrency=args.vlm_concurrency, dataset=dataset,
         command=shlex.join(["texsketch", *sys.argv[1:]]) if sys.argv[1:2] == ["generate"]
-        else None, **seg)
+        else None, **seg, **style_options(args))
     for f in summary.failures:
         print(f"texsketch generate: failed: {f['error']}"
               + ("" if f["error"].startswith(f["source"]) else f" ({f['source']})"),
