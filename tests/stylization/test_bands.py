@@ -180,3 +180,37 @@ def test_similar_groups_and_shape_iou_match_their_definitions():
         got = similar_groups(regions, graph, order, area_ratio=ar, min_iou=mi)
         assert got == _brute_groups(regions, graph, order, ar, mi)
     assert any(len(g) > 1 for g in similar_groups(regions, graph, order))
+
+
+@pytest.mark.parametrize("style", ["watercolor", "cel"])
+def test_a_uniform_layer_is_one_value_and_equals_the_layer(style, monkeypatch):
+    # a layer the style switches off (watercolor's strokes and dots, cel's grain) is kept
+    # as one value broadcast over the image; it equals the full array made pixel by pixel
+    regions, plan, fields = _scene()
+    inp = prepare(regions, plan, fields, style, seed=2)
+    got = shade(inp, style)
+    flat = {"watercolor": ("strokes", 0.0), "cel": ("grain", 1.0)}[style]
+    v = got.components[flat[0]]
+    assert v.shape == regions.shape and v.strides == (0, 0) and v.dtype == np.float32
+    assert np.array_equal(v, np.full(regions.shape, flat[1], np.float32))
+    # every other output keeps its own memory
+    assert all(a.strides != (0, 0) for a in (got.rgb, *got.hsl))
+
+
+def test_a_layer_uniform_in_the_first_bands_only_is_filled_back(monkeypatch):
+    # no region in the top rows: the first bands of strokes and dots are all 0,
+    # the later ones are not; the rows before the first differing band get the value
+    lab = np.zeros((170, 150), np.int32)
+    lab[disk((120, 75), 45, shape=lab.shape)] = 1
+    regions = Regions.from_labels(lab)
+    plan = plan_colors(None, regions, method="user", colors={1: "#3355cc"})
+    inp = prepare(regions, plan, describe(regions, light_angle=0.4), "base", seed=3)
+    monkeypatch.setattr(shader, "BAND_PIXELS", 1 << 20)
+    one = shade(inp, "base")
+    monkeypatch.setattr(shader, "BAND_PIXELS", 5000)
+    banded = shade(inp, "base")
+    for k in ("strokes", "dots"):
+        assert not (one.components[k][:34] != 0).any() and (one.components[k] != 0).any()
+        assert banded.components[k].strides != (0, 0)
+        assert np.array_equal(one.components[k], banded.components[k]), k
+    assert np.array_equal(one.rgb, banded.rgb)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import cv2
 import numpy as np
@@ -433,7 +433,7 @@ def prepare(regions: Regions, plan: ColorPlan, fields: Fields, style: StyleLike 
         sc = st.warp_noise_scale
         s = _lowres_noise((h, w), lambda x, y: simplex2(x / sc, y / sc, seeds["warp"]), sc)
     else:
-        s = np.ones((h, w), np.float32)
+        s = np.broadcast_to(np.float32(1.0), (h, w))  # unread: no memory per pixel
     wash = zeros
     if st.wash_octaves > 0:
         sc = st.wash_scale
@@ -607,7 +607,9 @@ def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
     The whole-image layers (the Gabor texture, strokes and dots) are computed first;
     everything else is per pixel and runs in row bands of about :data:`BAND_PIXELS`
     pixels, so its temporaries take a few MB whatever the image size. The bands give the
-    same bytes as one pass over the image.
+    same bytes as one pass over the image. A component with one value at every pixel (a
+    layer the style switches off, a factor whose range is a point) is a read-only
+    broadcast of that value, without memory per pixel.
 
     References
     ----------
@@ -633,18 +635,63 @@ def shade(inputs: ShaderInputs, style: StyleLike = "base") -> Layers:
     lab = inp.labels
     h, w = lab.shape
     whole = _whole_image_layers(inp, st)
-    out: dict[str, np.ndarray] = {}
+    out: dict[str, np.ndarray | _Rows] = {}
     for y0, y1 in _bands(h, w):
         for name, v in _shade_band(inp, st, y0, y1, whole).items():
             if name in whole:  # a whole-image layer, finished in place band by band
                 out[name] = whole[name]
-                continue
-            if name not in out:
-                out[name] = np.empty((h, *v.shape[1:]), v.dtype)
-            out[name][y0:y1] = v
-    rgb, S, L = out.pop("rgb"), out.pop("S"), out.pop("L")
-    H = out.pop("H")
-    return Layers(rgb=rgb, labels=lab, hsl=(H, S, L), components=out, seeds=inp.seeds)
+            elif name in out:
+                cast(_Rows, out[name]).put(y0, y1, v)
+            else:
+                out[name] = _Rows(h, v, share=name not in ("rgb", "H", "S", "L"))
+    done = {k: v.array() if isinstance(v, _Rows) else v for k, v in out.items()}
+    rgb, S, L = done.pop("rgb"), done.pop("S"), done.pop("L")
+    H = done.pop("H")
+    return Layers(rgb=rgb, labels=lab, hsl=(H, S, L), components=done, seeds=inp.seeds)
+
+
+class _Rows:
+    """One output of :func:`shade`, filled band by band.
+
+    While every band has had one value at every pixel (the same bytes: a layer the
+    style switches off, a factor whose range is a point), only that value is kept, and
+    :meth:`array` is a read-only broadcast of it (no memory per pixel); the first band
+    that differs makes the full array, the rows before it filled with the value.
+    """
+
+    def __init__(self, h: int, v: np.ndarray, share: bool = True) -> None:
+        self.shape = (h, *v.shape[1:])
+        self.value: np.ndarray | None = None
+        self.full: np.ndarray | None = None
+        if share and _uniform(v):
+            self.value = v[0, 0].copy()
+        else:
+            self.full = np.empty(self.shape, v.dtype)
+            self.full[: v.shape[0]] = v
+
+    def put(self, y0: int, y1: int, v: np.ndarray) -> None:
+        """Rows ``y0:y1`` (the bands come in order, from row 0)."""
+        if self.full is None:
+            value = cast(np.ndarray, self.value)
+            if v.dtype == value.dtype and _uniform(v) and v[0, 0].tobytes() == value.tobytes():
+                return
+            self.full = np.empty(self.shape, v.dtype)
+            self.full[:y0] = value
+        self.full[y0:y1] = v
+
+    def array(self) -> np.ndarray:
+        """The output: the full array, or a broadcast of the one value."""
+        if self.full is not None:
+            return self.full
+        return np.broadcast_to(cast(np.ndarray, self.value), self.shape)
+
+
+def _uniform(v: np.ndarray) -> bool:
+    """Whether every pixel of ``v`` (H, W, ...) has the same bytes as the first."""
+    if v.size == 0:
+        return False
+    b = np.ascontiguousarray(v).view(np.uint8).reshape(v.shape[0] * v.shape[1], -1)
+    return bool((b == b[0]).all())
 
 
 #: Pixels per row band of :func:`shade` (a few hundred kB per float32 temporary).
@@ -710,8 +757,11 @@ def _whole_image_layers(inp: ShaderInputs, st: Style) -> dict[str, Any]:
     The Gabor grain texture (a convolution; the bands read it bilinearly around each
     pixel) and the stroke and dot layers (primitives splatted over several rows).
     """
-    lab, a, seeds = inp.labels, inp.dir_unit, inp.seeds
+    lab, seeds = inp.labels, inp.seeds
     h, w = lab.shape
+    strokes = st.stroke_tau > 0 and st.stroke_length > 0 and st.stroke_width > 0
+    follows = any(wk != 0 and f for wk, f in zip(st.gabor_weights, st.gabor_follow, strict=True))
+    a = inp.dir_unit if strokes or follows else np.zeros((0, 0), np.float32)  # unread
     # the bands decode their own rows of dir_unit (the same bands, so the same values):
     # the whole-image decode lives only while the layers below need it
     whole: dict[str, Any] = {}
@@ -724,22 +774,26 @@ def _whole_image_layers(inp: ShaderInputs, st: Style) -> dict[str, Any]:
             (h, w), frequencies=st.gabor_frequencies, weights=st.gabor_weights,
             orientations=st.gabor_orientations, bandwidth=st.gabor_bandwidth,
             impulses_per_cell=st.gabor_impulses, seed=seeds["gabor"],
-            direction=direction_angle(a), follow=st.gabor_follow,
+            direction=direction_angle(a) if follows else None, follow=st.gabor_follow,
             n_orientations=st.gabor_orientation_bins,
         )
         s_max = float(np.abs(inp.warp_noise).max()) if st.warp_noise_scale > 0 else 1.0
         whole["grain_texture"] = _Reflect(grain, abs(st.dir_offset) + abs(st.warp_alpha) * s_max)
         del grain  # the texture keeps its padded copy
-    # §3.4.3 stochastic primitives
-    whole["strokes"] = stroke_layer(
-        lab, a, spacing=st.stroke_spacing, tau_p=st.stroke_tau, length=st.stroke_length,
-        width=st.stroke_width, eta=st.stroke_eta, min_length=st.stroke_min_length,
-        taper=st.stroke_taper, strength_min=st.stroke_strength_min, seed=seeds["strokes"],
-    )
-    whole["dots"] = dot_layer(
-        lab, spacing=st.dot_spacing, tau_p=st.dot_tau, eta=st.dot_eta, r0=st.dot_r0,
-        noise_scale=st.dot_noise_scale, r_min=st.dot_r_min, seed=seeds["dots"],
-    )
+    # §3.4.3 stochastic primitives (a layer the style switches off is made in the bands,
+    # as zeros: shade keeps one value for it)
+    if strokes:
+        whole["strokes"] = stroke_layer(
+            lab, a, spacing=st.stroke_spacing, tau_p=st.stroke_tau, length=st.stroke_length,
+            width=st.stroke_width, eta=st.stroke_eta, min_length=st.stroke_min_length,
+            taper=st.stroke_taper, strength_min=st.stroke_strength_min,
+            seed=seeds["strokes"],
+        )
+    if st.dot_tau > 0 and st.dot_r0 > 0:
+        whole["dots"] = dot_layer(
+            lab, spacing=st.dot_spacing, tau_p=st.dot_tau, eta=st.dot_eta, r0=st.dot_r0,
+            noise_scale=st.dot_noise_scale, r_min=st.dot_r_min, seed=seeds["dots"],
+        )
     return whole
 
 
@@ -814,7 +868,8 @@ def _shade_band(inp: ShaderInputs, st: Style, y0: int, y1: int,
     L = L * np.float32(st.lightness_scale)
 
     # §3.4.3 stochastic primitives (splatted over the whole image)
-    strokes, dots = whole["strokes"][rows_], whole["dots"][rows_]
+    strokes, dots = (whole[k][rows_] if k in whole else np.zeros((y1 - y0, w), np.float32)
+                     for k in ("strokes", "dots"))
     strokes *= 1 - np.float32(st.stroke_edge_bias) * np.clip(dist, 0, 1)
     comp["strokes"], comp["dots"] = strokes, dots
     L = L * (1 - np.float32(st.stroke_strength) * strokes)
