@@ -171,11 +171,8 @@ SPLIT_PENDING = {
     "texsketch/color/_semantic.py::plan_semantic": 179,
     # #21/#19: the VLM planner's request loop
     "texsketch/color/vlm/_planner.py::plan_vlm": 122,
-    # #25 (study, notebooks): the study design and the style explorer's controls
+    # #25 (study, notebooks): the study design
     "study/design.py::design_study": 113,
-    "texsketch/widgets.py::style_explorer": 91,
-    # tests' fake SAM decoder: one ONNX node per line (texsketch.testing)
-    "texsketch/testing.py::make_decoder": 135,
 }
 
 

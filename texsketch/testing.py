@@ -31,7 +31,7 @@ compute the exact expected masks.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -245,96 +245,24 @@ def make_decoder(
     >>> [o.name for o in make_decoder({}, drop_output="masks").graph.output]
     ['iou_predictions', 'low_res_masks']
     """
-    iou1 = np.full(256, 0.3, np.float32)
-    iou2 = np.full(256, 0.3, np.float32)
-    iou3 = np.full(256, 0.3, np.float32)
-    amp = np.full(256, 10.0, np.float32)
-    lo2 = np.arange(256, dtype=np.float32)
-    hi2 = np.arange(256, dtype=np.float32)
-    for level, s in shades.items():
-        iou1[level], iou2[level], iou3[level], amp[level] = s.iou1, s.iou2, s.iou3, s.amp1
-        if s.range2 is not None:
-            lo2[level], hi2[level] = s.range2
+    tables = _decoder_tables(shades)
     g = _G()
     B = "B" if batched else 1
-    emb = "image_embeddings"
-    if embed_hw != 64:
-        emb = g.op("Resize", emb, "", g.const([1, 1, 64 / embed_hw, 64 / embed_hw]), mode="nearest")
-    e16 = g.op(
-        "Slice", emb, g.const([0], np.int64), g.const([16], np.int64), g.const([1], np.int64)
-    )
-    z = g.op("DepthToSpace", e16, blocksize=4, mode="DCR")  # [1,1,256,256]
-    gray = g.op("Add", g.op("Mul", z, g.const(STD0)), g.const(MEAN0))
-    # the first prompt point of every batch item, in the 1024 frame
-    pc = g.op("Gather", "point_coords", g.const(0, np.int64), axis=1)  # [B,2]
-    cell = g.op("Floor", g.op("Div", pc, g.const(4.0)))
-    cell = g.op("Clip", cell, g.const(0.0), g.const(255.0))
-    cx = g.op("Gather", cell, g.const(0, np.int64), axis=1)
-    cy = g.op("Gather", cell, g.const(1, np.int64), axis=1)
-    idx = g.op("Cast", g.op("Add", g.op("Mul", cy, g.const(256.0)), cx), to=_tp().INT64)
-    v = g.op("Gather", g.op("Reshape", gray, g.const([-1], np.int64)), idx)  # [B]
-    vi = g.op("Cast", g.op("Clip", g.op("Round", v), g.const(0.0), g.const(255.0)), to=_tp().INT64)
+    gray, v, vi = _prompt_gray(g, embed_hw)
 
-    def table(values: np.ndarray) -> str:
-        return g.op("Gather", g.const(values), vi)  # [B]
+    def table(name: str) -> str:
+        return g.op("Gather", g.const(tables[name]), vi)  # [B]
 
-    def b111(t: str) -> str:
-        return g.op("Reshape", t, g.const([-1, 1, 1, 1], np.int64))
-
-    def opened(m: str) -> str:
-        # 3×3 opening of a boolean cell mask: removes one-cell slivers (the blends along
-        # strokes of a resized image), keeps the 4-aligned shapes of the scene unchanged
-        f = g.op("Cast", m, to=_tp().FLOAT)
-        one = g.const(1.0)
-        er = g.op(
-            "Sub", one, g.op("MaxPool", g.op("Sub", one, f), kernel_shape=[3, 3], pads=[1, 1, 1, 1])
-        )
-        return g.op(
-            "Greater", g.op("MaxPool", er, kernel_shape=[3, 3], pads=[1, 1, 1, 1]), g.const(0.5)
-        )
-
-    pos, neg = g.const(10.0), g.const(-10.0)
-    diff = g.op("Abs", g.op("Sub", gray, b111(v)))  # [B,1,256,256]
-    match = opened(g.op("Less", diff, g.const(0.5)))
-    m1 = g.op("Where", match, b111(table(amp)), neg)
-    in2 = opened(
-        g.op(
-            "And",
-            g.op("GreaterOrEqual", gray, b111(table(lo2))),
-            g.op("LessOrEqual", gray, b111(table(hi2))),
-        )
-    )
-    m2 = g.op("Where", in2, pos, neg)
-    m3 = g.op("Where", match, neg, pos)
-    m0 = g.op("Add", g.op("Mul", m1, g.const(0.0)), pos)
-    # keep every input in the graph (the real decoder uses them all)
-    extra = g.op(
-        "Mul",
-        g.op(
-            "Add",
-            g.op("ReduceSum", "mask_input", keepdims=0),
-            g.op(
-                "Add",
-                g.op("ReduceSum", "has_mask_input", keepdims=0),
-                g.op(
-                    "Add",
-                    g.op("ReduceSum", "orig_im_size", keepdims=0),
-                    g.op("ReduceSum", "point_labels", keepdims=0),
-                ),
-            ),
-        ),
-        g.const(0.0),
-    )
-    m0 = g.op("Add", m0, extra)
+    m0, m1, m2, m3 = _decoder_masks(g, gray, v, table)
 
     def col(t: str) -> str:
         return g.op("Unsqueeze", t, g.const([1], np.int64))
 
     ious = [
         col(g.op("Add", g.op("Mul", v, g.const(0.0)), g.const(0.999))),
-        col(table(iou1)),
-        col(table(iou2)),
-        col(table(iou3)),
+        col(table("iou1")),
+        col(table("iou2")),
+        col(table("iou3")),
     ]
     if single_mask:
         g.out("Identity", "low_res_masks", m1)
@@ -358,29 +286,102 @@ def make_decoder(
         _vi("has_mask_input", [1]),
         _vi("orig_im_size", [2]),
     ]
-    if drop_input:
+    if drop_input:  # a constant of the input's shape takes its place
         inputs = [i for i in inputs if i.name != drop_input]
-        g.inits.append(
-            g.numpy_helper.from_array(
-                np.zeros(
-                    [
-                        d if isinstance(d, int) else 1
-                        for d in {
-                            "point_labels": [1, 2],
-                            "mask_input": [1, 1, 256, 256],
-                            "has_mask_input": [1],
-                            "orig_im_size": [2],
-                            "point_coords": [1, 2, 2],
-                        }[drop_input]
-                    ],
-                    np.float32,
-                ),
-                drop_input,
-            )
-        )
+        shape = _DECODER_INPUT_SHAPES[drop_input]
+        g.inits.append(g.numpy_helper.from_array(np.zeros(shape, np.float32), drop_input))
     if drop_output:
         outputs = [o for o in outputs if o.name != drop_output]
     return g.model("tiny_sam_decoder", inputs, outputs)
+
+
+#: The shapes of the decoder's inputs (batch 1) for a dropped one's stand-in constant.
+_DECODER_INPUT_SHAPES = {"point_labels": [1, 2], "mask_input": [1, 1, 256, 256],
+                         "has_mask_input": [1], "orig_im_size": [2], "point_coords": [1, 2, 2]}
+
+
+def _decoder_tables(shades: dict[int, Shade]) -> dict[str, np.ndarray]:
+    """Per gray level: the three masks' IoUs, mask 1's amplitude and mask 2's range."""
+    t = {k: np.full(256, 0.3, np.float32) for k in ("iou1", "iou2", "iou3")}
+    t["amp"] = np.full(256, 10.0, np.float32)
+    t["lo2"] = np.arange(256, dtype=np.float32)
+    t["hi2"] = np.arange(256, dtype=np.float32)
+    for level, s in shades.items():
+        t["iou1"][level], t["iou2"][level], t["iou3"][level] = s.iou1, s.iou2, s.iou3
+        t["amp"][level] = s.amp1
+        if s.range2 is not None:
+            t["lo2"][level], t["hi2"][level] = s.range2
+    return t
+
+
+def _prompt_gray(g: _G, embed_hw: int) -> tuple[str, str, str]:
+    """The picture decoded from the embedding, and the gray at each batch item's first
+    prompt point (float, and rounded to an int64 table index).
+    """
+    emb = "image_embeddings"
+    if embed_hw != 64:
+        emb = g.op("Resize", emb, "", g.const([1, 1, 64 / embed_hw, 64 / embed_hw]), mode="nearest")
+    e16 = g.op(
+        "Slice", emb, g.const([0], np.int64), g.const([16], np.int64), g.const([1], np.int64)
+    )
+    z = g.op("DepthToSpace", e16, blocksize=4, mode="DCR")  # [1,1,256,256]
+    gray = g.op("Add", g.op("Mul", z, g.const(STD0)), g.const(MEAN0))
+    # the first prompt point of every batch item, in the 1024 frame
+    pc = g.op("Gather", "point_coords", g.const(0, np.int64), axis=1)  # [B,2]
+    cell = g.op("Floor", g.op("Div", pc, g.const(4.0)))
+    cell = g.op("Clip", cell, g.const(0.0), g.const(255.0))
+    cx = g.op("Gather", cell, g.const(0, np.int64), axis=1)
+    cy = g.op("Gather", cell, g.const(1, np.int64), axis=1)
+    idx = g.op("Cast", g.op("Add", g.op("Mul", cy, g.const(256.0)), cx), to=_tp().INT64)
+    v = g.op("Gather", g.op("Reshape", gray, g.const([-1], np.int64)), idx)  # [B]
+    vi = g.op("Cast", g.op("Clip", g.op("Round", v), g.const(0.0), g.const(255.0)), to=_tp().INT64)
+    return gray, v, vi
+
+
+def _opened(g: _G, m: str) -> str:
+    """3×3 opening of a boolean cell mask: removes one-cell slivers (the blends along
+    strokes of a resized image), keeps the 4-aligned shapes of the scene unchanged.
+    """
+    f = g.op("Cast", m, to=_tp().FLOAT)
+    one = g.const(1.0)
+    er = g.op(
+        "Sub", one, g.op("MaxPool", g.op("Sub", one, f), kernel_shape=[3, 3], pads=[1, 1, 1, 1])
+    )
+    return g.op(
+        "Greater", g.op("MaxPool", er, kernel_shape=[3, 3], pads=[1, 1, 1, 1]), g.const(0.5)
+    )
+
+
+def _decoder_masks(g: _G, gray: str, v: str,
+                   table: Callable[[str], str]) -> tuple[str, str, str, str]:
+    """The four mask logits: 0 everything, 1 the prompt's gray, 2 its shade's gray range,
+    3 everything else; mask 0 also reads every other input (as the real decoder does).
+    """
+
+    def b111(t: str) -> str:
+        return g.op("Reshape", t, g.const([-1, 1, 1, 1], np.int64))
+
+    pos, neg = g.const(10.0), g.const(-10.0)
+    diff = g.op("Abs", g.op("Sub", gray, b111(v)))  # [B,1,256,256]
+    match = _opened(g, g.op("Less", diff, g.const(0.5)))
+    m1 = g.op("Where", match, b111(table("amp")), neg)
+    in2 = _opened(g,
+        g.op(
+            "And",
+            g.op("GreaterOrEqual", gray, b111(table("lo2"))),
+            g.op("LessOrEqual", gray, b111(table("hi2"))),
+        ),
+    )
+    m2 = g.op("Where", in2, pos, neg)
+    m3 = g.op("Where", match, neg, pos)
+    m0 = g.op("Add", g.op("Mul", m1, g.const(0.0)), pos)
+    # keep every input in the graph (the real decoder uses them all)
+    inputs = ("mask_input", "has_mask_input", "orig_im_size", "point_labels")
+    sums = [g.op("ReduceSum", name, keepdims=0) for name in inputs]
+    total = sums[-1]
+    for t in reversed(sums[:-1]):
+        total = g.op("Add", t, total)
+    return g.op("Add", m0, g.op("Mul", total, g.const(0.0))), m1, m2, m3
 
 
 # -- the test scene --------------------------------------------------------------------

@@ -253,6 +253,54 @@ def _style_param(style: Style, name: str) -> Param:
     return Param(*widget_spec(f, float(getattr(style, name))))
 
 
+def _shrunk(img: np.ndarray, preview: int) -> np.ndarray:
+    """``img`` with its longer side at most ``preview`` px (never enlarged)."""
+    s = preview / max(img.shape)
+    if s >= 1:
+        return img
+    return cv2.resize(img, (max(1, round(img.shape[1] * s)), max(1, round(img.shape[0] * s))),
+                      interpolation=cv2.INTER_AREA)
+
+
+def _explorer_controls(controls: dict[str, Any], cur: dict[str, Any], start: str | Style, *,
+                       save: Callable[[], Path], choose: Callable[[str | Style], Style],
+                       reseed: Callable[[int], int]) -> list[Any]:
+    """:func:`style_explorer`'s style dropdown, seed box and save button, put in
+    ``controls`` (the explorer's ``cur`` state: the style and seed they start from);
+    returns the row that holds them.
+    """
+    W = require("ipywidgets", purpose=_PURPOSE)
+    presets = preset_names()
+    options = presets if cur["base"].name in presets else [cur["base"].name, *presets]
+    controls["style"] = W.Dropdown(options=options, value=cur["base"].name,
+                                   description="style")
+    controls["seed"] = W.BoundedIntText(value=cur["seed"], min=0, max=2**31 - 1,
+                                        description="seed", layout=W.Layout(width="180px"))
+    controls["save"] = W.Button(description="save style TOML", icon="save")
+    controls["saved"] = W.HTML()
+
+    def on_click(_: object) -> None:
+        try:
+            save()
+        except InputError as e:
+            controls["saved"].value = f"<span style='color:#b00'>not saved: {e}</span>"
+
+    controls["save"].on_click(on_click)
+
+    def on_style(ch: Mapping[str, Any]) -> None:
+        if ch["new"] != cur["base"].name:
+            choose(ch["new"] if ch["new"] in presets else start)
+
+    def on_seed(ch: Mapping[str, Any]) -> None:
+        if ch["new"] != cur["seed"]:
+            reseed(ch["new"])
+
+    controls["style"].observe(on_style, names="value")
+    controls["seed"].observe(on_seed, names="value")
+    return [W.HBox([controls["style"], controls["seed"], controls["save"],
+                    controls["saved"]], layout=W.Layout(flex_flow="row wrap"))]
+
+
 def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
                    preview: int = 256, toml_path: str | Path = "my_style.toml",
                    category: str | None = None, live: bool | None = None) -> dict[str, Any]:
@@ -317,11 +365,7 @@ def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
     'base-custom'
     >>> tmp.cleanup()
     """
-    img = load_sketch(sketch)
-    s = preview / max(img.shape)
-    if s < 1:
-        img = cv2.resize(img, (max(1, round(img.shape[1] * s)), max(1, round(img.shape[0] * s))),
-                         interpolation=cv2.INTER_AREA)
+    img = _shrunk(load_sketch(sketch), preview)
     kw: dict[str, Any] = {} if category is None else {"category": category}
     cur: dict[str, Any] = {"base": load_style(style), "seed": check_seed(seed)}
     first = colorize(img, style=cur["base"], seed=cur["seed"], **kw)
@@ -380,35 +424,8 @@ def style_explorer(sketch: Any, *, style: str | Style = "base", seed: int = 0,
 
     is_live = frontend() if live is None else live
     if is_live:
-        W = require("ipywidgets", purpose=_PURPOSE)
-        presets = preset_names()
-        options = presets if cur["base"].name in presets else [cur["base"].name, *presets]
-        controls["style"] = W.Dropdown(options=options, value=cur["base"].name,
-                                       description="style")
-        controls["seed"] = W.BoundedIntText(value=cur["seed"], min=0, max=2**31 - 1,
-                                            description="seed", layout=W.Layout(width="180px"))
-        controls["save"] = W.Button(description="save style TOML", icon="save")
-        controls["saved"] = W.HTML()
-
-        def on_click(_: object) -> None:
-            try:
-                save()
-            except InputError as e:
-                controls["saved"].value = f"<span style='color:#b00'>not saved: {e}</span>"
-
-        controls["save"].on_click(on_click)
-        def on_style(ch: Mapping[str, Any]) -> None:
-            if ch["new"] != cur["base"].name:
-                choose(ch["new"] if ch["new"] in presets else style)
-
-        def on_seed(ch: Mapping[str, Any]) -> None:
-            if ch["new"] != cur["seed"]:
-                reseed(ch["new"])
-
-        controls["style"].observe(on_style, names="value")
-        controls["seed"].observe(on_seed, names="value")
-        extra = [W.HBox([controls["style"], controls["seed"], controls["save"],
-                         controls["saved"]], layout=W.Layout(flex_flow="row wrap"))]
+        extra = _explorer_controls(controls, cur, style, save=save, choose=choose,
+                                   reseed=reseed)
     title = (f"shader parameters (preview {preview} px)" if is_live  # the dropdown names it
              else f"style {cur['base'].name!r} (preview {preview} px)")
     state = interactive(render, groups, title=title, extra=extra, live=is_live)
