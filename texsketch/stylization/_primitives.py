@@ -375,27 +375,39 @@ def _splat_max(out: F32, labels: np.ndarray, owner: np.ndarray, cx: np.ndarray,
     neighbouring lattice cells — and keeps the per-pixel maximum. ``px``, ``py`` and
     ``k`` (the primitive of each pixel) are flat arrays of the window pixels that lie in
     the image, in the primitive's own region and, with ``bounds`` = (x_lo, x_hi, y_lo,
-    y_hi) per primitive, inside that box (outside it the coverage must be 0). The
-    primitives go in chunks (the maximum does not depend on the order).
+    y_hi) per primitive, inside that box (outside it the coverage must be 0): only the
+    pixels of the window ∩ image ∩ box are enumerated. The primitives go in chunks of
+    about ``_SPLAT_CHUNK`` pixels (the maximum does not depend on the order).
     """
     if not len(owner):
         return out
     h, w = labels.shape
-    off = np.arange(-radius, radius + 1)
-    oy, ox = np.meshgrid(off, off, indexing="ij")
-    ox, oy = ox.ravel()[None], oy.ravel()[None]
-    step = max(1, _SPLAT_CHUNK // ox.size)
-    for k0 in range(0, len(owner), step):
-        ks = slice(k0, k0 + step)
-        px = np.rint(cx[ks]).astype(np.int64)[:, None] + ox
-        py = np.rint(cy[ks]).astype(np.int64)[:, None] + oy
-        keep = (px >= 0) & (px < w) & (py >= 0) & (py < h)
-        if bounds is not None:
-            xlo, xhi, ylo, yhi = (b[ks, None] for b in bounds)
-            keep &= (px >= xlo) & (px <= xhi) & (py >= ylo) & (py <= yhi)
-        k, j = np.nonzero(keep)
-        px, py = px[k, j], py[k, j]
-        k += k0
+    # each primitive's window ∩ image ∩ box, as integer pixel ranges (a box edge is a
+    # whole number: x ≥ x_lo ⇔ x ≥ ⌈x_lo⌉, x ≤ x_hi ⇔ x ≤ ⌊x_hi⌋)
+    xc, yc = np.rint(cx).astype(np.int64), np.rint(cy).astype(np.int64)
+    x0, x1 = np.maximum(xc - radius, 0), np.minimum(xc + radius, w - 1)
+    y0, y1 = np.maximum(yc - radius, 0), np.minimum(yc + radius, h - 1)
+    if bounds is not None:
+        xlo, xhi, ylo, yhi = bounds
+        x0 = np.maximum(x0, np.clip(np.ceil(xlo), -1, w).astype(np.int64))
+        x1 = np.minimum(x1, np.clip(np.floor(xhi), -1, w).astype(np.int64))
+        y0 = np.maximum(y0, np.clip(np.ceil(ylo), -1, h).astype(np.int64))
+        y1 = np.minimum(y1, np.clip(np.floor(yhi), -1, h).astype(np.int64))
+    bw = np.maximum(x1 - x0 + 1, 0)
+    n = bw * np.maximum(y1 - y0 + 1, 0)
+    ends = np.cumsum(n)
+    k0 = 0
+    while k0 < len(owner):  # whole primitives, about _SPLAT_CHUNK pixels at a time
+        done = int(ends[k0 - 1]) if k0 else 0
+        k1 = max(k0 + 1, int(np.searchsorted(ends, done + _SPLAT_CHUNK, side="right")))
+        k = np.repeat(np.arange(k0, k1), n[k0:k1])
+        i = np.arange(len(k)) - np.repeat(ends[k0:k1] - n[k0:k1] - done, n[k0:k1])
+        k0 = k1
+        if not len(k):
+            continue
+        row = bw[k]
+        py = y0[k] + i // row
+        px = x0[k] + i % row
         own = labels[py, px] == owner[k]
         px, py, k = px[own], py[own], k[own]
         cov = coverage(px.astype(np.float32), py.astype(np.float32), k)

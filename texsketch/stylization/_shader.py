@@ -690,8 +690,10 @@ def _uniform(v: np.ndarray) -> bool:
     """Whether every pixel of ``v`` (H, W, ...) has the same bytes as the first."""
     if v.size == 0:
         return False
-    b = np.ascontiguousarray(v).view(np.uint8).reshape(v.shape[0] * v.shape[1], -1)
-    return bool((b == b[0]).all())
+    b = np.ascontiguousarray(v).reshape(v.shape[0] * v.shape[1], -1)
+    b = b.view({1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}[b.itemsize])
+    row = v.shape[1]  # most layers differ within the first row: that is checked first
+    return bool((b[:row] == b[0]).all() and (b == b[0]).all())
 
 
 #: Pixels per row band of :func:`shade` (a few hundred kB per float32 temporary).
