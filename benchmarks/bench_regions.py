@@ -10,10 +10,18 @@ Two families of synthetic line art with a chosen number of irregular regions:
 
 For n = 100, 500, 2,000 and 5,000 this prints the regions segmented and the seconds of
 every stage of :func:`texsketch.colorize` (segment, colors, describe, stylize,
-composite; the median of ``--repeats`` runs), and per stage the exponent k of
-time ∝ n^k between the smallest and the largest n (1 is linear).
+composite; the median of ``--repeats`` runs, in CPU seconds of the process: the
+pipeline's own stage timings, its clock set to ``time.process_time``, since wall time
+on a loaded machine says little), and per stage the exponent k of time ∝ n^k between each
+count and the next and between the smallest and the largest (1 is linear; a rising
+k between the larger counts shows a quadratic term the overall k hides).
+``--colors`` picks the planner (``semantic``, the default, or ``heuristic``) and
+``--category`` gives the semantic planner a category to match parts of (``cat``,
+``flower``: role matching runs; without one the harmony planner colours what the
+generic priors do not).
 
-Run: ``PYTHONPATH=. python benchmarks/bench_regions.py [--counts 100 500 2000 5000]``
+Run: ``PYTHONPATH=. python benchmarks/bench_regions.py [--counts 100 500 2000 5000]
+[--category flower]``
 """
 
 from __future__ import annotations
@@ -21,6 +29,8 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import time
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -59,8 +69,15 @@ def main() -> None:
     ap.add_argument("--kinds", nargs="+", default=["voronoi", "noise"])
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--style", default="base")
+    ap.add_argument("--colors", default="semantic", choices=["semantic", "heuristic"])
+    ap.add_argument("--category", default=None)
     args = ap.parse_args()
+    colors = {"method": args.colors, "category": args.category}
+    import texsketch.pipeline as pipeline
     from texsketch import colorize
+
+    # the pipeline times its stages with time.perf_counter: count CPU time instead
+    pipeline.time = SimpleNamespace(perf_counter=time.process_time)  # type: ignore[assignment]
 
     make = {"voronoi": voronoi_sketch, "noise": noise_sketch}
     for kind in args.kinds:
@@ -68,17 +85,22 @@ def main() -> None:
         rows = []
         for n in args.counts:
             sketch = make[kind](n)
-            runs = [colorize(sketch, style=args.style, seed=0) for _ in range(args.repeats)]
+            runs = [colorize(sketch, style=args.style, seed=0, colors=colors)
+                    for _ in range(args.repeats)]
             t = {k: statistics.median(r.timings[k] for r in runs) for k in STAGES}
             m = len(runs[0].regions)
             rows.append((m, t))
             print(f"  n={n:<5d}" + f"{m:11d}{sketch.shape[0]:11d}"
                   + "".join(f"{t[k]:10.2f}s" for k in STAGES), flush=True)
-        (m0, t0), (m1, t1) = rows[0], rows[-1]
-        if len(rows) > 1 and m1 > m0:
+        spans = list(zip(rows, rows[1:], strict=False))
+        if len(rows) > 2:
+            spans.append((rows[0], rows[-1]))
+        for (m0, t0), (m1, t1) in spans:
+            if m1 <= m0:
+                continue
             ks = {k: math.log(max(t1[k], 1e-4) / max(t0[k], 1e-4)) / math.log(m1 / m0)
                   for k in STAGES}
-            print("  exponent k of time ~ regions^k: "
+            print(f"  k of time ~ regions^k, {m0} -> {m1}: "
                   + ", ".join(f"{k} {v:.2f}" for k, v in ks.items()), flush=True)
 
 

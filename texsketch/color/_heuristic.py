@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import bisect
 import json
+from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
 from functools import lru_cache
 from importlib import resources
@@ -606,9 +607,9 @@ def plan_heuristic(
     out: dict[int, RegionColor] = {}
     violations = []
     dominant = order[0] if order else None
-    queue = list(groups)
+    queue = deque(groups)
     while queue:
-        group = queue.pop(0)
+        group = queue.popleft()
         neigh = sorted({n for m in group for n in graph[m]} - set(group))
         nlab = np.array([assigned[n][1] for n in neigh if n in assigned]).reshape(-1, 3)
         colored_neigh = [n for n in neigh if n in assigned]
@@ -623,7 +624,7 @@ def plan_heuristic(
                                     near_anchor, contrast, splittable=len(group) > 1,
                                     dmin=(pal_min, grid_min))
             if pick is None:
-                queue[:0] = [[m] for m in group]  # too constrained together: split
+                queue.extendleft([m] for m in reversed(group))  # too constrained: split
                 continue
             hsl, lab, d, how, met = pick
             if not met:

@@ -15,8 +15,8 @@ shape — each region gets geometric *tags* with a confidence in (0, 1]:
     one of two similar, non-adjacent units mirrored about the parent's vertical axis
     (eyes, ears, wheels, windows);
 ``ring`` / ``ring_center``
-    one of ≥ 4 similar units at a similar distance around a centre (petals), and the
-    unit at that centre;
+    one of 4 to 64 similar units at a similar distance around a centre (petals, spokes),
+    and the unit at that centre (more similar units of one parent are a texture);
 ``long``, ``round``, ``big``, ``small``, ``tiny``
     elongation ≥ 2.5 (principal axes), circularity, area relative to the main region;
 ``center`` / ``below_pair``
@@ -343,8 +343,9 @@ def infer_units(regions: Regions, graph: Mapping[int, set[int]]) -> list[Unit]:
     by_par: dict[int | None, list[int]] = {}
     for k, u in enumerate(singles):
         by_par.setdefault(parent_of[u.ids[0]], []).append(k)
+    everyone = _Geometry(singles)
     for ks in by_par.values():
-        _rings(singles, ks)
+        _rings(singles, ks, everyone)
 
     # pieces: similar adjacent regions with the same parent, clearly smaller than it
     comp = list(range(len(singles)))
@@ -547,14 +548,28 @@ def _pairs(units: list[Unit], geo: _Geometry, ks: np.ndarray, neigh: list[set[in
                 break
 
 
-def _rings(units: list[Unit], ks: list[int]) -> None:
-    """Tag ≥ 4 similar units spread round a common centre as ``ring``."""
+#: Most units a ring holds (the sunflower of the labelled set has 13 petals): a larger
+#: set of similar units of one parent is a texture (the cells of a mesh, a noise of
+#: blobs), not a ring, and is not tested (it was tested in O(n) each, O(n²) in all).
+MAX_RING = 64
+#: Units of similar area tested for similarity at a time while counting a selection.
+_RING_CHUNK = 4 * MAX_RING
+
+
+def _rings(units: list[Unit], ks: list[int], everyone: _Geometry) -> None:
+    """Tag 4 to :data:`MAX_RING` similar units spread round a common centre as ``ring``.
+
+    ``everyone`` holds the geometry of all of ``units`` (the search for the centre). The
+    units of similar area to a unit are a run of the units sorted by area (the ratio is
+    monotone in the area), found by bisection and tested a chunk at a time until more
+    than :data:`MAX_RING` are similar: the work per unit is bounded by the chunks tried.
+    """
     if len(ks) < 4:
         return
-    areas = np.array([units[k].area for k in ks], float)
     kk = np.array(ks, np.intp)
     geo = _Geometry([units[k] for k in ks])
-    local = np.arange(len(ks))
+    by_area = np.argsort(geo.area, kind="stable")
+    sorted_area = geo.area[by_area]
     tried: set[bytes] = set()  # the groups already rejected (the test depends on it alone)
     seen: set[tuple[float, ...]] = set()  # and the sizes they were selected by
     for i0, k0 in enumerate(ks):
@@ -563,23 +578,20 @@ def _rings(units: list[Unit], ks: list[int]) -> None:
         if sig in seen:  # the same selection as a unit already tried, which failed
             continue
         seen.add(sig)
-        q = areas / a0
-        sel = (0.6 <= q) & (q <= 1.0 / 0.6)
-        sel[sel] = geo.similar(local[sel], np.array(i0, np.intp), 0.6)
-        if np.count_nonzero(sel) < 4:
+        sel = _ring_selection(geo, by_area, sorted_area, i0, a0)
+        if sel is None or sel.size < 4:
             continue
-        key = np.packbits(sel).tobytes()
+        key = sel.tobytes()
         if key in tried:
             continue
         tried.add(key)
-        grp = kk[sel].tolist()
         pts = np.stack([geo.cy[sel], geo.cx[sel]], axis=1)
         c = pts.mean(axis=0)
         r = np.hypot(*(pts - c).T)
         keep = (r >= 0.5 * np.median(r)) & (r <= 1.6 * np.median(r))  # drop hub, strays
-        grp = [k for k, ok in zip(grp, keep, strict=True) if ok]
-        if len(grp) < 4:
+        if np.count_nonzero(keep) < 4:
             continue
+        grp = kk[sel[keep]].tolist()
         pts = pts[keep]
         c = pts.mean(axis=0)
         r = np.hypot(*(pts - c).T)
@@ -591,17 +603,50 @@ def _rings(units: list[Unit], ks: list[int]) -> None:
             continue
         for k in grp:
             units[k].tags["ring"] = 0.9
-        # the unit at the centre (any depth): the flower's heart
-        best = None
-        for k, u in enumerate(units):
-            if k in grp:
-                continue
-            d = float(np.hypot(u.centroid[0] - c[0], u.centroid[1] - c[1]))
-            if d <= 0.5 * r.mean() and (best is None or u.area > units[best].area):
-                best = k
-        if best is not None:
-            units[best].tags["ring_center"] = 0.9
+        _ring_center(units, everyone, set(grp), c, 0.5 * r.mean())
         return
+
+
+def _ring_selection(geo: _Geometry, by_area: np.ndarray, sorted_area: np.ndarray, i0: int,
+                    a0: int) -> np.ndarray | None:
+    """The units (ascending) within 0.6 of unit ``i0`` in area and similar to it, or None
+    when there are more than :data:`MAX_RING`.
+    """
+    lo, hi = np.searchsorted(sorted_area, [0.6 * a0 * (1 - 1e-9), a0 / 0.6 * (1 + 1e-9)])
+    found, count = [], 0
+    for c0 in range(int(lo), int(hi), _RING_CHUNK):  # a margin around the run: exact test
+        part = by_area[c0:min(c0 + _RING_CHUNK, int(hi))]
+        q = geo.area[part].astype(np.float64) / a0
+        part = part[(0.6 <= q) & (q <= 1.0 / 0.6)]
+        part = part[geo.similar(part, np.array(i0, np.intp), 0.6)]
+        count += part.size
+        if count > MAX_RING:
+            return None
+        found.append(part)
+    return np.sort(np.concatenate(found)) if found else None
+
+
+def _ring_center(units: list[Unit], everyone: _Geometry, grp: set[int], c: np.ndarray,
+                 radius: float) -> None:
+    """Tag ``ring_center`` on the largest unit (the first of equals) outside ``grp``
+    within ``radius`` of ``c``, any depth: the flower's heart.
+
+    Only the units whose box offsets are within ``radius`` are measured (a necessary
+    condition of the distance, with a margin).
+    """
+    lim = radius * (1 + 1e-9) + 1e-9
+    near = np.flatnonzero((np.abs(everyone.cy - c[0]) <= lim)
+                          & (np.abs(everyone.cx - c[1]) <= lim))
+    best = None
+    for k in near.tolist():
+        if k in grp:
+            continue
+        u = units[k]
+        d = float(np.hypot(u.centroid[0] - c[0], u.centroid[1] - c[1]))
+        if d <= radius and (best is None or u.area > units[best].area):
+            best = k
+    if best is not None:
+        units[best].tags["ring_center"] = 0.9
 
 
 # --- matching units to a category's parts ------------------------------------------------

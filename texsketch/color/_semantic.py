@@ -270,7 +270,9 @@ def plan_semantic(
         for pname, ks in by_part.items():
             part = cat.parts[pname]
             ids = sorted({i for k in ks for i in units[k].ids}, key=rank.__getitem__)
-            roles = sorted({(matches[k].role, matches[k].confidence) for k in ks},
+            # distinct roles in unit order, the surest first (a set's order of strings
+            # changed with the hash seed from run to run)
+            roles = sorted(dict.fromkeys((matches[k].role, matches[k].confidence) for k in ks),
                            key=lambda rc: -rc[1])
             why = ", ".join(f"role {r} ({c:.2f})" for r, c in roles[:2])
             g = _Group(ids, f"{cat.name} {pname}", dict(part.colors), why)
