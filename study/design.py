@@ -425,60 +425,12 @@ def design_study(
     labels = list(method_names)
     secrets.SystemRandom().shuffle(labels)
 
-    (out / IMAGE_DIR).mkdir(parents=True, exist_ok=True)
-    used: set[str] = set()
-
-    def place(src: Path) -> str:
-        while True:
-            tok = _token()
-            if tok not in used:
-                used.add(tok)
-                break
-        rel = f"{IMAGE_DIR}/{tok}{src.suffix.lower()}"
-        shutil.copyfile(src, out / rel)
-        return rel
-
-    sample_recs: list[dict[str, Any]] = []
-    items: dict[str, dict[str, str]] = {}
-    for stem in chosen:
-        rec: dict[str, Any] = {"name": stem, "sketch": place(pairs[stem]["sketch"]), "items": {}}
-        for m in method_names:
-            iid = "i" + _token(10)
-            items[iid] = {"sample": stem, "method": m, "image": place(pairs[stem]["outputs"][m])}
-            rec["items"][m] = iid
-        sample_recs.append(rec)
-
+    sample_recs, items = _place_images(out, chosen, pairs, method_names)
     square = williams_square(len(method_names))
-    check_rng = np.random.default_rng(check_ss)
-    checks = []
-    for k in range(int(attention_checks)):
-        expected = int(check_rng.integers(1, 6))
-        checks.append(
-            {
-                "id": f"ac{k + 1}",
-                "expected": expected,
-                "instruction": (
-                    "This question checks that instructions are read. Please select "
-                    f"'{SCALE_LABELS[expected]}' ({expected}) here, whatever the images look like."
-                ),
-            }
-        )
-    order_rngs = [np.random.default_rng(s) for s in order_ss.spawn(participants)]
+    checks = _attention_checks(check_ss, int(attention_checks))
     n_rating_pages = samples * len(method_names)
-    slots = []
-    for p in range(participants):
-        sample_order = order_rngs[p].permutation(samples)
-        seq = []
-        for t, si in enumerate(sample_order):
-            row = square[(p + t) % len(square)]
-            rec = sample_recs[si]
-            for pos, mi in enumerate(row, start=1):
-                seq.append({"item": rec["items"][labels[mi]], "position": pos})
-        # instructed-response items at evenly spread places, never first or last
-        for k, chk in reversed(list(enumerate(checks))):
-            at = round(n_rating_pages * (k + 1) / (len(checks) + 1))
-            seq.insert(at, {"check": chk["id"]})
-        slots.append({"slot": p, "sequence": seq})
+    slots = _slots(square, order_ss.spawn(participants), sample_recs, labels, checks,
+                   n_rating_pages=n_rating_pages)
 
     study_id = "st-" + _token(8)
     n_pages = n_rating_pages + len(checks)
@@ -511,6 +463,79 @@ def design_study(
     write_text(out / DESIGN_FILE, json.dumps(design, indent=1))
     write_form(design, out / FORM_FILE)
     return design
+
+
+def _place_images(
+    out: Path, chosen: list[str], pairs: Mapping[str, Any], method_names: list[str]
+) -> tuple[list[dict[str, Any]], dict[str, dict[str, str]]]:
+    """Copy each chosen sketch and its methods' outputs to ``out/images`` under names
+    nobody can predict; returns the sample records and the items (the unblinding key).
+    """
+    (out / IMAGE_DIR).mkdir(parents=True, exist_ok=True)
+    used: set[str] = set()
+
+    def place(src: Path) -> str:
+        while True:
+            tok = _token()
+            if tok not in used:
+                used.add(tok)
+                break
+        rel = f"{IMAGE_DIR}/{tok}{src.suffix.lower()}"
+        shutil.copyfile(src, out / rel)
+        return rel
+
+    sample_recs: list[dict[str, Any]] = []
+    items: dict[str, dict[str, str]] = {}
+    for stem in chosen:
+        rec: dict[str, Any] = {"name": stem, "sketch": place(pairs[stem]["sketch"]), "items": {}}
+        for m in method_names:
+            iid = "i" + _token(10)
+            items[iid] = {"sample": stem, "method": m, "image": place(pairs[stem]["outputs"][m])}
+            rec["items"][m] = iid
+        sample_recs.append(rec)
+    return sample_recs, items
+
+
+def _attention_checks(seq: np.random.SeedSequence, n: int) -> list[dict[str, Any]]:
+    """``n`` instructed-response items, each asking for a drawn scale value."""
+    rng = np.random.default_rng(seq)
+    checks = []
+    for k in range(n):
+        expected = int(rng.integers(1, 6))
+        checks.append(
+            {
+                "id": f"ac{k + 1}",
+                "expected": expected,
+                "instruction": (
+                    "This question checks that instructions are read. Please select "
+                    f"'{SCALE_LABELS[expected]}' ({expected}) here, whatever the images look like."
+                ),
+            }
+        )
+    return checks
+
+
+def _slots(square: np.ndarray, orders: list[np.random.SeedSequence],
+           sample_recs: list[dict[str, Any]], labels: list[str],
+           checks: list[dict[str, Any]], *, n_rating_pages: int) -> list[dict[str, Any]]:
+    """Every participant slot's page sequence: its own sample order (one seed sequence a
+    slot), the methods of its ``t``-th sample in row ``(p + t) mod rows`` of the Williams
+    square, the attention checks spread evenly (never first or last).
+    """
+    slots = []
+    for p, order in enumerate(orders):
+        sample_order = np.random.default_rng(order).permutation(len(sample_recs))
+        seq = []
+        for t, si in enumerate(sample_order):
+            row = square[(p + t) % len(square)]
+            rec = sample_recs[si]
+            for pos, mi in enumerate(row, start=1):
+                seq.append({"item": rec["items"][labels[mi]], "position": pos})
+        for k, chk in reversed(list(enumerate(checks))):
+            at = round(n_rating_pages * (k + 1) / (len(checks) + 1))
+            seq.insert(at, {"check": chk["id"]})
+        slots.append({"slot": p, "sequence": seq})
+    return slots
 
 
 def example_study(root: Path | str, *, samples: int = 2, participants: int = 2,

@@ -169,10 +169,6 @@ PAPER_EQUATIONS: dict[str, str] = {
 SPLIT_PENDING = {
     # #21 (semantic colours): the planner
     "texsketch/color/_semantic.py::plan_semantic": 179,
-    # #21/#19: the VLM planner's request loop
-    "texsketch/color/vlm/_planner.py::plan_vlm": 122,
-    # #25 (study, notebooks): the study design
-    "study/design.py::design_study": 113,
 }
 
 

@@ -48,7 +48,7 @@ import hashlib
 import os
 import re
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from email.utils import parsedate_to_datetime
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -404,25 +404,15 @@ def plan_vlm(
     # the fallbacks' settings, checked up front
     fill = HeuristicSettings.from_options(**heuristic_options)
     seed = check_seed(seed)
-    timeout, max_side, max_retries = cfg.timeout, cfg.max_side, cfg.max_retries
-    max_tokens, temperature, backoff = cfg.max_tokens, cfg.temperature, cfg.backoff
-    own_client = client is None
-    if client is None:
-        base_url, model, api_key = _endpoint(base_url, model, api_key)
-        client = ChatClient(base_url, api_key, timeout=timeout)
-    else:
-        model = model or os.environ.get("TEXSKETCH_VLM_MODEL")
-        if not model:
-            raise InputError("model: no VLM model; pass model= or set TEXSKETCH_VLM_MODEL")
-        base_url = client.base_url
-    sampling = {"max_tokens": int(max_tokens), "temperature": temperature}
-    session = _Session(client, model, fmt=response_format, max_retries=max_retries,
-                       backoff=float(backoff), sampling=dict(sampling),
+    client, base_url, model, own_client = _vlm_client(client, base_url, model, api_key,
+                                                      timeout=cfg.timeout)
+    sampling = {"max_tokens": int(cfg.max_tokens), "temperature": cfg.temperature}
+    session = _Session(client, model, fmt=response_format, max_retries=cfg.max_retries,
+                       backoff=float(cfg.backoff), sampling=dict(sampling),
                        run_timeout=cfg.run_timeout)
     cache = AnswerCache(cache_dir)
     system = system_prompt()
     context = _category_context(fill.category)
-    labels = np.asarray(regions.labels)
     history: list[RegionColor] = []
     memo: dict = {}
     stats = {"requests": 0, "cache_hits": 0, "fallbacks": 0, "retries": 0}
@@ -431,32 +421,20 @@ def plan_vlm(
     unreachable = None
     try:
         for k, rid in enumerate(processing_order(regions)):
-            mask = labels == rid
-            rgb = region_image(sketch, mask, max_side=max_side)
-            url, png = png_data_url(rgb)
+            mask = np.asarray(regions.labels) == rid
+            url, png = png_data_url(region_image(sketch, mask, max_side=cfg.max_side))
             user = user_prompt(history, context)
             req_sampling = sampling | {"seed": int(seed) + k}
             key = cache_key(png, mask, model, system, user, req_sampling)
-            hit = cache.get(key)
-            if hit is not None:
+            ans = cache.get(key)
+            if ans is not None:
                 stats["cache_hits"] += 1
-                ans = hit
             else:
-                messages: list[dict[str, Any]] = [
-                    {"role": "system", "content": system},
-                    {
-                        "role": "user",
-                        "content": [
-                            {"type": "image_url", "image_url": {"url": url}},
-                            {"type": "text", "text": user},
-                        ],
-                    },
-                ]
                 session.sampling = req_sampling
                 try:
                     if unreachable:  # the server is unusable for this run
                         raise _Failed(f"{unreachable}; not retried", 0)
-                    ans, raw, attempts = session.ask(messages)
+                    ans, raw, attempts = session.ask(_messages(system, user, url))
                 except _Failed as e:
                     if e.unreachable:
                         unreachable = f"server unusable at {base_url} ({e})"
@@ -464,41 +442,74 @@ def plan_vlm(
                         unreachable = str(e)
                     stats["fallbacks"] += 1
                     stats["retries"] += max(e.attempts - 1, 0)
-                    c = _fallback_color(regions, rid, history, seed, fill, memo)
-                    history.append(RegionColor(
-                        region_id=rid, h=c.h, s=c.s, l=c.l,
-                        identified_object=c.identified_object,
-                        palette_concept=c.palette_concept,
-                        rationale=f"offline planner after the model failed: {c.rationale}",
-                        source="fallback",
-                        error=f"{e} (after {e.attempts} attempt(s))" if e.attempts else str(e),
-                    ))
+                    history.append(_after_failure(
+                        rid, _fallback_color(regions, rid, history, seed, fill, memo), e))
                     continue
                 stats["retries"] += attempts - 1
                 cache.put(key, {"answer": ans, "raw": raw, "model": model})
-            history.append(RegionColor(
-                region_id=rid, h=float(ans["h"]), s=float(ans["s"]), l=float(ans["l"]),
-                identified_object=ans["identified_object"],
-                palette_concept=ans["palette_concept"],
-                rationale=ans["rationale"],
-                source="vlm",
-            ))
+            history.append(_from_answer(rid, ans))
     finally:
         stats["requests"] = session.requests
         if own_client:
             client.close()
     params = {
-        "seed": int(seed),
-        "base_url": base_url,
-        "model": model,
-        "max_side": max_side,
-        "response_format": session.formats[0],
-        "temperature": temperature,
-        "max_tokens": int(max_tokens),
-        "cache_dir": None if cache.dir is None else str(cache.dir),
-        "order": "largest first",
-        "category": context,
+        "seed": int(seed), "base_url": base_url, "model": model, "max_side": cfg.max_side,
+        "response_format": session.formats[0], "temperature": cfg.temperature,
+        "max_tokens": int(cfg.max_tokens), "cache_dir": str(cache.dir) if cache.dir else None,
+        "order": "largest first", "category": context,
         "prompts_sha256": hashlib.sha256((system + prompt_text("user")).encode()).hexdigest(),
-        **stats,
     }
-    return ColorPlan(colors=tuple(history), method="vlm", params=params)
+    return ColorPlan(colors=tuple(history), method="vlm", params=params | stats)
+
+
+def _from_answer(rid: int, ans: Mapping[str, Any]) -> RegionColor:
+    """Region ``rid``'s colour as the model's (validated) answer gives it."""
+    return RegionColor(
+        region_id=rid, h=float(ans["h"]), s=float(ans["s"]), l=float(ans["l"]),
+        identified_object=ans["identified_object"],
+        palette_concept=ans["palette_concept"],
+        rationale=ans["rationale"],
+        source="vlm",
+    )
+
+
+def _vlm_client(client: ChatClient | None, base_url: str | None, model: str | None,
+                api_key: str | None, *, timeout: float) -> tuple[ChatClient, str, str, bool]:
+    """The client, endpoint and model of a run, and whether the run made (so closes) the
+    client: a given client keeps its own endpoint, key and timeout.
+    """
+    if client is None:
+        base_url, model, api_key = _endpoint(base_url, model, api_key)
+        return ChatClient(base_url, api_key, timeout=timeout), base_url, model, True
+    model = model or os.environ.get("TEXSKETCH_VLM_MODEL")
+    if not model:
+        raise InputError("model: no VLM model; pass model= or set TEXSKETCH_VLM_MODEL")
+    return client, client.base_url, model, False
+
+
+def _messages(system: str, user: str, url: str) -> list[dict[str, Any]]:
+    """The chat request of one region: the system prompt, the picture and the user prompt."""
+    return [
+        {"role": "system", "content": system},
+        {
+            "role": "user",
+            "content": [
+                {"type": "image_url", "image_url": {"url": url}},
+                {"type": "text", "text": user},
+            ],
+        },
+    ]
+
+
+def _after_failure(rid: int, c: RegionColor, e: _Failed) -> RegionColor:
+    """The offline planner's colour ``c`` of region ``rid``, recorded as the fallback after
+    the model's failure ``e``.
+    """
+    return RegionColor(
+        region_id=rid, h=c.h, s=c.s, l=c.l,
+        identified_object=c.identified_object,
+        palette_concept=c.palette_concept,
+        rationale=f"offline planner after the model failed: {c.rationale}",
+        source="fallback",
+        error=f"{e} (after {e.attempts} attempt(s))" if e.attempts else str(e),
+    )
