@@ -23,7 +23,7 @@ from .masks import mask_windows, soft_mask
 from .memory import check_memory
 from .styles import Style
 
-__all__ = ["composite", "screen"]
+__all__ = ["composite", "composite_maps", "apply_composite_maps", "screen"]
 
 
 def screen(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray | float:
@@ -49,6 +49,15 @@ def screen(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray | float:
     0.75
     """
     return 1.0 - (1.0 - a) * (1.0 - b)
+
+
+def _settings(mask_sigma: float, boundary_strength: float,
+              line_blend: float) -> tuple[float, float, float]:
+    """The three §3.5 settings, checked against the style's valid ranges."""
+    ranges = Style.__dataclass_fields__
+    return (check_field(ranges["mask_sigma"], mask_sigma),
+            check_field(ranges["boundary_strength"], boundary_strength),
+            check_field(ranges["line_blend"], line_blend))
 
 
 def composite(
@@ -121,10 +130,8 @@ def composite(
     >>> out[8, 8].tolist(), out[0, 0].tolist(), out[3, 0].tolist()
     ([255, 0, 0], [255, 255, 255], [0, 0, 0])
     """
-    ranges = Style.__dataclass_fields__  # the same valid ranges as the style's
-    mask_sigma = check_field(ranges["mask_sigma"], mask_sigma)
-    boundary_strength = check_field(ranges["boundary_strength"], boundary_strength)
-    line_blend = check_field(ranges["line_blend"], line_blend)
+    mask_sigma, boundary_strength, line_blend = _settings(mask_sigma, boundary_strength,
+                                                          line_blend)
     sketch = np.asarray(sketch, np.float32)
     labels = np.asarray(labels)
     rgb = np.asarray(rgb, np.float32)
@@ -173,6 +180,123 @@ def composite(
         o = np.clip(canvas, 0.0, 1.0) * lines[..., None]
         out[r0:r1] = np.clip(np.rint(o * 255.0), 0, 255).astype(np.uint8)
     return out
+
+
+def composite_maps(
+    sketch: ArrayLike,
+    labels: ArrayLike,
+    *,
+    mask_sigma: float = Style.mask_sigma,
+    boundary_strength: float = Style.boundary_strength,
+    line_blend: float = Style.line_blend,
+    paper: Sequence[float] = (1.0, 1.0, 1.0),
+) -> dict[str, NDArray[np.float32]]:
+    """:func:`composite` as per-pixel maps, for a compositor that sees only the colour c.
+
+    Every step of §3.5 after the shader depends on the colour c only through the screen
+    of its masked copies, 1 − Π(1 − c·mᵢ) = e₁c − e₂c² + e₃c³ − …, where eₖ are the
+    elementary symmetric polynomials of the masks mᵢ covering the pixel. The maps keep
+    e₁..e₃ (a fourth overlapping mask adds at most e₄ ≤ (Σmᵢ/4)⁴ c⁴, negligible at a
+    junction of soft masks), the paper added where the masks leave it uncovered, the
+    share left after the boundary darkening and the line-art multiplier, so that
+    ``clip((e₁ + (−e₂ + e₃c)c)c + paper, 0, 1) · keep · lines`` is the final colour
+    (:func:`apply_composite_maps`; Blender's compositor evaluates the same nodes).
+
+    Parameters
+    ----------
+    sketch : (H, W) array_like
+        The input line art in [0, 1], 1 = paper.
+    labels : (H, W) array_like of int
+        The region map the shader used.
+    mask_sigma : float
+        σ of the anti-aliased region masks, as for :func:`composite`.
+    boundary_strength : float
+        Weight of the merged region boundary, as for :func:`composite`.
+    line_blend : float
+        Strength of the line art's multiply blend, as for :func:`composite`.
+    paper : sequence of float
+        The paper colour (RGB in [0, 1]).
+
+    Returns
+    -------
+    dict of str to (H, W, 3) ndarray of float32
+        ``masks`` (e₁, −e₂, e₃), ``paper`` ((1 − cover)·paper, RGB) and ``post``
+        (1 − boundary_strength·edges·cover, the line-art multiplier, 0).
+
+    Raises
+    ------
+    InputError
+        As :func:`composite`.
+
+    Examples
+    --------
+    >>> lab = np.zeros((16, 16), np.int32); lab[4:12, 4:12] = 1; lab[4:12, 8:12] = 2
+    >>> rgb = np.full((16, 16, 3), 0.6, np.float32)
+    >>> sketch = np.ones((16, 16), np.float32); sketch[3, :] = 0.0
+    >>> maps = composite_maps(sketch, lab)
+    >>> ref = composite(sketch, lab, rgb)
+    >>> int(np.abs(apply_composite_maps(maps, rgb).astype(int) - ref).max())
+    0
+    """
+    mask_sigma, boundary_strength, line_blend = _settings(mask_sigma, boundary_strength,
+                                                          line_blend)
+    sketch = np.asarray(sketch, np.float32)
+    labels = np.asarray(labels)
+    if sketch.shape != labels.shape:
+        raise InputError(f"composite_maps: shapes differ (sketch {sketch.shape}, "
+                         f"labels {labels.shape})")
+    check_memory("composite", labels.shape)
+    h, w = labels.shape
+    e = np.zeros((3, h, w), np.float32)  # e1, e2, e3, updated highest degree first
+    edges = np.zeros((h, w), np.float32)
+    for i, (ys, xs) in mask_windows(labels, sigma=mask_sigma):
+        m = soft_mask(labels, i, (ys, xs), sigma=mask_sigma)
+        e1, e2, e3 = e[0, ys, xs], e[1, ys, xs], e[2, ys, xs]
+        e3 += e2 * m
+        e2 += e1 * m
+        e1 += m
+        edges[ys, xs] = np.maximum(edges[ys, xs], 4.0 * m * (1.0 - m))
+    cover = np.clip(e[0], 0.0, 1.0)
+    zero = np.zeros((h, w), np.float32)
+    return {
+        "masks": np.stack([e[0], -e[1], e[2]], -1),
+        "paper": ((1.0 - cover)[..., None] * np.asarray(paper, np.float32)).astype(np.float32),
+        "post": np.stack([1.0 - np.float32(boundary_strength) * edges * cover,
+                          1.0 - np.float32(line_blend) * (1.0 - sketch), zero], -1),
+    }
+
+
+def apply_composite_maps(maps: dict[str, np.ndarray], rgb: ArrayLike) -> NDArray[np.uint8]:
+    """The final image from :func:`composite_maps` and the shader's colour (the nodes of
+    the exported ``.blend``'s compositor, in NumPy).
+
+    Parameters
+    ----------
+    maps : dict
+        From :func:`composite_maps`.
+    rgb : (H, W, 3) array_like
+        The shader's colour.
+
+    Returns
+    -------
+    (H, W, 3) ndarray of uint8
+        The image; equal to :func:`composite`'s but where four or more masks overlap.
+
+    Examples
+    --------
+    One region, no lines: the colour inside, paper outside.
+
+    >>> lab = np.zeros((12, 12), np.int32); lab[2:10, 2:10] = 1
+    >>> maps = composite_maps(np.ones((12, 12)), lab)
+    >>> out = apply_composite_maps(maps, np.full((12, 12, 3), 0.2, np.float32))
+    >>> out[6, 6].tolist(), out[0, 0].tolist()
+    ([51, 51, 51], [255, 255, 255])
+    """
+    c = np.asarray(rgb, np.float32)
+    m, post = maps["masks"], maps["post"]
+    canvas = ((m[..., 2:3] * c + m[..., 1:2]) * c + m[..., 0:1]) * c + maps["paper"]
+    o = np.clip(canvas * post[..., 0:1], 0.0, 1.0) * post[..., 1:2]
+    return np.clip(np.rint(o * 255.0), 0, 255).astype(np.uint8)
 
 
 #: Pixels per row band of the per-pixel steps of :func:`composite`.

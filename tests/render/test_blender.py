@@ -6,6 +6,7 @@ instead of skipping). Vocabulary of OSL's test suite: failthresh, failpercent, h
 (``texsketch.render.PARITY``).
 """
 
+import json
 import os
 import shutil
 import subprocess
@@ -225,7 +226,11 @@ def test_colorize_with_blender_renderer(worker, monkeypatch):
 
 
 def test_exported_blend_renders_the_same_image(worker, tmp_path):
-    """python -m texsketch.render's .blend, opened and rendered by a fresh bpy process."""
+    """The .blend of python -m texsketch.render is self-contained: moved to another folder
+    and opened by a fresh bpy process, F12 (render with the compositor) gives colorize's
+    final image; without its textures/ folder, unpacking the packed images restores it."""
+    from PIL import Image
+
     from texsketch import colorize
     from texsketch.bench import scaled_sample
     from texsketch.render import export_blend
@@ -234,25 +239,53 @@ def test_exported_blend_renders_the_same_image(worker, tmp_path):
     if not cmd[-1].endswith("_worker.py"):
         pytest.skip("TEXSKETCH_BLENDER: the check runs with .venv-blender's bpy")
     r = colorize(scaled_sample("cat_face", 96), style="base", seed=1)
-    blend = export_blend(r.regions, r.plan, r.fields, tmp_path / "scene", r.style, seed=4,
-                         worker=worker)
+    shader_seed = r.provenance["stage_seeds"]["shader"]
+    blend = export_blend(r.regions, r.plan, r.fields, tmp_path / "scene", r.style,
+                         seed=shader_seed, sketch=r.sketch, worker=worker)
+    assert sorted(p.name for p in (tmp_path / "scene").iterdir()) == ["texsketch.blend",
+                                                                     "textures"]
+    moved = tmp_path / "elsewhere" / "copy"
+    moved.parent.mkdir()
+    shutil.move(tmp_path / "scene", moved)
     script = tmp_path / "open.py"
-    out = tmp_path / "render.npy"
     script.write_text(
-        "import os, sys, bpy, numpy as np\n"
-        "sys.path.append(os.path.join(bpy.utils.resource_path('LOCAL'), 'python', 'lib',\n"
-        "    'python3.11', 'site-packages'))\n"
-        "import OpenImageIO as oiio\n"
-        f"bpy.ops.wm.open_mainfile(filepath={str(blend)!r})\n"
-        f"bpy.context.scene.render.filepath = {str(tmp_path / 'r.exr')!r}\n"
+        "import os, sys, json, bpy\n"
+        f"bpy.ops.wm.open_mainfile(filepath={str(moved / blend.name)!r})\n"
+        "if sys.argv[-1] == 'unpack':\n"
+        "    bpy.ops.file.unpack_all(method='WRITE_LOCAL')\n"
+        "node = next(n for n in bpy.data.materials['texsketch'].node_tree.nodes\n"
+        "            if n.bl_idname == 'ShaderNodeScript')\n"
+        "info = {'mode': node.mode, 'bytecode': bool(node.bytecode),\n"
+        "        'packed': sorted(i.name for i in bpy.data.images if i.packed_file),\n"
+        "        'texts': sorted(t.name for t in bpy.data.texts),\n"
+        "        'missing': sorted(p for p in bpy.utils.blend_paths(absolute=True)\n"
+        "                          if not os.path.exists(p))}\n"
+        "print('@info ' + json.dumps(info))\n"
+        "bpy.context.scene.render.filepath = sys.argv[-2]\n"
         "bpy.ops.render.render(write_still=True)\n"
-        f"i = oiio.ImageInput.open({str(tmp_path / 'r.exr')!r})\n"
-        f"np.save({str(out)!r}, np.asarray(i.read_image('float'))[..., :3])\n"
         "os._exit(0)\n")
-    p = subprocess.run([cmd[0], str(script)], capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stderr[-2000:]
-    ref = stylize(r.regions, r.plan, r.fields, r.style, seed=4)
-    assert compare_images(np.load(out), ref.rgb)["ok"]
+
+    def f12(out, *extra):
+        p = subprocess.run([cmd[0], str(script), str(out), *extra], capture_output=True,
+                           text=True, timeout=300)
+        assert p.returncode == 0, p.stderr[-2000:]
+        info = json.loads(next(x for x in p.stdout.splitlines()
+                               if x.startswith("@info "))[6:])
+        with Image.open(out) as im:
+            return info, np.asarray(im.convert("RGB"))
+
+    info, got = f12(tmp_path / "f12.png", "open")
+    assert info["mode"] == "INTERNAL" and info["bytecode"] and info["missing"] == []
+    assert info["texts"] == ["texsketch.osl"]
+    assert info["packed"] == [f"texsketch_{k}" for k in
+                              ("baked", "base", "fields", "maps", "masks", "paper", "post")]
+    ok = compare_images(got / 255.0, r.image / 255.0)
+    assert ok["ok"], (ok["max"] * 255, ok["percent"])
+    # the .blend alone: its packed images are written back where the shader reads them
+    shutil.rmtree(moved / "textures")
+    info, again = f12(tmp_path / "unpacked.png", "unpack")
+    assert info["missing"] == [] and (moved / "textures" / "base.exr").is_file()
+    assert np.array_equal(again, got)
 
 
 @pytest.mark.slow

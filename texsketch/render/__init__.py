@@ -7,7 +7,7 @@ renderer uses — and rendered by a Blender worker process (:class:`BlenderWorke
 
 from __future__ import annotations
 
-import shutil
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -15,16 +15,19 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..color import ColorPlan, rgb_to_hsl
+from ..compositing import composite_maps
+from ..errors import InputError
 from ..geometry import Fields
 from ..segmentation import Regions
 from ..styles import StyleLike, load_style
 from ..stylization import Layers, ShaderInputs, prepare
 from ._client import MISSING, BlenderError, BlenderWorker, blender_command, default_worker
-from ._params import GABOR_MAX, OSL_DIR, param_block, style_params
+from ._params import GABOR_MAX, OSL_DIR, flatten_osl, param_block, style_params
 
 __all__ = ["PARITY", "compare_images", "shader_textures", "export_blend", "BlenderError",
            "BlenderWorker", "render_layers", "blender_command", "default_worker",
-           "style_params", "param_block", "GABOR_MAX", "OSL_DIR", "SHADER", "MISSING"]
+           "style_params", "param_block", "flatten_osl", "GABOR_MAX", "OSL_DIR", "SHADER",
+           "MISSING"]
 
 SHADER = OSL_DIR / "texsketch.osl"
 #: The per-component seeds (:func:`texsketch.stylization.shader_seeds`) the shader reads
@@ -212,9 +215,21 @@ def render_layers(regions: Regions, plan: ColorPlan, fields: Fields, style: Styl
 
 
 def export_blend(regions: Regions, plan: ColorPlan, fields: Fields, folder: Path | str,
-                 style: StyleLike = "base", *, seed: int = 0,
+                 style: StyleLike = "base", *, seed: int = 0, sketch: ArrayLike | None = None,
                  worker: BlenderWorker | None = None) -> Path:
-    """Write a ``.blend`` that renders this image with the OSL shader (open it, press F12).
+    """Write a self-contained ``.blend`` that renders the final image (open it, press F12).
+
+    The ``.blend`` holds the shader as an internal text datablock (``texsketch.osl``, its
+    headers inlined by :func:`flatten_osl`; the Script node keeps the compiled bytecode),
+    the shader's four input textures and the three §3.5 compositing maps as packed
+    images, and a compositor node group that composites the colour into the final image
+    — region masks, paper, outlines and the line art (:func:`texsketch.compositing.
+    composite_maps`) — so F12 gives what ``texsketch colorize`` writes. OSL's
+    ``texture()`` reads files by name, so the shader's texture parameters name the EXR
+    files written to ``textures/`` beside the ``.blend``, blend-relative (``//textures/
+    base.exr``): the folder can be moved or copied anywhere. Without the folder, ``File ▸
+    External Data ▸ Unpack Resources ▸ Write Files to Current Directory`` writes them
+    again from the packed images.
 
     Parameters
     ----------
@@ -225,13 +240,14 @@ def export_blend(regions: Regions, plan: ColorPlan, fields: Fields, folder: Path
     fields : Fields
         Descriptor fields of the same shape (§3.3).
     folder : path-like
-        Receives ``texsketch.blend``, the compiled ``texsketch.oso`` and the four input
-        textures as float EXR (referenced by absolute path, so keep them there);
-        created if needed.
+        Receives ``texsketch.blend`` and ``textures/``; created if needed.
     style : str, path, Style or dict
         Anything :func:`texsketch.styles.load_style` accepts.
     seed : int
         The shader seed.
+    sketch : (H, W) array_like, optional
+        The line art in [0, 1] (1 = paper), composited over the colour; without it the
+        compositor leaves the lines out.
     worker : BlenderWorker, optional
         The worker to use; :func:`default_worker` by default.
 
@@ -244,6 +260,8 @@ def export_blend(regions: Regions, plan: ColorPlan, fields: Fields, folder: Path
     ------
     BlenderError
         No Blender environment or a failed save.
+    InputError
+        A sketch of another shape, or a style the shader cannot take.
 
     Examples
     --------
@@ -262,29 +280,32 @@ def export_blend(regions: Regions, plan: ColorPlan, fields: Fields, folder: Path
     >>> out = Path(tempfile.mkdtemp())
     >>> export_blend(regions, plan, fields, out).name  # doctest: +SKIP
     'texsketch.blend'
-    >>> sorted(p.name for p in out.iterdir())  # doctest: +SKIP
-    ['baked.exr', 'base.exr', 'fields.exr', 'maps.exr', 'texsketch.blend', 'texsketch.oso']
+    >>> sorted(p.name for p in (out / "textures").iterdir())  # doctest: +SKIP
+    ['baked.exr', 'base.exr', 'fields.exr', 'maps.exr', 'masks.exr', 'paper.exr', 'post.exr']
     """
     st = load_style(style)
     folder = Path(folder).resolve()
-    folder.mkdir(parents=True, exist_ok=True)
     params = style_params(st)
     inputs = prepare(regions, plan, fields, st, seed=seed)
     params.update({f"seed_{k}": inputs.seeds[k] for k in SHADER_SEEDS})
-    wk = worker or default_worker()
-    oso = folder / "texsketch.oso"
-    shutil.copyfile(wk.compile(SHADER), oso)
-    tex = {}
-    for k, arr in shader_textures(inputs).items():
-        p = folder / f"{k.removesuffix('_tex')}.npy"
-        np.save(p, np.ascontiguousarray(arr, np.float32))
-        tex[k] = str(p)
     h, w = inputs.labels.shape
-    blend = folder / "texsketch.blend"
-    try:
-        wk.request(str(blend), op="save", shader=str(oso), width=w, height=h, params=params,
-                   textures=tex, blend=str(blend))
-    finally:
-        for texture in tex.values():
-            Path(texture).unlink(missing_ok=True)
+    lines = np.ones((h, w), np.float32) if sketch is None else np.asarray(sketch, np.float32)
+    if lines.shape != (h, w):
+        raise InputError(f"sketch: shape {lines.shape} does not match the regions {(h, w)}")
+    maps = composite_maps(lines, inputs.labels, mask_sigma=st.mask_sigma,
+                          boundary_strength=st.boundary_strength, line_blend=st.line_blend)
+    source = flatten_osl(SHADER)
+    folder.mkdir(parents=True, exist_ok=True)
+    wk = worker or default_worker()
+    arrays = {**shader_textures(inputs), **maps}
+    with tempfile.TemporaryDirectory(prefix="texsketch-export-") as tmp:
+        paths = {}
+        for k, arr in arrays.items():
+            p = Path(tmp) / f"{k}.npy"
+            np.save(p, np.ascontiguousarray(arr, np.float32))
+            paths[k] = str(p)
+        blend = folder / "texsketch.blend"
+        wk.request(str(blend), op="save", source=source, width=w, height=h, params=params,
+                   textures={k: paths[k] for k in paths if k.endswith("_tex")},
+                   composite={k: paths[k] for k in maps}, blend=str(blend))
     return blend

@@ -3,9 +3,11 @@
 (``python -m texsketch.render --write-params`` regenerates ``osl/lib/style_params.h``.)
 
 Segments, plans colours and describes SKETCH as ``texsketch colorize`` does, bakes the
-shader's input textures and writes FOLDER/texsketch.blend (plus texsketch.oso and the
-EXR textures). Open it in Blender (Cycles, Open Shading Language on) and press F12;
-the node tree is Texture Coordinate → Script (texsketch.oso) → Emission → Output.
+shader's input textures and writes FOLDER/texsketch.blend (self-contained: the shader
+as an internal text, the textures packed, and also written to FOLDER/textures/, which
+the shader reads). Open it in Blender (Cycles, Open Shading Language on) and press F12
+for the final image: the node tree is Texture Coordinate → Script (texsketch.osl) →
+Emission → Output, and the compositor adds the §3.5 masks, outlines and line art.
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         r = colorize(args.sketch, style=args.style, seed=args.seed)
         blend = export_blend(r.regions, r.plan, r.fields, args.folder, r.style,
-                             seed=r.provenance["stage_seeds"]["shader"])
+                             seed=r.provenance["stage_seeds"]["shader"], sketch=r.sketch)
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -16,6 +16,7 @@ the envelope consistent. The parameter block of ``osl/texsketch.osl``
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +24,8 @@ from .._checks import field_text
 from ..errors import InputError
 from ..styles import COMPONENTS, HATCH_MAX, NESTED, Style, StyleLike, load_style
 
-__all__ = ["GABOR_MAX", "BAKED", "style_params", "param_block", "write_param_block", "OSL_DIR"]
+__all__ = ["GABOR_MAX", "BAKED", "style_params", "param_block", "write_param_block", "OSL_DIR",
+           "flatten_osl"]
 
 #: Gabor components the shader has parameters for.
 GABOR_MAX = 4
@@ -207,3 +209,55 @@ def write_param_block() -> Path:
     path = OSL_DIR / "lib" / "style_params.h"
     path.write_text(param_block(), encoding="utf-8")
     return path
+
+
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
+
+
+def flatten_osl(source: Path | str) -> str:
+    """The shader's source with every ``#include "..."`` replaced by the file's text.
+
+    Blender compiles an internal (text datablock) Script node from a temporary file, where
+    ``lib/*.h`` cannot be found: the exported ``.blend`` holds this one-file source. Each
+    header is inlined once (they have include guards), relative to the file including it.
+
+    Parameters
+    ----------
+    source : path-like
+        The ``.osl`` file.
+
+    Returns
+    -------
+    str
+        The source without local includes.
+
+    Raises
+    ------
+    InputError
+        A missing shader or header (one line naming it).
+
+    Examples
+    --------
+    >>> text = flatten_osl(OSL_DIR / "texsketch.osl")
+    >>> '#include "' in text, "int lowbias32(int v)" in text, text.count("#define TEXSKETCH_HASH_H")
+    (False, True, 1)
+    """
+    done: set[Path] = set()
+
+    def inline(path: Path, chain: tuple[str, ...]) -> list[str]:
+        if not path.is_file():
+            raise InputError(f"{path}: no such OSL file (included from "
+                             f"{' -> '.join(chain) or 'the command'})")
+        done.add(path)
+        out = [f"// ---- {path.name} ----"] if chain else []
+        for line in path.read_text("utf-8").splitlines():
+            m = _INCLUDE.match(line)
+            if m is None:
+                out.append(line)
+                continue
+            inc = (path.parent / m.group(1)).resolve()
+            if inc not in done:
+                out.extend(inline(inc, (*chain, path.name)))
+        return out
+
+    return "\n".join(inline(Path(source).resolve(), ())) + "\n"

@@ -61,6 +61,10 @@ class CyclesScene:
     """The Cycles scene, built once and reused for every image."""
 
     def __init__(self, threads=0):
+        self.build(threads)
+
+    def build(self, threads):
+        """(Re)build the scene from Blender's factory settings."""
         import bpy
 
         self.bpy = bpy
@@ -124,27 +128,21 @@ class CyclesScene:
         mesh.materials.append(mat)
         self.scene = sc
         self.shader = None
+        self.threads = threads
 
     def use_shader(self, oso):
         if oso == self.shader:
             return
-        from cycles import osl
-
-        errors = []
+        self.script.mode = "EXTERNAL"
         self.script.filepath = oso
-        osl.update_script_node(self.script, lambda kind, msg: errors.append(msg)
-                               if "ERROR" in kind else None)
-        if errors or "UV" not in self.script.inputs or not len(self.script.outputs):
-            raise RuntimeError(f"{oso}: cannot load the shader ({'; '.join(errors)})")
-        nt = self.tree
-        nt.links.new(self.coords.outputs["UV"], self.script.inputs["UV"])
-        nt.links.new(self.script.outputs[0], self.emit.inputs["Color"])
+        self.update_script(oso)
         self.shader = oso
 
     def setup(self, req):
         """Resolution, plane, camera, shader, textures and parameters of one image."""
         w, h = int(req["width"]), int(req["height"])
-        self.use_shader(req["shader"])
+        if req.get("shader"):
+            self.use_shader(req["shader"])
         sc = self.scene
         sc.render.resolution_x, sc.render.resolution_y = w, h
         self.plane.scale = (w, h, 1.0)
@@ -170,10 +168,127 @@ class CyclesScene:
                 sock.default_value = float(v)
 
     def save(self, req):
-        """Set up one image and save the scene as a .blend (open it in Blender, F12)."""
-        self.setup(req)
-        self.scene.render.filepath = req["blend"][:-6] + "_render.exr"
-        self.bpy.ops.wm.save_as_mainfile(filepath=req["blend"], copy=True)
+        """Save one image's scene as a self-contained .blend (open it in Blender, F12).
+
+        The shader is an internal text datablock (its compiled bytecode is stored in the
+        Script node); the textures are float EXR in ``textures/`` next to the .blend,
+        named blend-relative (``//textures/...``: OSL's texture() reads files, and
+        Cycles resolves ``//`` on the Script node's strings), and also packed into the
+        .blend as images, so *Unpack Resources > Write Files to Current Directory*
+        recreates them. The compositor applies §3.5 (masks, paper, region outlines, line art) from
+        three more packed images, so F12 gives the final image. The scene is rebuilt
+        afterwards, so the next render starts from the worker's own scene.
+        """
+        bpy = self.bpy
+        blend = req["blend"]
+        folder = os.path.join(os.path.dirname(blend), "textures")
+        os.makedirs(folder, exist_ok=True)
+        w, h = int(req["width"]), int(req["height"])
+        try:
+            text = bpy.data.texts.new("texsketch.osl")
+            text.from_string(req["source"])
+            self.use_internal(text)
+            self.setup(dict(req, textures={}, shader=None))
+            images = {}
+            for name, path in {**req["textures"], **req["composite"]}.items():
+                base = name.removesuffix("_tex")
+                exr = write_exr(np.load(path), os.path.join(folder, base + ".exr"))
+                img = bpy.data.images.load(exr)
+                img.name = "texsketch_" + base
+                img.colorspace_settings.name = "Non-Color"
+                img.pack()
+                img.use_fake_user = True  # the shader's textures have no node using them
+                images[name] = img
+            sockets = {s.identifier: s for s in self.script.inputs}
+            for name in req["textures"]:
+                sockets[name].default_value = "//textures/" + name.removesuffix("_tex") + ".exr"
+            self.compositor(images)
+            sc = self.scene
+            sc.view_settings.view_transform = "Raw"  # the shader's colours are display values
+            im = sc.render.image_settings
+            im.file_format = "PNG"
+            im.color_depth = "8"
+            im.color_mode = "RGB"
+            sc.render.filepath = "//texsketch_render.png"
+            sc.render.resolution_x, sc.render.resolution_y = w, h
+            bpy.context.preferences.filepaths.save_version = 0  # no texsketch.blend1
+            bpy.ops.wm.save_as_mainfile(filepath=blend)
+            for name, img in images.items():  # blend-relative, now that the .blend has a path
+                img.filepath = "//textures/" + name.removesuffix("_tex") + ".exr"
+            bpy.ops.wm.save_mainfile()
+        finally:
+            self.build(self.threads)
+
+    def use_internal(self, text):
+        """Make the Script node run the text datablock ``text`` (compiled, bytecode kept)."""
+        self.script.mode = "INTERNAL"
+        self.script.script = text
+        self.update_script("internal shader")
+        if not self.script.bytecode:
+            raise RuntimeError("internal shader: no bytecode after compiling")
+        self.shader = None
+
+    def update_script(self, what):
+        """Compile/load the Script node's shader (Cycles' own update) and wire it up."""
+        from cycles import osl
+
+        errors = []
+        osl.update_script_node(self.script, lambda kind, msg: errors.append(msg)
+                               if "ERROR" in kind else None)
+        if errors or "UV" not in self.script.inputs or not len(self.script.outputs):
+            raise RuntimeError(f"{what}: cannot load the shader ({'; '.join(errors)})")
+        nt = self.tree
+        nt.links.new(self.coords.outputs["UV"], self.script.inputs["UV"])
+        nt.links.new(self.script.outputs[0], self.emit.inputs["Color"])
+
+    def compositor(self, images):
+        """§3.5 in the compositor: clip(((e3 c - e2) c + e1) c + paper) * keep * lines.
+
+        ``images`` holds the packed ``masks`` (e1, -e2, e3), ``paper`` and ``post`` (keep,
+        lines) maps of texsketch.compositing.composite_maps; c is the rendered colour.
+        """
+        bpy = self.bpy
+        sc = self.scene
+        ng = bpy.data.node_groups.new("texsketch compositing", "CompositorNodeTree")
+        ng.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
+        nodes, links = ng.nodes, ng.links
+        rl = nodes.new("CompositorNodeRLayers")
+        rl.scene = sc
+
+        def image(name):
+            n = nodes.new("CompositorNodeImage")
+            n.image = images[name]
+            n.label = name
+            sep = nodes.new("CompositorNodeSeparateColor")
+            links.new(n.outputs["Image"], sep.inputs["Image"])
+            return n, sep
+
+        def vmath(op, a, b, c=None):
+            n = nodes.new("ShaderNodeVectorMath")
+            n.operation = op
+            links.new(a, n.inputs[0])
+            if isinstance(b, float):
+                n.inputs[1].default_value = (b, b, b)
+            else:
+                links.new(b, n.inputs[1])
+            if c is not None:
+                links.new(c, n.inputs[2])
+            return n.outputs[0]
+
+        _, masks = image("masks")
+        paper, _ = image("paper")
+        _, post = image("post")
+        c = rl.outputs["Image"]
+        u = vmath("MULTIPLY_ADD", c, masks.outputs["Blue"], masks.outputs["Green"])
+        u = vmath("MULTIPLY_ADD", u, c, masks.outputs["Red"])
+        u = vmath("MULTIPLY_ADD", u, c, paper.outputs["Image"])
+        u = vmath("MULTIPLY", u, post.outputs["Red"])
+        u = vmath("MAXIMUM", vmath("MINIMUM", u, 1.0), 0.0)
+        u = vmath("MULTIPLY", u, post.outputs["Green"])
+        out = nodes.new("NodeGroupOutput")
+        links.new(u, out.inputs["Image"])
+        sc.compositing_node_group = ng
+        sc.render.use_compositing = True
 
     def render(self, req):
         import OpenImageIO as oiio
