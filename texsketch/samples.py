@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._drawing import bezier
 from .errors import InputError
 
 __all__ = ["names", "load", "describe_sample", "SIZE"]
@@ -44,16 +45,6 @@ def _circle(cx: float, cy: float, r: float) -> np.ndarray:
 
 def _poly(*pts: tuple[float, float]) -> np.ndarray:
     return np.asarray(pts, np.float64)
-
-
-def _bezier(*ctrl: tuple[float, float], n: int = 64) -> np.ndarray:
-    """A Bézier curve of any degree through control points (de Casteljau)."""
-    p = np.asarray(ctrl, np.float64)
-    t = np.linspace(0, 1, n)[:, None, None]
-    pts = np.broadcast_to(p, (n, *p.shape)).copy()
-    while pts.shape[1] > 1:
-        pts = (1 - t) * pts[:, :-1] + t * pts[:, 1:]
-    return pts[:, 0]
 
 
 def _resample(points: np.ndarray, closed: bool, step: float = 1.5) -> np.ndarray:
@@ -118,8 +109,8 @@ def _cat_face() -> _Drawing:
         d.add(_ellipse(256 + s * 58, 262, 32, 22))  # eyes
         d.add(_ellipse(256 + s * 58, 262, 6, 10))  # pupils
     d.add(_poly((240, 312), (272, 312), (256, 330)))  # nose
-    d.add(_bezier((256, 330), (256, 350), (232, 360), (214, 346)), closed=False, fill=False)
-    d.add(_bezier((256, 330), (256, 350), (280, 360), (298, 346)), closed=False, fill=False)
+    d.add(bezier((256, 330), (256, 350), (232, 360), (214, 346)), closed=False, fill=False)
+    d.add(bezier((256, 330), (256, 350), (280, 360), (298, 346)), closed=False, fill=False)
     d.add(_ellipse(256, 378, 46, 22))  # muzzle patch / mouth
     for s in (-1, 1):
         for dy in (-10, 6):
@@ -131,10 +122,10 @@ def _cat_face() -> _Drawing:
 def _flower() -> _Drawing:
     d = _Drawing()
     d.add(_poly((246, 300), (266, 300), (270, 470), (242, 470)))  # stem
-    d.add(_bezier((250, 420), (190, 380), (150, 400), (150, 400), n=40).tolist()
-          + _bezier((150, 400), (190, 440), (240, 440), (250, 430), n=40).tolist())
-    d.add(_bezier((262, 380), (320, 330), (370, 350), (372, 352), n=40).tolist()
-          + _bezier((372, 352), (330, 400), (280, 400), (262, 392), n=40).tolist())
+    d.add(bezier((250, 420), (190, 380), (150, 400), (150, 400), n=40).tolist()
+          + bezier((150, 400), (190, 440), (240, 440), (250, 430), n=40).tolist())
+    d.add(bezier((262, 380), (320, 330), (370, 350), (372, 352), n=40).tolist()
+          + bezier((372, 352), (330, 400), (280, 400), (262, 392), n=40).tolist())
     for k in range(7):
         a = 2 * np.pi * k / 7 - np.pi / 2
         d.add(_ellipse(256 + 82 * np.cos(a), 200 + 82 * np.sin(a), 58, 30, rot=a))
@@ -153,7 +144,7 @@ def _teapot() -> _Drawing:
     d.add(_poly((186, 392), (326, 392), (340, 420), (172, 420)))  # foot
     d.add(_ellipse(256, 206, 72, 20))  # lid
     d.add(_circle(256, 178, 14))  # knob
-    d.add(_bezier((140, 300), (200, 330), (312, 330), (372, 300)), closed=False, fill=False)
+    d.add(bezier((140, 300), (200, 330), (312, 330), (372, 300)), closed=False, fill=False)
     d.add(_circle(214, 270, 16))  # decoration dots
     d.add(_circle(298, 270, 16))
     return d
@@ -165,14 +156,14 @@ def _fish() -> _Drawing:
     d.add(_poly((170, 190), (230, 120), (320, 140), (330, 200)))  # dorsal fin
     d.add(_poly((200, 330), (240, 390), (290, 330)))  # belly fin
     d.add(_ellipse(244, 256, 150, 86))  # body
-    d.add(_bezier((150, 186), (176, 230), (176, 290), (150, 330)), closed=False, fill=False)
+    d.add(bezier((150, 186), (176, 230), (176, 290), (150, 330)), closed=False, fill=False)
     for x in (240, 300):  # stripes, slightly overshooting the outline as drawn by hand
         y = 86 * np.sqrt(max(0.0, 1 - ((x - 244) / 150) ** 2))
-        d.add(_bezier((x, 256 - y - 2), (x + 18, 256), (x, 256 + y + 2)), closed=False,
+        d.add(bezier((x, 256 - y - 2), (x + 18, 256), (x, 256 + y + 2)), closed=False,
               fill=False)
     d.add(_circle(132, 236, 15))  # eye
     d.add(_circle(128, 236, 6))
-    d.add(_bezier((96, 272), (110, 282), (124, 280)), closed=False, fill=False)  # mouth
+    d.add(bezier((96, 272), (110, 282), (124, 280)), closed=False, fill=False)  # mouth
     return d
 
 
@@ -208,19 +199,19 @@ def _tree() -> _Drawing:
 
 def _person_bust() -> _Drawing:
     d = _Drawing()
-    d.add(_bezier((112, 480), (116, 380), (160, 340), (230, 330), n=60).tolist()
-          + _bezier((282, 330), (352, 340), (396, 380), (400, 480), n=60).tolist())  # torso
+    d.add(bezier((112, 480), (116, 380), (160, 340), (230, 330), n=60).tolist()
+          + bezier((282, 330), (352, 340), (396, 380), (400, 480), n=60).tolist())  # torso
     d.add(_poly((232, 268), (280, 268), (282, 340), (230, 340)))  # neck
     d.add(_poly((208, 330), (256, 392), (304, 330)))  # collar V
     d.add(_ellipse(256, 196, 72, 88))  # face
-    d.add(_bezier((178, 222), (138, 40), (374, 40), (334, 222), n=90).tolist()
-          + _bezier((334, 222), (326, 150), (280, 126), (262, 140), n=40).tolist()
-          + _bezier((262, 140), (236, 120), (196, 146), (178, 222), n=40).tolist())  # hair
+    d.add(bezier((178, 222), (138, 40), (374, 40), (334, 222), n=90).tolist()
+          + bezier((334, 222), (326, 150), (280, 126), (262, 140), n=40).tolist()
+          + bezier((262, 140), (236, 120), (196, 146), (178, 222), n=40).tolist())  # hair
     for s in (-1, 1):
         d.add(_ellipse(256 + s * 28, 200, 13, 8))  # eyes
         d.add(_ellipse(256 + s * 28, 200, 4, 4))
         d.add(_ellipse(256 + s * 74, 206, 9, 18))  # ears
-    d.add(_bezier((236, 246), (250, 258), (262, 258), (276, 246)), closed=False, fill=False)
+    d.add(bezier((236, 246), (250, 258), (262, 258), (276, 246)), closed=False, fill=False)
     d.add(_poly((256, 208), (250, 230), (260, 232)), closed=False, fill=False)
     d.add(_circle(256, 420, 10))  # button
     return d

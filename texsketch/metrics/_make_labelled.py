@@ -33,6 +33,7 @@ import numpy as np
 from scipy import ndimage as ndi
 
 from .. import samples
+from .._drawing import bezier
 from ..io import load_sketch
 from ..segmentation import segment
 
@@ -111,13 +112,8 @@ def _arc(cx: float, cy: float, rx: float, ry: float, a0: float, a1: float,
     return np.stack([cx + rx * np.cos(t), cy + ry * np.sin(t)], axis=1)
 
 
-def _bezier(*ctrl: tuple[float, float], n: int = 60) -> np.ndarray:
-    p = np.asarray(ctrl, np.float64)
-    t = np.linspace(0, 1, n)[:, None, None]
-    pts = np.broadcast_to(p, (n, *p.shape)).copy()
-    while pts.shape[1] > 1:
-        pts = (1 - t) * pts[:, :-1] + t * pts[:, 1:]
-    return pts[:, 0]
+def _bezier(*ctrl: tuple[float, float]) -> np.ndarray:
+    return bezier(*ctrl, n=60)  # 60 points a curve here (64 in the samples)
 
 
 def _join(*parts: np.ndarray | Sequence[tuple[float, float]]) -> np.ndarray:
