@@ -135,15 +135,17 @@ class _Geometry:
 
         def ratio(u: np.ndarray, v: np.ndarray) -> np.ndarray:
             hi = np.maximum(u, v)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                return np.where(hi > 0, np.minimum(u, v) / hi, 1.0)
+            out = np.ones(hi.shape)  # 1 where both are 0, as _ratio
+            return np.divide(np.minimum(u, v), hi, out=out, where=hi > 0)
 
+        ok = ratio(self.area[a], self.area[b]) >= tol
         by_axes = (np.minimum(np.minimum(self.ax0[a], self.ax1[a]),
                               np.minimum(self.ax0[b], self.ax1[b])) > 0)
         axes = (ratio(self.ax0[a], self.ax0[b]) >= tol) & (ratio(self.ax1[a], self.ax1[b]) >= tol)
         boxes = ((ratio(self.height[a], self.height[b]) >= tol)
                  & (ratio(self.width[a], self.width[b]) >= tol))
-        return (ratio(self.area[a], self.area[b]) >= tol) & np.where(by_axes, axes, boxes)
+        ok &= np.where(by_axes, axes, boxes)
+        return ok
 
 
 #: City-block disc of radius 3: three binary dilations by the 4-neighbourhood cross.
@@ -501,8 +503,37 @@ def _band(units: list[Unit], k: int, widest: list[int]) -> bool:
             and bool(others) and u.width >= 1.2 * others[0])
 
 
-#: Rows of the pairwise tests of :func:`_pairs` evaluated at once (bounds the matrices).
-_PAIR_ROWS = 256
+class _Band:
+    """The units whose centroid rows may lie within ``max(r, reach_j)`` of a row ``y``.
+
+    ``reach_j`` is each unit's own reach; the units are kept sorted by row, all together
+    (for the query's reach ``r``) and in classes of similar reach (each class searched
+    with its largest reach): a superset of the answer, found by bisection, so a pairwise
+    test looks at the units near a unit, not at all of them.
+    """
+
+    _EPS = 1e-6  # px of margin: the exact test follows
+
+    def __init__(self, cy: np.ndarray, reach: np.ndarray) -> None:
+        self.order = np.argsort(cy, kind="stable")
+        self.rows = cy[self.order]
+        cls = np.ceil(np.log2(np.maximum(reach, 1.0))).astype(np.int64)
+        self.classes = []
+        for c in np.unique(cls).tolist():
+            idx = np.flatnonzero(cls == c)
+            o = idx[np.argsort(cy[idx], kind="stable")]
+            self.classes.append((float(reach[idx].max()), o, cy[o]))
+
+    def near(self, y: float, r: float) -> np.ndarray:
+        """Ascending indices: every unit j with ``|cy_j - y| <= max(r, reach_j)`` (and others)."""
+        e = self._EPS
+        lo, hi = np.searchsorted(self.rows, [y - r - e, y + r + e])
+        parts = [self.order[lo:hi]]
+        for reach, o, rows in self.classes:
+            if reach > r:  # a class within r is found above already
+                lo, hi = np.searchsorted(rows, [y - reach - e, y + reach + e])
+                parts.append(o[lo:hi])
+        return np.unique(np.concatenate(parts))
 
 
 def _pairs(units: list[Unit], geo: _Geometry, ks: np.ndarray, neigh: list[set[int]],
@@ -510,42 +541,44 @@ def _pairs(units: list[Unit], geo: _Geometry, ks: np.ndarray, neigh: list[set[in
     """Tag ``pair``: each unit of ``ks`` in turn with the first later similar, non-adjacent
     unit not yet paired that mirrors it about the parent's axis; and ``below_pair``.
 
-    The tests of every candidate are evaluated as arrays, a block of rows at a time, in the
-    float64 arithmetic of the scalar form; the greedy choice then runs in ``ks`` order.
+    A pair's rows are within a quarter of the taller one's height + 3 px, so only the
+    units of :class:`_Band` are tested for each unit (as arrays, in the float64
+    arithmetic of the scalar form); the greedy choice runs in ``ks`` order.
     """
     n = len(ks)
     paired = np.zeros(n, bool)
     cy, cx = geo.cy[ks], geo.cx[ks]
-    for r0 in range(0, n, _PAIR_ROWS):
-        rows = np.arange(r0, min(r0 + _PAIR_ROWS, n))
-        a, b = ks[rows, None], ks[None, :]
-        ok = geo.similar(a, b, 0.6)
-        ok &= np.arange(n)[None, :] > rows[:, None]
-        ok &= (np.abs(cy[rows, None] - cy[None, :])
-               <= 0.25 * np.maximum(geo.height[a], geo.height[b]) + 3)
-        ok &= np.abs((cx[rows, None] + cx[None, :]) / 2 - axis) <= 0.12 * rw
-        ok &= np.abs(cx[rows, None] - cx[None, :]) > 0.5 * np.minimum(geo.width[a],
-                                                                     geo.width[b])
-        for r, i in enumerate(rows.tolist()):
-            if paired[i]:
+    height, width = geo.height[ks], geo.width[ks]
+    reach = 0.25 * height + 3  # exact: heights are integers
+    band = _Band(cy, reach)
+    for i in range(n):
+        if paired[i]:
+            continue
+        j = band.near(float(cy[i]), float(reach[i]))
+        j = j[(j > i) & ~paired[j]]
+        if not j.size:
+            continue
+        ok = geo.similar(ks[i], ks[j], 0.6)
+        ok &= np.abs(cy[i] - cy[j]) <= 0.25 * np.maximum(height[i], height[j]) + 3
+        ok &= np.abs((cx[i] + cx[j]) / 2 - axis) <= 0.12 * rw
+        ok &= np.abs(cx[i] - cx[j]) > 0.5 * np.minimum(width[i], width[j])
+        ka = int(ks[i])
+        for jj in j[ok].tolist():
+            kb = int(ks[jj])
+            if kb in neigh[ka]:
                 continue
-            ka = int(ks[i])
-            for j in np.flatnonzero(ok[r] & ~paired).tolist():
-                kb = int(ks[j])
-                if kb in neigh[ka]:
-                    continue
-                ua, ub = units[ka], units[kb]
-                conf = 0.6 + 0.4 * _ratio(ua.area, ub.area)
-                ua.tags["pair"] = ub.tags["pair"] = conf
-                paired[i] = paired[j] = True
-                if par is not None:  # below a pair of eyes on the axis: nose, mouth
-                    mid = (ua.centroid[1] + ub.centroid[1]) / 2
-                    lower = cy > max(ua.centroid[0], ub.centroid[0])
-                    lower &= np.abs(cx - mid) <= 0.12 * rw
-                    for k in np.flatnonzero(lower).tolist():
-                        if k not in (i, j):
-                            units[int(ks[k])].tags["below_pair"] = 0.8
-                break
+            ua, ub = units[ka], units[kb]
+            conf = 0.6 + 0.4 * _ratio(ua.area, ub.area)
+            ua.tags["pair"] = ub.tags["pair"] = conf
+            paired[i] = paired[jj] = True
+            if par is not None:  # below a pair of eyes on the axis: nose, mouth
+                mid = (ua.centroid[1] + ub.centroid[1]) / 2
+                lower = cy > max(ua.centroid[0], ub.centroid[0])
+                lower &= np.abs(cx - mid) <= 0.12 * rw
+                for k in np.flatnonzero(lower).tolist():
+                    if k not in (i, jj):
+                        units[int(ks[k])].tags["below_pair"] = 0.8
+            break
 
 
 #: Most units a ring holds (the sunflower of the labelled set has 13 petals): a larger
@@ -670,10 +703,12 @@ class PartMatch:
 
 
 def _relation(units: list[Unit], k: int, rel: str, target: set[int]) -> float:
+    """How unit ``k`` stands to the units ``target`` (itself not counted among them)."""
     u = units[k]
     if rel == "in":
-        return 1.0 if u.parent in target else 0.0
+        return 1.0 if u.parent in target and u.parent != k else 0.0
     near = u.neighbours & target
+    near.discard(k)
     for j in near:
         v = units[j]
         dy = u.centroid[0] - v.centroid[0]
@@ -776,38 +811,64 @@ def match_parts(units: list[Unit], category: Category) -> dict[int, PartMatch]:
                 break  # the first alternative of a part that fits is its best
         return pick
 
-    def parts_of(m: Mapping[int, PartMatch]) -> dict[str, set[int]]:
-        got: dict[str, set[int]] = {}
-        for j, pm in m.items():
-            got.setdefault(pm.part, set()).add(j)
-        return got
+    # each part's units matched so far, kept as ``out`` changes: a relation looks at
+    # the others (a unit is neither its own parent nor its own neighbour)
+    index: dict[str, set[int]] = {}
+
+    def put(k: int, pm: PartMatch | None) -> None:
+        old = out.get(k)
+        if old is not None:
+            index[old.part].discard(k)
+        if pm is None:
+            out.pop(k, None)
+        else:
+            out[k] = pm
+            index.setdefault(pm.part, set()).add(k)
 
     for k in order:  # first pass: in order, relations to what is matched so far
-        pm = best(k, parts_of(out))
+        pm = best(k, index)
         if pm is not None:
-            out[k] = pm
+            put(k, pm)
     for _ in range(3):  # then revisit with every match known, until nothing changes
         changed = False
         for k in order:
-            others = {j: pm for j, pm in out.items() if j != k}
-            pm = best(k, parts_of(others))
+            pm = best(k, index)
             if pm != out.get(k):
                 changed = True
-                if pm is None:
-                    out.pop(k, None)
-                else:
-                    out[k] = pm
+                put(k, pm)
         if not changed:
             break
-    # a unit like a matched one beside it (one more petal, one more fry) is that part too
+    _like_matched(units, order, out)
+    return out
+
+
+def _like_matched(units: list[Unit], order: Sequence[int], out: dict[int, PartMatch]) -> None:
+    """A unit still unmatched that is like a matched unit of its parent next to it (or
+    sharing a neighbour with it) takes that part (:func:`match_parts`' last step).
+
+    Only the matched units of the same parent are candidates; when there are many, only
+    those among the unit's neighbours and the units that list one of its neighbours as
+    theirs (every unit that can pass the test).
+    """
+    by_parent: dict[int | None, set[int]] = {}
+    for j in out:
+        by_parent.setdefault(units[j].parent, set()).add(j)
+    listed: dict[int, set[int]] = {}  # unit -> the units whose neighbours hold it
+    for j, v in enumerate(units):
+        for n in v.neighbours:
+            listed.setdefault(n, set()).add(j)
     for k in order:
         if k in out:
             continue
         u = units[k]
-        like = [j for j in out if units[j].parent == u.parent and _similar(units[j], u, 0.5)
+        cands = by_parent.get(u.parent, set())
+        if len(cands) > 64:
+            near = set(u.neighbours).union(*(listed.get(v, ()) for v in u.neighbours))
+            cands = cands & near
+        like = [j for j in cands if _similar(units[j], u, 0.5)
                 and (j in u.neighbours or u.neighbours & units[j].neighbours)]
         if like:
             j = max(like, key=lambda j: (out[j].confidence, -j))
             out[k] = PartMatch(out[j].part, f"like {out[j].role}",
                                round(0.8 * out[j].confidence, 2))
-    return out
+            by_parent.setdefault(u.parent, set()).add(k)
