@@ -31,6 +31,8 @@ def _layout() -> tuple[list[str], list[str]]:
     block = body.split("```\n", 2)[1]
     modules, folders = [], []
     for line in block.splitlines():
+        if line.startswith("   "):  # a description going on under the one above
+            continue
         if line.startswith("  "):  # "  a, b/  what they are"
             names = re.match(r"  (\S.*?)(?:\s{2,}|$)", line)
             assert names, line
