@@ -168,17 +168,28 @@ def composite(
             if ys.stop <= r1:
                 del masks[i]
             rows = slice(a - r0, b - r0)
+            # the operations of screen(canvas, rgb ⊙ m) and of 4·m·(1 − m), in place
             layer = rgb[a:b, xs] * m[..., None]  # s_c ⊙ s
-            canvas[rows, xs] = screen(canvas[rows, xs], layer)
+            np.subtract(1.0, layer, out=layer)
+            c = canvas[rows, xs]
+            t = 1.0 - c
+            t *= layer
+            np.subtract(1.0, t, out=c)  # ScreenBlend
             cover[rows, xs] += m
             # MergedBoundary: 4·m·(1 − m) peaks (= 1) on the anti-aliased edge of every mask
-            edges[rows, xs] = np.maximum(edges[rows, xs], 4.0 * m * (1.0 - m))
-        cover = np.clip(cover, 0.0, 1.0)
+            e = 4.0 * m
+            e *= 1.0 - m
+            np.maximum(edges[rows, xs], e, out=edges[rows, xs])
+        np.clip(cover, 0.0, 1.0, out=cover)
         canvas += (1.0 - cover)[..., None] * ink  # ReplaceBlack
-        canvas -= np.float32(boundary_strength) * (edges * cover)[..., None] * canvas
+        edges *= cover
+        canvas -= np.float32(boundary_strength) * edges[..., None] * canvas
         lines = 1.0 - np.float32(line_blend) * (1.0 - sketch[r0:r1])
-        o = np.clip(canvas, 0.0, 1.0) * lines[..., None]
-        out[r0:r1] = np.clip(np.rint(o * 255.0), 0, 255).astype(np.uint8)
+        np.clip(canvas, 0.0, 1.0, out=canvas)
+        canvas *= lines[..., None]
+        canvas *= 255.0
+        np.rint(canvas, out=canvas)
+        out[r0:r1] = np.clip(canvas, 0, 255, out=canvas).astype(np.uint8)
     return out
 
 

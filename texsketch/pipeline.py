@@ -117,8 +117,11 @@ class Result:
     @property
     def flat(self) -> np.ndarray:
         """The flat-colored sketch (base colours, no texture), ``(H, W, 3) uint8``."""
-        rgb = self.plan.flat_image(self.regions.labels) * self.sketch[..., None]
-        return np.clip(np.rint(rgb * 255), 0, 255).astype(np.uint8)
+        rgb = self.plan.flat_image(self.regions.labels)  # a new array: worked in place
+        rgb *= self.sketch[..., None]
+        rgb *= np.float32(255)
+        np.rint(rgb, out=rgb)
+        return np.clip(rgb, 0, 255, out=rgb).astype(np.uint8)
 
 
 @dataclass(frozen=True)

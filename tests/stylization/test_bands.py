@@ -214,3 +214,64 @@ def test_a_layer_uniform_in_the_first_bands_only_is_filled_back(monkeypatch):
         assert banded.components[k].strides != (0, 0)
         assert np.array_equal(one.components[k], banded.components[k]), k
     assert np.array_equal(one.rgb, banded.rgb)
+
+
+def _composite_reference(sketch, labels, rgb, sigma, boundary_strength, line_blend):
+    """Algorithm 1's compositing written out over the whole image, one region at a time."""
+    from texsketch.compositing import screen
+    from texsketch.masks import mask_windows, soft_mask
+
+    h, w = labels.shape
+    canvas = np.zeros((h, w, 3), np.float32)
+    cover = np.zeros((h, w), np.float32)
+    edges = np.zeros((h, w), np.float32)
+    for i, (ys, xs) in mask_windows(labels, sigma=sigma):
+        m = soft_mask(labels, i, (ys, xs), sigma=sigma)
+        canvas[ys, xs] = screen(canvas[ys, xs], rgb[ys, xs] * m[..., None])
+        cover[ys, xs] += m
+        edges[ys, xs] = np.maximum(edges[ys, xs], 4.0 * m * (1.0 - m))
+    cover = np.clip(cover, 0.0, 1.0)
+    canvas += (1.0 - cover)[..., None] * np.ones(3, np.float32)
+    canvas -= np.float32(boundary_strength) * (edges * cover)[..., None] * canvas
+    lines = 1.0 - np.float32(line_blend) * (1.0 - sketch)
+    o = np.clip(canvas, 0.0, 1.0) * lines[..., None]
+    return np.clip(np.rint(o * 255.0), 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize(("sigma", "strength", "blend"), [(1.2, 0.3, 1.0), (2.5, 0.8, 0.6)])
+def test_composite_equals_algorithm_1_written_out(sigma, strength, blend):
+    regions, plan, fields = _scene()
+    layers = shade(prepare(regions, plan, fields, "base", seed=4), "base")
+    yy, xx = np.mgrid[0:170, 0:150]
+    sketch = (0.6 + 0.4 * np.cos(xx / 7.0) * np.sin(yy / 5.0)).astype(np.float32)
+    got = composite(sketch, layers.labels, layers.rgb, mask_sigma=sigma,
+                    boundary_strength=strength, line_blend=blend)
+    ref = _composite_reference(sketch, layers.labels, layers.rgb, sigma, strength, blend)
+    assert np.array_equal(got, ref)
+
+
+def test_gabor_orientation_remainder_is_numpys():
+    from texsketch.stylization._noise import _mod_pi
+
+    rng = np.random.default_rng(3)
+    pi = np.float32(np.pi)
+    steps = pi * np.arange(-6, 7, dtype=np.float32)
+    x = np.concatenate([rng.uniform(-20, 20, 20000).astype(np.float32), steps,
+                        np.nextafter(steps, np.float32(np.inf)),
+                        np.nextafter(steps, -np.float32(np.inf)),
+                        np.array([0.0, -0.0, 1e-30, -1e-30], np.float32)])
+    assert _mod_pi(x).tobytes() == np.mod(x, pi).tobytes()
+
+
+def test_flat_image_equals_the_per_pixel_conversion():
+    from texsketch.color import hsl_to_rgb
+
+    for shape in ((170, 150), (40, 50)):  # OpenCV's 2-D path and the small-image path
+        lab = np.zeros(shape, np.int32)
+        lab[5:30, 5:30], lab[30:, 20:] = 1, 2
+        regions = Regions.from_labels(lab)
+        plan = plan_colors(None, regions, method="user", colors={1: "#3355cc", 2: "#f0e0a1"})
+        h, s, l = plan.hsl_maps(lab)
+        ref = hsl_to_rgb(h, s, l)
+        ref[lab == 0] = 1.0
+        assert np.array_equal(plan.flat_image(lab), ref)

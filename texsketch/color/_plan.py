@@ -221,9 +221,20 @@ class ColorPlan:
         (H, W, 3) ndarray of float32
             RGB in [0, 1].
         """
-        h, s, l = self.hsl_maps(labels)
-        rgb = hsl_to_rgb(h, s, l)
-        rgb[np.asarray(labels) == 0] = paper
+        labels = np.asarray(labels)
+        lut = self.hsl_lut(labels)
+        # hsl_to_rgb is per pixel, so once per label gives every pixel's bytes; each
+        # label's entry is repeated so that the table takes the 2-D path an image of
+        # this size takes (OpenCV), with a column of each entry's own value
+        rep = max(64, -(-4097 // len(lut))) if labels.ndim == 2 and labels.size > 4096 else 1
+        if rep == 1:
+            rgb = hsl_to_rgb(*(lut[:, c][labels] for c in range(3)))
+        else:
+            cols = (np.repeat(lut[:, c : c + 1], rep, axis=1) for c in range(3))
+            rgb_lut = np.ascontiguousarray(hsl_to_rgb(*cols)[:, rep // 2])
+            rgb_lut[0] = paper
+            return rgb_lut[labels]
+        rgb[labels == 0] = paper
         return rgb
 
     # serialisation ------------------------------------------------------------------------
