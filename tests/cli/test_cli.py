@@ -136,3 +136,17 @@ def test_start_up_imports_only_the_command_run():
         assert heavy & loaded == expected, (argv, p.stderr)
     p = run("--help")
     assert all(name in p.stdout for name in ("demo", "segment", "generate", "study"))
+
+
+def test_segment_help_does_not_import_the_other_stages():
+    """``texsketch segment --help`` builds its parser from the segment settings only: the
+    run-wide checks (which import every stage through texsketch.settings), the colour
+    planners, the pipeline and the figures are loaded when a run needs them (#20)."""
+    code = ("import sys\n"
+            "from texsketch.cli import build_parser\n"
+            "build_parser('segment').parse_args(['segment', 'a.png', '-o', 'out'])\n"
+            "print(' '.join(m for m in ('texsketch.settings', 'texsketch.color', "
+            "'texsketch.pipeline', 'texsketch.dataset', 'skimage.color') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == ""

@@ -11,6 +11,11 @@ Start-up is lazy by command: ``texsketch COMMAND ...`` imports the module of
 the listing by name and summary (:data:`COMMANDS`). With every module importing what it
 needs at the top, registering all commands would cost about 1.5 s at every start-up;
 lazily ``texsketch --help`` takes 0.05 s and ``texsketch styles`` 0.1 s (medians, 2 cores).
+A command module also takes what only its run needs through
+:func:`~texsketch.cli._common.load_later` (``io``, ``viz``, the run-wide checks of
+``_options``, which import every stage), so ``texsketch segment --help`` imports the
+segmentation package and not the planners or the pipeline: 0.53 s of CPU instead of
+1.09 s (median of 3, a loaded 2-core machine).
 
 >>> parser = build_parser("styles")
 >>> parser.parse_args(["styles", "cel"]).name

@@ -3,19 +3,67 @@
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import inspect
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
-from typing import Any, TextIO, TypeAlias, TypeVar
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, TextIO, TypeAlias, TypeVar
 
 from .._checks import format_value
 from .._text import printable
 from ..errors import InputError
-from ..io import IMAGE_EXTS, output_set, prepare_folder, protect
 
 __all__ = ["iter_inputs", "progress", "stem", "for_each_input", "user_options", "shown",
-           "library_default", "default_help"]
+           "library_default", "default_help", "load_later"]
+
+
+def load_later(*names: str) -> tuple[ModuleType, ...]:
+    """The ``texsketch`` modules ``names``, each executed on first use of an attribute.
+
+    A command module takes what it needs only to run this way (``io``, ``viz``, the
+    run-wide checks of ``_options``, which import the stages), so ``texsketch COMMAND
+    --help`` imports only what builds the parser: its settings classes. Import them under
+    ``if TYPE_CHECKING:`` too, so the checker sees the modules themselves. This is the
+    standard library's recipe (:class:`importlib.util.LazyLoader`); a module already
+    imported is returned as it is.
+
+    Parameters
+    ----------
+    *names : str
+        Module names relative to ``texsketch`` (``"io"``, ``"_options"``).
+
+    Returns
+    -------
+    tuple of module
+        The modules, in order.
+
+    Examples
+    --------
+    >>> (constants,) = load_later("constants")
+    >>> constants.SIGMA
+    60.0
+    """
+    out = []
+    for name in names:
+        full = f"texsketch.{name}"
+        if full not in sys.modules:
+            spec = importlib.util.find_spec(full)
+            assert spec is not None and spec.loader is not None, full
+            spec.loader = importlib.util.LazyLoader(spec.loader)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[full] = module
+            spec.loader.exec_module(module)
+            setattr(sys.modules["texsketch"], name, module)  # as an import would
+        out.append(sys.modules[full])
+    return tuple(out)
+
+
+if TYPE_CHECKING:  # see load_later
+    from .. import io
+else:
+    (io,) = load_later("io")
 
 
 T = TypeVar("T")
@@ -33,7 +81,7 @@ def iter_inputs(paths: Iterable[str | Path], problems: list[str] | None = None) 
     out: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            named = sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_EXTS)
+            named = sorted(q for q in p.iterdir() if q.suffix.lower() in io.IMAGE_EXTS)
             found = [q for q in named if q.is_file()]
             if problems is not None:  # an image name that is no file: say so, not skip quietly
                 for q in named:
@@ -116,17 +164,17 @@ def for_each_input(inputs: Iterable[str | Path], command: str, work: Callable[[P
     else 0.
     """
     if out is not None:
-        prepare_folder(out)
+        io.prepare_folder(out)
     problems: list[str] = []
     inputs = iter_inputs(inputs, problems)
     for msg in problems:
         print(f"texsketch {command}: skipped: {msg}", file=sys.stderr)
     failed, taken = len(problems), {_resolve(p) for p in inputs}
-    with protect(inputs):
+    with io.protect(inputs):
         for path in progress(inputs, label=command):
             name = stem(path, taken, outputs)
             try:
-                with output_set():
+                with io.output_set():
                     work(path, name)
             except InputError as e:
                 msg = printable(str(e) if str(path) in str(e) else f"{path}: {e}")

@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._checks import check_number
-from .._options import check_segment_options
-from ..io import load_sketch, save_image, save_labels
 from ..segmentation import SAM_PRESETS, SEGMENTERS, SamConfig, SegmentSettings, segment
-from ..viz import region_overlay
 from . import COMMANDS, SubParsers
-from ._common import default_help, for_each_input, library_default, user_options
+from ._common import default_help, for_each_input, library_default, load_later, user_options
+
+if TYPE_CHECKING:  # the modules themselves for the checker; at run time loaded on first
+    from .. import _options, io, viz  # use, so --help does not import every stage
+else:
+    _options, io, viz = load_later("_options", "io", "viz")
 
 S = argparse.SUPPRESS
 _S = SegmentSettings
@@ -53,7 +55,7 @@ def checked_segment_options(args: argparse.Namespace) -> tuple[dict[str, Any], d
     raises before any input is read (and is reported once, not once per input).
     """
     seg = user_options(args, SEGMENT_OPTIONS)
-    check_segment_options(seg.get("method", SEGMENTER),
+    _options.check_segment_options(seg.get("method", SEGMENTER),
                           {k: v for k, v in seg.items() if k != "method"})
     load = user_options(args, ("max_side",))
     if "max_side" in load:
@@ -80,10 +82,10 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
 
     def work(path: Path, name: str) -> None:
-        sketch = load_sketch(path, **load_opts)
+        sketch = io.load_sketch(path, **load_opts)
         regions = segment(sketch, **opts)
-        labels = save_labels(out / f"{name}_labels.png", regions.labels)
-        save_image(out / f"{name}_overlay.png", region_overlay(regions, sketch))
+        labels = io.save_labels(out / f"{name}_labels.png", regions.labels)
+        io.save_image(out / f"{name}_overlay.png", viz.region_overlay(regions, sketch))
         print(f"{path}: {len(regions)} regions -> {labels}, {out / name}_overlay.png")
 
     def outputs(name: str) -> list[Path]:
