@@ -747,10 +747,23 @@ class _Reflect:
             xa, ya = np.clip(xa, 0, row - 2), np.clip(ya, 0, rows - 2)
         flat = self.padded.ravel()
         idx = ya * row + xa
+        if flat.size < 2**31 - 1:
+            idx = idx.astype(np.int32)
         one = np.float32(1.0)
-        top = (one - fx) * flat[idx] + fx * flat[idx + 1]
-        bot = (one - fx) * flat[idx + row] + fx * flat[idx + row + 1]
-        return ((one - fy) * top + fy * bot).astype(np.float32)
+        gx = one - fx
+        # (1 - fx)·v00 + fx·v01 and the row below, then (1 - fy)·top + fy·bot, in place
+        top = np.take(flat, idx)
+        top *= gx
+        top += np.take(flat, idx + 1) * fx
+        idx += row
+        bot = np.take(flat, idx)
+        bot *= gx
+        idx += 1
+        bot += np.take(flat, idx) * fx
+        top *= one - fy
+        bot *= fy
+        top += bot
+        return top
 
 
 def _whole_image_layers(inp: ShaderInputs, st: Style) -> dict[str, Any]:
