@@ -74,6 +74,7 @@ class MinDeltaE:
     def __init__(self, candidates_lab: ArrayLike) -> None:
         self.candidates = np.asarray(candidates_lab, np.float64).reshape(-1, 3)
         self._memo: dict[bytes, NDArray[np.float64]] = {}
+        self._to: dict[bytes, NDArray[np.float64]] = {}
 
     def __call__(self, others_lab: ArrayLike) -> NDArray[np.float64]:
         """For each candidate, the smallest ΔE00 to any of ``(M, 3)`` others (inf if none)."""
@@ -88,3 +89,15 @@ class MinDeltaE:
             for k, col in zip(new, d.T, strict=True):
                 self._memo[k] = np.ascontiguousarray(col)
         return np.stack([self._memo[k] for k in keys], axis=1).min(axis=1)
+
+    def to(self, other_lab: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``delta_e(candidates, other)`` of one ``(3,)`` other colour, memoised per colour.
+
+        Indexing it gives ``delta_e(candidates[i], other)`` bit for bit (the same
+        element-wise evaluation): a planner choosing, among some candidates, the one
+        nearest a target colour asks for the same target many times.
+        """
+        key = np.ascontiguousarray(other_lab, np.float64).tobytes()
+        if key not in self._to:
+            self._to[key] = delta_e(self.candidates, np.frombuffer(key, np.float64)[None])
+        return self._to[key]

@@ -24,7 +24,7 @@ import bisect
 import json
 from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from importlib import resources
 from typing import TYPE_CHECKING
 
@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
 from ..seeds import check_seed
-from ._contrast import MinDeltaE, delta_e, hsl_to_lab, min_delta_e
+from ._contrast import MinDeltaE, hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._lexicon import lookup_category
 from ._plan import ColorPlan, RegionColor
@@ -251,13 +251,21 @@ class _Shape:
 
     def __init__(self, mask: NDArray[np.bool_], cy: float, cx: float) -> None:
         self.h, self.w = mask.shape
-        self.rows = _rows(mask)
-        self.mirrored = _rows(mask[:, ::-1])
-        self.area = sum(r.bit_count() for r in self.rows)
+        self.area = int(np.count_nonzero(mask))
         self.cy, self.cx = cy, cx
         self._mask = mask
         self._pixels: tuple[np.ndarray, ...] | None = None  # np.nonzero(mask), once
         self._hists: dict[int, NDArray[np.int32]] = {}
+
+    @cached_property
+    def rows(self) -> list[int]:
+        """The mask's bit rows (made when an IoU is counted; pruning needs none)."""
+        return _rows(self._mask)
+
+    @cached_property
+    def mirrored(self) -> list[int]:
+        """The bit rows of the mask mirrored left-right."""
+        return _rows(self._mask[:, ::-1])
 
     def hist(self, cell: int) -> NDArray[np.int32]:
         """Pixel counts in ``cell``-px bins around the rounded centroid, and mirrored.
@@ -459,13 +467,14 @@ def _draw_palette(rng: np.random.Generator, scheme: str | None, base_hue: float 
 
 def _off_palette(grid_hsl: NDArray[np.float64], grid_lab: NDArray[np.float64],
                  dgrid: NDArray[np.float64], near_anchor: NDArray[np.bool_], contrast: float,
-                 *, target: NDArray[np.float64]
+                 *, to_target: NDArray[np.float64]
                  ) -> tuple[HSL, NDArray[np.float64], float, str, bool]:
     """The grid colour for a group no palette colour fits (step 4's fallback).
 
     Among the grid colours at least ``contrast`` from the neighbours (``dgrid``), those
-    near the palette's anchor hues first, the one nearest ``target`` (the least-used
-    palette colour); when none qualifies, the grid colour farthest from the neighbours.
+    near the palette's anchor hues first, the one nearest the target (the least-used
+    palette colour; ``to_target``: every grid colour's ΔE00 to it); when none qualifies,
+    the grid colour farthest from the neighbours.
     Returns ``(hsl, lab, ΔE to the neighbours, how it was chosen, contrast met)``.
     """
     feasible = dgrid >= contrast
@@ -476,7 +485,7 @@ def _off_palette(grid_hsl: NDArray[np.float64], grid_lab: NDArray[np.float64],
         tag = "grid color outside the palette's hues"
     met = bool(pool.size)
     if met:
-        k = int(pool[np.argmin(delta_e(grid_lab[pool], target[None]))])
+        k = int(pool[np.argmin(to_target[pool])])
     else:
         k = int(np.argmax(dgrid))
         tag = "best available grid color"
@@ -672,7 +681,7 @@ def _palette_or_grid(nlab: NDArray[np.float64], palette: list[HSL],
     if not (dgrid >= contrast).any() and splittable:
         return None
     return _off_palette(grid_hsl, grid_lab, dgrid, near_anchor, contrast,
-                        target=pal_lab[int(np.argmin(usage))])
+                        to_target=dmin[1].to(pal_lab[int(np.argmin(usage))]))
 
 
 def _region_color(m: int, hsl: HSL, why: str, *, largest: bool, hint: str | None,
