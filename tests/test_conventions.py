@@ -166,10 +166,7 @@ PAPER_EQUATIONS: dict[str, str] = {
 #: Longer functions whose split is still to do, each with its owner and its length now,
 #: the most it may have until then: an entry that has grown fails, and one that fits in
 #: FUNCTION_LINES must be removed (test_split_pending_entries_are_still_needed).
-SPLIT_PENDING = {
-    # #21 (semantic colours): the planner
-    "texsketch/color/_semantic.py::plan_semantic": 179,
-}
+SPLIT_PENDING: dict[str, int] = {}  # none left (#20); a new entry needs its issue and reason
 
 
 def code_lines(source: str, node: ast.AST) -> int:

@@ -43,9 +43,9 @@ from ..seeds import check_seed
 from ._contrast import hsl_to_lab, min_delta_e
 from ._convert import hex_to_rgb, rgb_to_hsl
 from ._heuristic import _grid, _hue_distance, _id_list, plan_heuristic, processing_order
-from ._knowledge import OBJECT, load_knowledge
+from ._knowledge import OBJECT, Category, KnowledgeBase, load_knowledge
 from ._plan import ColorPlan, RegionColor
-from ._roles import PartMatch, Unit, infer_units, match_parts
+from ._roles import Unit, infer_units, match_parts
 from ._settings import HeuristicSettings, SemanticSettings
 
 if TYPE_CHECKING:  # annotations only: the color stage needs no segmenter at run time
@@ -256,154 +256,27 @@ def plan_semantic(
     fixed = dict(exclude or {})
     ss = np.random.SeedSequence(seed)
     obj_rng, part_rng, jitter_rng = (np.random.default_rng(s) for s in ss.spawn(3))
-
-    groups: list[_Group] = []
-    matches: dict[int, PartMatch] = {}
     obj_name = ""
     if found is not None:
-        cat, how = found
-        matches = match_parts(units, cat)
-        obj_name = _draw(cat.colors, obj_rng)
-        by_part: dict[str, list[int]] = {}
-        for k, pm in matches.items():
-            by_part.setdefault(pm.part, []).append(k)
-        for pname, ks in by_part.items():
-            part = cat.parts[pname]
-            ids = sorted({i for k in ks for i in units[k].ids}, key=rank.__getitem__)
-            # distinct roles in unit order, the surest first (a set's order of strings
-            # changed with the hash seed from run to run)
-            roles = sorted(dict.fromkeys((matches[k].role, matches[k].confidence) for k in ks),
-                           key=lambda rc: -rc[1])
-            why = ", ".join(f"role {r} ({c:.2f})" for r, c in roles[:2])
-            g = _Group(ids, f"{cat.name} {pname}", dict(part.colors), why)
-            if "stripe" in cat.parts and pname != "stripe":
-                alt = [i for k in ks for i in _stripes(units[k], regions)]
-                if alt:
-                    g.alternate, g.stripe = alt, dict(cat.parts["stripe"].colors)
-            groups.append(g)
-        palette = dict(cat.colors)
-        for p in cat.parts.values():
-            for c, w in p.colors.items():
-                if c != OBJECT:
-                    palette[c] = palette.get(c, 0.0) + 0.5 * w
-        for k, u in enumerate(units):
-            prior = next((t for t in GENERIC_PRIORS if _prior_fits(t, u)), None)
-            if k not in matches and prior is not None:  # the scene around the object
-                name, opts = GENERIC_PRIORS[prior]
-                groups.append(_Group(sorted(u.ids, key=rank.__getitem__), name, dict(opts),
-                                     f"no part's role fits; generic prior: role {prior} "
-                                     f"({u.tags[prior]:.2f})"))
-            elif k not in matches:  # a shade of the object, else a colour of the category
-                groups.append(_Group(sorted(u.ids, key=rank.__getitem__),
-                                     f"{cat.name} (unmatched region)", {OBJECT: 1.0},
-                                     "no part's role fits; the object's colour or another "
-                                     "of the category's", extra=palette))
+        obj_name = _draw(found[0].colors, obj_rng)
+        groups = _part_groups(found[0], units, regions, rank)
     else:
-        for u in units:
-            for tag, (name, opts) in GENERIC_PRIORS.items():
-                if _prior_fits(tag, u):
-                    groups.append(_Group(sorted(u.ids, key=rank.__getitem__), name,
-                                         dict(opts), f"generic prior: role {tag} "
-                                         f"({u.tags[tag]:.2f})"))
-                    break
+        groups = _generic_groups(units, rank)
     groups = [g for g in groups if not set(g.ids) & set(fixed)]
     groups.sort(key=lambda g: rank[g.ids[0]])
-
-    assigned: dict[int, tuple[HSL, NDArray[np.float64]]] = {
-        r: (c.hsl, hsl_to_lab(np.array(c.hsl))) for r, c in fixed.items()}
-    out: dict[int, RegionColor] = {}
-    violations: list[list[int]] = []
-    drawn_parts: dict[str, str] = {}
-    grid_hsl, grid_lab = _grid(h.saturation, h.lightness)
-
-    def resolve(name: str) -> str:
-        return obj_name if name == OBJECT else name
-
+    paint = _Painter(kb, h, graph, obj_name, part_rng, jitter_rng,
+                     assigned={r: (c.hsl, hsl_to_lab(np.array(c.hsl))) for r, c in fixed.items()},
+                     grid=_grid(h.saturation, h.lightness))
     for g in groups:
-        g.drawn = _draw(g.options, part_rng)
-        main_ids = [i for i in g.ids if i not in g.alternate]
-        for ids, opts, drawn in ((main_ids, g.options, g.drawn),
-                                 (g.alternate, g.stripe or {}, "")):
-            if not ids:
-                continue
-            if not drawn:  # the stripes of a two-tone part
-                drawn = _draw(opts, part_rng)
-            pick = resolve(drawn)
-            base = _hsl(kb.hex(pick))
-            jit = (base[0], base[1] * float(jitter_rng.uniform(0.92, 1.08)),
-                   base[2] + float(jitter_rng.uniform(-0.03, 0.03)))
-            others = [_hsl(kb.hex(resolve(o))) for o in sorted(
-                opts, key=lambda o: -opts[o]) if resolve(o) != pick]
-            extra = [_hsl(kb.hex(o)) for o in sorted(g.extra, key=lambda o: -g.extra[o])
-                     if o != pick] if ids is not g.alternate else []
-            cands, what = _candidates(_clamp(jit, h.lightness), others, h.lightness, extra)
-            # the stripes of a two-tone part contrast with its other pieces too
-            own = set(g.ids) - (set(main_ids) if ids is g.alternate else set())
-            neigh = sorted({n for m in ids for n in graph[m]} - own)
-            colored = [n for n in neigh if n in assigned]
-            # the paper counts as a neighbour: a white cat is drawn off-white, not blank
-            nlab = np.array([PAPER_LAB, *(assigned[n][1] for n in colored)]).reshape(-1, 3)
-            d = min_delta_e(hsl_to_lab(np.array(cands)), nlab)
-            ok = np.flatnonzero(d >= h.contrast)
-            note = ""
-            if ok.size:
-                k = int(ok[0])
-                hsl, lab, dmin = cands[k], hsl_to_lab(np.array(cands[k])), float(d[k])
-                if what[k]:
-                    note = (f"{what[k]} (the drawn colour was too close to the paper or a "
-                            "neighbour)")
-            else:
-                dgrid = min_delta_e(grid_lab, nlab)
-                near = (dgrid >= h.contrast) & (_hue_distance(grid_hsl[:, 0], cands[0][0])
-                                                <= 20.0)
-                pool = np.flatnonzero(near) if near.any() else np.flatnonzero(
-                    dgrid >= h.contrast)
-                if pool.size:
-                    k = int(pool[np.argmin(np.abs(grid_hsl[pool, 2] - cands[0][2]))])
-                    note = "the nearest grid colour meeting the contrast bound"
-                else:
-                    k = int(np.argmax(dgrid))
-                    note = "the best available grid colour (contrast bound not met)"
-                    violations.append(sorted(ids))
-                gh, gs, gl = (float(v) for v in grid_hsl[k])
-                hsl, lab, dmin = (gh, gs, gl), grid_lab[k], float(dgrid[k])
-            total = sum(opts.values())
-            parts = [g.why, f"{drawn!r}" + (f" = the object's {obj_name!r}" if drawn == OBJECT
-                                            else "") + f" ({kb.hex(pick)}, weight "
-                     f"{opts[drawn]:g} of {total:g})"]
-            if note:
-                parts.append(note)
-            if ids is g.alternate:
-                parts.append("stripes: every other piece")
-            parts.append(f"ΔE00 ≥ {dmin:.1f} to the paper and neighbour(s) {colored}"
-                         if colored else f"ΔE00 {dmin:.1f} to the paper")
-            if len(ids) > 1:
-                parts.append(f"one part: regions {_id_list(ids)}")
-            drawn_parts.setdefault(g.name, pick)
-            for m in ids:
-                assigned[m] = (hsl, lab)
-                out[m] = RegionColor(region_id=m, h=float(hsl[0]) % 360.0, s=float(hsl[1]),
-                                     l=float(hsl[2]), identified_object=g.name,
-                                     palette_concept=f"knowledge: {pick}",
-                                     rationale="; ".join(parts), source=g.source)
-    fixed_all = {**fixed, **out}
-    rest = [r for r in order if r not in fixed_all]
+        paint.group(g)
+    out, violations = paint.out, paint.violations
+    rest = [r for r in order if r not in {**fixed, **out}]
     fallback = ""
     if rest:
         fallback = ("category not in the knowledge base" if h.category and found is None
                     else "no category given" if not h.category else "")
-        # an unknown category may still be a colour word of the heuristic's lexicon
-        hp = plan_heuristic(regions, seed=seed, exclude=fixed_all,
-                            **{**h.params, "category": None if found else h.category})
-        unit_of = {i: u for u in units for i in u.ids}
-        for rc in hp:
-            if rc.region_id in rest:
-                why = f"semantic: {fallback or 'no part matched'}; harmony fallback"
-                obj = rc.identified_object  # a lexicon hint's name is kept
-                if obj.startswith("region "):
-                    obj = _generic_role(unit_of.get(rc.region_id))
-                out[rc.region_id] = dataclasses.replace(
-                    rc, identified_object=obj, rationale=f"{why}; {rc.rationale}")
+        hp = _harmony_rest(regions, units, rest, exclude={**fixed, **out}, seed=seed, h=h,
+                           known=found is not None, fallback=fallback, out=out)
         violations += hp.params.get("contrast_violations", [])
     out.update(fixed)
     colors = tuple(out[r] for r in order if r in out)
@@ -414,7 +287,7 @@ def plan_semantic(
         "category_known": found[0].name if found else None,
         "object_color": obj_name or None,
         "knowledge": list(kb.sources[-1:]) if cfg.knowledge else None,
-        "parts": {g.name: {"regions": sorted(g.ids), "color": drawn_parts.get(g.name)}
+        "parts": {g.name: {"regions": sorted(g.ids), "color": paint.drawn_parts.get(g.name)}
                   for g in groups},
         "fallback": fallback or None,
         "fallback_regions": rest,
@@ -424,3 +297,183 @@ def plan_semantic(
         "contrast_violations": violations,
     }
     return ColorPlan(colors=colors, method="semantic", params=params)
+
+
+def _part_groups(cat: Category, units: list[Unit], regions: Regions,
+                 rank: Mapping[int, int]) -> list[_Group]:
+    """The groups of a known category: one per matched part (its stripes apart), the
+    scene's generic priors, and a group per unmatched unit (a colour of the category).
+    """
+    matches = match_parts(units, cat)
+    groups: list[_Group] = []
+    by_part: dict[str, list[int]] = {}
+    for k, pm in matches.items():
+        by_part.setdefault(pm.part, []).append(k)
+    for pname, ks in by_part.items():
+        part = cat.parts[pname]
+        ids = sorted({i for k in ks for i in units[k].ids}, key=rank.__getitem__)
+        # distinct roles in unit order, the surest first (a set's order of strings
+        # changed with the hash seed from run to run)
+        roles = sorted(dict.fromkeys((matches[k].role, matches[k].confidence) for k in ks),
+                       key=lambda rc: -rc[1])
+        why = ", ".join(f"role {r} ({c:.2f})" for r, c in roles[:2])
+        g = _Group(ids, f"{cat.name} {pname}", dict(part.colors), why)
+        if "stripe" in cat.parts and pname != "stripe":
+            alt = [i for k in ks for i in _stripes(units[k], regions)]
+            if alt:
+                g.alternate, g.stripe = alt, dict(cat.parts["stripe"].colors)
+        groups.append(g)
+    palette = dict(cat.colors)
+    for p in cat.parts.values():
+        for c, w in p.colors.items():
+            if c != OBJECT:
+                palette[c] = palette.get(c, 0.0) + 0.5 * w
+    for k, u in enumerate(units):
+        prior = next((t for t in GENERIC_PRIORS if _prior_fits(t, u)), None)
+        if k not in matches and prior is not None:  # the scene around the object
+            name, opts = GENERIC_PRIORS[prior]
+            groups.append(_Group(sorted(u.ids, key=rank.__getitem__), name, dict(opts),
+                                 f"no part's role fits; generic prior: role {prior} "
+                                 f"({u.tags[prior]:.2f})"))
+        elif k not in matches:  # a shade of the object, else a colour of the category
+            groups.append(_Group(sorted(u.ids, key=rank.__getitem__),
+                                 f"{cat.name} (unmatched region)", {OBJECT: 1.0},
+                                 "no part's role fits; the object's colour or another "
+                                 "of the category's", extra=palette))
+    return groups
+
+
+def _generic_groups(units: list[Unit], rank: Mapping[int, int]) -> list[_Group]:
+    """Without a known category: a group for each unit a generic prior fits."""
+    groups = []
+    for u in units:
+        for tag, (name, opts) in GENERIC_PRIORS.items():
+            if _prior_fits(tag, u):
+                groups.append(_Group(sorted(u.ids, key=rank.__getitem__), name,
+                                     dict(opts), f"generic prior: role {tag} "
+                                     f"({u.tags[tag]:.2f})"))
+                break
+    return groups
+
+
+@dataclasses.dataclass
+class _Painter:
+    """Colours the groups in order: each drawn from its options, kept off the paper and
+    its coloured neighbours by the contrast bound (else the nearest grid colour that
+    is), with its rationale.
+    """
+
+    kb: KnowledgeBase
+    h: HeuristicSettings
+    graph: Mapping[int, Any]
+    obj_name: str
+    part_rng: np.random.Generator
+    jitter_rng: np.random.Generator
+    assigned: dict[int, tuple[HSL, NDArray[np.float64]]]
+    grid: tuple[NDArray[np.float64], NDArray[np.float64]]
+    out: dict[int, RegionColor] = dataclasses.field(default_factory=dict)
+    violations: list[list[int]] = dataclasses.field(default_factory=list)
+    drawn_parts: dict[str, str] = dataclasses.field(default_factory=dict)
+
+    def resolve(self, name: str) -> str:
+        return self.obj_name if name == OBJECT else name
+
+    def group(self, g: _Group) -> None:
+        """Colour a group: its main pieces, then its stripes (their own draw)."""
+        g.drawn = _draw(g.options, self.part_rng)
+        main_ids = [i for i in g.ids if i not in g.alternate]
+        for ids, opts, drawn in ((main_ids, g.options, g.drawn),
+                                 (g.alternate, g.stripe or {}, "")):
+            if not ids:
+                continue
+            if not drawn:  # the stripes of a two-tone part
+                drawn = _draw(opts, self.part_rng)
+            self.piece(g, ids, opts, drawn, stripes=ids is g.alternate, main_ids=main_ids)
+
+    def piece(self, g: _Group, ids: list[int], opts: dict[str, float], drawn: str, *,
+              stripes: bool, main_ids: list[int]) -> None:
+        kb, h = self.kb, self.h
+        pick = self.resolve(drawn)
+        base = _hsl(kb.hex(pick))
+        jit = (base[0], base[1] * float(self.jitter_rng.uniform(0.92, 1.08)),
+               base[2] + float(self.jitter_rng.uniform(-0.03, 0.03)))
+        others = [_hsl(kb.hex(self.resolve(o))) for o in sorted(
+            opts, key=lambda o: -opts[o]) if self.resolve(o) != pick]
+        extra = [_hsl(kb.hex(o)) for o in sorted(g.extra, key=lambda o: -g.extra[o])
+                 if o != pick] if not stripes else []
+        cands, what = _candidates(_clamp(jit, h.lightness), others, h.lightness, extra)
+        # the stripes of a two-tone part contrast with its other pieces too
+        own = set(g.ids) - (set(main_ids) if stripes else set())
+        neigh = sorted({n for m in ids for n in self.graph[m]} - own)
+        colored = [n for n in neigh if n in self.assigned]
+        # the paper counts as a neighbour: a white cat is drawn off-white, not blank
+        nlab = np.array([PAPER_LAB, *(self.assigned[n][1] for n in colored)]).reshape(-1, 3)
+        hsl, lab, dmin, note = self.choose(cands, what, nlab, ids)
+        total = sum(opts.values())
+        parts = [g.why, f"{drawn!r}" + (f" = the object's {self.obj_name!r}"
+                                        if drawn == OBJECT else "")
+                 + f" ({kb.hex(pick)}, weight {opts[drawn]:g} of {total:g})"]
+        if note:
+            parts.append(note)
+        if stripes:
+            parts.append("stripes: every other piece")
+        parts.append(f"ΔE00 ≥ {dmin:.1f} to the paper and neighbour(s) {colored}"
+                     if colored else f"ΔE00 {dmin:.1f} to the paper")
+        if len(ids) > 1:
+            parts.append(f"one part: regions {_id_list(ids)}")
+        self.drawn_parts.setdefault(g.name, pick)
+        for m in ids:
+            self.assigned[m] = (hsl, lab)
+            self.out[m] = RegionColor(region_id=m, h=float(hsl[0]) % 360.0, s=float(hsl[1]),
+                                      l=float(hsl[2]), identified_object=g.name,
+                                      palette_concept=f"knowledge: {pick}",
+                                      rationale="; ".join(parts), source=g.source)
+
+    def choose(self, cands: list[HSL], what: list[str], nlab: NDArray[np.float64],
+               ids: list[int]) -> tuple[HSL, NDArray[np.float64], float, str]:
+        """The first candidate meeting the contrast bound against ``nlab``, else the grid
+        colour nearest the first candidate's lightness (near its hue when one is) that
+        does, else the grid's best (a violation); with a note when not the drawn one.
+        """
+        h = self.h
+        d = min_delta_e(hsl_to_lab(np.array(cands)), nlab)
+        ok = np.flatnonzero(d >= h.contrast)
+        if ok.size:
+            k = int(ok[0])
+            note = (f"{what[k]} (the drawn colour was too close to the paper or a "
+                    "neighbour)") if what[k] else ""
+            return cands[k], hsl_to_lab(np.array(cands[k])), float(d[k]), note
+        grid_hsl, grid_lab = self.grid
+        dgrid = min_delta_e(grid_lab, nlab)
+        near = (dgrid >= h.contrast) & (_hue_distance(grid_hsl[:, 0], cands[0][0]) <= 20.0)
+        pool = np.flatnonzero(near) if near.any() else np.flatnonzero(dgrid >= h.contrast)
+        if pool.size:
+            k = int(pool[np.argmin(np.abs(grid_hsl[pool, 2] - cands[0][2]))])
+            note = "the nearest grid colour meeting the contrast bound"
+        else:
+            k = int(np.argmax(dgrid))
+            note = "the best available grid colour (contrast bound not met)"
+            self.violations.append(sorted(ids))
+        gh, gs, gl = (float(v) for v in grid_hsl[k])
+        return (gh, gs, gl), grid_lab[k], float(dgrid[k]), note
+
+
+def _harmony_rest(regions: Regions, units: list[Unit], rest: list[int], *,
+                  exclude: dict[int, RegionColor], seed: int, h: HeuristicSettings,
+                  known: bool, fallback: str, out: dict[int, RegionColor]) -> ColorPlan:
+    """Colour the regions ``rest`` no group took with the harmony planner, into ``out``
+    (named by their geometric role); returns its plan.
+    """
+    # an unknown category may still be a colour word of the heuristic's lexicon
+    hp = plan_heuristic(regions, seed=seed, exclude=exclude,
+                        **{**h.params, "category": None if known else h.category})
+    unit_of = {i: u for u in units for i in u.ids}
+    for rc in hp:
+        if rc.region_id in rest:
+            why = f"semantic: {fallback or 'no part matched'}; harmony fallback"
+            obj = rc.identified_object  # a lexicon hint's name is kept
+            if obj.startswith("region "):
+                obj = _generic_role(unit_of.get(rc.region_id))
+            out[rc.region_id] = dataclasses.replace(
+                rc, identified_object=obj, rationale=f"{why}; {rc.rationale}")
+    return hp
