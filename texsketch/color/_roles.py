@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
@@ -186,8 +186,9 @@ def _parents(regions: Regions) -> dict[int, int | None]:
                 inside[i].append(r.id)
     # a shape drawn against its container's outline (an inner ear touching the ear's
     # edge) is no hole of it: inside the container's box and ringed by it for the most part
+    near = regions.adjacency(connectivity=2, gap=3)  # holds every region of the ring
     for r in regions:
-        if inside[r.id]:
+        if inside[r.id] or not any(_may_hold(regions[j], r) for j in near[r.id]):
             continue
         y0, x0, y1, x1 = r.bbox
         win = lab[max(y0 - 4, 0):y1 + 4, max(x0 - 4, 0):x1 + 4]
@@ -202,6 +203,13 @@ def _parents(regions: Regions) -> dict[int, int | None]:
                 and q.bbox[1] <= x0 + 2 and q.bbox[2] >= y1 - 2 and q.bbox[3] >= x1 - 2):
             inside[r.id].append(j)
     return {i: (min(c, key=lambda k: area[k]) if c else None) for i, c in inside.items()}
+
+
+def _may_hold(q: Any, r: Any) -> bool:
+    """Region ``q`` is large enough and its box holds ``r``'s (the test of :func:`_parents`)."""
+    y0, x0, y1, x1 = r.bbox
+    return (q.area >= 1.3 * r.area and q.bbox[0] <= y0 + 2 and q.bbox[1] <= x0 + 2
+            and q.bbox[2] >= y1 - 2 and q.bbox[3] >= x1 - 2)
 
 
 #: skimage.measure.perimeter's weights of the 4-neighbourhood border codes (Benkrid, Crookes).
