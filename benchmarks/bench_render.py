@@ -8,15 +8,26 @@ per-image stylization time of
   ``.npy`` → EXR exchange and the Cycles render; the shader is compiled once),
 
 at 256² and 512², the largest per-pixel difference between the two (in 1/255), and the
-worker's start-up time (process start, ``import bpy``, scene set-up). Wall-clock
-seconds, median over ``--repeats`` runs after one warm-up; Blender uses every core
-(``--threads``), NumPy one.
+worker's start-up time (process start, ``import bpy``, scene set-up). Median over
+``--repeats`` runs after one warm-up, of the CPU time (user + sys: of this process for
+NumPy, of the worker process, all its threads, read from ``/proc``, for Blender) and of
+the wall-clock time; Blender uses every core (``--threads``), NumPy one.
+
+Where the Blender time goes (profiled in the worker, house, base, 256² / 512², CPU s):
+shading 0.45 / 2.0 (Gabor grain ≈ 45 %, contour strokes ≈ 50 %, the rest ≈ 10 %), and
+≈ 0.2–0.35 s each time any Script-node socket is written, even with its old value: Cycles
+optimises and JIT-compiles the shader again. The per-image texture paths change on every
+image (OIIO caches textures by file name, so a reused name would render the previous
+image), so that compile is paid per image; the EXR and ``.npy`` exchange is ≈ 0.1 s at
+512². ``PYTHONPATH=<checkout>`` runs the same script against another checkout (the
+before/after figures of issue #22 ran it on 18b1a42 and on the change).
 
 Run: ``PYTHONPATH=. python benchmarks/bench_render.py [--sizes 256 512] [--repeats 3]``
 (needs ``make blender`` or ``TEXSKETCH_BLENDER``).
 """
 
 import argparse
+import os
 import statistics
 import time
 
@@ -27,14 +38,24 @@ from texsketch.styles import preset_names
 from texsketch.stylization import stylize
 
 
-def median_time(fn, repeats):
+def proc_cpu(pid):
+    """CPU seconds (user + sys, all threads) of process ``pid``, from /proc."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def median_time(fn, repeats, pid=None):
+    """Median (CPU s, wall s) of ``fn`` after one warm-up; CPU of ``pid`` if given."""
     out = fn()  # warm-up (for Blender: the first render of a preset JIT-compiles its shader)
-    times = []
+    cpu, wall = [], []
     for _ in range(repeats):
+        c = proc_cpu(pid) if pid else time.process_time()
         t = time.perf_counter()
         out = fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), out
+        wall.append(time.perf_counter() - t)
+        cpu.append((proc_cpu(pid) if pid else time.process_time()) - c)
+    return statistics.median(cpu), statistics.median(wall), out
 
 
 def main(argv=None):
@@ -51,31 +72,30 @@ def main(argv=None):
         worker.start()
         print(f"Blender {worker.version}: worker start-up {worker.startup:.2f} s "
               f"(measured {time.perf_counter() - t0:.2f} s)")
-        print(f"{'sample':10s} {'size':>5s} {'style':11s} {'numpy s':>8s} {'blender s':>9s} "
-              f"{'ratio':>6s} {'max diff/255':>12s}")
+        print(f"{'sample':10s} {'size':>5s} {'style':11s} {'numpy cpu':>9s} {'blender cpu':>11s} "
+              f"{'blender wall':>12s} {'max diff/255':>12s}")
         rows = []
         for size in args.sizes:
             for name in args.samples:
                 r = colorize(scaled_sample(name, size), seed=3)
                 for style in styles:
-                    tn, ref = median_time(
+                    tn, _, ref = median_time(
                         lambda st=style, r=r: stylize(r.regions, r.plan, r.fields, st, seed=5),
                         args.repeats)
-                    tb, got = median_time(
+                    tb, wb, got = median_time(
                         lambda st=style, r=r: render_layers(r.regions, r.plan, r.fields, st,
                                                             seed=5, worker=worker),
-                        args.repeats)
+                        args.repeats, pid=worker.proc.pid)
                     d = compare_images(got.rgb, ref.rgb)["max"] * 255
-                    rows.append((size, style, tn, tb))
-                    print(f"{name:10s} {size:5d} {style:11s} {tn:8.3f} {tb:9.3f} "
-                          f"{tb / tn:6.1f} {d:12.4f}", flush=True)
-        print("median per image:")
+                    rows.append((size, style, tn, tb, wb))
+                    print(f"{name:10s} {size:5d} {style:11s} {tn:9.3f} {tb:11.3f} {wb:12.3f} "
+                          f"{d:12.4f}", flush=True)
+        print("median per image (CPU s; Blender wall s):")
         for size in args.sizes:
             for style in styles:
-                sel = [(tn, tb) for s, st, tn, tb in rows if s == size and st == style]
-                tn = statistics.median(x[0] for x in sel)
-                tb = statistics.median(x[1] for x in sel)
-                print(f"  {size}² {style:11s} numpy {tn:.3f} s   blender {tb:.3f} s")
+                sel = [row[2:] for row in rows if row[0] == size and row[1] == style]
+                tn, tb, wb = (statistics.median(x[k] for x in sel) for k in range(3))
+                print(f"  {size}² {style:11s} numpy {tn:.3f}   blender {tb:.3f} (wall {wb:.3f})")
     return 0
 
 

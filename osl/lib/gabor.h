@@ -21,17 +21,24 @@ float gabor_sum(int qx, int qy, float frequency, float theta, float a, int cell,
     int ci0 = (int)floor((float)qx / cell), cj0 = (int)floor((float)qy / cell);
     float total = 0.0;
     for (int cj = cj0 - 1; cj <= cj0 + 1; cj++) {
+        // impulses lie on the pixels [cj cell, cj cell + cell] (the last one if u cell
+        // rounds up to cell): a cell whose nearest such pixel is beyond the radius has no
+        // impulse within reach, and is skipped (the same sum)
+        int ey = max(max(cj * cell - qy, qy - (cj * cell + cell)), 0);
         for (int ci = ci0 - 1; ci <= ci0 + 1; ci++) {
+            int ex = max(max(ci * cell - qx, qx - (ci * cell + cell)), 0);
+            if (ex * ex + ey * ey > r2max)
+                continue;
             int hc = hash2(ci, cj, seed);
             for (int k = 0; k < impulses; k++) {
                 int hx = lowbias32(hc ^ (3 * k));
                 int hy = lowbias32(hc ^ (3 * k + 1));
-                int hw = lowbias32(hc ^ (3 * k + 2));
                 int dx = ci * cell + (int)floor(to_unit(hx) * cell) - qx;
                 int dy = cj * cell + (int)floor(to_unit(hy) * cell) - qy;
                 int d2 = dx * dx + dy * dy;
                 if (d2 > r2max)
                     continue;
+                int hw = lowbias32(hc ^ (3 * k + 2));  // the sign, of impulses in reach only
                 float along = (float)dx * c + (float)dy * s;
                 float kval = exp(env * (float)d2) * cos(wave * along);
                 total += top_bit(hw) ? kval : -kval;

@@ -149,14 +149,20 @@ float stroke_layer(int px, int py, int lab, string tex, int width, int height,
                 continue;
             float x0 = i * spacing_x + eta * simplex2(i + 0.5, j + 0.5, seed + 1);
             float y0 = j * spacing_y + eta * simplex2(i + 0.5, j + 0.5, seed + 2);
+            float n = remap(simplex2(x0 / spacing_x + 0.31, y0 / spacing_y + 0.71, seed + 3),
+                            -1.0, 1.0, min_length, 1.0);
+            float half = 0.5 * length * n;
+            // the midpoint is within `half` of the start, so a start further than
+            // R + 0.5 + half (+ 1 for rounding) from the pixel fails the window test
+            // below: skip the texture lookups (the result is the same)
+            float slack = R + 1.5 + half;
+            if (abs(px - x0) > slack || abs(py - y0) > slack)
+                continue;
             if (label_at(tex, x0, y0, width, height) != lab)
                 continue;
             float a0 = dir_at(tex, x0, y0, width, height);
             float th = direction_angle(a0);
             float ux = cos(th), uy = sin(th);
-            float n = remap(simplex2(x0 / spacing_x + 0.31, y0 / spacing_y + 0.71, seed + 3),
-                            -1.0, 1.0, min_length, 1.0);
-            float half = 0.5 * length * n;
             float xm = x0 + half * ux, ym = y0 + half * uy;
             int wx = (int)rint_even(xm), wy = (int)rint_even(ym);
             if (abs(px - wx) > R || abs(py - wy) > R)

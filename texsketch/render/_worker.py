@@ -129,12 +129,14 @@ class CyclesScene:
         self.scene = sc
         self.shader = None
         self.threads = threads
+        self.written = {}  # the socket values last written (setup)
 
     def use_shader(self, oso):
         if oso == self.shader:
             return
         self.script.mode = "EXTERNAL"
         self.script.filepath = oso
+        self.written = {}
         self.update_script(oso)
         self.shader = oso
 
@@ -156,6 +158,10 @@ class CyclesScene:
         for name, v in values.items():
             if name not in sockets:
                 raise KeyError(f"shader has no parameter {name!r}")
+            # any write, even of the same value, makes Cycles optimise and JIT-compile the
+            # shader again (0.2-0.35 s CPU at 256²): write only what changed
+            if self.written.get(name, self) == v:
+                continue
             sock = sockets[name]
             kind = sock.bl_idname
             if kind == "NodeSocketInt":
@@ -166,6 +172,7 @@ class CyclesScene:
                 sock.default_value = str(v)
             else:
                 sock.default_value = float(v)
+            self.written[name] = v
 
     def save(self, req):
         """Save one image's scene as a self-contained .blend (open it in Blender, F12).
@@ -223,6 +230,7 @@ class CyclesScene:
         """Make the Script node run the text datablock ``text`` (compiled, bytecode kept)."""
         self.script.mode = "INTERNAL"
         self.script.script = text
+        self.written = {}
         self.update_script("internal shader")
         if not self.script.bytecode:
             raise RuntimeError("internal shader: no bytecode after compiling")
