@@ -244,6 +244,8 @@ def test_exported_blend_renders_the_same_image(worker, tmp_path):
                          seed=shader_seed, sketch=r.sketch, worker=worker)
     assert sorted(p.name for p in (tmp_path / "scene").iterdir()) == ["texsketch.blend",
                                                                      "textures"]
+    # nothing in it names the folder it was written to
+    assert str(tmp_path / "scene").encode() not in blend.read_bytes()
     moved = tmp_path / "elsewhere" / "copy"
     moved.parent.mkdir()
     shutil.move(tmp_path / "scene", moved)
@@ -252,7 +254,7 @@ def test_exported_blend_renders_the_same_image(worker, tmp_path):
         "import os, sys, json, bpy\n"
         f"bpy.ops.wm.open_mainfile(filepath={str(moved / blend.name)!r})\n"
         "if sys.argv[-1] == 'unpack':\n"
-        "    bpy.ops.file.unpack_all(method='WRITE_LOCAL')\n"
+        "    bpy.ops.file.unpack_all(method='WRITE_ORIGINAL')\n"
         "node = next(n for n in bpy.data.materials['texsketch'].node_tree.nodes\n"
         "            if n.bl_idname == 'ShaderNodeScript')\n"
         "info = {'mode': node.mode, 'bytecode': bool(node.bytecode),\n"

@@ -228,8 +228,8 @@ def export_blend(regions: Regions, plan: ColorPlan, fields: Fields, folder: Path
     ``texture()`` reads files by name, so the shader's texture parameters name the EXR
     files written to ``textures/`` beside the ``.blend``, blend-relative (``//textures/
     base.exr``): the folder can be moved or copied anywhere. Without the folder, ``File ▸
-    External Data ▸ Unpack Resources ▸ Write Files to Current Directory`` writes them
-    again from the packed images.
+    External Data ▸ Unpack Resources ▸ Write Files to Current Directory`` (or *to Original
+    Location*) writes them again from the packed images.
 
     Parameters
     ----------

@@ -222,6 +222,8 @@ class CyclesScene:
             bpy.ops.wm.save_as_mainfile(filepath=blend)
             for name, img in images.items():  # blend-relative, now that the .blend has a path
                 img.filepath = "//textures/" + name.removesuffix("_tex") + ".exr"
+                for packed in img.packed_files:  # where Unpack's "original location" writes
+                    packed.filepath = img.filepath
             bpy.ops.wm.save_mainfile()
         finally:
             self.build(self.threads)
