@@ -1,15 +1,17 @@
 """``texsketch generate`` throughput and memory: 1 vs 2 local Dask workers at 512².
 
-Prints
+Every output has every side output: the sketch and its label mask, the flat colours and
+the descriptor fields (``save_fields``). Prints
 
 - outputs per second (wall clock, cluster start-up excluded) on the twelve bundled samples
   at 512², styles base, cel and watercolor, ``--variants`` each, with 1 and with 2
   workers, and the speed-up (target ≥ 1.8× on a 2-core machine);
 - worker CPU seconds per output (``time.process_time`` of the worker processes, less
-  sensitive to other load on a shared machine than wall clock);
-- the peak resident memory of each worker over a run of ≥ ``--long`` outputs (the samples
-  in ``--long`` / 36 copies, one variant: tasks of 3 outputs, the same mix in both halves),
-  in the first and the second half of the run (target: flat, no growth);
+  sensitive to other load on a shared machine than wall clock; target ≤ 0.30 s);
+- the resident memory of each worker over a run of ≥ ``--long`` (1,000) outputs (the
+  samples in ``--long`` / 36 copies, one variant: tasks of 3 outputs, the same mix all
+  along) at 100, 250, 500, 750 and 1,000 outputs, and its growth from 100 outputs to
+  the end (target: flat, at most +5 MiB: :data:`FLAT_MIB`);
 - the hours that TU-Berlin (20,000 sketches) × 3 styles × 4 variants would take on one
   32-core node, extrapolated from the 1-worker CPU time per output and the measured
   2-worker parallel efficiency.
@@ -22,14 +24,13 @@ Prints
 The load average is printed before and after: on a shared machine the wall-clock
 speed-up is bounded by what the other processes leave free.
 
-Run: ``PYTHONPATH=. python benchmarks/bench_generate.py [--variants 4] [--long 500]
+Run: ``PYTHONPATH=. python benchmarks/bench_generate.py [--variants 4] [--long 1000]
 [--only speed|memory|resume]``
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import math
 import os
 import tempfile
@@ -66,18 +67,23 @@ def write_samples(folder: Path, size: int, copies: int = 0) -> Path:
     return folder
 
 
-def run(client, src, out, *, variants, size, sample_memory=False):
-    """(wall seconds, outputs, worker CPU seconds, memory samples [(t, {worker: rss})])."""
+def run(client, src, out, *, variants, size, sample_memory=False, per_part=0):
+    """(wall seconds, outputs, worker CPU seconds, memory samples [(outputs, {worker: rss})]).
+
+    With ``sample_memory``, every 0.5 s: the outputs written so far (``per_part`` x the
+    manifest parts on disk: one part per input) and each worker's resident memory.
+    """
     from texsketch.dataset import generate
 
     samples_mem: list = []
     stop = threading.Event()
 
     def sampler():
-        t0 = time.perf_counter()
+        parts = Path(out) / "parts"
         while not stop.is_set():
             try:
-                samples_mem.append((time.perf_counter() - t0, client.run(_rss)))
+                done = per_part * sum(1 for _ in os.scandir(parts)) if parts.is_dir() else 0
+                samples_mem.append((done, client.run(_rss)))
             except Exception:  # noqa: BLE001 - a sample lost at shutdown is no matter
                 pass
             stop.wait(0.5)
@@ -88,14 +94,39 @@ def run(client, src, out, *, variants, size, sample_memory=False):
         th.start()
     t = time.perf_counter()
     s = generate([src], out, styles=STYLES, variants=variants, size=size, style_jitter=1.0,
-                 client=client, progress=False, log=lambda msg: None)
+                 save_fields=True, client=client, progress=False, log=lambda msg: None)
     wall = time.perf_counter() - t
     stop.set()
     if sample_memory:
         th.join()
+        samples_mem.append((s.outputs, client.run(_rss)))
     cpu = sum(client.run(_cpu).values()) - cpu0
     assert s.failed == 0 and s.done == s.total, s.line()
     return wall, s.outputs, cpu, samples_mem
+
+
+#: Outputs at which the memory run prints each worker's resident memory.
+CURVE = (100, 250, 500, 750, 1000)
+#: "Flat": a worker's resident memory grows by at most this much from the first point of
+#: the curve (100 outputs: imports, caches and the first allocations done) to the end.
+FLAT_MIB = 5.0
+
+
+def print_curve(mem: list, total: int) -> None:
+    """Each worker's RSS at the :data:`CURVE` points (the first sample at or after each),
+    and its growth from the first point to the end, against :data:`FLAT_MIB`.
+    """
+    points = [n for n in CURVE if n < total] + [total]
+    workers = sorted({w for _, m in mem for w in m})
+    print(f"  resident memory per worker (MiB) at outputs {', '.join(map(str, points))}; "
+          f"flat = at most +{FLAT_MIB:g} MiB from {points[0]} outputs to the end:")
+    for i, w in enumerate(workers):
+        series = [(n, m[w] / 2**20) for n, m in mem if w in m]
+        curve = [next((r for n, r in series if n >= p), series[-1][1]) for p in points]
+        growth = series[-1][1] - curve[0]
+        print(f"  worker {i}: " + "  ".join(f"{r:6.1f}" for r in curve)
+              + f"  ({growth:+.1f} MiB: {'flat' if growth <= FLAT_MIB else 'GROWS'}; "
+              f"peak {max(r for _, r in series):.1f})")
 
 
 def write_drawings(path: Path, n: int) -> Path:
@@ -145,7 +176,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--variants", type=int, default=4, help="variants per style (default 4)")
-    ap.add_argument("--long", type=int, default=500, help="outputs of the memory run")
+    ap.add_argument("--long", type=int, default=1000, help="outputs of the memory run")
     ap.add_argument("--resume", type=int, default=1000, help="outputs of the resume run")
     ap.add_argument("--keep", type=Path, default=None,
                     help="dataset folder of the resume run, kept (a second call times "
@@ -188,27 +219,16 @@ def main() -> None:
                   f"{2 * cpu_ratio:.2f}x with two free cores (what the wall-clock figure "
                   "tends to when the machine is otherwise idle)")
 
-        # many small tasks (3 outputs each, every sample in both halves of the run), so the
-        # halves compare the same work and growth across tasks shows
+        # many small tasks (3 outputs each, every sample at every stage of the run), so the
+        # curve compares the same work and growth across tasks shows
         copies = max(1, math.ceil(args.long / (n_inputs * 3)) - 1)
-        long_variants = 0 if args.only == "speed" else 1
-        with open_client(workers=2) if long_variants else contextlib.nullcontext() as client:
-            if long_variants:
+        if args.only != "speed":
+            with open_client(workers=2) as client:
                 many = write_samples(tmp / "many", args.size, copies)
                 wall, outs, _, mem = run(client, many, tmp / "long", variants=1,
-                                         size=args.size, sample_memory=True)
-                print(f"memory, 2 workers, {outs} outputs in {wall:.1f} s "
-                      f"({len(mem)} samples):")
-        if long_variants and mem:
-            half = mem[-1][0] / 2
-            workers = sorted(mem[-1][1])
-            for i, w in enumerate(workers):
-                first = [m[w] for t, m in mem if t <= half and w in m]
-                second = [m[w] for t, m in mem if t > half and w in m]
-                a = max(first, default=0) / 2**20
-                b = max(second, default=0) / 2**20
-                print(f"  worker {i}: peak RSS {a:7.1f} MiB in the first half, {b:7.1f} MiB "
-                      f"in the second ({b - a:+.1f} MiB)")
+                                         size=args.size, sample_memory=True, per_part=3)
+            print(f"memory, 2 workers, {outs} outputs in {wall:.1f} s ({len(mem)} samples):")
+            print_curve(mem, outs)
         if args.only is None:
             bench_resume(tmp, args.resume)
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import importlib.util
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -48,6 +51,26 @@ def test_fewer_processes_than_cores_keeps_workers_single_threaded():
     s = _script("slurm", cores=8, processes=2, memory="16GB")
     assert "#SBATCH --cpus-per-task=8" in s and "#SBATCH --mem=15G" in s
     assert "--nworkers 2" in s and "--nthreads 1 " in s and "--memory-limit 7.45GiB" in s
+
+
+def _profiler(dask_worker):
+    import dask
+
+    return (dask.config.get("distributed.worker.profile.enabled"),
+            sorted(k for k in dask_worker.periodic_callbacks if k.startswith("profile")))
+
+
+def test_workers_run_without_the_dask_profiler(client1):
+    """Its per-second history grew each worker's memory for 17 minutes (#23 part 3)."""
+    assert list(client1.run(_profiler).values()) == [(False, [])]  # a local cluster's worker
+    s = _script("slurm", cores=2)  # a batch worker, from its job script's environment
+    line = next(x for x in s.splitlines() if "PROFILE" in x)
+    assert line == "export DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False"
+    name, value = line.removeprefix("export ").split("=")
+    code = "import dask, distributed; print(dask.config.get('distributed.worker.profile.enabled'))"
+    out = subprocess.run([sys.executable, "-c", code], env={**os.environ, name: value},
+                         capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
 
 
 def test_cluster_option_errors():

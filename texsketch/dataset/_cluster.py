@@ -5,12 +5,13 @@ cluster built with dask-jobqueue (SLURM, PBS).
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import secrets
 import shlex
 import shutil
 import urllib.request
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from typing import TYPE_CHECKING
 
 from .._optional import require
@@ -21,8 +22,8 @@ if TYPE_CHECKING:  # the dist extra is optional: its types only for the checker
     from dask_jobqueue import JobQueueCluster
     from distributed import Client
 
-__all__ = ["CLUSTERS", "THREAD_ENV", "make_cluster", "open_client", "dashboard_link",
-           "check_workers"]
+__all__ = ["CLUSTERS", "THREAD_ENV", "WORKER_CONFIG", "make_cluster", "open_client",
+           "dashboard_link", "check_workers", "visibility", "worker_sees", "unseen_error"]
 
 #: Batch systems ``--cluster`` builds through dask-jobqueue.
 CLUSTERS = {"slurm": "SLURMCluster", "pbs": "PBSCluster"}
@@ -30,6 +31,17 @@ CLUSTERS = {"slurm": "SLURMCluster", "pbs": "PBSCluster"}
 #: the task), so N single-threaded workers do not oversubscribe N cores.
 THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
               "NUMEXPR_NUM_THREADS": "1", "VECLIB_MAXIMUM_THREADS": "1"}
+#: Dask settings of the workers texsketch starts (a local or a batch cluster): Dask's
+#: statistical profiler off. It keeps a call tree per second of work for the last 1,000 s
+#: (``distributed.admin.low-level-log-length``), twice, and made a worker's memory grow
+#: by ~4 MiB a minute for the first 17 minutes of a run (none of it ours).
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
+
+def _config_env(config: Mapping[str, object]) -> dict[str, str]:
+    """Dask settings as the ``DASK_...`` environment variables a worker reads."""
+    return {"DASK_" + k.upper().replace(".", "__").replace("-", "_"): str(v)
+            for k, v in config.items()}
 
 
 def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: int | None = None,
@@ -43,7 +55,8 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
     One batch job asks for ``cores`` cores and runs ``processes`` single-threaded workers
     (``--nthreads 1``; fewer processes than cores leave cores free, e.g. for memory);
     the job script (``cluster.job_script()``) exports :data:`THREAD_ENV`, so the cores
-    are not oversubscribed by BLAS or OpenMP threads either.
+    are not oversubscribed by BLAS or OpenMP threads either, and :data:`WORKER_CONFIG`
+    (``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False``).
 
     Parameters
     ----------
@@ -110,7 +123,8 @@ def make_cluster(kind: str, *, cores: int = 1, memory: str = "4GB", processes: i
         # dask-jobqueue gives each worker cores / processes threads: it is told one core
         # per process, and the batch system is asked for all the cores below
         "cores": processes, "memory": memory, "processes": processes,
-        "job_script_prologue": [f"export {k}={v}" for k, v in THREAD_ENV.items()]
+        "job_script_prologue": [f"export {k}={v}" for k, v in
+                                {**THREAD_ENV, **_config_env(WORKER_CONFIG)}.items()]
         + _one_line_each(prologue, "--cluster-prologue"),
         "job_extra_directives": _one_line_each(job_directives, "--cluster-directive"),
         # the scheduler runs here, on the submit host: its dashboard on any free port (the
@@ -152,28 +166,32 @@ def _wait_for_worker(client: Client, timeout: float, name: str) -> None:
 
 #: At most this many input folders are checked on each worker (and named in the error).
 CHECKED_FOLDERS = 1000
+#: Probes one worker process remembers (one per run; a long-lived worker serves many).
+REMEMBERED_PROBES = 16
+#: probe path -> what this worker cannot see, or None. No lock: Dask pickles a function
+#: by value when its module was imported twice (pytest's doctests), and a lock cannot be.
+_SEEN: dict[str, str | None] = {}
 
 
-def check_workers(client: Client, out: str | os.PathLike[str], folders: Iterable[str]) -> None:
+def check_workers(client: Client, out: str | os.PathLike[str], inputs: Iterable[str]) -> None:
     """Check, once on every worker, that it sees the output folder and the input folders.
 
-    The output folder is recognised by a probe file with a random token written here
-    (a worker on another machine with a folder of the same name does not pass), and must
-    be writable; each input folder (absolute paths) must exist on the worker.
+    The check of :func:`visibility` without a run: the workers there now, the probe
+    removed after.
 
     Parameters
     ----------
     client : distributed.Client
-        The run's client.
+        Connected to the workers to check.
     out : str or path-like
-        The dataset folder (it exists).
-    folders : iterable of str
-        The folders of the inputs, absolute (at most :data:`CHECKED_FOLDERS` checked).
+        The existing output folder they must see and write.
+    inputs : iterable of str
+        Absolute input files or folders they must see (as for :func:`visibility`).
 
     Raises
     ------
     InputError
-        One line naming the worker and the first folder it cannot see or write.
+        The first worker that cannot, in one line.
 
     Examples
     --------
@@ -186,37 +204,127 @@ def check_workers(client: Client, out: str | os.PathLike[str], folders: Iterable
     ...
     texsketch.errors.InputError: worker ...: cannot see the input folder .../elsewhere; ...
     """
+    with visibility(client, out, inputs):
+        pass
+
+
+@contextlib.contextmanager
+def visibility(client: Client, out: str | os.PathLike[str],
+               inputs: Iterable[str]) -> Iterator[str]:
+    """Check every worker now, and yield the probe that checks the ones that join later.
+
+    The output folder is recognised by a probe file with a random token written here
+    (a worker on another machine with a folder of the same name does not pass), and must
+    be writable; each input folder (absolute paths, listed in the probe) must exist on
+    the worker and hold the first input file given in it (an empty folder of the same
+    name, e.g. a mount point without its file system, does not pass). The workers
+    connected now are checked at once (:meth:`Client.run`);
+    the probe's path, given to every task, lets a worker that joins during the run
+    check itself before its first task (:func:`worker_sees`, once per process). The
+    probe is removed when the block ends.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        The run's client.
+    out : str or path-like
+        The dataset folder (it exists).
+    inputs : iterable of str
+        Input files (their folders are checked, each with its first file) or folders,
+        absolute, as seen here (at most :data:`CHECKED_FOLDERS` folders checked).
+
+    Yields
+    ------
+    str
+        The probe's absolute path.
+
+    Raises
+    ------
+    InputError
+        One line naming the first worker connected now that cannot see or write a folder
+        (:func:`unseen_error`).
+    """
     out = os.path.abspath(out)
     token = secrets.token_hex(16)
     probe = os.path.join(out, f".texsketch-probe-{token}")
-    with open(probe, "w", encoding="ascii") as f:
-        f.write(token)
+    with open(probe, "w", encoding="utf-8") as f:
+        json.dump({"token": token, "folders": _witnesses(inputs)}, f)
     try:
-        seen = client.run(_sees, probe, token, sorted(set(folders))[:CHECKED_FOLDERS])
+        seen = client.run(worker_sees, probe)
+        for worker, problem in sorted(seen.items()):
+            if problem:
+                raise unseen_error(worker, problem)
+        yield probe
     finally:
-        os.unlink(probe)
-    for worker, problem in sorted(seen.items()):
-        if problem:
-            raise InputError(f"worker {worker}: {problem}; workers must see the inputs and "
-                             "the output folder at the same absolute paths (a shared file "
-                             "system)")
+        with contextlib.suppress(OSError):
+            os.unlink(probe)
 
 
-def _sees(probe: str, token: str, folders: list[str]) -> str | None:
-    """On a worker: what it cannot see of :func:`check_workers`' folders, or None."""
-    out = os.path.dirname(probe)
+def _witnesses(inputs: Iterable[str]) -> list[tuple[str, str | None]]:
+    """(folder, the name of its first input file; None for a folder given as such), the
+    first CHECKED_FOLDERS.
+    """
+    seen: dict[str, str | None] = {}
+    for p in sorted(set(inputs)):
+        folder, name = os.path.split(p) if os.path.isfile(p) else (p, None)
+        if folder not in seen or seen[folder] is None:
+            seen[folder] = name
+    return sorted(seen.items())[:CHECKED_FOLDERS]
+
+
+def unseen_error(worker: str, problem: str) -> InputError:
+    """The one line that stops a run on a worker that cannot see its folders."""
+    return InputError(f"worker {worker}: {problem}; workers must see the inputs and the "
+                      "output folder at the same absolute paths (a shared file system)")
+
+
+def worker_sees(probe: str) -> str | None:
+    """On a worker: what it cannot see of the folders ``probe`` lists, or None.
+
+    Checked once per process and probe (the result is remembered): the probe must hold
+    the token its name carries, its folder must be writable, and every input folder it
+    lists must exist and hold the file listed with it.
+
+    Parameters
+    ----------
+    probe : str
+        The path :func:`visibility` yields.
+
+    Returns
+    -------
+    str or None
+        ``"cannot see the output folder ..."``, ``"cannot write to ..."``, ``"cannot see
+        the input folder ..."`` (``"...: NAME is not there"`` when the folder is there
+        without the file), or None when every folder is there.
+    """
     try:
-        with open(probe, encoding="ascii") as f:
-            ok = f.read() == token
-    except OSError:
+        return _SEEN[probe]
+    except KeyError:
+        pass
+    problem = _sees(probe)  # two threads may both check (VLM runs): no matter, no lock
+    if len(_SEEN) >= REMEMBERED_PROBES:
+        _SEEN.clear()  # the earlier runs'
+    _SEEN[probe] = problem
+    return problem
+
+
+def _sees(probe: str) -> str | None:
+    out, token = os.path.dirname(probe), os.path.basename(probe).rpartition("-")[2]
+    try:
+        with open(probe, encoding="utf-8") as f:
+            listed = json.load(f)
+        ok = isinstance(listed, dict) and listed.get("token") == token
+    except (OSError, ValueError):
         ok = False
     if not ok:
         return f"cannot see the output folder {out}"
     if not os.access(out, os.W_OK):
         return f"cannot write to the output folder {out}"
-    for d in folders:
+    for d, name in listed.get("folders", []):
         if not os.path.isdir(d):
             return f"cannot see the input folder {d}"
+        if name is not None and not os.path.exists(os.path.join(d, name)):
+            return f"cannot see the input folder {d}: {name} is not there"
     return None
 
 
@@ -348,7 +456,8 @@ def open_client(*, client: Client | None = None, workers: int | None = None,
         raise InputError(f"--workers: expected a positive integer, got {workers!r}")
     dask = require("dask", purpose=PURPOSE)
     with dask.config.set({"distributed.nanny.pre-spawn-environ": {
-            **dask.config.get("distributed.nanny.pre-spawn-environ", {}), **THREAD_ENV}}):
+            **dask.config.get("distributed.nanny.pre-spawn-environ", {}), **THREAD_ENV},
+            **WORKER_CONFIG}):  # the nannies pass their configuration to the workers
         lc = distributed.LocalCluster(
             n_workers=n, threads_per_worker=threads, processes=True,
             dashboard_address=":0", silence_logs=40)  # any free port

@@ -11,7 +11,7 @@ import os
 import sys
 import time
 from collections import Counter
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
@@ -28,7 +28,7 @@ from ..pipeline import plan_options
 from ..seeds import check_seed
 from ..styles import load_style, preset_names
 from ._card import CardStats, write_card
-from ._cluster import check_workers, dashboard_link, open_client
+from ._cluster import dashboard_link, open_client, unseen_error, visibility
 from ._hf import DEFAULT_SPLIT, HFWriter
 from ._inputs import Input, check_size, discover
 from ._jitter import jitter_style
@@ -550,28 +550,41 @@ def _execute(run: _Run, found: list[Input], *, log: Callable[[str], object], pro
                 else None)
         if link:
             log(f"texsketch generate: Dask dashboard at {link}")
-        # the folders seen here (a list file's missing entry fails in its task)
-        check_workers(c, run.out, {d for d in {os.path.dirname(t["input"]["resolved"])
-                                               for t in tasks} if os.path.isdir(d)})
-        bar.start()
-        skipped = ({"status": "skipped", "id": i, "outputs": n} for i, n in tally.trusted.items())
-        for res in itertools.chain(skipped, _run_all(c, tasks)):
-            made = 0
-            if res["status"] == "failed":
-                tally.failures.append(res)
-            else:
-                tally.finished.append(res["id"])
-                split = split_of(keys[res["id"]], run.ds.split_table) or DEFAULT_SPLIT
-                tally.per_split[split] += res["outputs"]
-                made = res["outputs"]
-                tally.outputs += made
-                tally.done += res["status"] == "done"
-                tally.skipped += res["status"] == "skipped"
-                tally.made += made if res["status"] == "done" else 0
-            bar.update(made, done=res["status"] == "done")
+        # the inputs seen here (a list file's missing entry fails in its task); the
+        # workers there now are checked at once, a worker that joins later by its first task
+        with visibility(c, run.out, {p for p in {t["input"]["resolved"] for t in tasks}
+                                     if os.path.exists(p)}) as probe:
+            for t in tasks:
+                t["probe"] = probe
+            bar.start()
+            with contextlib.closing(_run_all(c, tasks)) as results:  # closed on a stop
+                _tally_all(tally, itertools.chain(
+                    ({"status": "skipped", "id": i, "outputs": n}
+                     for i, n in tally.trusted.items()), results), keys, run, bar)
     bar.close()
     tally.failures.sort(key=lambda f: f["id"])
     return tally
+
+
+def _tally_all(tally: _Tally, results: Iterable[dict[str, Any]], keys: dict[str, str],
+               run: _Run, bar: _Progress) -> None:
+    """Count the results as they come; a worker that cannot see the folders stops the run."""
+    for res in results:
+        made = 0
+        if res["status"] == "unseen":
+            raise unseen_error(res["worker"], res["error"])
+        if res["status"] == "failed":
+            tally.failures.append(res)
+        else:
+            tally.finished.append(res["id"])
+            split = split_of(keys[res["id"]], run.ds.split_table) or DEFAULT_SPLIT
+            tally.per_split[split] += res["outputs"]
+            made = res["outputs"]
+            tally.outputs += made
+            tally.done += res["status"] == "done"
+            tally.skipped += res["status"] == "skipped"
+            tally.made += made if res["status"] == "done" else 0
+        bar.update(made, done=res["status"] == "done")
 
 
 def _write_results(run: _Run, tally: _Tally
@@ -670,31 +683,36 @@ def _call_text(inputs: Sequence[object], out: Path, params: dict[str, Any]) -> s
 
 
 def _run_all(client: Client, tasks: list[dict[str, Any]],
-             window: int = 512) -> Iterator[dict[str, Any]]:
+             window: int = 512) -> Generator[dict[str, Any], None, None]:
     """Results of ``run_task`` over ``tasks`` as they complete, at most ``window`` in flight."""
     distributed = require("distributed", purpose=PURPOSE)
     pending = iter(tasks)
     ac = distributed.as_completed()
-    meta = {}
+    meta: dict[Any, tuple[Any, dict[str, Any]]] = {}  # future key -> (future, task)
 
     def submit(n: int) -> None:
         for task in pending:
             f = client.submit(run_task, task, pure=False)
-            meta[f.key] = task
+            meta[f.key] = f, task
             ac.add(f)
             n -= 1
             if n <= 0:
                 return
 
     submit(window)
-    for f in ac:
-        task = meta.pop(f.key)
-        try:
-            res = f.result()
-        except Exception as e:  # noqa: BLE001 - a worker died on this input (e.g. memory)
-            inp = Input(**task["input"])
-            res = {"status": "failed", "id": inp.id, "key": inp.key, "source": inp.display,
-                   "error": f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"}
-        f.release()
-        submit(1)
-        yield res
+    try:
+        for f in ac:
+            _, task = meta.pop(f.key)
+            try:
+                res = f.result()
+            except Exception as e:  # noqa: BLE001 - a worker died on this input (e.g. memory)
+                inp = Input(**task["input"])
+                res = {"status": "failed", "id": inp.id, "key": inp.key, "source": inp.display,
+                       "error": f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"}
+            f.release()
+            submit(1)
+            yield res
+    finally:  # a run stopped early (a worker that cannot see, ^C) leaves nothing queued
+        if meta:
+            client.cancel([f for f, _ in meta.values()])
+            meta.clear()

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import stat
 import threading
 import time
@@ -31,6 +32,7 @@ from ..pipeline import Result, colorize
 from ..seeds import derive_seed
 from ..styles import Style, sample_style
 from ._augment import augment_sketch, degrade_input
+from ._cluster import worker_sees
 from ._inputs import Input, load_input
 from ._jitter import jitter_style
 from ._manifest import FILE_KINDS, STAGES, plan_json, read_part, sha256_file, write_table
@@ -134,10 +136,15 @@ def _intact(f: Path, sha256: str, size: int | None, verify: bool) -> bool:
 
 def run_task(task: dict) -> dict:
     """Process one input; returns ``{"status": "done"|"skipped"|"failed", ...}``: the
-    input's id and output count (its rows are in its part), or the error.
+    input's id and output count (its rows are in its part), or the error; or
+    ``"unseen"`` (nothing done) when this worker cannot see the folders of the run's
+    probe (``task["probe"]``, see :func:`texsketch.dataset._cluster.visibility`).
     """
     inp = Input(**task["input"])
     out = Path(task["out"])
+    problem = worker_sees(task["probe"]) if task.get("probe") else None
+    if problem:  # a worker that joined after the run's check, on another file system
+        return {"status": "unseen", "id": inp.id, "worker": _worker_address(), "error": problem}
     try:
         _pin_threads()
         rows = _finished(out, inp, task["config"], task.get("verify", False))
@@ -158,6 +165,16 @@ def run_task(task: dict) -> dict:
         if not isinstance(e, InputError):
             failure["traceback"] = traceback.format_exc(limit=8)
         return failure
+
+
+def _worker_address() -> str:
+    """The address of the Dask worker running this task (its pid outside Dask)."""
+    try:
+        from distributed import get_worker
+
+        return str(get_worker().address)
+    except (ImportError, ValueError):
+        return f"pid {os.getpid()}"
 
 
 def _sketch(inp: Input, task: dict[str, Any]) -> np.ndarray:
