@@ -73,6 +73,19 @@ def test_workers_run_without_the_dask_profiler(client1):
     assert out.strip() == "False"
 
 
+def _malloc_env():
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+
+def test_local_workers_keep_glibcs_own_malloc_thresholds(client1):
+    """Dask's MALLOC_TRIM_THRESHOLD_=65536 doubled the CPU per output (fresh mmaps)."""
+    import dask
+
+    assert dask.config.get("distributed.nanny.pre-spawn-environ")["MALLOC_TRIM_THRESHOLD_"] \
+        == 65536  # Dask's default, which texsketch's local workers drop
+    assert list(client1.run(_malloc_env).values()) == [None]
+
+
 def test_cluster_option_errors():
     with pytest.raises(InputError, match="unknown 'sge'"):
         make_cluster("sge")

@@ -38,6 +38,15 @@ THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THRE
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 
 
+#: Dask's default ``pre-spawn-environ`` entry that the local workers run without: glibc
+#: then gives freed memory back to the system above 64 KiB, and (any such variable fixes
+#: glibc's thresholds) serves every array above 128 KiB from a fresh ``mmap``, paying its
+#: page faults again on every allocation. Without it one local worker's CPU per output
+#: at 512² with every side output was 0.340 -> 0.181 s, its memory 231 -> 279 MiB (the
+#: freed memory glibc keeps for reuse, bounded by its own thresholds).
+DASK_TRIM = ("MALLOC_TRIM_THRESHOLD_", "65536")
+
+
 def _config_env(config: Mapping[str, object]) -> dict[str, str]:
     """Dask settings as the ``DASK_...`` environment variables a worker reads."""
     return {"DASK_" + k.upper().replace(".", "__").replace("-", "_"): str(v)
@@ -455,9 +464,11 @@ def open_client(*, client: Client | None = None, workers: int | None = None,
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"--workers: expected a positive integer, got {workers!r}")
     dask = require("dask", purpose=PURPOSE)
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": {
-            **dask.config.get("distributed.nanny.pre-spawn-environ", {}), **THREAD_ENV},
-            **WORKER_CONFIG}):  # the nannies pass their configuration to the workers
+    environ = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ",
+                                                 {}).items()
+               if (k, str(v)) != DASK_TRIM}  # Dask's default only: a user's own value stays
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": {**environ, **THREAD_ENV},
+                          **WORKER_CONFIG}):  # the nannies pass their configuration on
         lc = distributed.LocalCluster(
             n_workers=n, threads_per_worker=threads, processes=True,
             dashboard_address=":0", silence_logs=40)  # any free port
