@@ -28,11 +28,12 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from ..io import atomic_path, save_image
+from ..memory import tune_malloc
 from ..pipeline import Result, colorize
 from ..seeds import derive_seed
 from ..styles import Style, sample_style
 from ._augment import augment_sketch, degrade_input
-from ._cluster import worker_sees
+from ._cluster import DASK_TRIM, worker_sees
 from ._inputs import Input, load_input
 from ._jitter import jitter_style
 from ._manifest import FILE_KINDS, STAGES, plan_json, read_part, sha256_file, write_table
@@ -53,10 +54,14 @@ def _gate(n: int) -> threading.BoundedSemaphore:
         return _VLM_GATE[n]
 
 
-def _pin_threads() -> None:
-    """One thread per worker: OpenCV's pool off (BLAS is pinned by the environment)."""
+def _prepare_worker() -> None:
+    """One thread per worker: OpenCV's pool off (BLAS is pinned by the environment), and
+    glibc's malloc thresholds for image work (:func:`texsketch.memory.tune_malloc`; Dask's
+    own ``MALLOC_TRIM_THRESHOLD_`` default is not the user's choice).
+    """
     if cv2.getNumThreads() != 1:
         cv2.setNumThreads(1)
+    tune_malloc(ignore=[DASK_TRIM])
 
 
 def output_paths(input_id: str, style: str, variant: int, *, per_variant: bool = False,
@@ -146,7 +151,7 @@ def run_task(task: dict) -> dict:
     if problem:  # a worker that joined after the run's check, on another file system
         return {"status": "unseen", "id": inp.id, "worker": _worker_address(), "error": problem}
     try:
-        _pin_threads()
+        _prepare_worker()
         rows = _finished(out, inp, task["config"], task.get("verify", False))
         if rows is not None:
             return {"status": "skipped", "id": inp.id, "outputs": len(rows)}
