@@ -322,9 +322,13 @@ def tune_malloc(ignore: Iterable[tuple[str, str]] = ()) -> bool:
     fixed through the environment (Dask's nannies set ``MALLOC_TRIM_THRESHOLD_=65536``
     for their workers): every whole-image temporary then pays its page faults again. This
     sets :data:`MMAP_THRESHOLD` and :data:`TRIM_THRESHOLD` with ``mallopt``. Measured on
-    ``colorize`` (house, 512², watercolor, CPU per call): 164 -> 119 ms in a plain
-    process, 380 -> 129 ms with Dask's variable; 1024²/2048²: 6-8 % less, the same peak
-    RSS. ``texsketch generate``'s workers call it before their first task.
+    ``colorize`` (house, 512², watercolor, CPU per call over a fresh process's first 15
+    calls): 164 -> 119 ms, and 380 -> 129 ms with Dask's variable; 1024²/2048²: 6-8 %
+    less, the same peak RSS. A warm process without the variable gains nothing
+    (``texsketch bench`` at 512²: 92.4 vs 94.0 ms), nor do local ``generate`` workers
+    (which run without it): the gain is for processes with a fixed threshold, such as
+    batch and ``--scheduler`` workers. ``texsketch generate``'s workers call it before
+    their first task.
 
     Nothing is changed (False) when the C library is not glibc, or when the user fixed a
     malloc setting (:data:`MALLOC_ENV`) other than the ``(name, value)`` pairs of
